@@ -1,0 +1,86 @@
+//! The crate's error type.
+//!
+//! Every fallible public function returns [`Result`]. Vulkan failures carry the name of the
+//! call that failed, so an error message points at the exact step of the tour that broke.
+
+use ash::vk;
+
+/// Everything that can go wrong while building a scene or rendering it.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A Vulkan entry point returned an error code.
+    #[error("{call} failed: {result}")]
+    Vulkan {
+        /// The Vulkan function that failed, e.g. `vkCreateDevice`.
+        call: &'static str,
+        /// The code it returned.
+        result: vk::Result,
+    },
+    /// The Vulkan loader (`libvulkan.so.1`) could not be loaded.
+    #[error("no Vulkan loader found ({0}); install one, e.g. `apt-get install libvulkan1 mesa-vulkan-drivers`")]
+    NoLoader(String),
+    /// The loader found no device that can draw.
+    #[error("no Vulkan device with a graphics queue was found; install a driver, e.g. `apt-get install mesa-vulkan-drivers` (lavapipe, a CPU driver)")]
+    NoDevice,
+    /// `--device NAME` / `VKPHONG_DEVICE` named no device that exists.
+    #[error("no Vulkan device matches {wanted:?}; available: {available}")]
+    DeviceNotFound {
+        /// What the user asked for.
+        wanted: String,
+        /// The devices that exist, comma-separated.
+        available: String,
+    },
+    /// Validation was requested but the Khronos layer is not installed.
+    #[error("validation requested but the layer VK_LAYER_KHRONOS_validation is not installed; install it, e.g. `apt-get install vulkan-validationlayers`")]
+    NoValidationLayer,
+    /// The device lacks something this renderer needs.
+    #[error("device {device:?} is not supported: {reason}")]
+    Unsupported {
+        /// The device's name.
+        device: String,
+        /// What is missing.
+        reason: String,
+    },
+    /// gpu-allocator could not allocate or free memory.
+    #[error("GPU memory allocation failed: {0}")]
+    Allocation(#[from] gpu_allocator::AllocationError),
+    /// A mesh file could not be read or parsed.
+    #[error("{path}: {message}")]
+    Mesh {
+        /// The file.
+        path: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A parameter the user gave is out of range.
+    #[error("{0}")]
+    InvalidInput(String),
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// PNG encoding failed.
+    #[error("PNG encoding failed: {0}")]
+    Image(#[from] image::ImageError),
+}
+
+/// Shorthand used throughout the crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Attaches the name of the failing Vulkan call to a `vk::Result`.
+///
+/// `unsafe { device.create_buffer(&info, None) }.vk("vkCreateBuffer")?`
+pub trait VkContext<T> {
+    /// Maps `Err(vk::Result)` to [`Error::Vulkan`] naming `call`.
+    fn vk(self, call: &'static str) -> Result<T>;
+}
+
+impl<T> VkContext<T> for std::result::Result<T, vk::Result> {
+    fn vk(self, call: &'static str) -> Result<T> {
+        self.map_err(|result| Error::Vulkan { call, result })
+    }
+}

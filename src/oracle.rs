@@ -1,0 +1,1 @@
+//! The CPU oracle (to be written).

@@ -1,0 +1,333 @@
+//! What is drawn: mesh, camera, model transform, light, material and which Phong terms.
+//!
+//! Plain data, no Vulkan. The GPU renderer and the CPU oracle both read a [`Scene`], and both
+//! derive their matrices from the functions here, so there is one definition of the CTM and of
+//! the normal matrix in the whole crate.
+
+use glam::{Mat3, Mat4, Vec3};
+
+use crate::error::{Error, Result};
+use crate::mesh::Mesh;
+
+/// A perspective camera (vertical field of view), looking from `eye` at `target`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// Eye position in world space (`EyePosition` in `phong.frag`).
+    pub eye: Vec3,
+    /// The point the camera looks at.
+    pub target: Vec3,
+    /// Which way is up on screen.
+    pub up: Vec3,
+    /// Vertical field of view, degrees.
+    pub fov_y_degrees: f32,
+    /// Near clipping distance (> 0).
+    pub near: f32,
+    /// Far clipping distance (> near).
+    pub far: f32,
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        Self {
+            eye: Vec3::new(0.0, 0.0, 3.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_y_degrees: 60.0,
+            near: 0.1,
+            far: 10.0,
+        }
+    }
+}
+
+impl Camera {
+    /// World → eye space (right-handed, looking down −Z).
+    pub fn view(&self) -> Mat4 {
+        Mat4::look_at_rh(self.eye, self.target, self.up)
+    }
+
+    /// Eye → clip space, with Vulkan's depth range 0..1 and OpenGL's y-up NDC.
+    ///
+    /// The renderer flips y with a negative viewport height (core since Vulkan 1.1), so the
+    /// same matrix works for the GPU and for the CPU oracle, and counter-clockwise triangles
+    /// are front faces as in OpenGL.
+    pub fn projection(&self, aspect: f32) -> Mat4 {
+        Mat4::perspective_rh(self.fov_y_degrees.to_radians(), aspect, self.near, self.far)
+    }
+}
+
+/// The model transform: `model = T · Rz · Ry · Rx · S` (rotation angles in degrees, applied
+/// X first, then Y, then Z).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transform {
+    /// Per-axis scale. Non-uniform scale is where the inverse transpose matters.
+    pub scale: Vec3,
+    /// Rotation about X, Y, Z in degrees.
+    pub rotate_degrees: Vec3,
+    /// Translation.
+    pub translate: Vec3,
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Self {
+            scale: Vec3::ONE,
+            rotate_degrees: Vec3::ZERO,
+            translate: Vec3::ZERO,
+        }
+    }
+}
+
+impl Transform {
+    /// The model matrix `T · Rz · Ry · Rx · S`.
+    pub fn matrix(&self) -> Mat4 {
+        let r = self.rotate_degrees;
+        Mat4::from_translation(self.translate)
+            * Mat4::from_rotation_z(r.z.to_radians())
+            * Mat4::from_rotation_y(r.y.to_radians())
+            * Mat4::from_rotation_x(r.x.to_radians())
+            * Mat4::from_scale(self.scale)
+    }
+}
+
+/// A point light plus the ambient light of the scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Light {
+    /// `LightPosition`, world space.
+    pub position: Vec3,
+    /// `LightColor` (Ip).
+    pub color: Vec3,
+    /// `AmbientLightColor` (Ia).
+    pub ambient: Vec3,
+}
+
+impl Default for Light {
+    fn default() -> Self {
+        Self {
+            position: Vec3::new(2.0, 2.0, 2.0),
+            color: Vec3::ONE,
+            ambient: Vec3::ONE,
+        }
+    }
+}
+
+/// Phong material coefficients.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Material {
+    /// `AmbientColor` (ka).
+    pub ambient: Vec3,
+    /// `DiffuseColor` (kd).
+    pub diffuse: Vec3,
+    /// `SpecularColor` (ks).
+    pub specular: Vec3,
+    /// `Shininess` (n), ≥ 0.
+    pub shininess: f32,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Self {
+            ambient: Vec3::splat(0.1),
+            diffuse: Vec3::new(0.8, 0.3, 0.2),
+            specular: Vec3::splat(0.5),
+            shininess: 32.0,
+        }
+    }
+}
+
+/// Which terms of the Phong sum are added (the `TermMask` uniform).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Terms {
+    /// Ia·ka.
+    pub ambient: bool,
+    /// Ip·kd·(N·L).
+    pub diffuse: bool,
+    /// Ip·ks·(R·V)^n.
+    pub specular: bool,
+}
+
+impl Terms {
+    /// All three terms: the full Phong model.
+    pub const ALL: Terms = Terms {
+        ambient: true,
+        diffuse: true,
+        specular: true,
+    };
+    /// Ambient term only.
+    pub const AMBIENT: Terms = Terms {
+        ambient: true,
+        diffuse: false,
+        specular: false,
+    };
+    /// Diffuse term only.
+    pub const DIFFUSE: Terms = Terms {
+        ambient: false,
+        diffuse: true,
+        specular: false,
+    };
+    /// Specular term only.
+    pub const SPECULAR: Terms = Terms {
+        ambient: false,
+        diffuse: false,
+        specular: true,
+    };
+
+    /// The bit mask the shader tests: ambient = 1, diffuse = 2, specular = 4.
+    pub fn mask(self) -> u32 {
+        u32::from(self.ambient) | u32::from(self.diffuse) << 1 | u32::from(self.specular) << 2
+    }
+}
+
+impl Default for Terms {
+    fn default() -> Self {
+        Terms::ALL
+    }
+}
+
+/// Which triangles are discarded before shading. Front faces are counter-clockwise.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CullMode {
+    /// Draw both sides.
+    #[default]
+    None,
+    /// Discard triangles that face away from the camera.
+    Back,
+}
+
+/// How normals are carried from model space to world space.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum NormalMatrixMode {
+    /// (M⁻¹)ᵀ of the model matrix's upper 3×3: correct under any invertible transform.
+    #[default]
+    InverseTranspose,
+    /// `mat3(model)`: the common mistake, wrong under non-uniform scale. Kept to show why.
+    Model,
+}
+
+/// Everything needed to draw one image.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The triangles.
+    pub mesh: Mesh,
+    /// The camera.
+    pub camera: Camera,
+    /// The model transform.
+    pub model: Transform,
+    /// The light.
+    pub light: Light,
+    /// The material.
+    pub material: Material,
+    /// Which Phong terms are summed.
+    pub terms: Terms,
+    /// Face culling.
+    pub cull: CullMode,
+    /// Clear colour, linear 0..1 (stored unconverted in the UNORM target).
+    pub background: Vec3,
+    /// Which normal matrix to use.
+    pub normal_matrix_mode: NormalMatrixMode,
+}
+
+impl Scene {
+    /// A scene with default camera, light and material around `mesh`.
+    pub fn new(mesh: Mesh) -> Self {
+        Self {
+            mesh,
+            camera: Camera::default(),
+            model: Transform::default(),
+            light: Light::default(),
+            material: Material::default(),
+            terms: Terms::ALL,
+            cull: CullMode::None,
+            background: Vec3::new(0.05, 0.05, 0.08),
+            normal_matrix_mode: NormalMatrixMode::InverseTranspose,
+        }
+    }
+
+    /// The current transformation matrix, `CTM = projection · view · model`.
+    pub fn ctm(&self, aspect: f32) -> Mat4 {
+        self.camera.projection(aspect) * self.camera.view() * self.model.matrix()
+    }
+
+    /// The matrix that carries normals to world space: (M⁻¹)ᵀ of the model's upper 3×3 (or
+    /// `mat3(model)` when [`NormalMatrixMode::Model`] is chosen on purpose).
+    pub fn normal_matrix(&self) -> Mat3 {
+        let upper = Mat3::from_mat4(self.model.matrix());
+        match self.normal_matrix_mode {
+            NormalMatrixMode::InverseTranspose => upper.inverse().transpose(),
+            NormalMatrixMode::Model => upper,
+        }
+    }
+
+    /// Checks every number for range and finiteness, so bad input becomes an error message
+    /// here instead of a NaN image or a driver crash later.
+    pub fn validate(&self) -> Result<()> {
+        let vectors = [
+            ("eye", self.camera.eye),
+            ("target", self.camera.target),
+            ("up", self.camera.up),
+            ("scale", self.model.scale),
+            ("rotate", self.model.rotate_degrees),
+            ("translate", self.model.translate),
+            ("light", self.light.position),
+            ("light-color", self.light.color),
+            ("ambient-light", self.light.ambient),
+            ("ambient", self.material.ambient),
+            ("diffuse", self.material.diffuse),
+            ("specular", self.material.specular),
+            ("background", self.background),
+        ];
+        for (name, v) in vectors {
+            if !v.is_finite() {
+                return Err(invalid(format!("--{name} must be finite, got {v}")));
+            }
+        }
+        for (name, x) in [
+            ("fov", self.camera.fov_y_degrees),
+            ("near", self.camera.near),
+            ("far", self.camera.far),
+            ("shininess", self.material.shininess),
+        ] {
+            if !x.is_finite() {
+                return Err(invalid(format!("--{name} must be finite, got {x}")));
+            }
+        }
+        let c = &self.camera;
+        if !(c.fov_y_degrees > 0.0 && c.fov_y_degrees < 180.0) {
+            return Err(invalid(format!(
+                "--fov must be between 0 and 180 degrees, got {}",
+                c.fov_y_degrees
+            )));
+        }
+        if !(c.near > 0.0 && c.far > c.near) {
+            return Err(invalid(format!(
+                "need 0 < near < far, got near {} far {}",
+                c.near, c.far
+            )));
+        }
+        if (c.target - c.eye).length_squared() == 0.0 {
+            return Err(invalid("--eye and --target must differ".to_string()));
+        }
+        if (c.target - c.eye).cross(c.up).length_squared() == 0.0 {
+            return Err(invalid(
+                "--up must not be parallel to the view direction (eye → target)".to_string(),
+            ));
+        }
+        if self.material.shininess < 0.0 {
+            return Err(invalid(format!(
+                "--shininess must be >= 0, got {}",
+                self.material.shininess
+            )));
+        }
+        let determinant = Mat3::from_mat4(self.model.matrix()).determinant();
+        if determinant == 0.0 || !determinant.is_finite() {
+            return Err(invalid(format!(
+                "the model matrix is singular (scale {}); every scale component must be non-zero",
+                self.model.scale
+            )));
+        }
+        self.mesh.validate()
+    }
+}
+
+fn invalid(message: String) -> Error {
+    Error::InvalidInput(message)
+}
