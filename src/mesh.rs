@@ -6,6 +6,7 @@
 //! the renderer's front-face convention.
 //!
 //! - Built-in shapes: [`triangle`], [`triangles`], [`uv_sphere`], [`cube`].
+//! - Helpers: [`compute_normals`] (area-weighted vertex normals), [`fit_to_unit`].
 
 use bytemuck::{Pod, Zeroable};
 use glam::{DVec3, Quat, Vec3};
@@ -241,6 +242,62 @@ pub fn cube() -> Mesh {
             .extend([first, first + 1, first + 2, first, first + 2, first + 3]);
     }
     mesh
+}
+
+// ---------------------------------------------------------------------------------------------
+// Normals and framing
+// ---------------------------------------------------------------------------------------------
+
+/// Replaces every vertex normal with the area-weighted average of the faces around it.
+///
+/// Each triangle adds its un-normalised cross product (b − a) × (c − a), whose length is twice
+/// its area, to each of its three vertices; the sums are then normalised. Large faces thus
+/// count more than slivers next to them. A vertex whose sum is zero or not finite (unused, or
+/// only in degenerate triangles) gets +Z rather than NaN. The sums are taken in f64 so that
+/// large coordinates cannot overflow to infinity. Triangles with an index out of range are
+/// skipped; [`Mesh::validate`] is the place that rejects them.
+pub fn compute_normals(mesh: &mut Mesh) {
+    let position = |vertex: &Vertex| Vec3::from_array(vertex.position).as_dvec3();
+    let mut sums = vec![DVec3::ZERO; mesh.vertices.len()];
+    for triangle in mesh.indices.chunks_exact(3) {
+        let corners = [triangle[0], triangle[1], triangle[2]].map(|i| i as usize);
+        let [Some(a), Some(b), Some(c)] = corners.map(|i| mesh.vertices.get(i)) else {
+            continue;
+        };
+        let face = (position(b) - position(a)).cross(position(c) - position(a));
+        for i in corners {
+            sums[i] += face;
+        }
+    }
+    for (vertex, sum) in mesh.vertices.iter_mut().zip(sums) {
+        vertex.normal = sum.try_normalize().unwrap_or(DVec3::Z).as_vec3().to_array();
+    }
+}
+
+/// Centres the mesh's bounding box on the origin and scales it uniformly so that its largest
+/// half-extent is 1, so any model fits the default view. A mesh of zero extent (all vertices
+/// at one point) is only moved; an empty mesh is left alone. Normals keep their directions,
+/// which a uniform positive scale does not change.
+pub fn fit_to_unit(mesh: &mut Mesh) {
+    let position = |vertex: &Vertex| Vec3::from_array(vertex.position).as_dvec3();
+    let Some(first) = mesh.vertices.first().map(position) else {
+        return;
+    };
+    let (min, max) = mesh
+        .vertices
+        .iter()
+        .map(position)
+        .fold((first, first), |(min, max), p| (min.min(p), max.max(p)));
+    let centre = 0.5 * (min + max);
+    let half_extent = (0.5 * (max - min)).max_element();
+    let scale = if half_extent > 0.0 && half_extent.is_finite() {
+        1.0 / half_extent
+    } else {
+        1.0
+    };
+    for vertex in &mut mesh.vertices {
+        vertex.position = ((position(vertex) - centre) * scale).as_vec3().to_array();
+    }
 }
 
 #[cfg(test)]
@@ -494,5 +551,113 @@ mod tests {
                 assert_eq!(Vec3::from_array(mesh.vertices[i as usize].normal), normal);
             }
         }
+    }
+
+    fn mesh_from(positions: &[[f32; 3]], indices: &[u32]) -> Mesh {
+        Mesh {
+            vertices: positions
+                .iter()
+                .map(|&position| Vertex {
+                    position,
+                    normal: [7.0, -3.0, 0.5],
+                })
+                .collect(),
+            indices: indices.to_vec(),
+        }
+    }
+
+    fn normal_of(mesh: &Mesh, index: usize) -> Vec3 {
+        Vec3::from_array(mesh.vertices[index].normal)
+    }
+
+    #[test]
+    fn flat_quad_gets_plus_z() {
+        let quad = [
+            [0.0, 0.0, 0.0],
+            [2.0, 0.0, 0.0],
+            [2.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ];
+        let mut mesh = mesh_from(&quad, &[0, 1, 2, 0, 2, 3]);
+        compute_normals(&mut mesh);
+        assert!(mesh.vertices.iter().all(|v| v.normal == [0.0, 0.0, 1.0]));
+        // The other winding is the other side.
+        let mut mesh = mesh_from(&quad, &[0, 2, 1, 0, 3, 2]);
+        compute_normals(&mut mesh);
+        assert!(mesh.vertices.iter().all(|v| v.normal == [0.0, 0.0, -1.0]));
+    }
+
+    #[test]
+    fn shared_vertex_normal_is_weighted_by_area() {
+        // The apex (vertex 0) joins a triangle of area 2 facing +Z and one of area 1/2
+        // facing +X: the sum is (1, 0, 4), where an unweighted mean would give (1, 0, 1).
+        let positions = [
+            [0.0, 0.0, 0.0],
+            [2.0, 0.0, 0.0],
+            [0.0, 2.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ];
+        let mut mesh = mesh_from(&positions, &[0, 1, 2, 0, 3, 4]);
+        compute_normals(&mut mesh);
+        let apex = normal_of(&mesh, 0);
+        assert!(
+            apex.abs_diff_eq(Vec3::new(1.0, 0.0, 4.0).normalize(), 1e-6),
+            "{apex}"
+        );
+        assert_eq!(normal_of(&mesh, 1), Vec3::Z);
+        assert_eq!(normal_of(&mesh, 3), Vec3::X);
+    }
+
+    #[test]
+    fn compute_normals_never_gives_nan() {
+        // Vertex 3 is unused, triangle 0 1 2 has zero area, 9 is out of range, and the last
+        // triangle's cross product (1e60) overflows f32 but not the f64 sums.
+        let positions = [
+            [0.0, 0.0, 0.0],
+            [1.0, 1.0, 1.0],
+            [2.0, 2.0, 2.0],
+            [5.0, 5.0, 5.0],
+            [0.0, 1e30, 0.0],
+            [0.0, 0.0, 1e30],
+        ];
+        let mut mesh = mesh_from(&positions, &[0, 1, 2, 0, 1, 9, 0, 4, 5]);
+        compute_normals(&mut mesh);
+        assert_unit_normals(&mesh);
+        assert_eq!(normal_of(&mesh, 1), Vec3::Z);
+        assert_eq!(normal_of(&mesh, 3), Vec3::Z);
+        assert_eq!(normal_of(&mesh, 4), Vec3::X);
+    }
+
+    fn bounds(mesh: &Mesh) -> (Vec3, Vec3) {
+        mesh.vertices
+            .iter()
+            .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(min, max), v| {
+                let p = Vec3::from_array(v.position);
+                (min.min(p), max.max(p))
+            })
+    }
+
+    #[test]
+    fn fit_to_unit_centres_and_scales() {
+        // Box x 1..5, y −1..0, z 10..11: centre (3, −0.5, 10.5), largest half-extent 2.
+        let positions = [[1.0, -1.0, 10.0], [5.0, 0.0, 11.0], [2.0, -0.5, 10.2]];
+        let mut mesh = mesh_from(&positions, &[0, 1, 2]);
+        fit_to_unit(&mut mesh);
+        let (min, max) = bounds(&mesh);
+        assert!(
+            min.abs_diff_eq(Vec3::new(-1.0, -0.25, -0.25), 1e-6),
+            "{min}"
+        );
+        assert!(max.abs_diff_eq(Vec3::new(1.0, 0.25, 0.25), 1e-6), "{max}");
+        assert!(position(&mesh, 2).abs_diff_eq(Vec3::new(-0.5, 0.0, -0.15), 1e-6));
+        assert_eq!(normal_of(&mesh, 0), Vec3::new(7.0, -3.0, 0.5));
+
+        let mut point = mesh_from(&[[3.0, 4.0, 5.0]; 3], &[0, 1, 2]);
+        fit_to_unit(&mut point);
+        assert!(point.vertices.iter().all(|v| v.position == [0.0; 3]));
+        let mut empty = Mesh::default();
+        fit_to_unit(&mut empty);
+        assert_eq!(empty, Mesh::default());
     }
 }
