@@ -1,0 +1,33 @@
+// vertextransform.vert — the course program's vertex shader, in Vulkan GLSL.
+//
+// gl_Position = CTM * vec4(Vertex, 1.0), exactly as in the course text. Lighting happens in
+// world space, so the shader also hands the fragment shader the world-space position
+// (Model * Vertex) and the world-space normal (NormalMatrix * Normal, where NormalMatrix is
+// the inverse transpose of the model matrix's upper 3x3, computed once per draw on the CPU).
+#version 450
+
+// The two per-draw mat4s live in push constants: written straight into the command buffer
+// with vkCmdPushConstants, no buffer or descriptor needed. Vulkan guarantees only 128 bytes
+// of push constants (lavapipe offers exactly that), which two mat4s fill.
+layout(push_constant, std430) uniform PerDraw {
+    mat4 CTM;   // offset  0: projection * view * model
+    mat4 Model; // offset 64: model -> world
+};
+
+// The normal matrix does not fit in 128 bytes too, so it comes from a small uniform buffer.
+// In std140 a mat3 is three vec3 columns, each padded to 16 bytes: 48 bytes.
+layout(set = 0, binding = 1, std140) uniform NormalTransform {
+    mat3 NormalMatrix; // offset 0: (M^-1)^T of mat3(Model)
+};
+
+layout(location = 0) in vec3 Vertex;
+layout(location = 1) in vec3 Normal;
+
+layout(location = 0) out vec3 WorldPosition;
+layout(location = 1) out vec3 WorldNormal;
+
+void main() {
+    gl_Position = CTM * vec4(Vertex, 1.0);
+    WorldPosition = vec3(Model * vec4(Vertex, 1.0));
+    WorldNormal = NormalMatrix * Normal;
+}
