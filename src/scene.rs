@@ -184,7 +184,7 @@ impl Default for Terms {
 }
 
 /// Which triangles are discarded before shading. Front faces are counter-clockwise.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum CullMode {
     /// Draw both sides.
     #[default]

@@ -1,0 +1,324 @@
+//! Command recording: the Phong draw, the barriers around it, and one-off submissions.
+//!
+//! Owns nothing long-lived except what [`OneTimeCommands`] creates and destroys within one
+//! call. [`record_draw`] is the single place the Phong draw is recorded; the offscreen
+//! renderer and the window both call it with their own target.
+
+use ash::vk;
+
+use crate::error::{Result, VkContext};
+use crate::vulkan::memory::subresource_range;
+use crate::vulkan::mesh::GpuMesh;
+
+/// Where a frame is drawn: a colour image and a depth image of the same size.
+#[derive(Clone, Copy, Debug)]
+pub struct DrawTarget {
+    /// The colour image (an offscreen image or a swapchain image).
+    pub color_image: vk::Image,
+    /// A view of it.
+    pub color_view: vk::ImageView,
+    /// The depth image.
+    pub depth_image: vk::Image,
+    /// A view of it.
+    pub depth_view: vk::ImageView,
+    /// Size of both.
+    pub extent: vk::Extent2D,
+}
+
+/// What a draw needs besides its target.
+#[derive(Clone, Copy)]
+pub struct DrawCall<'a> {
+    /// The graphics pipeline.
+    pub pipeline: vk::Pipeline,
+    /// Its layout (for the descriptor set and push constants).
+    pub pipeline_layout: vk::PipelineLayout,
+    /// The set holding the `PhongUniforms` buffer.
+    pub descriptor_set: vk::DescriptorSet,
+    /// The `PerDraw` push-constant bytes.
+    pub push_constants: &'a [u8],
+    /// The mesh.
+    pub mesh: &'a GpuMesh,
+    /// Clear colour, 0..1.
+    pub clear_color: [f32; 4],
+}
+
+/// Records: barriers into attachment layouts, clear, the indexed draw.
+///
+/// On return the colour image is in `COLOR_ATTACHMENT_OPTIMAL` with the colour writes not yet
+/// made visible; the caller adds the barrier for what comes next (copy or present).
+pub fn record_draw(device: &ash::Device, cmd: vk::CommandBuffer, target: &DrawTarget, draw: &DrawCall) {
+    // The previous contents are not needed (we clear), so the old layout is UNDEFINED. The
+    // colour barrier waits for earlier colour writes (the previous frame into the same image)
+    // and, for a swapchain image, for the acquire semaphore's wait at this same stage.
+    let barriers = [
+        image_barrier(
+            target.color_image,
+            vk::ImageAspectFlags::COLOR,
+            (vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT, vk::AccessFlags2::NONE),
+            (
+                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+                vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+            ),
+            (vk::ImageLayout::UNDEFINED, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL),
+        ),
+        image_barrier(
+            target.depth_image,
+            vk::ImageAspectFlags::DEPTH,
+            (
+                vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
+                vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
+            ),
+            (
+                vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS
+                    | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
+                vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ
+                    | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
+            ),
+            (vk::ImageLayout::UNDEFINED, vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL),
+        ),
+    ];
+    pipeline_barrier(device, cmd, &barriers);
+
+    let color_attachments = [vk::RenderingAttachmentInfo::default()
+        .image_view(target.color_view)
+        .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+        .load_op(vk::AttachmentLoadOp::CLEAR)
+        .store_op(vk::AttachmentStoreOp::STORE)
+        .clear_value(vk::ClearValue {
+            color: vk::ClearColorValue {
+                float32: draw.clear_color,
+            },
+        })];
+    let depth_attachment = vk::RenderingAttachmentInfo::default()
+        .image_view(target.depth_view)
+        .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+        .load_op(vk::AttachmentLoadOp::CLEAR)
+        // Depth is only needed during the draw: DONT_CARE lets the driver skip writing it out.
+        .store_op(vk::AttachmentStoreOp::DONT_CARE)
+        .clear_value(vk::ClearValue {
+            depth_stencil: vk::ClearDepthStencilValue {
+                depth: 1.0,
+                stencil: 0,
+            },
+        });
+    let area = vk::Rect2D::default().extent(target.extent);
+    let rendering = vk::RenderingInfo::default()
+        .render_area(area)
+        .layer_count(1)
+        .color_attachments(&color_attachments)
+        .depth_attachment(&depth_attachment);
+    // SAFETY: cmd is recording; every handle in `draw` and `target` is alive until the
+    // submission that executes cmd has finished (the caller waits on its fence).
+    unsafe {
+        device.cmd_begin_rendering(cmd, &rendering);
+        device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, draw.pipeline);
+        device.cmd_set_viewport(cmd, 0, &[flipped_viewport(target.extent)]);
+        device.cmd_set_scissor(cmd, 0, &[area]);
+        device.cmd_bind_descriptor_sets(
+            cmd,
+            vk::PipelineBindPoint::GRAPHICS,
+            draw.pipeline_layout,
+            0,
+            &[draw.descriptor_set],
+            &[],
+        );
+        device.cmd_push_constants(
+            cmd,
+            draw.pipeline_layout,
+            vk::ShaderStageFlags::VERTEX,
+            0,
+            draw.push_constants,
+        );
+        device.cmd_bind_vertex_buffers(cmd, 0, &[draw.mesh.vertices.buffer], &[0]);
+        device.cmd_bind_index_buffer(cmd, draw.mesh.indices.buffer, 0, vk::IndexType::UINT32);
+        device.cmd_draw_indexed(cmd, draw.mesh.index_count, 1, 0, 0, 0);
+        device.cmd_end_rendering(cmd);
+    }
+}
+
+/// A viewport of negative height, anchored at the bottom edge.
+///
+/// Vulkan's clip space has y pointing down, OpenGL's (and the course text's) up. Flipping
+/// the viewport (allowed since Vulkan 1.1) keeps the y-up convention for the matrices, and
+/// with it counter-clockwise front faces.
+pub fn flipped_viewport(extent: vk::Extent2D) -> vk::Viewport {
+    vk::Viewport {
+        x: 0.0,
+        y: extent.height as f32,
+        width: extent.width as f32,
+        height: -(extent.height as f32),
+        min_depth: 0.0,
+        max_depth: 1.0,
+    }
+}
+
+/// One image memory barrier: (stage, access) before → (stage, access) after, old → new layout.
+pub fn image_barrier(
+    image: vk::Image,
+    aspect: vk::ImageAspectFlags,
+    src: (vk::PipelineStageFlags2, vk::AccessFlags2),
+    dst: (vk::PipelineStageFlags2, vk::AccessFlags2),
+    layouts: (vk::ImageLayout, vk::ImageLayout),
+) -> vk::ImageMemoryBarrier2<'static> {
+    vk::ImageMemoryBarrier2::default()
+        .src_stage_mask(src.0)
+        .src_access_mask(src.1)
+        .dst_stage_mask(dst.0)
+        .dst_access_mask(dst.1)
+        .old_layout(layouts.0)
+        .new_layout(layouts.1)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .image(image)
+        .subresource_range(subresource_range(aspect))
+}
+
+/// Records `vkCmdPipelineBarrier2` with image barriers only.
+pub fn pipeline_barrier(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    barriers: &[vk::ImageMemoryBarrier2],
+) {
+    let dependency = vk::DependencyInfo::default().image_memory_barriers(barriers);
+    // SAFETY: cmd is recording; the images are alive.
+    unsafe { device.cmd_pipeline_barrier2(cmd, &dependency) };
+}
+
+/// Records a copy of a whole colour image (in `TRANSFER_SRC_OPTIMAL`) into a tightly packed
+/// buffer, and the barrier that makes the bytes visible to the host after the fence.
+pub fn record_readback(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    image: vk::Image,
+    extent: vk::Extent2D,
+    buffer: vk::Buffer,
+) {
+    let region = vk::BufferImageCopy::default()
+        // Row length and image height 0: rows are packed with no padding.
+        .image_subresource(
+            vk::ImageSubresourceLayers::default()
+                .aspect_mask(vk::ImageAspectFlags::COLOR)
+                .layer_count(1),
+        )
+        .image_extent(extent.into());
+    let to_host = vk::BufferMemoryBarrier2::default()
+        .src_stage_mask(vk::PipelineStageFlags2::COPY)
+        .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+        .dst_stage_mask(vk::PipelineStageFlags2::HOST)
+        .dst_access_mask(vk::AccessFlags2::HOST_READ)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .buffer(buffer)
+        .size(vk::WHOLE_SIZE);
+    let barriers = [to_host];
+    let dependency = vk::DependencyInfo::default().buffer_memory_barriers(&barriers);
+    // SAFETY: cmd is recording; image and buffer are alive and large enough.
+    unsafe {
+        device.cmd_copy_image_to_buffer(
+            cmd,
+            image,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            buffer,
+            &[region],
+        );
+        device.cmd_pipeline_barrier2(cmd, &dependency);
+    }
+}
+
+/// A command pool with one primary command buffer and a fence: record, submit, wait.
+pub struct OneTimeCommands {
+    /// The pool (RESET_COMMAND_BUFFER, so the buffer can be re-recorded).
+    pub pool: vk::CommandPool,
+    /// The command buffer.
+    pub cmd: vk::CommandBuffer,
+    /// Signalled when the last submission finished.
+    pub fence: vk::Fence,
+}
+
+impl OneTimeCommands {
+    /// Creates the pool, allocates the buffer, and creates the fence.
+    pub fn new(device: &ash::Device, queue_family: u32) -> Result<Self> {
+        let info = vk::CommandPoolCreateInfo::default()
+            // Lets us reset the one command buffer and record it again for every render.
+            .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER)
+            .queue_family_index(queue_family);
+        // SAFETY: a valid device and create-info.
+        let pool = unsafe { device.create_command_pool(&info, None) }.vk("vkCreateCommandPool")?;
+        let allocate = vk::CommandBufferAllocateInfo::default()
+            .command_pool(pool)
+            .level(vk::CommandBufferLevel::PRIMARY)
+            .command_buffer_count(1);
+        // SAFETY: the pool is alive.
+        let cmd = match unsafe { device.allocate_command_buffers(&allocate) } {
+            Ok(buffers) => buffers[0],
+            Err(result) => {
+                // SAFETY: nothing was allocated from it.
+                unsafe { device.destroy_command_pool(pool, None) };
+                return Err(crate::Error::Vulkan {
+                    call: "vkAllocateCommandBuffers",
+                    result,
+                });
+            }
+        };
+        // SAFETY: a valid device.
+        let fence = match unsafe { device.create_fence(&vk::FenceCreateInfo::default(), None) } {
+            Ok(fence) => fence,
+            Err(result) => {
+                // SAFETY: the buffer was never submitted.
+                unsafe { device.destroy_command_pool(pool, None) };
+                return Err(crate::Error::Vulkan {
+                    call: "vkCreateFence",
+                    result,
+                });
+            }
+        };
+        Ok(Self { pool, cmd, fence })
+    }
+
+    /// Resets the command buffer and begins recording it for a single submission.
+    pub fn begin(&self, device: &ash::Device) -> Result<vk::CommandBuffer> {
+        let info = vk::CommandBufferBeginInfo::default()
+            .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+        // SAFETY: the previous submission (if any) finished: `submit_and_wait` waited for it.
+        unsafe {
+            device
+                .reset_command_buffer(self.cmd, vk::CommandBufferResetFlags::empty())
+                .vk("vkResetCommandBuffer")?;
+            device
+                .begin_command_buffer(self.cmd, &info)
+                .vk("vkBeginCommandBuffer")?;
+        }
+        Ok(self.cmd)
+    }
+
+    /// Ends recording, submits to `queue`, and blocks until the GPU has finished.
+    pub fn submit_and_wait(&self, device: &ash::Device, queue: vk::Queue) -> Result<()> {
+        let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(self.cmd)];
+        let submit = vk::SubmitInfo2::default().command_buffer_infos(&buffers);
+        // SAFETY: cmd is recording; the fence is unsignalled (reset after every wait).
+        unsafe {
+            device.end_command_buffer(self.cmd).vk("vkEndCommandBuffer")?;
+            device
+                .queue_submit2(queue, &[submit], self.fence)
+                .vk("vkQueueSubmit2")?;
+            device
+                .wait_for_fences(&[self.fence], true, FENCE_TIMEOUT_NS)
+                .vk("vkWaitForFences")?;
+            device.reset_fences(&[self.fence]).vk("vkResetFences")?;
+        }
+        Ok(())
+    }
+
+    /// Destroys the fence and the pool (which frees its command buffer).
+    pub fn destroy(self, device: &ash::Device) {
+        // SAFETY: no submission is pending (every submit was waited for).
+        unsafe {
+            device.destroy_fence(self.fence, None);
+            device.destroy_command_pool(self.pool, None);
+        }
+    }
+}
+
+/// How long to wait for the GPU before giving up with `VK_TIMEOUT`: a hung driver becomes an
+/// error message instead of a hang. Generous: the slowest frame we draw takes well under 1 s.
+pub const FENCE_TIMEOUT_NS: u64 = 60_000_000_000;

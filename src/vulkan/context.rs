@@ -1,0 +1,148 @@
+//! The objects every renderer needs: instance, device, allocator.
+//!
+//! Owns: [`Instance`], [`Device`], the gpu-allocator `Allocator`. Destroyed by
+//! [`Context::destroy`] in strict reverse creation order: allocator (after every allocation
+//! was freed), device, instance (which destroys the debug messenger first).
+
+use std::mem::ManuallyDrop;
+use std::sync::Arc;
+
+use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
+
+use crate::error::{Error, Result};
+use crate::vulkan::device::{self, Device, DeviceInfo};
+use crate::vulkan::instance::{Instance, InstanceOptions, ValidationLog};
+
+/// How to set up Vulkan.
+#[derive(Clone, Debug, Default)]
+pub struct ContextOptions {
+    /// Enable the Khronos validation layer and count its errors.
+    pub validation: bool,
+    /// Also enable synchronization validation.
+    pub synchronization_validation: bool,
+    /// Use the device whose name contains this (case-insensitive).
+    pub device: Option<String>,
+}
+
+impl ContextOptions {
+    /// Options from the environment: `VKPHONG_VALIDATION=1` turns validation on,
+    /// `VKPHONG_SYNC_VALIDATION=1` adds synchronization validation, `VKPHONG_DEVICE=NAME`
+    /// picks a device.
+    pub fn from_env() -> Self {
+        let flag = |name| std::env::var(name).is_ok_and(|v| v == "1" || v == "true");
+        let synchronization_validation = flag("VKPHONG_SYNC_VALIDATION");
+        Self {
+            validation: flag("VKPHONG_VALIDATION") || synchronization_validation,
+            synchronization_validation,
+            device: std::env::var("VKPHONG_DEVICE").ok().filter(|s| !s.is_empty()),
+        }
+    }
+}
+
+/// What teardown found: the numbers a test asserts to be zero.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct TeardownReport {
+    /// Validation errors over the context's whole life, including those the layer reports
+    /// while the device and instance are destroyed (leaked objects).
+    pub validation_errors: usize,
+    /// Validation warnings, likewise.
+    pub validation_warnings: usize,
+    /// gpu-allocator allocations still alive when the allocator was destroyed.
+    pub leaked_allocations: usize,
+}
+
+/// Instance, device and allocator.
+pub struct Context {
+    /// The instance (and debug messenger).
+    pub instance: Instance,
+    /// The logical device and its queue.
+    pub device: Device,
+    /// Every buffer and image gets its memory here.
+    pub allocator: ManuallyDrop<Allocator>,
+}
+
+impl Context {
+    /// Creates instance, picks and creates the device, creates the allocator.
+    /// `surface_extensions` are the instance extensions a window needs (empty offscreen).
+    pub fn new(
+        options: &ContextOptions,
+        surface_extensions: &[*const std::ffi::c_char],
+    ) -> Result<Self> {
+        let instance = Instance::new(&InstanceOptions {
+            validation: options.validation,
+            synchronization_validation: options.synchronization_validation,
+            surface_extensions: surface_extensions.to_vec(),
+        })?;
+        match Self::with_instance(&instance, options, !surface_extensions.is_empty()) {
+            Ok((device, allocator)) => Ok(Self {
+                instance,
+                device,
+                allocator: ManuallyDrop::new(allocator),
+            }),
+            Err(error) => {
+                instance.destroy();
+                Err(error)
+            }
+        }
+    }
+
+    fn with_instance(
+        instance: &Instance,
+        options: &ContextOptions,
+        swapchain: bool,
+    ) -> Result<(Device, Allocator)> {
+        let devices = device::enumerate(&instance.instance)?;
+        if devices.is_empty() {
+            return Err(Error::NoDevice);
+        }
+        let info = device::pick_physical_device(&devices, options.device.as_deref())?;
+        let device = Device::new(&instance.instance, info, swapchain)?;
+        let allocator = Allocator::new(&AllocatorCreateDesc {
+            instance: instance.instance.clone(),
+            device: device.device.clone(),
+            physical_device: device.info.physical_device,
+            debug_settings: Default::default(),
+            buffer_device_address: false,
+            allocation_sizes: Default::default(),
+        });
+        match allocator {
+            Ok(allocator) => Ok((device, allocator)),
+            Err(error) => {
+                device.destroy();
+                Err(Error::Allocation(error))
+            }
+        }
+    }
+
+    /// The chosen device.
+    pub fn device_info(&self) -> &DeviceInfo {
+        &self.device.info
+    }
+
+    /// What the validation layer reported so far.
+    pub fn validation_log(&self) -> Arc<ValidationLog> {
+        self.instance.validation_log()
+    }
+
+    /// Waits for the GPU, then destroys allocator, device and instance, in that order.
+    /// Every buffer, image and other device object must already be destroyed.
+    pub fn destroy(mut self) -> TeardownReport {
+        // SAFETY: waiting is always allowed; errors here (device lost) leave nothing to wait for.
+        let _ = unsafe { self.device.device.device_wait_idle() };
+        let leaked_allocations = self
+            .allocator
+            .generate_report()
+            .allocations
+            .len();
+        // SAFETY: taken exactly once; `self` is consumed, so it is never used again.
+        drop(unsafe { ManuallyDrop::take(&mut self.allocator) });
+        let log = self.instance.validation_log();
+        self.device.destroy();
+        self.instance.destroy();
+        TeardownReport {
+            validation_errors: log.error_count(),
+            validation_warnings: log.warning_count(),
+            leaked_allocations,
+        }
+    }
+}

@@ -1,0 +1,208 @@
+//! Choosing a physical device and creating the logical device and its queue.
+//!
+//! Owns: `VkDevice` (and the `VkQueue` it hands out, which is not destroyed separately).
+//! Destroyed by [`Device::destroy`], after every object created from the device, and before
+//! the instance.
+
+use std::ffi::CStr;
+
+use ash::{khr, vk};
+
+use crate::error::{Error, Result, VkContext};
+
+/// What we know about a physical device, for choosing one and for `vkphong info`.
+#[derive(Clone, Debug)]
+pub struct DeviceInfo {
+    /// The handle (owned by the instance; never destroyed).
+    pub physical_device: vk::PhysicalDevice,
+    /// `deviceName`, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)".
+    pub name: String,
+    /// Discrete, integrated, virtual, CPU or other.
+    pub device_type: vk::PhysicalDeviceType,
+    /// The Vulkan version the device supports.
+    pub api_version: u32,
+    /// `driverName` and `driverInfo` (Vulkan 1.2 driver properties), e.g. "llvmpipe Mesa 22.3.6".
+    pub driver: String,
+    /// `maxImageDimension2D`: the largest render target side.
+    pub max_image_dimension_2d: u32,
+    /// `maxPushConstantsSize`: must hold our 128-byte [`crate::uniforms::PerDraw`].
+    pub max_push_constants_size: u32,
+    /// `timestampPeriod`: nanoseconds per timestamp tick.
+    pub timestamp_period: f32,
+    /// A queue family that supports graphics, if any.
+    pub graphics_queue_family: Option<u32>,
+    /// Why the renderer cannot use this device, if it cannot.
+    pub unsupported: Option<String>,
+}
+
+impl DeviceInfo {
+    /// A short human-readable type name.
+    pub fn type_name(&self) -> &'static str {
+        match self.device_type {
+            vk::PhysicalDeviceType::DISCRETE_GPU => "discrete GPU",
+            vk::PhysicalDeviceType::INTEGRATED_GPU => "integrated GPU",
+            vk::PhysicalDeviceType::VIRTUAL_GPU => "virtual GPU",
+            vk::PhysicalDeviceType::CPU => "CPU",
+            _ => "other",
+        }
+    }
+
+    /// Preference when no device is named: discrete > integrated > virtual > CPU > other.
+    fn rank(&self) -> u32 {
+        match self.device_type {
+            vk::PhysicalDeviceType::DISCRETE_GPU => 4,
+            vk::PhysicalDeviceType::INTEGRATED_GPU => 3,
+            vk::PhysicalDeviceType::VIRTUAL_GPU => 2,
+            vk::PhysicalDeviceType::CPU => 1,
+            _ => 0,
+        }
+    }
+}
+
+/// The push-constant bytes the vertex shader needs.
+const PUSH_CONSTANT_BYTES: u32 = std::mem::size_of::<crate::uniforms::PerDraw>() as u32;
+
+/// Lists every physical device with the properties we care about.
+pub fn enumerate(instance: &ash::Instance) -> Result<Vec<DeviceInfo>> {
+    // SAFETY: the instance is alive for the call.
+    let devices =
+        unsafe { instance.enumerate_physical_devices() }.vk("vkEnumeratePhysicalDevices")?;
+    Ok(devices.into_iter().map(|pd| describe(instance, pd)).collect())
+}
+
+fn describe(instance: &ash::Instance, physical_device: vk::PhysicalDevice) -> DeviceInfo {
+    let mut driver = vk::PhysicalDeviceDriverProperties::default();
+    let mut properties = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
+    let mut features13 = vk::PhysicalDeviceVulkan13Features::default();
+    let mut features = vk::PhysicalDeviceFeatures2::default().push_next(&mut features13);
+    // SAFETY: physical_device came from this instance; the out-structs are well formed.
+    let families = unsafe {
+        instance.get_physical_device_properties2(physical_device, &mut properties);
+        instance.get_physical_device_features2(physical_device, &mut features);
+        instance.get_physical_device_queue_family_properties(physical_device)
+    };
+    let p = properties.properties;
+    let limits = p.limits;
+    let graphics_queue_family = families
+        .iter()
+        .position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS))
+        .map(|i| i as u32);
+    let unsupported = if graphics_queue_family.is_none() {
+        Some("no graphics queue".to_string())
+    } else if p.api_version < vk::API_VERSION_1_3 {
+        Some("needs Vulkan 1.3 (dynamic rendering, synchronization2)".to_string())
+    } else if features13.dynamic_rendering == vk::FALSE || features13.synchronization2 == vk::FALSE
+    {
+        Some("no dynamicRendering / synchronization2".to_string())
+    } else if limits.max_push_constants_size < PUSH_CONSTANT_BYTES {
+        Some(format!(
+            "maxPushConstantsSize {} < {PUSH_CONSTANT_BYTES}",
+            limits.max_push_constants_size
+        ))
+    } else {
+        None
+    };
+    let text = |s: &[std::ffi::c_char]| {
+        // SAFETY: the driver fills these arrays with NUL-terminated strings.
+        unsafe { CStr::from_ptr(s.as_ptr()) }.to_string_lossy().into_owned()
+    };
+    DeviceInfo {
+        physical_device,
+        name: text(&p.device_name),
+        device_type: p.device_type,
+        api_version: p.api_version,
+        driver: format!("{} {}", text(&driver.driver_name), text(&driver.driver_info)),
+        max_image_dimension_2d: limits.max_image_dimension2_d,
+        max_push_constants_size: limits.max_push_constants_size,
+        timestamp_period: limits.timestamp_period,
+        graphics_queue_family,
+        unsupported,
+    }
+}
+
+/// Picks the device to use: the one whose name contains `wanted` (case-insensitive), else the
+/// best-ranked supported one.
+pub fn pick_physical_device(devices: &[DeviceInfo], wanted: Option<&str>) -> Result<DeviceInfo> {
+    if let Some(wanted) = wanted {
+        let needle = wanted.to_lowercase();
+        let found = devices
+            .iter()
+            .find(|d| d.name.to_lowercase().contains(&needle))
+            .ok_or_else(|| Error::DeviceNotFound {
+                wanted: wanted.to_string(),
+                available: devices
+                    .iter()
+                    .map(|d| d.name.clone())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })?;
+        return match &found.unsupported {
+            Some(reason) => Err(Error::Unsupported {
+                device: found.name.clone(),
+                reason: reason.clone(),
+            }),
+            None => Ok(found.clone()),
+        };
+    }
+    devices
+        .iter()
+        .filter(|d| d.unsupported.is_none())
+        .max_by_key(|d| d.rank())
+        .cloned()
+        .ok_or(Error::NoDevice)
+}
+
+/// The logical device and the one queue we submit to.
+pub struct Device {
+    /// The `VkDevice` and its function table.
+    pub device: ash::Device,
+    /// The graphics queue (also used for transfers and presentation).
+    pub queue: vk::Queue,
+    /// The queue family of `queue`.
+    pub queue_family: u32,
+    /// The chosen physical device.
+    pub info: DeviceInfo,
+}
+
+impl Device {
+    /// Creates a device with one graphics queue and the Vulkan 1.3 features we use.
+    /// `swapchain` enables `VK_KHR_swapchain` for the window.
+    pub fn new(instance: &ash::Instance, info: DeviceInfo, swapchain: bool) -> Result<Self> {
+        let queue_family = info.graphics_queue_family.ok_or(Error::NoDevice)?;
+        let priorities = [1.0];
+        let queue_infos = [vk::DeviceQueueCreateInfo::default()
+            .queue_family_index(queue_family)
+            .queue_priorities(&priorities)];
+        // Dynamic rendering: draw into image views directly, without VkRenderPass and
+        // VkFramebuffer objects. synchronization2: the clearer vkCmdPipelineBarrier2.
+        let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
+            .dynamic_rendering(true)
+            .synchronization2(true);
+        let extensions = if swapchain {
+            vec![khr::swapchain::NAME.as_ptr()]
+        } else {
+            Vec::new()
+        };
+        let create_info = vk::DeviceCreateInfo::default()
+            .queue_create_infos(&queue_infos)
+            .enabled_extension_names(&extensions)
+            .push_next(&mut features13);
+        // SAFETY: the physical device belongs to `instance`; the create-info points at locals.
+        let device = unsafe { instance.create_device(info.physical_device, &create_info, None) }
+            .vk("vkCreateDevice")?;
+        // SAFETY: the family and index 0 were requested in create_info.
+        let queue = unsafe { device.get_device_queue(queue_family, 0) };
+        Ok(Self {
+            device,
+            queue,
+            queue_family,
+            info,
+        })
+    }
+
+    /// Destroys the device. Every object created from it must already be destroyed.
+    pub fn destroy(self) {
+        // SAFETY: the caller destroyed every child object and waited for the queue.
+        unsafe { self.device.destroy_device(None) };
+    }
+}

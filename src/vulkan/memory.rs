@@ -1,0 +1,214 @@
+//! Buffers and images whose memory comes from gpu-allocator.
+//!
+//! Owns: one `VkBuffer` or `VkImage` (+ `VkImageView`) and its `Allocation` each. Destroyed by
+//! their `destroy(self, …)` methods, which take the object by value so it cannot be used
+//! afterwards: the view first, then the image or buffer, then its memory goes back to the
+//! allocator. The allocator itself is destroyed after every allocation was freed.
+
+use ash::vk;
+use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme, Allocator};
+use gpu_allocator::MemoryLocation;
+
+use crate::error::{Error, Result, VkContext};
+
+/// A buffer and its memory.
+pub struct Buffer {
+    /// The `VkBuffer`.
+    pub buffer: vk::Buffer,
+    /// Its memory; host-visible ones are persistently mapped by gpu-allocator.
+    pub allocation: Allocation,
+    /// Size in bytes.
+    pub size: vk::DeviceSize,
+}
+
+impl Buffer {
+    /// Creates a buffer of `size` bytes and binds memory from `location`:
+    /// `GpuOnly` for vertex/index data, `CpuToGpu` for staging and uniforms, `GpuToCpu` for
+    /// readback.
+    pub fn new(
+        device: &ash::Device,
+        allocator: &mut Allocator,
+        name: &str,
+        size: vk::DeviceSize,
+        usage: vk::BufferUsageFlags,
+        location: MemoryLocation,
+    ) -> Result<Self> {
+        let info = vk::BufferCreateInfo::default()
+            .size(size)
+            .usage(usage)
+            // Only the graphics queue family touches it, so no ownership transfers are needed.
+            .sharing_mode(vk::SharingMode::EXCLUSIVE);
+        // SAFETY: a valid device and create-info.
+        let buffer = unsafe { device.create_buffer(&info, None) }.vk("vkCreateBuffer")?;
+        // SAFETY: the buffer was just created from this device.
+        let requirements = unsafe { device.get_buffer_memory_requirements(buffer) };
+        let allocation = allocator.allocate(&AllocationCreateDesc {
+            name,
+            requirements,
+            location,
+            linear: true,
+            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+        });
+        let allocation = match allocation {
+            Ok(allocation) => allocation,
+            Err(error) => {
+                // SAFETY: never bound or used.
+                unsafe { device.destroy_buffer(buffer, None) };
+                return Err(Error::Allocation(error));
+            }
+        };
+        // SAFETY: memory and offset come from an allocation made for these requirements.
+        let bound =
+            unsafe { device.bind_buffer_memory(buffer, allocation.memory(), allocation.offset()) };
+        let buffer = Self {
+            buffer,
+            allocation,
+            size,
+        };
+        if let Err(result) = bound {
+            buffer.destroy(device, allocator);
+            return Err(Error::Vulkan {
+                call: "vkBindBufferMemory",
+                result,
+            });
+        }
+        Ok(buffer)
+    }
+
+    /// The mapped bytes of a host-visible buffer.
+    pub fn mapped(&self) -> Result<&[u8]> {
+        self.allocation
+            .mapped_slice()
+            .ok_or_else(|| Error::InvalidInput("buffer is not host-visible".to_string()))
+    }
+
+    /// Copies `bytes` to the start of a host-visible buffer.
+    pub fn write(&mut self, bytes: &[u8]) -> Result<()> {
+        let mapped = self
+            .allocation
+            .mapped_slice_mut()
+            .ok_or_else(|| Error::InvalidInput("buffer is not host-visible".to_string()))?;
+        mapped[..bytes.len()].copy_from_slice(bytes);
+        Ok(())
+    }
+
+    /// Destroys the buffer and returns its memory to the allocator.
+    pub fn destroy(self, device: &ash::Device, allocator: &mut Allocator) {
+        // SAFETY: the caller guarantees the GPU no longer uses the buffer.
+        unsafe { device.destroy_buffer(self.buffer, None) };
+        // Freeing only fails for an allocation from another allocator, a bug we'd want to see.
+        if let Err(error) = allocator.free(self.allocation) {
+            log::error!("freeing buffer memory failed: {error}");
+        }
+    }
+}
+
+/// A 2D image, its memory and one view of it.
+pub struct Image {
+    /// The `VkImage`.
+    pub image: vk::Image,
+    /// A view of the whole image (what attachments bind).
+    pub view: vk::ImageView,
+    /// Its memory.
+    pub allocation: Allocation,
+    /// The pixel format.
+    pub format: vk::Format,
+    /// Width and height.
+    pub extent: vk::Extent2D,
+}
+
+impl Image {
+    /// Creates a `GpuOnly` 2D image with one mip level and a view of it.
+    pub fn new(
+        device: &ash::Device,
+        allocator: &mut Allocator,
+        name: &str,
+        extent: vk::Extent2D,
+        format: vk::Format,
+        usage: vk::ImageUsageFlags,
+        aspect: vk::ImageAspectFlags,
+    ) -> Result<Self> {
+        let info = vk::ImageCreateInfo::default()
+            .image_type(vk::ImageType::TYPE_2D)
+            .format(format)
+            .extent(extent.into())
+            .mip_levels(1)
+            .array_layers(1)
+            .samples(vk::SampleCountFlags::TYPE_1)
+            // OPTIMAL: the driver picks the memory layout; we only reach the pixels through
+            // copies, never through a mapped pointer.
+            .tiling(vk::ImageTiling::OPTIMAL)
+            .usage(usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .initial_layout(vk::ImageLayout::UNDEFINED);
+        // SAFETY: a valid device and create-info.
+        let image = unsafe { device.create_image(&info, None) }.vk("vkCreateImage")?;
+        // SAFETY: the image was just created from this device.
+        let requirements = unsafe { device.get_image_memory_requirements(image) };
+        let allocation = match allocator.allocate(&AllocationCreateDesc {
+            name,
+            requirements,
+            location: MemoryLocation::GpuOnly,
+            linear: false,
+            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+        }) {
+            Ok(allocation) => allocation,
+            Err(error) => {
+                // SAFETY: never bound or used.
+                unsafe { device.destroy_image(image, None) };
+                return Err(Error::Allocation(error));
+            }
+        };
+        let fail = |allocator: &mut Allocator, allocation, call, result| {
+            // SAFETY: never used by the GPU.
+            unsafe { device.destroy_image(image, None) };
+            if let Err(error) = allocator.free(allocation) {
+                log::error!("freeing image memory failed: {error}");
+            }
+            Error::Vulkan { call, result }
+        };
+        // SAFETY: memory and offset come from an allocation made for these requirements.
+        let bound =
+            unsafe { device.bind_image_memory(image, allocation.memory(), allocation.offset()) };
+        if let Err(result) = bound {
+            return Err(fail(allocator, allocation, "vkBindImageMemory", result));
+        }
+        let view_info = vk::ImageViewCreateInfo::default()
+            .image(image)
+            .view_type(vk::ImageViewType::TYPE_2D)
+            .format(format)
+            .subresource_range(subresource_range(aspect));
+        // SAFETY: the image is bound to memory and outlives the view.
+        let view = match unsafe { device.create_image_view(&view_info, None) } {
+            Ok(view) => view,
+            Err(result) => return Err(fail(allocator, allocation, "vkCreateImageView", result)),
+        };
+        Ok(Self {
+            image,
+            view,
+            allocation,
+            format,
+            extent,
+        })
+    }
+
+    /// Destroys the view, then the image, then returns its memory.
+    pub fn destroy(self, device: &ash::Device, allocator: &mut Allocator) {
+        // SAFETY: the caller guarantees the GPU no longer uses the image.
+        unsafe {
+            device.destroy_image_view(self.view, None);
+            device.destroy_image(self.image, None);
+        }
+        if let Err(error) = allocator.free(self.allocation) {
+            log::error!("freeing image memory failed: {error}");
+        }
+    }
+}
+
+/// The whole of a single-mip, single-layer image.
+pub fn subresource_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
+    vk::ImageSubresourceRange::default()
+        .aspect_mask(aspect)
+        .level_count(1)
+        .layer_count(1)
+}

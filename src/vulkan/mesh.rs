@@ -1,0 +1,139 @@
+//! A mesh on the GPU: vertex and index buffers, filled through a staging buffer.
+//!
+//! Owns: two `GpuOnly` buffers. Destroyed by [`GpuMesh::destroy`]. The staging buffer lives
+//! only during [`GpuMesh::upload`].
+
+use ash::vk;
+use gpu_allocator::vulkan::Allocator;
+use gpu_allocator::MemoryLocation;
+
+use crate::error::Result;
+use crate::mesh::Mesh;
+use crate::vulkan::commands::OneTimeCommands;
+use crate::vulkan::memory::Buffer;
+
+/// Vertex and index buffers of one mesh.
+pub struct GpuMesh {
+    /// Interleaved [`crate::Vertex`] data.
+    pub vertices: Buffer,
+    /// 32-bit indices.
+    pub indices: Buffer,
+    /// Number of indices to draw.
+    pub index_count: u32,
+}
+
+impl GpuMesh {
+    /// Uploads `mesh`: copy into a host-visible staging buffer, then a GPU copy into
+    /// device-local buffers. On a discrete GPU device-local memory is not host-visible, so
+    /// this is the path real hardware needs (on lavapipe both are the same memory).
+    pub fn upload(
+        device: &ash::Device,
+        allocator: &mut Allocator,
+        commands: &OneTimeCommands,
+        queue: vk::Queue,
+        mesh: &Mesh,
+    ) -> Result<Self> {
+        let vertex_bytes: &[u8] = bytemuck::cast_slice(&mesh.vertices);
+        let index_bytes: &[u8] = bytemuck::cast_slice(&mesh.indices);
+        let total = (vertex_bytes.len() + index_bytes.len()) as vk::DeviceSize;
+
+        let mut staging = Buffer::new(
+            device,
+            allocator,
+            "mesh staging",
+            total,
+            vk::BufferUsageFlags::TRANSFER_SRC,
+            MemoryLocation::CpuToGpu,
+        )?;
+        let result = staging
+            .write(&[vertex_bytes, index_bytes].concat())
+            .and_then(|()| {
+                Self::copy_from_staging(
+                    device,
+                    allocator,
+                    commands,
+                    queue,
+                    &staging,
+                    vertex_bytes.len(),
+                    index_bytes.len(),
+                )
+            });
+        staging.destroy(device, allocator);
+        let (vertices, indices) = result?;
+        Ok(Self {
+            vertices,
+            indices,
+            index_count: mesh.indices.len() as u32,
+        })
+    }
+
+    fn copy_from_staging(
+        device: &ash::Device,
+        allocator: &mut Allocator,
+        commands: &OneTimeCommands,
+        queue: vk::Queue,
+        staging: &Buffer,
+        vertex_len: usize,
+        index_len: usize,
+    ) -> Result<(Buffer, Buffer)> {
+        let vertices = Buffer::new(
+            device,
+            allocator,
+            "vertices",
+            vertex_len as vk::DeviceSize,
+            vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuOnly,
+        )?;
+        let indices = match Buffer::new(
+            device,
+            allocator,
+            "indices",
+            index_len as vk::DeviceSize,
+            vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuOnly,
+        ) {
+            Ok(indices) => indices,
+            Err(error) => {
+                vertices.destroy(device, allocator);
+                return Err(error);
+            }
+        };
+        let copied = commands.begin(device).and_then(|cmd| {
+            let vertex_region = vk::BufferCopy::default().size(vertex_len as u64);
+            let index_region = vk::BufferCopy::default()
+                .src_offset(vertex_len as u64)
+                .size(index_len as u64);
+            // A barrier's second scope reaches commands in later submissions too: every
+            // future draw's vertex and index fetch sees the copied bytes.
+            let barriers = [vk::MemoryBarrier2::default()
+                .src_stage_mask(vk::PipelineStageFlags2::COPY)
+                .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+                .dst_stage_mask(vk::PipelineStageFlags2::VERTEX_INPUT)
+                .dst_access_mask(
+                    vk::AccessFlags2::VERTEX_ATTRIBUTE_READ | vk::AccessFlags2::INDEX_READ,
+                )];
+            let dependency = vk::DependencyInfo::default().memory_barriers(&barriers);
+            // SAFETY: cmd is recording; the buffers are alive and large enough.
+            unsafe {
+                device.cmd_copy_buffer(cmd, staging.buffer, vertices.buffer, &[vertex_region]);
+                device.cmd_copy_buffer(cmd, staging.buffer, indices.buffer, &[index_region]);
+                device.cmd_pipeline_barrier2(cmd, &dependency);
+            }
+            commands.submit_and_wait(device, queue)
+        });
+        match copied {
+            Ok(()) => Ok((vertices, indices)),
+            Err(error) => {
+                vertices.destroy(device, allocator);
+                indices.destroy(device, allocator);
+                Err(error)
+            }
+        }
+    }
+
+    /// Destroys both buffers.
+    pub fn destroy(self, device: &ash::Device, allocator: &mut Allocator) {
+        self.vertices.destroy(device, allocator);
+        self.indices.destroy(device, allocator);
+    }
+}

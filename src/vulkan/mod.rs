@@ -1,0 +1,23 @@
+//! The explicit Vulkan layer, one concept per module.
+//!
+//! | module | owns |
+//! |---|---|
+//! | [`instance`] | `VkInstance`, `VkDebugUtilsMessengerEXT` |
+//! | [`device`] | physical-device choice, `VkDevice`, `VkQueue` |
+//! | [`context`] | instance + device + gpu-allocator `Allocator` |
+//! | [`memory`] | `VkBuffer`, `VkImage`, `VkImageView` and their allocations |
+//! | [`mesh`] | vertex and index buffers, staged upload |
+//! | [`pipeline`] | shader modules, `VkDescriptorSetLayout`, `VkPipelineLayout`, `VkPipeline` |
+//! | [`shading`] | pipelines by key, uniform buffers, `VkDescriptorPool`, `VkDescriptorSet` |
+//! | [`target`] | offscreen colour + depth images, readback buffer |
+//! | [`commands`] | `VkCommandPool`, `VkCommandBuffer`, `VkFence`; recording the draw |
+
+pub mod commands;
+pub mod context;
+pub mod device;
+pub mod instance;
+pub mod memory;
+pub mod mesh;
+pub mod pipeline;
+pub mod shading;
+pub mod target;

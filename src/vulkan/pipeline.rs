@@ -1,0 +1,253 @@
+//! Shader modules, the pipeline layout, and the graphics pipelines.
+//!
+//! Owns: `VkDescriptorSetLayout`, `VkPipelineLayout` ([`PhongLayout`]) and `VkPipeline`s
+//! ([`Pipeline`]). Shader modules live only while a pipeline is being created. Destroyed by
+//! their `destroy(self, …)`: every pipeline before the layout it was made with.
+
+use std::mem::{offset_of, size_of};
+
+use ash::vk;
+
+use crate::error::{Result, VkContext};
+use crate::mesh::Vertex;
+use crate::scene::CullMode;
+use crate::shaders::{self, Shading};
+use crate::uniforms::PerDraw;
+
+/// Depth format of every target: 32-bit float, universally supported for depth attachments.
+pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+
+/// The interface between the shaders and the rest of the program: uniform buffers at set 0,
+/// binding 0 (`PhongUniforms`, fragment stage) and binding 1 (`NormalTransform`, vertex
+/// stage), and [`PerDraw`] push constants (vertex stage).
+pub struct PhongLayout {
+    /// Describes binding 0: the `PhongUniforms` block.
+    pub descriptor_set_layout: vk::DescriptorSetLayout,
+    /// The descriptor set layout plus the push-constant range.
+    pub pipeline_layout: vk::PipelineLayout,
+}
+
+impl PhongLayout {
+    /// Creates the descriptor set layout and the pipeline layout.
+    pub fn new(device: &ash::Device) -> Result<Self> {
+        let bindings = [
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(0)
+                .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+                .descriptor_count(1)
+                // `PhongUniforms`: only the fragment shader reads it.
+                .stage_flags(vk::ShaderStageFlags::FRAGMENT),
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(1)
+                .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+                .descriptor_count(1)
+                // `NormalTransform`: only the vertex shader reads it.
+                .stage_flags(vk::ShaderStageFlags::VERTEX),
+        ];
+        let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
+        // SAFETY: a valid device and create-info.
+        let descriptor_set_layout = unsafe { device.create_descriptor_set_layout(&info, None) }
+            .vk("vkCreateDescriptorSetLayout")?;
+
+        let push_constant_ranges = [vk::PushConstantRange::default()
+            .stage_flags(vk::ShaderStageFlags::VERTEX)
+            .offset(0)
+            .size(size_of::<PerDraw>() as u32)];
+        let set_layouts = [descriptor_set_layout];
+        let info = vk::PipelineLayoutCreateInfo::default()
+            .set_layouts(&set_layouts)
+            .push_constant_ranges(&push_constant_ranges);
+        // SAFETY: the descriptor set layout is alive.
+        let pipeline_layout = match unsafe { device.create_pipeline_layout(&info, None) } {
+            Ok(layout) => layout,
+            Err(result) => {
+                // SAFETY: not used by anything yet.
+                unsafe { device.destroy_descriptor_set_layout(descriptor_set_layout, None) };
+                return Err(crate::Error::Vulkan {
+                    call: "vkCreatePipelineLayout",
+                    result,
+                });
+            }
+        };
+        Ok(Self {
+            descriptor_set_layout,
+            pipeline_layout,
+        })
+    }
+
+    /// Destroys the pipeline layout and the descriptor set layout.
+    pub fn destroy(self, device: &ash::Device) {
+        // SAFETY: every pipeline made with this layout has been destroyed.
+        unsafe {
+            device.destroy_pipeline_layout(self.pipeline_layout, None);
+            device.destroy_descriptor_set_layout(self.descriptor_set_layout, None);
+        }
+    }
+}
+
+/// What distinguishes one pipeline from another. Everything else is fixed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct PipelineKey {
+    /// Which fragment shader.
+    pub shading: Shading,
+    /// Back-face culling on or off.
+    pub cull: CullMode,
+    /// The colour attachment's format (R8G8B8A8 offscreen, the swapchain's in a window).
+    pub color_format: vk::Format,
+}
+
+/// A graphics pipeline.
+pub struct Pipeline {
+    /// The `VkPipeline`.
+    pub pipeline: vk::Pipeline,
+}
+
+impl Pipeline {
+    /// Builds the graphics pipeline for `key` with `layout`.
+    pub fn new(device: &ash::Device, layout: &PhongLayout, key: PipelineKey) -> Result<Self> {
+        let vertex = ShaderModule::new(device, shaders::VERTEXTRANSFORM_VERT)?;
+        let fragment = match ShaderModule::new(device, key.shading.fragment_spirv()) {
+            Ok(module) => module,
+            Err(error) => {
+                vertex.destroy(device);
+                return Err(error);
+            }
+        };
+        let pipeline = create_pipeline(device, layout, key, vertex.module, fragment.module);
+        // Shader modules are only needed while the pipeline is being created.
+        vertex.destroy(device);
+        fragment.destroy(device);
+        Ok(Self {
+            pipeline: pipeline?,
+        })
+    }
+
+    /// Destroys the pipeline.
+    pub fn destroy(self, device: &ash::Device) {
+        // SAFETY: no command buffer that uses it is pending.
+        unsafe { device.destroy_pipeline(self.pipeline, None) };
+    }
+}
+
+fn create_pipeline(
+    device: &ash::Device,
+    layout: &PhongLayout,
+    key: PipelineKey,
+    vertex: vk::ShaderModule,
+    fragment: vk::ShaderModule,
+) -> Result<vk::Pipeline> {
+    let stages = [
+        vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::VERTEX)
+            .module(vertex)
+            .name(c"main"),
+        vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::FRAGMENT)
+            .module(fragment)
+            .name(c"main"),
+    ];
+    // One interleaved vertex buffer: position then normal, 24 bytes per vertex.
+    let bindings = [vk::VertexInputBindingDescription::default()
+        .binding(0)
+        .stride(size_of::<Vertex>() as u32)
+        .input_rate(vk::VertexInputRate::VERTEX)];
+    let attributes = [
+        vk::VertexInputAttributeDescription::default()
+            .location(0) // `Vertex`
+            .binding(0)
+            .format(vk::Format::R32G32B32_SFLOAT)
+            .offset(offset_of!(Vertex, position) as u32),
+        vk::VertexInputAttributeDescription::default()
+            .location(1) // `Normal`
+            .binding(0)
+            .format(vk::Format::R32G32B32_SFLOAT)
+            .offset(offset_of!(Vertex, normal) as u32),
+    ];
+    let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
+        .vertex_binding_descriptions(&bindings)
+        .vertex_attribute_descriptions(&attributes);
+    let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
+        .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+    // Viewport and scissor are dynamic state, set per draw, so one pipeline serves every
+    // target size (and survives window resizes).
+    let viewport = vk::PipelineViewportStateCreateInfo::default()
+        .viewport_count(1)
+        .scissor_count(1);
+    let rasterization = vk::PipelineRasterizationStateCreateInfo::default()
+        .polygon_mode(vk::PolygonMode::FILL)
+        .cull_mode(match key.cull {
+            CullMode::None => vk::CullModeFlags::NONE,
+            CullMode::Back => vk::CullModeFlags::BACK,
+        })
+        // With the negative-height viewport (see `commands::set_viewport`), counter-clockwise
+        // means what it means in OpenGL and in the course text.
+        .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+        .line_width(1.0);
+    let multisample = vk::PipelineMultisampleStateCreateInfo::default()
+        .rasterization_samples(vk::SampleCountFlags::TYPE_1);
+    let depth_stencil = vk::PipelineDepthStencilStateCreateInfo::default()
+        .depth_test_enable(true)
+        .depth_write_enable(true)
+        // Depth is cleared to 1.0 (far); a fragment is kept when it is strictly nearer.
+        .depth_compare_op(vk::CompareOp::LESS);
+    let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
+        .blend_enable(false)
+        .color_write_mask(vk::ColorComponentFlags::RGBA)];
+    let color_blend =
+        vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
+    let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+    let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+    // Dynamic rendering: instead of a VkRenderPass, the pipeline states the formats of the
+    // attachments it will draw into.
+    let color_formats = [key.color_format];
+    let mut rendering = vk::PipelineRenderingCreateInfo::default()
+        .color_attachment_formats(&color_formats)
+        .depth_attachment_format(DEPTH_FORMAT);
+    let info = vk::GraphicsPipelineCreateInfo::default()
+        .stages(&stages)
+        .vertex_input_state(&vertex_input)
+        .input_assembly_state(&input_assembly)
+        .viewport_state(&viewport)
+        .rasterization_state(&rasterization)
+        .multisample_state(&multisample)
+        .depth_stencil_state(&depth_stencil)
+        .color_blend_state(&color_blend)
+        .dynamic_state(&dynamic)
+        .layout(layout.pipeline_layout)
+        .push_next(&mut rendering);
+    // SAFETY: all referenced objects are alive; the create-info points at locals.
+    let pipelines = unsafe {
+        device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None)
+    };
+    match pipelines {
+        Ok(pipelines) => Ok(pipelines[0]),
+        Err((_, result)) => Err(crate::Error::Vulkan {
+            call: "vkCreateGraphicsPipelines",
+            result,
+        }),
+    }
+}
+
+/// A `VkShaderModule`: SPIR-V handed to the driver.
+struct ShaderModule {
+    module: vk::ShaderModule,
+}
+
+impl ShaderModule {
+    fn new(device: &ash::Device, spirv: &[u8]) -> Result<Self> {
+        let words = shaders::words(spirv).map_err(|source| crate::Error::Io {
+            path: "embedded SPIR-V".to_string(),
+            source,
+        })?;
+        let info = vk::ShaderModuleCreateInfo::default().code(&words);
+        // SAFETY: `words` is SPIR-V produced by glslang at build time.
+        let module =
+            unsafe { device.create_shader_module(&info, None) }.vk("vkCreateShaderModule")?;
+        Ok(Self { module })
+    }
+
+    fn destroy(self, device: &ash::Device) {
+        // SAFETY: the pipelines made from it no longer need it.
+        unsafe { device.destroy_shader_module(self.module, None) };
+    }
+}

@@ -1,0 +1,178 @@
+//! Everything the Phong draw binds: pipeline layout, pipelines, uniform buffers, descriptors.
+//!
+//! Owns: a [`PhongLayout`], the [`Pipeline`]s made so far (one per [`PipelineKey`], created on
+//! first use), a `VkDescriptorPool` and, per frame in flight, two uniform [`Buffer`]s and the
+//! `VkDescriptorSet` that points at them. Destroyed by [`Shading::destroy`]: pipelines, then the
+//! layout, then the pool (which frees its sets), then the buffers.
+
+use std::collections::HashMap;
+
+use ash::vk;
+use gpu_allocator::vulkan::Allocator;
+use gpu_allocator::MemoryLocation;
+
+use crate::error::Result;
+use std::mem::size_of;
+
+use crate::scene::Scene;
+use crate::uniforms::{NormalTransform, PhongUniforms};
+use crate::vulkan::memory::Buffer;
+use crate::vulkan::pipeline::{PhongLayout, Pipeline, PipelineKey};
+
+/// The uniform buffers of one frame in flight and the descriptor set that points at them.
+/// Both buffers are host-visible (`CpuToGpu`), persistently mapped: written with a memcpy.
+pub struct FrameUniforms {
+    /// [`PhongUniforms`], binding 0.
+    pub phong: Buffer,
+    /// [`NormalTransform`], binding 1.
+    pub normal_transform: Buffer,
+    /// Set 0.
+    pub descriptor_set: vk::DescriptorSet,
+}
+
+/// Layout, pipelines and uniform buffers for the Phong draw.
+pub struct Shading {
+    /// The pipeline layout shared by every pipeline.
+    pub layout: PhongLayout,
+    pipelines: HashMap<PipelineKey, Pipeline>,
+    descriptor_pool: vk::DescriptorPool,
+    /// One per frame in flight (one offscreen).
+    pub frames: Vec<FrameUniforms>,
+}
+
+impl Shading {
+    /// Creates the layout, a descriptor pool, and `frame_count` uniform buffers with sets.
+    pub fn new(device: &ash::Device, allocator: &mut Allocator, frame_count: usize) -> Result<Self> {
+        let layout = PhongLayout::new(device)?;
+        let pool_sizes = [vk::DescriptorPoolSize::default()
+            .ty(vk::DescriptorType::UNIFORM_BUFFER)
+            .descriptor_count(2 * frame_count as u32)];
+        let info = vk::DescriptorPoolCreateInfo::default()
+            .max_sets(frame_count as u32)
+            .pool_sizes(&pool_sizes);
+        // SAFETY: a valid device and create-info.
+        let descriptor_pool = match unsafe { device.create_descriptor_pool(&info, None) } {
+            Ok(pool) => pool,
+            Err(result) => {
+                layout.destroy(device);
+                return Err(crate::Error::Vulkan {
+                    call: "vkCreateDescriptorPool",
+                    result,
+                });
+            }
+        };
+        let mut shading = Self {
+            layout,
+            pipelines: HashMap::new(),
+            descriptor_pool,
+            frames: Vec::with_capacity(frame_count),
+        };
+        for _ in 0..frame_count {
+            if let Err(error) = shading.add_frame(device, allocator) {
+                shading.destroy(device, allocator);
+                return Err(error);
+            }
+        }
+        Ok(shading)
+    }
+
+    fn add_frame(&mut self, device: &ash::Device, allocator: &mut Allocator) -> Result<()> {
+        let uniform_buffer = |allocator: &mut Allocator, name, size: usize| {
+            Buffer::new(
+                device,
+                allocator,
+                name,
+                size as vk::DeviceSize,
+                vk::BufferUsageFlags::UNIFORM_BUFFER,
+                MemoryLocation::CpuToGpu,
+            )
+        };
+        let phong = uniform_buffer(allocator, "PhongUniforms", size_of::<PhongUniforms>())?;
+        let normal_transform =
+            match uniform_buffer(allocator, "NormalTransform", size_of::<NormalTransform>()) {
+                Ok(buffer) => buffer,
+                Err(error) => {
+                    phong.destroy(device, allocator);
+                    return Err(error);
+                }
+            };
+        let set_layouts = [self.layout.descriptor_set_layout];
+        let info = vk::DescriptorSetAllocateInfo::default()
+            .descriptor_pool(self.descriptor_pool)
+            .set_layouts(&set_layouts);
+        // SAFETY: the pool was sized for one set per frame.
+        let descriptor_set = match unsafe { device.allocate_descriptor_sets(&info) } {
+            Ok(sets) => sets[0],
+            Err(result) => {
+                phong.destroy(device, allocator);
+                normal_transform.destroy(device, allocator);
+                return Err(crate::Error::Vulkan {
+                    call: "vkAllocateDescriptorSets",
+                    result,
+                });
+            }
+        };
+        let phong_info = [vk::DescriptorBufferInfo::default()
+            .buffer(phong.buffer)
+            .range(vk::WHOLE_SIZE)];
+        let normal_info = [vk::DescriptorBufferInfo::default()
+            .buffer(normal_transform.buffer)
+            .range(vk::WHOLE_SIZE)];
+        let writes = [
+            vk::WriteDescriptorSet::default()
+                .dst_set(descriptor_set)
+                .dst_binding(0)
+                .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+                .buffer_info(&phong_info),
+            vk::WriteDescriptorSet::default()
+                .dst_set(descriptor_set)
+                .dst_binding(1)
+                .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+                .buffer_info(&normal_info),
+        ];
+        // SAFETY: the set is not in use by any pending command buffer (it is brand new).
+        unsafe { device.update_descriptor_sets(&writes, &[]) };
+        self.frames.push(FrameUniforms {
+            phong,
+            normal_transform,
+            descriptor_set,
+        });
+        Ok(())
+    }
+
+    /// The pipeline for `key`, created the first time it is asked for.
+    pub fn pipeline(&mut self, device: &ash::Device, key: PipelineKey) -> Result<vk::Pipeline> {
+        if let Some(pipeline) = self.pipelines.get(&key) {
+            return Ok(pipeline.pipeline);
+        }
+        let pipeline = Pipeline::new(device, &self.layout, key)?;
+        let handle = pipeline.pipeline;
+        self.pipelines.insert(key, pipeline);
+        Ok(handle)
+    }
+
+    /// Writes the uniforms of frame `frame` for `scene`. Its previous use must have finished.
+    pub fn write_uniforms(&mut self, frame: usize, scene: &Scene) -> Result<()> {
+        let frame = &mut self.frames[frame];
+        frame
+            .phong
+            .write(bytemuck::bytes_of(&PhongUniforms::new(scene)))?;
+        frame
+            .normal_transform
+            .write(bytemuck::bytes_of(&NormalTransform::new(scene)))
+    }
+
+    /// Destroys pipelines, layout, descriptor pool and uniform buffers.
+    pub fn destroy(self, device: &ash::Device, allocator: &mut Allocator) {
+        for (_, pipeline) in self.pipelines {
+            pipeline.destroy(device);
+        }
+        self.layout.destroy(device);
+        // SAFETY: no pending command buffer uses the sets; destroying the pool frees them.
+        unsafe { device.destroy_descriptor_pool(self.descriptor_pool, None) };
+        for frame in self.frames {
+            frame.phong.destroy(device, allocator);
+            frame.normal_transform.destroy(device, allocator);
+        }
+    }
+}

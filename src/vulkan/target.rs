@@ -1,0 +1,100 @@
+//! The offscreen render target: colour and depth images plus a host-visible readback buffer.
+//!
+//! Owns: two [`Image`]s and one [`Buffer`]. Destroyed by [`OffscreenTarget::destroy`].
+
+use ash::vk;
+use gpu_allocator::vulkan::Allocator;
+use gpu_allocator::MemoryLocation;
+
+use crate::error::Result;
+use crate::vulkan::commands::DrawTarget;
+use crate::vulkan::memory::{Buffer, Image};
+use crate::vulkan::pipeline::DEPTH_FORMAT;
+
+/// The colour format of offscreen images: 8-bit UNORM, so the shader's 0..1 output is stored
+/// as round(x · 255) with no sRGB conversion — what the course program's framebuffer held.
+pub const OFFSCREEN_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
+
+/// Colour + depth images of one size, and a buffer to copy the colour image into.
+pub struct OffscreenTarget {
+    /// Colour attachment, then copy source.
+    pub color: Image,
+    /// Depth attachment.
+    pub depth: Image,
+    /// `GpuToCpu`, persistently mapped, `width · height · 4` bytes.
+    pub readback: Buffer,
+}
+
+impl OffscreenTarget {
+    /// Creates the images and the readback buffer for `extent`.
+    pub fn new(device: &ash::Device, allocator: &mut Allocator, extent: vk::Extent2D) -> Result<Self> {
+        let color = Image::new(
+            device,
+            allocator,
+            "offscreen colour",
+            extent,
+            OFFSCREEN_FORMAT,
+            vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+            vk::ImageAspectFlags::COLOR,
+        )?;
+        let depth = match Image::new(
+            device,
+            allocator,
+            "offscreen depth",
+            extent,
+            DEPTH_FORMAT,
+            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+            vk::ImageAspectFlags::DEPTH,
+        ) {
+            Ok(depth) => depth,
+            Err(error) => {
+                color.destroy(device, allocator);
+                return Err(error);
+            }
+        };
+        let size = u64::from(extent.width) * u64::from(extent.height) * 4;
+        let readback = match Buffer::new(
+            device,
+            allocator,
+            "readback",
+            size,
+            vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuToCpu,
+        ) {
+            Ok(buffer) => buffer,
+            Err(error) => {
+                color.destroy(device, allocator);
+                depth.destroy(device, allocator);
+                return Err(error);
+            }
+        };
+        Ok(Self {
+            color,
+            depth,
+            readback,
+        })
+    }
+
+    /// The size of the images.
+    pub fn extent(&self) -> vk::Extent2D {
+        self.color.extent
+    }
+
+    /// The images as a draw target.
+    pub fn draw_target(&self) -> DrawTarget {
+        DrawTarget {
+            color_image: self.color.image,
+            color_view: self.color.view,
+            depth_image: self.depth.image,
+            depth_view: self.depth.view,
+            extent: self.extent(),
+        }
+    }
+
+    /// Destroys the buffer and both images.
+    pub fn destroy(self, device: &ash::Device, allocator: &mut Allocator) {
+        self.readback.destroy(device, allocator);
+        self.depth.destroy(device, allocator);
+        self.color.destroy(device, allocator);
+    }
+}
