@@ -1,0 +1,248 @@
+//! Command-line options shared by `vkphong render` and `vkphong window`, and how they become
+//! a [`Scene`].
+
+use std::path::PathBuf;
+
+use clap::{Args, ValueEnum};
+use glam::Vec3;
+
+use crate::error::{Error, Result};
+use crate::mesh;
+use crate::scene::{Camera, CullMode, Light, Material, Scene, Terms, Transform};
+
+/// The built-in scenes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SceneKind {
+    /// One triangle facing the camera ("Phong shading in the middle of a triangle").
+    Triangle,
+    /// Several differently oriented triangles.
+    Triangles,
+    /// A UV sphere of radius 1.5 with analytic normals (`--segments`, `--rings`).
+    Sphere,
+    /// A flat-faced cube.
+    Cube,
+}
+
+/// `--cull`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum CullArg {
+    /// Draw both faces.
+    None,
+    /// Discard back faces (counter-clockwise = front).
+    Back,
+}
+
+/// Scene, camera, model, light and material options.
+#[derive(Args, Clone, Debug)]
+pub struct SceneArgs {
+    /// Built-in scene to draw.
+    #[arg(long, value_enum, default_value = "sphere", conflicts_with = "mesh")]
+    pub scene: SceneKind,
+    /// Draw a Wavefront OBJ file instead of a built-in scene (normals computed if missing).
+    #[arg(long, value_name = "PATH.obj")]
+    pub mesh: Option<PathBuf>,
+    /// Keep the OBJ's own coordinates (default: centre it and scale it to fit [-1, 1]).
+    #[arg(long, requires = "mesh")]
+    pub no_fit: bool,
+    /// Sphere: segments around.
+    #[arg(long, default_value_t = 100)]
+    pub segments: u32,
+    /// Sphere: rings from pole to pole.
+    #[arg(long, default_value_t = 100)]
+    pub rings: u32,
+
+    /// Camera position (the default frames the whole sphere).
+    #[arg(long, value_name = "X,Y,Z", default_value = "0,0,4", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub eye: Vec3,
+    /// Point the camera looks at.
+    #[arg(long, value_name = "X,Y,Z", default_value = "0,0,0", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub target: Vec3,
+    /// Camera up direction.
+    #[arg(long, value_name = "X,Y,Z", default_value = "0,1,0", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub up: Vec3,
+    /// Vertical field of view, degrees.
+    #[arg(long, default_value_t = 60.0, value_parser = parse_f32, allow_hyphen_values = true)]
+    pub fov: f32,
+    /// Near clipping distance.
+    #[arg(long, default_value_t = 0.1, value_parser = parse_f32, allow_hyphen_values = true)]
+    pub near: f32,
+    /// Far clipping distance.
+    #[arg(long, default_value_t = 10.0, value_parser = parse_f32, allow_hyphen_values = true)]
+    pub far: f32,
+
+    /// Model scale per axis (model = T · Rz · Ry · Rx · S).
+    #[arg(long, value_name = "X,Y,Z", default_value = "1,1,1", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub scale: Vec3,
+    /// Model rotation in degrees about X, then Y, then Z.
+    #[arg(long, value_name = "X,Y,Z", default_value = "0,0,0", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub rotate: Vec3,
+    /// Model translation.
+    #[arg(long, value_name = "X,Y,Z", default_value = "0,0,0", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub translate: Vec3,
+
+    /// Light position, world space (`LightPosition`).
+    #[arg(long, value_name = "X,Y,Z", default_value = "2,2,2", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub light: Vec3,
+    /// Light colour Ip (`LightColor`).
+    #[arg(long, value_name = "R,G,B", default_value = "1,1,1", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub light_color: Vec3,
+    /// Ambient light colour Ia (`AmbientLightColor`).
+    #[arg(long, value_name = "R,G,B", default_value = "1,1,1", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub ambient_light: Vec3,
+    /// Ambient reflectance ka (`AmbientColor`).
+    #[arg(long, value_name = "R,G,B", default_value = "0.1,0.1,0.1", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub ambient: Vec3,
+    /// Diffuse reflectance kd (`DiffuseColor`).
+    #[arg(long, value_name = "R,G,B", default_value = "0.8,0.3,0.2", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub diffuse: Vec3,
+    /// Specular reflectance ks (`SpecularColor`).
+    #[arg(long, value_name = "R,G,B", default_value = "0.5,0.5,0.5", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub specular: Vec3,
+    /// Specular exponent n (`Shininess`), >= 0.
+    #[arg(long, default_value_t = 32.0, value_parser = parse_f32, allow_hyphen_values = true)]
+    pub shininess: f32,
+    /// Clear colour.
+    #[arg(long, value_name = "R,G,B", default_value = "0.05,0.05,0.08", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub background: Vec3,
+    /// Which Phong terms to add, comma-separated: ambient,diffuse,specular.
+    #[arg(long, default_value = "ambient,diffuse,specular", value_parser = parse_terms)]
+    pub terms: Terms,
+    /// Face culling (default: none for the triangle scenes, back for closed meshes).
+    #[arg(long, value_enum)]
+    pub cull: Option<CullArg>,
+}
+
+impl SceneArgs {
+    /// Builds (and loads, for `--mesh`) the scene these options describe.
+    pub fn build(&self) -> Result<Scene> {
+        let (mesh, default_cull) = match &self.mesh {
+            Some(path) => {
+                let mut mesh = mesh::load_obj(path)?;
+                if !self.no_fit {
+                    mesh::fit_to_unit(&mut mesh);
+                }
+                (mesh, CullMode::Back)
+            }
+            None => match self.scene {
+                SceneKind::Triangle => (mesh::triangle(), CullMode::None),
+                SceneKind::Triangles => (mesh::triangles(), CullMode::None),
+                SceneKind::Sphere => (mesh::uv_sphere(self.segments, self.rings)?, CullMode::Back),
+                SceneKind::Cube => (mesh::cube(), CullMode::Back),
+            },
+        };
+        let scene = Scene {
+            mesh,
+            camera: Camera {
+                eye: self.eye,
+                target: self.target,
+                up: self.up,
+                fov_y_degrees: self.fov,
+                near: self.near,
+                far: self.far,
+            },
+            model: Transform {
+                scale: self.scale,
+                rotate_degrees: self.rotate,
+                translate: self.translate,
+            },
+            light: Light {
+                position: self.light,
+                color: self.light_color,
+                ambient: self.ambient_light,
+            },
+            material: Material {
+                ambient: self.ambient,
+                diffuse: self.diffuse,
+                specular: self.specular,
+                shininess: self.shininess,
+            },
+            terms: self.terms,
+            cull: match self.cull {
+                Some(CullArg::None) => CullMode::None,
+                Some(CullArg::Back) => CullMode::Back,
+                None => default_cull,
+            },
+            background: self.background,
+            normal_matrix_mode: Default::default(),
+        };
+        scene.validate()?;
+        Ok(scene)
+    }
+}
+
+/// Parses `x,y,z` (three finite numbers; negative values welcome).
+pub fn parse_vec3(text: &str) -> std::result::Result<Vec3, String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(format!("expected three comma-separated numbers x,y,z, got {text:?}"));
+    }
+    let mut values = [0.0f32; 3];
+    for (value, part) in values.iter_mut().zip(&parts) {
+        *value = parse_f32(part)?;
+    }
+    Ok(Vec3::from_array(values))
+}
+
+/// Parses one finite number.
+pub fn parse_f32(text: &str) -> std::result::Result<f32, String> {
+    let value: f32 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("{text:?} is not a number"))?;
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(format!("{text:?} is not a finite number"))
+    }
+}
+
+/// Parses `ambient,diffuse,specular` (any non-empty subset, any order).
+pub fn parse_terms(text: &str) -> std::result::Result<Terms, String> {
+    let mut terms = Terms {
+        ambient: false,
+        diffuse: false,
+        specular: false,
+    };
+    for word in text.split(',').map(str::trim) {
+        match word {
+            "ambient" => terms.ambient = true,
+            "diffuse" => terms.diffuse = true,
+            "specular" => terms.specular = true,
+            "all" => terms = Terms::ALL,
+            other => {
+                return Err(format!(
+                    "unknown term {other:?}; use ambient, diffuse, specular (comma-separated) or all"
+                ))
+            }
+        }
+    }
+    Ok(terms)
+}
+
+/// An error for a bad value, in the crate's error type.
+pub fn invalid(message: impl Into<String>) -> Error {
+    Error::InvalidInput(message.into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vectors_parse_with_negative_values_and_reject_junk() {
+        assert_eq!(parse_vec3("-2,3,2"), Ok(Vec3::new(-2.0, 3.0, 2.0)));
+        assert_eq!(parse_vec3(" 1, -0.5 ,3"), Ok(Vec3::new(1.0, -0.5, 3.0)));
+        assert!(parse_vec3("1,2").is_err());
+        assert!(parse_vec3("1,2,3,4").is_err());
+        assert!(parse_vec3("1,x,3").is_err());
+        assert!(parse_vec3("1,nan,3").is_err());
+        assert!(parse_vec3("inf,0,0").is_err());
+    }
+
+    #[test]
+    fn terms_parse() {
+        assert_eq!(parse_terms("specular"), Ok(Terms::SPECULAR));
+        assert_eq!(parse_terms("diffuse,ambient").map(Terms::mask), Ok(3));
+        assert!(parse_terms("shiny").is_err());
+    }
+}
