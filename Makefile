@@ -1,0 +1,14 @@
+# The two quick-start commands. Both install missing system packages first (.ci/install-deps,
+# idempotent; uses sudo when not root).
+#   make render   build (release) and render the default scene to vkphong.png
+#   make test     run the whole test suite on lavapipe, with validation, under Xvfb
+.PHONY: render test deps
+
+deps:
+	./.ci/install-deps
+
+render: deps
+	cargo run --release -- render --out vkphong.png
+
+test: deps
+	xvfb-run -a -s "-screen 0 2560x1600x24" cargo test
