@@ -16,8 +16,8 @@ fn main() {
 }
 
 fn compile_all(dir: &Path, out_dir: &Path) -> Result<(), String> {
-    let compiler = shaderc::Compiler::new()
-        .map_err(|e| format!("cannot create the shaderc compiler: {e}"))?;
+    let compiler =
+        shaderc::Compiler::new().map_err(|e| format!("cannot create the shaderc compiler: {e}"))?;
     let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
         .map_err(|e| format!("{}: {e}", dir.display()))?
         .filter_map(|entry| entry.ok().map(|e| e.path()))

@@ -174,7 +174,9 @@ impl SceneArgs {
 pub fn parse_vec3(text: &str) -> std::result::Result<Vec3, String> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
     if parts.len() != 3 {
-        return Err(format!("expected three comma-separated numbers x,y,z, got {text:?}"));
+        return Err(format!(
+            "expected three comma-separated numbers x,y,z, got {text:?}"
+        ));
     }
     let mut values = [0.0f32; 3];
     for (value, part) in values.iter_mut().zip(&parts) {
@@ -209,11 +211,9 @@ pub fn parse_terms(text: &str) -> std::result::Result<Terms, String> {
             "diffuse" => terms.diffuse = true,
             "specular" => terms.specular = true,
             "all" => terms = Terms::ALL,
-            other => {
-                return Err(format!(
-                    "unknown term {other:?}; use ambient, diffuse, specular (comma-separated) or all"
-                ))
-            }
+            other => return Err(format!(
+                "unknown term {other:?}; use ambient, diffuse, specular (comma-separated) or all"
+            )),
         }
     }
     Ok(terms)

@@ -128,12 +128,18 @@ fn info(args: DeviceArgs) -> anyhow::Result<()> {
         ..Default::default()
     })?;
     let result = (|| {
-        println!("Vulkan instance version: {}", instance::instance_version(&vulkan.entry)?);
+        println!(
+            "Vulkan instance version: {}",
+            instance::instance_version(&vulkan.entry)?
+        );
         let devices = device::enumerate(&vulkan.instance)?;
         for (index, d) in devices.iter().enumerate() {
             println!("device {index}: {}", d.name);
             println!("  type:                 {}", d.type_name());
-            println!("  api version:          {}", instance::version_string(d.api_version));
+            println!(
+                "  api version:          {}",
+                instance::version_string(d.api_version)
+            );
             println!("  driver:               {}", d.driver);
             println!("  maxImageDimension2D:  {}", d.max_image_dimension_2d);
             println!("  maxPushConstantsSize: {}", d.max_push_constants_size);

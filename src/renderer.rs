@@ -81,23 +81,41 @@ impl Renderer {
 
     fn parts(&mut self) -> &mut Parts {
         // Only `shutdown` (which consumes self) and `drop` take the parts.
-        self.parts.as_mut().expect("renderer parts exist until shutdown")
+        self.parts
+            .as_mut()
+            .expect("renderer parts exist until shutdown")
     }
 
     /// The device in use.
     pub fn device_info(&self) -> &DeviceInfo {
-        &self.parts.as_ref().expect("renderer parts exist").context.device.info
+        &self
+            .parts
+            .as_ref()
+            .expect("renderer parts exist")
+            .context
+            .device
+            .info
     }
 
     /// What the validation layer has reported so far.
     pub fn validation_log(&self) -> std::sync::Arc<ValidationLog> {
-        self.parts.as_ref().expect("renderer parts exist").context.validation_log()
+        self.parts
+            .as_ref()
+            .expect("renderer parts exist")
+            .context
+            .validation_log()
     }
 
     /// The raw `ash::Device`, for code that wants to issue its own Vulkan calls (tests do, to
     /// provoke a validation error on purpose).
     pub fn raw_device(&self) -> &ash::Device {
-        &self.parts.as_ref().expect("renderer parts exist").context.device.device
+        &self
+            .parts
+            .as_ref()
+            .expect("renderer parts exist")
+            .context
+            .device
+            .device
     }
 
     /// Renders `scene` into a `width × height` image with the Phong shader.
@@ -156,7 +174,12 @@ pub fn check_size(width: u32, height: u32, max: u32) -> Result<()> {
 
 impl Parts {
     /// Makes sure target, mesh and pipeline exist for this render.
-    fn prepare(&mut self, scene: &Scene, extent: vk::Extent2D, shading: FragmentShading) -> Result<()> {
+    fn prepare(
+        &mut self,
+        scene: &Scene,
+        extent: vk::Extent2D,
+        shading: FragmentShading,
+    ) -> Result<()> {
         let device = self.context.device.device.clone();
         let allocator = &mut self.context.allocator;
         if self.target.as_ref().map(|t| t.extent()) != Some(extent) {
@@ -173,7 +196,8 @@ impl Parts {
             let gpu = GpuMesh::upload(&device, allocator, &self.commands, queue, &scene.mesh)?;
             self.mesh = Some((scene.mesh.clone(), gpu));
         }
-        self.shading.pipeline(&device, pipeline_key(scene, shading))?;
+        self.shading
+            .pipeline(&device, pipeline_key(scene, shading))?;
         Ok(())
     }
 
@@ -182,10 +206,14 @@ impl Parts {
     fn draw(&mut self, scene: &Scene, shading: FragmentShading, readback: bool) -> Result<()> {
         let device = &self.context.device.device;
         let (Some(target), Some((_, mesh))) = (&self.target, &self.mesh) else {
-            return Err(Error::InvalidInput("render target not prepared".to_string()));
+            return Err(Error::InvalidInput(
+                "render target not prepared".to_string(),
+            ));
         };
         let extent = target.extent();
-        let pipeline = self.shading.pipeline(device, pipeline_key(scene, shading))?;
+        let pipeline = self
+            .shading
+            .pipeline(device, pipeline_key(scene, shading))?;
         self.shading.write_uniforms(0, scene)?;
         let per_draw = PerDraw::new(scene, extent.width as f32 / extent.height as f32);
         let b = scene.background;
@@ -207,16 +235,26 @@ impl Parts {
                     vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
                     vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
                 ),
-                (vk::PipelineStageFlags2::COPY, vk::AccessFlags2::TRANSFER_READ),
+                (
+                    vk::PipelineStageFlags2::COPY,
+                    vk::AccessFlags2::TRANSFER_READ,
+                ),
                 (
                     vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
                     vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
                 ),
             );
             commands::pipeline_barrier(device, cmd, &[to_transfer]);
-            commands::record_readback(device, cmd, target.color.image, extent, target.readback.buffer);
+            commands::record_readback(
+                device,
+                cmd,
+                target.color.image,
+                extent,
+                target.readback.buffer,
+            );
         }
-        self.commands.submit_and_wait(device, self.context.device.queue)
+        self.commands
+            .submit_and_wait(device, self.context.device.queue)
     }
 
     /// Copies the readback buffer into an image.

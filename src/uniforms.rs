@@ -193,7 +193,10 @@ mod tests {
     fn phong_uniforms_match_the_offsets_glslang_chose() {
         let offsets = member_offsets(shaders::PHONG_FRAG);
         let expected = [
-            ("AmbientLightColor", offset_of!(PhongUniforms, ambient_light_color)),
+            (
+                "AmbientLightColor",
+                offset_of!(PhongUniforms, ambient_light_color),
+            ),
             ("LightPosition", offset_of!(PhongUniforms, light_position)),
             ("LightColor", offset_of!(PhongUniforms, light_color)),
             ("EyePosition", offset_of!(PhongUniforms, eye_position)),
@@ -212,7 +215,10 @@ mod tests {
     fn per_draw_matches_the_offsets_glslang_chose() {
         let offsets = member_offsets(shaders::VERTEXTRANSFORM_VERT);
         assert_eq!(offsets.get("CTM"), Some(&(offset_of!(PerDraw, ctm) as u32)));
-        assert_eq!(offsets.get("Model"), Some(&(offset_of!(PerDraw, model) as u32)));
+        assert_eq!(
+            offsets.get("Model"),
+            Some(&(offset_of!(PerDraw, model) as u32))
+        );
         assert_eq!(
             offsets.get("NormalMatrix"),
             Some(&(offset_of!(NormalTransform, normal_matrix) as u32))

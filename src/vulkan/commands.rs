@@ -46,7 +46,12 @@ pub struct DrawCall<'a> {
 ///
 /// On return the colour image is in `COLOR_ATTACHMENT_OPTIMAL` with the colour writes not yet
 /// made visible; the caller adds the barrier for what comes next (copy or present).
-pub fn record_draw(device: &ash::Device, cmd: vk::CommandBuffer, target: &DrawTarget, draw: &DrawCall) {
+pub fn record_draw(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    target: &DrawTarget,
+    draw: &DrawCall,
+) {
     // The previous contents are not needed (we clear), so the old layout is UNDEFINED. The
     // colour barrier waits for earlier colour writes (the previous frame into the same image)
     // and, for a swapchain image, for the acquire semaphore's wait at this same stage.
@@ -54,12 +59,18 @@ pub fn record_draw(device: &ash::Device, cmd: vk::CommandBuffer, target: &DrawTa
         image_barrier(
             target.color_image,
             vk::ImageAspectFlags::COLOR,
-            (vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT, vk::AccessFlags2::NONE),
+            (
+                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+                vk::AccessFlags2::NONE,
+            ),
             (
                 vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
                 vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
             ),
-            (vk::ImageLayout::UNDEFINED, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL),
+            (
+                vk::ImageLayout::UNDEFINED,
+                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+            ),
         ),
         image_barrier(
             target.depth_image,
@@ -74,7 +85,10 @@ pub fn record_draw(device: &ash::Device, cmd: vk::CommandBuffer, target: &DrawTa
                 vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ
                     | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
             ),
-            (vk::ImageLayout::UNDEFINED, vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL),
+            (
+                vk::ImageLayout::UNDEFINED,
+                vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+            ),
         ),
     ];
     pipeline_barrier(device, cmd, &barriers);
@@ -297,7 +311,9 @@ impl OneTimeCommands {
         let submit = vk::SubmitInfo2::default().command_buffer_infos(&buffers);
         // SAFETY: cmd is recording; the fence is unsignalled (reset after every wait).
         unsafe {
-            device.end_command_buffer(self.cmd).vk("vkEndCommandBuffer")?;
+            device
+                .end_command_buffer(self.cmd)
+                .vk("vkEndCommandBuffer")?;
             device
                 .queue_submit2(queue, &[submit], self.fence)
                 .vk("vkQueueSubmit2")?;

@@ -34,7 +34,9 @@ impl ContextOptions {
         Self {
             validation: flag("VKPHONG_VALIDATION") || synchronization_validation,
             synchronization_validation,
-            device: std::env::var("VKPHONG_DEVICE").ok().filter(|s| !s.is_empty()),
+            device: std::env::var("VKPHONG_DEVICE")
+                .ok()
+                .filter(|s| !s.is_empty()),
         }
     }
 }
@@ -129,11 +131,7 @@ impl Context {
     pub fn destroy(mut self) -> TeardownReport {
         // SAFETY: waiting is always allowed; errors here (device lost) leave nothing to wait for.
         let _ = unsafe { self.device.device.device_wait_idle() };
-        let leaked_allocations = self
-            .allocator
-            .generate_report()
-            .allocations
-            .len();
+        let leaked_allocations = self.allocator.generate_report().allocations.len();
         // SAFETY: taken exactly once; `self` is consumed, so it is never used again.
         drop(unsafe { ManuallyDrop::take(&mut self.allocator) });
         let log = self.instance.validation_log();

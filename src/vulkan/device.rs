@@ -67,7 +67,10 @@ pub fn enumerate(instance: &ash::Instance) -> Result<Vec<DeviceInfo>> {
     // SAFETY: the instance is alive for the call.
     let devices =
         unsafe { instance.enumerate_physical_devices() }.vk("vkEnumeratePhysicalDevices")?;
-    Ok(devices.into_iter().map(|pd| describe(instance, pd)).collect())
+    Ok(devices
+        .into_iter()
+        .map(|pd| describe(instance, pd))
+        .collect())
 }
 
 fn describe(instance: &ash::Instance, physical_device: vk::PhysicalDevice) -> DeviceInfo {
@@ -104,14 +107,20 @@ fn describe(instance: &ash::Instance, physical_device: vk::PhysicalDevice) -> De
     };
     let text = |s: &[std::ffi::c_char]| {
         // SAFETY: the driver fills these arrays with NUL-terminated strings.
-        unsafe { CStr::from_ptr(s.as_ptr()) }.to_string_lossy().into_owned()
+        unsafe { CStr::from_ptr(s.as_ptr()) }
+            .to_string_lossy()
+            .into_owned()
     };
     DeviceInfo {
         physical_device,
         name: text(&p.device_name),
         device_type: p.device_type,
         api_version: p.api_version,
-        driver: format!("{} {}", text(&driver.driver_name), text(&driver.driver_info)),
+        driver: format!(
+            "{} {}",
+            text(&driver.driver_name),
+            text(&driver.driver_info)
+        ),
         max_image_dimension_2d: limits.max_image_dimension2_d,
         max_push_constants_size: limits.max_push_constants_size,
         timestamp_period: limits.timestamp_period,

@@ -130,7 +130,8 @@ impl Instance {
         // chained into the create-info, since no messenger object exists yet then.
         let mut messenger_info = messenger_create_info(&log);
         let enables = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
-        let mut features = vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
+        let mut features =
+            vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
         let mut create_info = vk::InstanceCreateInfo::default()
             .application_info(&app_info)
             .enabled_layer_names(&layers)
@@ -142,12 +143,16 @@ impl Instance {
             }
         }
         // SAFETY: every pointer in create_info refers to locals that outlive the call.
-        let instance = unsafe { entry.create_instance(&create_info, None) }.map_err(|result| {
-            match result {
-                vk::Result::ERROR_INCOMPATIBLE_DRIVER => Error::NoDevice,
-                result => Error::Vulkan { call: "vkCreateInstance", result },
-            }
-        })?;
+        let instance =
+            unsafe { entry.create_instance(&create_info, None) }.map_err(
+                |result| match result {
+                    vk::Result::ERROR_INCOMPATIBLE_DRIVER => Error::NoDevice,
+                    result => Error::Vulkan {
+                        call: "vkCreateInstance",
+                        result,
+                    },
+                },
+            )?;
 
         let debug = if options.validation {
             let loader = ext::debug_utils::Instance::new(&entry, &instance);
@@ -159,13 +164,21 @@ impl Instance {
                 Err(result) => {
                     // SAFETY: nothing else was created from this instance yet.
                     unsafe { instance.destroy_instance(None) };
-                    return Err(Error::Vulkan { call: "vkCreateDebugUtilsMessengerEXT", result });
+                    return Err(Error::Vulkan {
+                        call: "vkCreateDebugUtilsMessengerEXT",
+                        result,
+                    });
                 }
             }
         } else {
             None
         };
-        Ok(Self { entry, instance, debug, log })
+        Ok(Self {
+            entry,
+            instance,
+            debug,
+            log,
+        })
     }
 
     /// What the validation layer has reported (all zero when validation is off).
@@ -190,7 +203,9 @@ impl Instance {
     }
 }
 
-fn messenger_create_info(log: &Arc<ValidationLog>) -> vk::DebugUtilsMessengerCreateInfoEXT<'static> {
+fn messenger_create_info(
+    log: &Arc<ValidationLog>,
+) -> vk::DebugUtilsMessengerCreateInfoEXT<'static> {
     vk::DebugUtilsMessengerCreateInfoEXT::default()
         // Info and verbose messages are chatty; errors and warnings are what we act on.
         .message_severity(

@@ -216,9 +216,8 @@ fn create_pipeline(
         .layout(layout.pipeline_layout)
         .push_next(&mut rendering);
     // SAFETY: all referenced objects are alive; the create-info points at locals.
-    let pipelines = unsafe {
-        device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None)
-    };
+    let pipelines =
+        unsafe { device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) };
     match pipelines {
         Ok(pipelines) => Ok(pipelines[0]),
         Err((_, result)) => Err(crate::Error::Vulkan {

@@ -42,7 +42,11 @@ pub struct Shading {
 
 impl Shading {
     /// Creates the layout, a descriptor pool, and `frame_count` uniform buffers with sets.
-    pub fn new(device: &ash::Device, allocator: &mut Allocator, frame_count: usize) -> Result<Self> {
+    pub fn new(
+        device: &ash::Device,
+        allocator: &mut Allocator,
+        frame_count: usize,
+    ) -> Result<Self> {
         let layout = PhongLayout::new(device)?;
         let pool_sizes = [vk::DescriptorPoolSize::default()
             .ty(vk::DescriptorType::UNIFORM_BUFFER)

@@ -27,7 +27,11 @@ pub struct OffscreenTarget {
 
 impl OffscreenTarget {
     /// Creates the images and the readback buffer for `extent`.
-    pub fn new(device: &ash::Device, allocator: &mut Allocator, extent: vk::Extent2D) -> Result<Self> {
+    pub fn new(
+        device: &ash::Device,
+        allocator: &mut Allocator,
+        extent: vk::Extent2D,
+    ) -> Result<Self> {
         let color = Image::new(
             device,
             allocator,

@@ -1,0 +1,519 @@
+//! Wavefront OBJ loading, with a line-numbered pre-scan in front of `tobj`.
+
+use std::path::Path;
+
+use glam::Vec3;
+
+use super::{compute_normals, vertex, Mesh};
+use crate::error::{Error, Result};
+
+/// Reads a Wavefront OBJ file into one mesh.
+///
+/// All objects and groups are merged into one mesh, and polygons become triangle fans (both
+/// done by `tobj`, with `triangulate` and `single_index`). Normals come from the file's `vn`
+/// data when every vertex has a usable one, and are otherwise computed with
+/// [`compute_normals`]; either way they are returned unit length. Texture coordinates,
+/// materials, lines and points are not used.
+///
+/// `tobj` is handed a cleaned copy of the file made by a line-by-line pre-scan
+/// (`scan_obj`), which reports the first bad line as `path:LINE: message`. It exists
+/// because `tobj`'s errors carry no line number, `tobj` accepts `nan` and `inf` coordinates,
+/// and some out-of-range face indices make it overflow (a panic in debug builds).
+///
+/// Errors with [`Error::Mesh`] when the file cannot be read (the OS error is included), is not
+/// UTF-8, has a malformed `v`, `vn` or `f` line, a face index out of range or a non-finite
+/// coordinate, or contains no triangles.
+pub fn load_obj(path: &Path) -> Result<Mesh> {
+    let fail = |line: Option<usize>, message: String| Error::Mesh {
+        path: match line {
+            Some(line) => format!("{}:{line}", path.display()),
+            None => path.display().to_string(),
+        },
+        message,
+    };
+    let bytes =
+        std::fs::read(path).map_err(|e| fail(None, format!("cannot read the file: {e}")))?;
+    let text = std::str::from_utf8(&bytes).map_err(|e| {
+        let line = 1 + bytes[..e.valid_up_to()]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count();
+        fail(
+            Some(line),
+            "not UTF-8 text; is this an OBJ file?".to_string(),
+        )
+    })?;
+    let scan = scan_obj(text).map_err(|e| fail(Some(e.line), e.message))?;
+    if scan.faces == 0 {
+        return Err(fail(
+            None,
+            format!(
+                "contains no triangles ({} vertices, no `f` lines)",
+                scan.positions
+            ),
+        ));
+    }
+
+    let options = tobj::LoadOptions {
+        triangulate: true,
+        single_index: true,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    let mut reader = scan.clean.as_bytes();
+    // The cleaned text has no `mtllib` lines, so this material loader is never called.
+    let (models, _materials) =
+        tobj::load_obj_buf(&mut reader, &options, |_| Ok(Default::default()))
+            .map_err(|e| fail(None, format!("malformed OBJ: {e}")))?;
+    let mesh = merge_models(&models).map_err(|message| fail(None, message))?;
+    mesh.validate().map_err(|e| fail(None, e.to_string()))?;
+    Ok(mesh)
+}
+
+/// Appends every `tobj` model to one mesh. A model keeps its own normals only if it has one
+/// per vertex and each can be normalised; otherwise its normals are computed.
+fn merge_models(models: &[tobj::Model]) -> std::result::Result<Mesh, String> {
+    let too_many = || "too many vertices for 32-bit indices".to_string();
+    let mut mesh = Mesh::default();
+    for model in models {
+        let source = &model.mesh;
+        let normals: Option<Vec<Vec3>> = (source.normals.len() == source.positions.len())
+            .then(|| {
+                source
+                    .normals
+                    .chunks_exact(3)
+                    .map(|n| Vec3::from_slice(n).try_normalize())
+                    .collect()
+            })
+            .flatten();
+        let mut part = Mesh {
+            vertices: source
+                .positions
+                .chunks_exact(3)
+                .map(|p| vertex(Vec3::from_slice(p), Vec3::ZERO))
+                .collect(),
+            indices: source.indices.clone(),
+        };
+        match normals {
+            Some(normals) => {
+                for (vertex, normal) in part.vertices.iter_mut().zip(normals) {
+                    vertex.normal = normal.to_array();
+                }
+            }
+            None => compute_normals(&mut part),
+        }
+        let first = u32::try_from(mesh.vertices.len()).map_err(|_| too_many())?;
+        for index in part.indices {
+            mesh.indices
+                .push(index.checked_add(first).ok_or_else(too_many)?);
+        }
+        mesh.vertices.append(&mut part.vertices);
+    }
+    Ok(mesh)
+}
+
+/// What [`scan_obj`] found: the text to hand to `tobj` and how many vertices and faces it has.
+struct ObjScan {
+    clean: String,
+    positions: usize,
+    faces: usize,
+}
+
+/// The first problem [`scan_obj`] found, on 1-based line `line`.
+struct LineError {
+    line: usize,
+    message: String,
+}
+
+/// Checks each line of an OBJ file and builds the cleaned copy `tobj` reads.
+///
+/// The copy keeps only `v`, `vn` and `f` lines, in their original order: `#` comments are cut
+/// (`tobj` rejects `v 1 2 3 # note`), a `v` line keeps its x y z and weight w but not a
+/// colour, and each face vertex becomes `v` or `v//vn` with absolute indices checked against
+/// the lines above it. Texture-coordinate references are dropped, so `single_index` does not
+/// split vertices (and their normals) along UV seams. Every other statement (`vt`, `o`, `g`,
+/// `s`, `l`, `p`, `mtllib`, `usemtl`, unknown ones) is skipped, as `tobj` skips unknown ones.
+fn scan_obj(text: &str) -> std::result::Result<ObjScan, LineError> {
+    // A UTF-8 byte-order mark would otherwise glue itself to the first keyword.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut scan = ObjScan {
+        clean: String::with_capacity(text.len()),
+        positions: 0,
+        faces: 0,
+    };
+    let mut normals = 0;
+    for (number, line) in text.lines().enumerate() {
+        let code = line.split('#').next().unwrap_or_default();
+        let mut words = code.split_whitespace();
+        let keyword = words.next();
+        let words: Vec<&str> = words.collect();
+        let at = |message: String| LineError {
+            line: number + 1,
+            message,
+        };
+        let clean = match keyword {
+            Some("v") => {
+                scan.positions += 1;
+                scan_position(&words).map_err(at)?
+            }
+            Some("vn") => {
+                normals += 1;
+                scan_normal(&words).map_err(at)?
+            }
+            Some("f") => {
+                scan.faces += 1;
+                scan_face(&words, scan.positions, normals).map_err(at)?
+            }
+            _ => continue,
+        };
+        scan.clean.push_str(&clean);
+        scan.clean.push('\n');
+    }
+    Ok(scan)
+}
+
+/// Checks a `v` line's values (x y z, x y z w, or x y z r g b) and returns the line to keep.
+fn scan_position(words: &[&str]) -> std::result::Result<String, String> {
+    let numbers = parse_numbers(words)?;
+    match numbers[..] {
+        [_, _, _] | [_, _, _, _, _, _] => Ok(format!("v {} {} {}", words[0], words[1], words[2])),
+        [x, y, z, w] => {
+            if w == 0.0 {
+                return Err("vertex weight w is 0".to_string());
+            }
+            if !Vec3::new(x / w, y / w, z / w).is_finite() {
+                return Err(format!("vertex ({x} {y} {z}) / w = {w} is not finite"));
+            }
+            Ok(format!("v {}", words.join(" ")))
+        }
+        _ => Err(format!(
+            "`v` needs x y z (optionally w, or r g b), got {} values",
+            numbers.len()
+        )),
+    }
+}
+
+/// Checks a `vn` line (x y z) and returns the line to keep.
+fn scan_normal(words: &[&str]) -> std::result::Result<String, String> {
+    match parse_numbers(words)?[..] {
+        [_, _, _] => Ok(format!("vn {}", words.join(" "))),
+        ref numbers => Err(format!("`vn` needs x y z, got {} values", numbers.len())),
+    }
+}
+
+/// Parses every word as a finite `f32`.
+fn parse_numbers(words: &[&str]) -> std::result::Result<Vec<f32>, String> {
+    words
+        .iter()
+        .map(|word| match word.parse::<f32>() {
+            Ok(x) if x.is_finite() => Ok(x),
+            Ok(_) => Err(format!("non-finite coordinate `{word}`")),
+            Err(_) => Err(format!("`{word}` is not a number")),
+        })
+        .collect()
+}
+
+/// Checks an `f` line against the `positions` and `normals` defined above it and returns it
+/// rewritten with absolute indices and without texture coordinates.
+fn scan_face(
+    words: &[&str],
+    positions: usize,
+    normals: usize,
+) -> std::result::Result<String, String> {
+    if words.len() < 3 {
+        return Err(format!(
+            "a face needs at least 3 vertices, got {}",
+            words.len()
+        ));
+    }
+    let mut vertices = Vec::with_capacity(words.len());
+    for word in words {
+        let not_a_vertex =
+            || format!("`{word}` is not a face vertex (expected v, v/vt, v//vn or v/vt/vn)");
+        let mut parts = word.split('/');
+        let (v, vt, vn) = (
+            parts.next().unwrap_or_default(),
+            parts.next().unwrap_or_default(),
+            parts.next().unwrap_or_default(),
+        );
+        if parts.next().is_some() || v.is_empty() || !(vt.is_empty() || vt.parse::<i64>().is_ok()) {
+            return Err(not_a_vertex());
+        }
+        let v = resolve_index(v, positions, "vertex", "v")?;
+        vertices.push(if vn.is_empty() {
+            v.to_string()
+        } else {
+            format!("{v}//{}", resolve_index(vn, normals, "normal", "vn")?)
+        });
+    }
+    Ok(format!("f {}", vertices.join(" ")))
+}
+
+/// Turns an OBJ index (1-based, or negative to count back from the latest element) into an
+/// absolute 1-based one, checked against the `defined` elements (`keyword` lines) so far.
+fn resolve_index(
+    word: &str,
+    defined: usize,
+    what: &str,
+    keyword: &str,
+) -> std::result::Result<usize, String> {
+    let index: i64 = word
+        .parse()
+        .map_err(|_| format!("`{word}` is not a {what} index"))?;
+    let limit = i64::try_from(defined).unwrap_or(i64::MAX);
+    let absolute = if index < 0 { limit + index + 1 } else { index };
+    if index == 0 {
+        Err(format!("{what} index 0 is invalid (OBJ counts from 1)"))
+    } else if absolute < 1 || absolute > limit {
+        Err(format!(
+            "face refers to {what} {index}, but only {defined} `{keyword}` lines come before it"
+        ))
+    } else {
+        // 1 <= absolute <= defined, so it fits a usize.
+        Ok(absolute as usize)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::PathBuf;
+
+    use super::*;
+    use crate::mesh::fit_to_unit;
+    use crate::mesh::tests::{assert_unit_normals, bounds, position};
+
+    /// The shared test models (`VKPHONG_MODELS` overrides the folder).
+    fn model(name: &str) -> PathBuf {
+        std::env::var_os("VKPHONG_MODELS")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/models"))
+            .join(name)
+    }
+
+    #[test]
+    fn teapot_loads_with_computed_normals() {
+        let mut mesh = load_obj(&model("teapot.obj")).unwrap();
+        assert_eq!(mesh.triangle_count(), 6_320);
+        assert!(mesh.vertices.len() <= 3_644);
+        mesh.validate().unwrap();
+        assert_unit_normals(&mesh);
+        fit_to_unit(&mut mesh);
+        let (min, max) = bounds(&mesh);
+        let half = 0.5 * (max - min);
+        assert!((half.max_element() - 1.0).abs() < 1e-6, "{half}");
+        assert!((0.5 * (min + max)).abs_diff_eq(Vec3::ZERO, 1e-6));
+    }
+
+    #[test]
+    fn spot_loads_without_splitting_uv_seams() {
+        let mesh = load_obj(&model("spot.obj")).unwrap();
+        assert_eq!(mesh.triangle_count(), 5_856);
+        // `f v/vt` would give one vertex per (v, vt) pair; without texture coordinates each
+        // of the 2,930 positions is one vertex, so normals are smooth across UV seams.
+        assert_eq!(mesh.vertices.len(), 2_930);
+        mesh.validate().unwrap();
+        assert_unit_normals(&mesh);
+    }
+
+    /// A file under the temporary folder, removed when dropped.
+    struct TempObj(PathBuf);
+
+    impl TempObj {
+        fn new(name: &str, contents: impl AsRef<[u8]>) -> Self {
+            let file_name = format!("vkphong-mesh-{}-{name}.obj", std::process::id());
+            let path = std::env::temp_dir().join(file_name);
+            std::fs::write(&path, contents).unwrap();
+            TempObj(path)
+        }
+    }
+
+    impl Drop for TempObj {
+        fn drop(&mut self) {
+            let _ = std::fs::remove_file(&self.0);
+        }
+    }
+
+    /// Loads `contents` and returns the error message, failing unless it is an
+    /// [`Error::Mesh`] that names the file.
+    fn load_error(name: &str, contents: &str) -> String {
+        let file = TempObj::new(name, contents);
+        let message = match load_obj(&file.0) {
+            Err(error @ Error::Mesh { .. }) => error.to_string(),
+            other => panic!("{name}: expected Error::Mesh, got {other:?}"),
+        };
+        assert!(message.contains(&file.0.display().to_string()), "{message}");
+        message
+    }
+
+    const TRIANGLE_OBJ: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+
+    #[test]
+    fn missing_file_reports_the_os_error() {
+        let path = std::env::temp_dir().join(format!("vkphong-missing-{}.obj", std::process::id()));
+        let message = load_obj(&path).unwrap_err().to_string();
+        assert!(
+            message.starts_with(&path.display().to_string()),
+            "{message}"
+        );
+        assert!(
+            message.contains("cannot read") && message.contains("os error"),
+            "{message}"
+        );
+        let message = load_obj(&std::env::temp_dir()).unwrap_err().to_string();
+        assert!(message.contains("cannot read"), "{message}");
+    }
+
+    #[test]
+    fn garbage_is_rejected_with_its_line() {
+        let message = load_error("prose", "this is not an OBJ file\njust some words\n");
+        assert!(message.contains("contains no triangles"), "{message}");
+        let message = load_error("word", "v 1 2 3\nv one 2 3\nv 0 1 0\nf 1 2 3\n");
+        assert!(
+            message.contains(".obj:2: `one` is not a number"),
+            "{message}"
+        );
+        let message = load_error("short", "v 1 2 3\nv 1 2\n");
+        assert!(message.contains(":2: `v` needs x y z"), "{message}");
+        let message = load_error("bad-vertex", &format!("{TRIANGLE_OBJ}f 1 2 3/4/5/6\n"));
+        assert!(
+            message.contains(":4: `3/4/5/6` is not a face vertex"),
+            "{message}"
+        );
+        let message = load_error("two-corners", &format!("{TRIANGLE_OBJ}f 1 2\n"));
+        assert!(
+            message.contains(":4: a face needs at least 3 vertices"),
+            "{message}"
+        );
+        let file = TempObj::new("binary", [0x76u8, 0x20, 0xff, 0xfe, 0x00]);
+        let message = load_obj(&file.0).unwrap_err().to_string();
+        assert!(message.contains(".obj:1: not UTF-8"), "{message}");
+    }
+
+    #[test]
+    fn face_index_out_of_range_is_rejected() {
+        let message = load_error("range", &format!("{TRIANGLE_OBJ}f 1 2 4\n"));
+        assert!(
+            message.contains(":4: face refers to vertex 4, but only 3"),
+            "{message}"
+        );
+        let message = load_error("zero", &format!("{TRIANGLE_OBJ}f 0 1 2\n"));
+        assert!(
+            message.contains(":4: vertex index 0 is invalid"),
+            "{message}"
+        );
+        let message = load_error("relative", &format!("{TRIANGLE_OBJ}f -1 -2 -4\n"));
+        assert!(
+            message.contains(":4: face refers to vertex -4"),
+            "{message}"
+        );
+        let message = load_error(
+            "normal",
+            &format!("{TRIANGLE_OBJ}vn 0 0 1\nf 1//1 2//1 3//2\n"),
+        );
+        assert!(
+            message.contains(":5: face refers to normal 2, but only 1"),
+            "{message}"
+        );
+        let message = load_error("forward", "f 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\n");
+        assert!(
+            message.contains(":1: face refers to vertex 1, but only 0"),
+            "{message}"
+        );
+    }
+
+    #[test]
+    fn vertices_only_is_rejected() {
+        let message = load_error("points", TRIANGLE_OBJ);
+        assert!(
+            message.contains("contains no triangles (3 vertices"),
+            "{message}"
+        );
+        let message = load_error("empty", "");
+        assert!(
+            message.contains("contains no triangles (0 vertices"),
+            "{message}"
+        );
+    }
+
+    #[test]
+    fn non_finite_coordinates_are_rejected() {
+        let message = load_error("nan", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n");
+        assert!(
+            message.contains(":2: non-finite coordinate `nan`"),
+            "{message}"
+        );
+        let message = load_error("overflow", "v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n");
+        assert!(
+            message.contains(":2: non-finite coordinate `1e39`"),
+            "{message}"
+        );
+        let message = load_error("w-zero", "v 0 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+        assert!(message.contains(":1: vertex weight w is 0"), "{message}");
+        let message = load_error("w-tiny", "v 1e30 0 0 1e-30\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+        assert!(
+            message.contains(":1: vertex (") && message.contains("not finite"),
+            "{message}"
+        );
+        let message = load_error(
+            "vn-inf",
+            &format!("{TRIANGLE_OBJ}vn 0 inf 1\nf 1//1 2//1 3//1\n"),
+        );
+        assert!(
+            message.contains(":4: non-finite coordinate `inf`"),
+            "{message}"
+        );
+    }
+
+    #[test]
+    fn tolerant_of_common_obj_variations() {
+        // A byte-order mark, CRLF, comments after data, a quad, relative indices, texture
+        // coordinates, groups, materials, a weight w, a vertex colour, and file normals that
+        // deliberately disagree with the winding (so we can see they were used).
+        let text = "\u{feff}# a quad\r\nmtllib nowhere.mtl\r\no quad\r\n\
+                    v 0 0 0 # origin\r\nv 2 0 0 1\r\nv 2 2 0 0.5 0.5 0.5\r\nv 0 2 0\r\n\
+                    vt 0 0\r\nvn 2 0 0\r\nusemtl\r\ng side\r\ns 1\r\n\
+                    f -4/1/-1 -3/1/-1 -2/1/-1 -1/1/-1\r\nl 1 2 3\r\np 1\r\n";
+        let file = TempObj::new("variations", text);
+        let mesh = load_obj(&file.0).unwrap();
+        assert_eq!(mesh.triangle_count(), 2);
+        assert_eq!(mesh.vertices.len(), 4);
+        assert_eq!(position(&mesh, mesh.indices[2]), Vec3::new(2.0, 2.0, 0.0));
+        assert!(mesh.vertices.iter().all(|v| v.normal == [1.0, 0.0, 0.0]));
+    }
+
+    #[test]
+    fn inputs_that_trouble_tobj_do_not_panic() {
+        // Each line is appended to a valid triangle; the load may succeed or fail, but must
+        // return. `f 1/-5 …` with one `vt` overflows inside tobj 4.0.5 (a debug-build panic).
+        let lines = [
+            "vt 0 0\nf 1/-5 2/-5 3/-5",
+            "vn 0 0 1\nf 1//-5 2//-5 3//-5",
+            "f 1/9223372036854775807 2 3",
+            "f 9223372036854775807 1 2",
+            "f -9223372036854775808 1 2",
+            "f 1//99999999999999999999 2 3",
+            "f 1/x 2 3",
+            "f",
+            "f //1 2 3",
+            "v",
+            "vn",
+            "v 1 2 3 4 5",
+            "usemtl",
+            "mtllib",
+            "o",
+            "g",
+            "\\",
+            "v 1 2 3 \\\n4 5 6",
+        ];
+        for (i, line) in lines.iter().enumerate() {
+            let file = TempObj::new(
+                &format!("nasty-{i}"),
+                format!("{TRIANGLE_OBJ}f 1 2 3\n{line}\n"),
+            );
+            if let Ok(mesh) = load_obj(&file.0) {
+                mesh.validate().unwrap();
+                assert_unit_normals(&mesh);
+            }
+        }
+    }
+}
