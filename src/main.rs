@@ -29,7 +29,7 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Render a scene offscreen and write a PNG.
-    Render(RenderArgs),
+    Render(Box<RenderArgs>),
     /// Print the Vulkan version and every device, and which one would be used.
     Info(DeviceArgs),
 }
@@ -79,7 +79,7 @@ struct RenderArgs {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Render(args) => render(args),
+        Command::Render(args) => render(*args),
         Command::Info(args) => info(args),
     };
     match result {

@@ -101,14 +101,14 @@ pub fn triangle() -> Mesh {
 /// about the normal in degrees so that no two look alike.
 const TILTED_TRIANGLES: [([f32; 2], [f32; 2], f32, f32); 5] = [
     ([0.0, 0.0], [1.0, 0.0], 25.0, 0.0),
-    ([-0.95, 0.8], [-1.0, 1.0], 40.0, 30.0),
-    ([0.95, 0.8], [0.0, 1.0], 50.0, 200.0),
-    ([-0.95, -0.8], [0.0, -1.0], 30.0, 100.0),
-    ([0.95, -0.8], [1.0, -1.0], 45.0, 250.0),
+    ([-1.1, 0.9], [-1.0, 1.0], 40.0, 30.0),
+    ([1.1, 0.9], [0.0, 1.0], 50.0, 200.0),
+    ([-1.1, -0.9], [0.0, -1.0], 30.0, 100.0),
+    ([1.1, -0.9], [1.0, -1.0], 45.0, 250.0),
 ];
 
 /// Circumradius of each triangle of [`triangles`].
-const TILTED_TRIANGLE_RADIUS: f32 = 0.4;
+const TILTED_TRIANGLE_RADIUS: f32 = 0.55;
 
 /// Five separate equilateral triangles spread over the default view, each leaning 25–50° away
 /// from the camera axis in its own direction. Each carries its own flat face normal, computed

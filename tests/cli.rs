@@ -1,0 +1,219 @@
+//! The `vkphong` binary as a user runs it: good runs write correct PNGs, bad input gets a
+//! one-line error and a non-zero exit (never a panic), and nothing the user had is lost.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn vkphong(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_vkphong"))
+        .args(args)
+        .env("VKPHONG_VALIDATION", "1")
+        .output()
+        .expect("run vkphong")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("vkphong-cli-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Fails unless the run failed cleanly: exit code 1 or 2, a message containing `needle`, and
+/// no panic or backtrace.
+fn assert_clean_failure(output: &Output, needle: &str) {
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        !output.status.success(),
+        "expected failure, got success; stderr: {stderr}"
+    );
+    let code = output.status.code();
+    assert!(
+        matches!(code, Some(1) | Some(2)),
+        "exit code {code:?}; stderr: {stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "panicked: {stderr}");
+    assert!(
+        stderr.to_lowercase().contains(&needle.to_lowercase()),
+        "stderr lacks {needle:?}: {stderr}"
+    );
+}
+
+fn render_to(dir: &Path, extra: &[&str]) -> (Output, PathBuf) {
+    let out = dir.join("out.png");
+    let mut args = vec!["render", "--out", out.to_str().unwrap()];
+    for (flag, value) in [("--width", "64"), ("--height", "48")] {
+        if !extra.contains(&flag) {
+            args.extend([flag, value]);
+        }
+    }
+    args.extend_from_slice(extra);
+    (vkphong(&args), out)
+}
+
+#[test]
+fn default_render_writes_a_lit_png() {
+    let dir = scratch("default");
+    let out = dir.join("vkphong.png");
+    let output = Command::new(env!("CARGO_BIN_EXE_vkphong"))
+        .args(["render", "--width", "200", "--height", "150"])
+        .current_dir(&dir)
+        .env("VKPHONG_VALIDATION", "1")
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("device"),
+        "the chosen device is printed: {stderr}"
+    );
+    let image = image::open(&out).unwrap().to_rgba8();
+    assert_eq!(image.dimensions(), (200, 150));
+    // All three terms show: a dark ambient side, a saturated diffuse side, a bright highlight.
+    let brightest = image.pixels().map(|p| p.0[1]).max().unwrap();
+    assert!(
+        brightest > 200,
+        "no specular highlight (max green {brightest})"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn negative_vectors_parse_as_typed() {
+    let dir = scratch("negative");
+    let (output, out) = render_to(
+        &dir,
+        &[
+            "--light", "-2,3,2", "--eye", "-1,0.5,3", "--scene", "triangle",
+        ],
+    );
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(out.exists());
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn bad_options_fail_cleanly() {
+    let dir = scratch("bad-options");
+    for (args, needle) in [
+        (&["--scene", "teapot"][..], "invalid value"),
+        (&["--light", "1,2"], "three"),
+        (&["--light", "1,nan,2"], "finite"),
+        (&["--shininess", "inf"], "finite"),
+        (&["--shininess", "-1"], "shininess"),
+        (&["--scale", "1,0,1"], "singular"),
+        (&["--width", "0"], "at least 1"),
+        (&["--width", "20000"], "maxImageDimension2D"),
+        (&["--width", "-5"], "unexpected argument '-5'"),
+        (&["--terms", "shiny"], "unknown term"),
+        (&["--fov", "180"], "fov"),
+        (&["--near", "0"], "near"),
+        (&["--segments", "2"], "segments"),
+    ] {
+        let (output, out) = render_to(&dir, args);
+        assert_clean_failure(&output, needle);
+        assert!(!out.exists(), "{args:?} wrote an image");
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn bad_meshes_fail_cleanly_naming_the_file() {
+    let dir = scratch("bad-mesh");
+    let missing = dir.join("missing.obj");
+    let garbage = dir.join("garbage.obj");
+    std::fs::write(&garbage, "v 1 2 3\nv 1 x 3\nv 0 0 0\nf 1 2 3\n").unwrap();
+    let no_triangles = dir.join("points.obj");
+    std::fs::write(&no_triangles, "v 0 0 0\nv 1 0 0\nv 0 1 0\n").unwrap();
+    for (path, needle) in [
+        (&missing, "missing.obj"),
+        (&garbage, "garbage.obj:2"),
+        (&no_triangles, "no triangles"),
+    ] {
+        let (output, out) = render_to(&dir, &["--mesh", path.to_str().unwrap()]);
+        assert_clean_failure(&output, needle);
+        assert!(!out.exists());
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn an_unwritable_output_fails_before_rendering() {
+    let output = vkphong(&["render", "--out", "/nonexistent-dir/out.png"]);
+    assert_clean_failure(&output, "/nonexistent-dir/out.png");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        !stderr.contains("device"),
+        "rendered before failing: {stderr}"
+    );
+}
+
+#[test]
+fn a_failed_render_leaves_the_existing_file_untouched() {
+    let dir = scratch("untouched");
+    let out = dir.join("out.png");
+    std::fs::write(&out, b"precious").unwrap();
+    // Fails after the output was opened: the size check needs the device.
+    let output = vkphong(&["render", "--width", "99999", "--out", out.to_str().unwrap()]);
+    assert_clean_failure(&output, "maxImageDimension2D");
+    assert_eq!(std::fs::read(&out).unwrap(), b"precious");
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        1,
+        "a temporary file was left"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn missing_driver_and_missing_layer_are_explained() {
+    let no_driver = Command::new(env!("CARGO_BIN_EXE_vkphong"))
+        .args(["info"])
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .output()
+        .unwrap();
+    assert_clean_failure(&no_driver, "mesa-vulkan-drivers");
+
+    let dir = scratch("no-layer");
+    let no_layer = Command::new(env!("CARGO_BIN_EXE_vkphong"))
+        .args([
+            "render",
+            "--validate",
+            "--out",
+            dir.join("x.png").to_str().unwrap(),
+        ])
+        .env("VK_LAYER_PATH", &dir)
+        .env_remove("VK_INSTANCE_LAYERS")
+        .output()
+        .unwrap();
+    assert_clean_failure(&no_layer, "vulkan-validationlayers");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn info_lists_the_device_that_would_be_used() {
+    let output = vkphong(&["info"]);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(stdout.contains("Vulkan instance version: 1."), "{stdout}");
+    assert!(stdout.contains("maxImageDimension2D"), "{stdout}");
+    assert!(stdout.contains("would use: "), "{stdout}");
+}
+
+#[test]
+fn an_unknown_device_name_is_an_error_listing_the_devices() {
+    let output = vkphong(&["info", "--device", "no-such-gpu"]);
+    assert_clean_failure(&output, "no-such-gpu");
+}

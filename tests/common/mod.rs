@@ -1,0 +1,76 @@
+//! Shared test helpers: a validated renderer per test, oracle comparison, teardown checks.
+#![allow(dead_code)]
+
+use image::RgbaImage;
+use vkphong::compare::{self, Comparison, Tolerance};
+use vkphong::oracle;
+use vkphong::{ContextOptions, Renderer, Scene};
+
+/// Validation is always on in tests, and any error fails the test.
+pub fn options() -> ContextOptions {
+    ContextOptions {
+        validation: true,
+        ..ContextOptions::from_env()
+    }
+}
+
+/// Creates a renderer with validation, runs `body`, shuts it down, and fails the test on any
+/// validation error (during the test or at teardown, where leaks are reported) or on a
+/// leaked allocation.
+pub fn with_renderer<T>(body: impl FnOnce(&mut Renderer) -> T) -> T {
+    let mut renderer = Renderer::new(&options()).expect("create renderer");
+    let log = renderer.validation_log();
+    let result = body(&mut renderer);
+    let report = renderer.shutdown();
+    assert_eq!(
+        report.validation_errors,
+        0,
+        "validation errors: {:#?}",
+        log.messages()
+    );
+    assert_eq!(report.leaked_allocations, 0, "leaked allocations");
+    result
+}
+
+/// Renders `scene` on the GPU and compares it with the CPU oracle at the strict tolerance.
+/// Returns the comparison; panics (after writing actual/expected/diff PNGs under target/)
+/// if it fails.
+pub fn assert_matches_oracle(
+    name: &str,
+    renderer: &mut Renderer,
+    scene: &Scene,
+    width: u32,
+    height: u32,
+) -> Comparison {
+    let actual = renderer.render(scene, width, height).expect("render");
+    assert_image_matches_oracle(name, &actual, scene)
+}
+
+/// Compares an image with the oracle's rendering of `scene`.
+pub fn assert_image_matches_oracle(name: &str, actual: &RgbaImage, scene: &Scene) -> Comparison {
+    let reference = oracle::render_reference(scene, actual.width(), actual.height());
+    assert_not_blank(name, &reference.image, scene);
+    match compare::check(name, actual, &reference, Tolerance::STRICT) {
+        Ok(comparison) => {
+            eprintln!("{name}: {comparison}");
+            comparison
+        }
+        Err(message) => panic!("{name}: {message}"),
+    }
+}
+
+/// A test that passes on a black (or background-only) image is a bug: make sure the oracle
+/// image has pixels that are not the background.
+pub fn assert_not_blank(name: &str, image: &RgbaImage, scene: &Scene) {
+    let background = oracle::to_unorm8(scene.background);
+    let lit = image
+        .pixels()
+        .filter(|p| p.0[..3] != background && p.0[..3] != [0, 0, 0])
+        .count();
+    let pixels = (image.width() * image.height()) as usize;
+    // At least 0.5% of the pixels (or one, for images smaller than 200 pixels).
+    assert!(
+        lit * 200 >= pixels && lit >= 1,
+        "{name}: only {lit} pixels differ from the background — the test scene shows nothing"
+    );
+}
