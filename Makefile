@@ -2,7 +2,7 @@
 # idempotent; uses sudo when not root).
 #   make render   build (release) and render the default scene to vkphong.png
 #   make test     run the whole test suite on lavapipe, with validation, under Xvfb
-.PHONY: render test deps
+.PHONY: render test deps docs
 
 deps:
 	./.ci/install-deps
@@ -12,3 +12,7 @@ render: deps
 
 test: deps
 	xvfb-run -a -s "-screen 0 2560x1600x24" cargo test
+
+# Regenerates the pictures in README.md with vkphong itself.
+docs: deps
+	cargo run --release -- figure terms --out docs/terms.png

@@ -211,9 +211,11 @@ pub fn parse_terms(text: &str) -> std::result::Result<Terms, String> {
             "diffuse" => terms.diffuse = true,
             "specular" => terms.specular = true,
             "all" => terms = Terms::ALL,
-            other => return Err(format!(
+            other => {
+                return Err(format!(
                 "unknown term {other:?}; use ambient, diffuse, specular (comma-separated) or all"
-            )),
+            ))
+            }
         }
     }
     Ok(terms)

@@ -32,6 +32,26 @@ enum Command {
     Render(Box<RenderArgs>),
     /// Print the Vulkan version and every device, and which one would be used.
     Info(DeviceArgs),
+    /// Render a documentation figure (e.g. the three terms and their sum side by side).
+    Figure(FigureArgs),
+}
+
+#[derive(clap::Args, Debug)]
+struct FigureArgs {
+    /// Which figure.
+    #[arg(value_enum, default_value = "terms")]
+    figure: vkphong::figures::Figure,
+    /// Width of one panel.
+    #[arg(long, default_value_t = 240)]
+    width: u32,
+    /// Height of one panel.
+    #[arg(long, default_value_t = 240)]
+    height: u32,
+    /// Output PNG.
+    #[arg(long, short, default_value = "docs/terms.png")]
+    out: PathBuf,
+    #[command(flatten)]
+    device: DeviceArgs,
 }
 
 #[derive(clap::Args, Debug)]
@@ -81,6 +101,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Render(args) => render(*args),
         Command::Info(args) => info(args),
+        Command::Figure(args) => figure(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -118,6 +139,19 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
     if report.validation_errors > 0 {
         anyhow::bail!("{} validation errors (see above)", report.validation_errors);
     }
+    Ok(())
+}
+
+fn figure(args: FigureArgs) -> anyhow::Result<()> {
+    let output = PendingPng::create(&args.out)?;
+    let mut renderer = Renderer::new(&args.device.options())?;
+    let image = vkphong::figures::render(&mut renderer, args.figure, args.width, args.height)?;
+    output.finish(&image, PngCompression::Best)?;
+    let report = renderer.shutdown();
+    if report.validation_errors > 0 {
+        anyhow::bail!("{} validation errors (see above)", report.validation_errors);
+    }
+    eprintln!("vkphong: wrote {}", args.out.display());
     Ok(())
 }
 

@@ -217,3 +217,32 @@ fn an_unknown_device_name_is_an_error_listing_the_devices() {
     let output = vkphong(&["info", "--device", "no-such-gpu"]);
     assert_clean_failure(&output, "no-such-gpu");
 }
+
+#[test]
+fn figure_puts_the_four_term_panels_side_by_side() {
+    let dir = scratch("figure");
+    let out = dir.join("terms.png");
+    let output = vkphong(&[
+        "figure",
+        "terms",
+        "--width",
+        "40",
+        "--height",
+        "30",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let image = image::open(&out).unwrap().to_rgba8();
+    assert_eq!(image.dimensions(), (160, 30));
+    // The ambient panel is flat: its centre equals a point right of the centre; the full
+    // panel is not.
+    let centre = |panel: u32, dx: u32| image.get_pixel(panel * 40 + 20 + dx, 15).0;
+    assert_eq!(centre(0, 0), centre(0, 5));
+    assert_ne!(centre(3, 0), centre(3, 5));
+    std::fs::remove_dir_all(dir).unwrap();
+}
