@@ -87,6 +87,8 @@
 #![deny(unsafe_op_in_unsafe_fn)]
 #![warn(missing_docs)]
 
+pub mod animation;
+pub mod bench;
 pub mod cli;
 pub mod compare;
 pub mod error;

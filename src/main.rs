@@ -8,7 +8,10 @@ use clap::{Parser, Subcommand};
 
 use vkphong::cli::SceneArgs;
 use vkphong::output::{PendingPng, PngCompression};
+use vkphong::renderer::{timed, FrameWork};
+use vkphong::shaders::Shading;
 use vkphong::vulkan::{device, instance};
+use vkphong::{animation, bench};
 use vkphong::{ContextOptions, Renderer};
 
 #[derive(Parser, Debug)]
@@ -34,6 +37,8 @@ enum Command {
     Info(DeviceArgs),
     /// Render a documentation figure (e.g. the three terms and their sum side by side).
     Figure(FigureArgs),
+    /// Time steady-state frames of the benchmark scenes (and readback, PNG encoding, start-up).
+    Bench(Box<BenchArgs>),
 }
 
 #[derive(clap::Args, Debug)]
@@ -92,6 +97,59 @@ struct RenderArgs {
     /// PNG compression effort.
     #[arg(long, value_enum, default_value = "fast")]
     png_compression: PngCompression,
+    /// Render K frames of an animation (the model turns once about Y), written as
+    /// OUT-0000.png, OUT-0001.png, …; reading back and encoding overlap with rendering.
+    #[arg(long, default_value_t = 1, value_name = "K")]
+    frames: usize,
+    /// With --frames: the strictly serial loop (render, read back, encode, repeat).
+    #[arg(long, requires = "frames")]
+    serial: bool,
+    /// Print how long each step took (text on stderr, or json on stdout).
+    #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "text")]
+    timings: Option<TimingsFormat>,
+    #[command(flatten)]
+    device: DeviceArgs,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum TimingsFormat {
+    Text,
+    Json,
+}
+
+#[derive(clap::Args, Debug)]
+struct BenchArgs {
+    /// Target width.
+    #[arg(long, default_value_t = 1920)]
+    width: u32,
+    /// Target height.
+    #[arg(long, default_value_t = 1080)]
+    height: u32,
+    /// Frames timed per configuration (after the warm-up).
+    #[arg(long, default_value_t = 30)]
+    frames: usize,
+    /// Frames drawn before timing (the first includes lavapipe's shader JIT).
+    #[arg(long, default_value_t = 5)]
+    warmup: usize,
+    /// Scenes to run (default: all), comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    scene: Vec<bench::BenchScene>,
+    /// Pipelines to run (default: phong,flat), comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    shading: Vec<Shading>,
+    /// Skip the readback and PNG-encode measurements.
+    #[arg(long)]
+    no_output: bool,
+    /// Also time `vkphong render --scene sphere` as a new process, with cold and then warm
+    /// shader caches.
+    #[arg(long)]
+    cold_start: bool,
+    /// Also render an animation of K frames to PNG files, overlapped and serial, and compare.
+    #[arg(long, value_name = "K")]
+    animation: Option<usize>,
+    /// Print the report as JSON on stdout instead of a table.
+    #[arg(long)]
+    json: bool,
     #[command(flatten)]
     device: DeviceArgs,
 }
@@ -102,6 +160,7 @@ fn main() -> ExitCode {
         Command::Render(args) => render(*args),
         Command::Info(args) => info(args),
         Command::Figure(args) => figure(args),
+        Command::Bench(args) => run_bench(*args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -112,12 +171,21 @@ fn main() -> ExitCode {
     }
 }
 
-fn render(args: RenderArgs) -> anyhow::Result<()> {
-    let start = Instant::now();
-    let scene = args.scene.build()?;
-    // Fail on an unwritable path before spending time on Vulkan.
-    let output = PendingPng::create(&args.out)?;
-    let mut renderer = Renderer::new(&args.device.options())?;
+/// How long each step of `vkphong render` took, ms (`--timings`).
+#[derive(Debug, Default, serde::Serialize)]
+struct RenderTimings {
+    instance_ms: f64,
+    device_ms: f64,
+    renderer_setup_ms: f64,
+    prepare_ms: f64,
+    first_frame_ms: f64,
+    readback_ms: f64,
+    encode_ms: f64,
+    teardown_ms: f64,
+    total_ms: f64,
+}
+
+fn print_device(renderer: &Renderer) {
     let info = renderer.device_info();
     eprintln!(
         "vkphong: device {} ({}), driver {}",
@@ -125,19 +193,165 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
         info.type_name(),
         info.driver
     );
-    let image = renderer.render(&scene, args.width, args.height)?;
-    output.finish(&image, args.png_compression)?;
-    let report = renderer.shutdown();
+}
+
+fn render(args: RenderArgs) -> anyhow::Result<()> {
+    let start = Instant::now();
+    let scene = args.scene.build()?;
+    if args.frames == 0 {
+        anyhow::bail!("--frames must be at least 1");
+    }
+    if args.frames > 1 {
+        return render_animation(&args, &scene);
+    }
+    // Fail on an unwritable path before spending time on Vulkan.
+    let output = PendingPng::create(&args.out)?;
+    let mut timings = RenderTimings::default();
+    let (renderer, new_ms) = timed(|| Renderer::new(&args.device.options()));
+    let mut renderer = renderer?;
+    let startup = renderer.startup_timings();
+    (timings.instance_ms, timings.device_ms) = (startup.instance_ms, startup.device_ms);
+    timings.renderer_setup_ms = new_ms - startup.instance_ms - startup.device_ms;
+    print_device(&renderer);
+    let work = FrameWork::Draw(Shading::Phong);
+    let (prepared, ms) = timed(|| renderer.prepare(&scene, args.width, args.height, work));
+    prepared?;
+    timings.prepare_ms = ms;
+    let (frame, ms) = timed(|| renderer.frame(&scene, work));
+    frame?;
+    timings.first_frame_ms = ms;
+    let (image, ms) = timed(|| renderer.read_back());
+    let image = image?;
+    timings.readback_ms = ms;
+    let (written, ms) = timed(|| output.finish(&image, args.png_compression));
+    written?;
+    timings.encode_ms = ms;
+    let (report, ms) = timed(|| renderer.shutdown());
+    timings.teardown_ms = ms;
+    timings.total_ms = start.elapsed().as_secs_f64() * 1e3;
     eprintln!(
         "vkphong: wrote {} ({}×{}, {} triangles) in {:.0} ms",
         args.out.display(),
         args.width,
         args.height,
         scene.mesh.triangle_count(),
-        start.elapsed().as_secs_f64() * 1e3
+        timings.total_ms
+    );
+    match args.timings {
+        Some(TimingsFormat::Json) => println!("{}", serde_json::to_string(&timings)?),
+        Some(TimingsFormat::Text) => eprintln!("vkphong: timings (ms) {timings:.2?}"),
+        None => {}
+    }
+    if report.validation_errors > 0 {
+        anyhow::bail!("{} validation errors (see above)", report.validation_errors);
+    }
+    Ok(())
+}
+
+fn render_animation(args: &RenderArgs, scene: &vkphong::Scene) -> anyhow::Result<()> {
+    let paths: Vec<PathBuf> = (0..args.frames)
+        .map(|i| animation::numbered(&args.out, i))
+        .collect();
+    // Fail on an unwritable directory before rendering anything.
+    drop(PendingPng::create(&paths[0])?);
+    let mut renderer = Renderer::new(&args.device.options())?;
+    print_device(&renderer);
+    let frames = args.frames;
+    let scenes = animation::turntable(scene, frames);
+    let size = (args.width, args.height);
+    let (written, ms) = timed(|| {
+        if args.serial {
+            animation::render_serial(&mut renderer, scenes, size, &paths, args.png_compression)
+        } else {
+            animation::render_overlapped(&mut renderer, scenes, size, &paths, args.png_compression)
+        }
+    });
+    let report = renderer.shutdown();
+    written?;
+    eprintln!(
+        "vkphong: wrote {frames} frames {}… in {ms:.0} ms: {:.1} frames/s ({})",
+        paths[0].display(),
+        frames as f64 / (ms / 1e3),
+        if args.serial { "serial" } else { "overlapped" }
     );
     if report.validation_errors > 0 {
         anyhow::bail!("{} validation errors (see above)", report.validation_errors);
+    }
+    Ok(())
+}
+
+fn run_bench(args: BenchArgs) -> anyhow::Result<()> {
+    use std::io::IsTerminal;
+    let options = bench::BenchOptions {
+        width: args.width,
+        height: args.height,
+        warmup: args.warmup,
+        frames: args.frames,
+        scenes: if args.scene.is_empty() {
+            bench::BenchScene::ALL.to_vec()
+        } else {
+            args.scene.clone()
+        },
+        shadings: if args.shading.is_empty() {
+            vec![Shading::Phong, Shading::Flat]
+        } else {
+            args.shading.clone()
+        },
+    };
+    vkphong::renderer::check_size(args.width, args.height, u32::MAX)?;
+    let mut renderer = Renderer::new(&args.device.options())?;
+    print_device(&renderer);
+    let total = options.frames * (1 + options.scenes.len() * options.shadings.len());
+    let terminal = std::io::stderr().is_terminal();
+    let mut done = 0;
+    let mut progress = |label: &str| {
+        done += 1;
+        if terminal {
+            let filled = 30 * done / total.max(1);
+            eprint!(
+                "\r[{}{}] {done}/{total} {label:<20}",
+                "#".repeat(filled.min(30)),
+                " ".repeat(30 - filled.min(30))
+            );
+        }
+    };
+    let report = bench::run(&mut renderer, &options, !args.no_output, &mut progress);
+    if terminal {
+        eprint!("\r{:70}\r", "");
+    }
+    let report = report?;
+    let teardown = renderer.shutdown();
+    let cold = if args.cold_start {
+        Some(bench::cold_start(
+            &std::env::current_exe()?,
+            args.width,
+            args.height,
+        )?)
+    } else {
+        None
+    };
+    let animation = match args.animation {
+        Some(frames) => Some(bench::animation(frames, args.width, args.height)?),
+        None => None,
+    };
+    if args.json {
+        let value =
+            serde_json::json!({ "bench": report, "cold_start": cold, "animation": animation });
+        println!("{}", serde_json::to_string_pretty(&value)?);
+    } else {
+        print!("{}", bench::table(&report));
+        if let Some(cold) = &cold {
+            print!("{}", bench::cold_start_table(cold));
+        }
+        if let Some(animation) = &animation {
+            print!("{}", bench::animation_table(animation));
+        }
+    }
+    if teardown.validation_errors > 0 {
+        anyhow::bail!(
+            "{} validation errors (see above)",
+            teardown.validation_errors
+        );
     }
     Ok(())
 }

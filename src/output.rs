@@ -75,17 +75,7 @@ impl PendingPng {
             source: std::io::Error::other("already written"),
         })?;
         let mut writer = BufWriter::new(file);
-        let compression = match compression {
-            PngCompression::Fast => CompressionType::Fast,
-            PngCompression::Default => CompressionType::Default,
-            PngCompression::Best => CompressionType::Best,
-        };
-        PngEncoder::new_with_quality(&mut writer, compression, FilterType::Adaptive).write_image(
-            image.as_raw(),
-            image.width(),
-            image.height(),
-            image::ExtendedColorType::Rgba8,
-        )?;
+        write_png(&mut writer, image, compression)?;
         let io = |path: &Path| {
             let path = path.display().to_string();
             move |source| Error::Io { path, source }
@@ -98,6 +88,33 @@ impl PendingPng {
         std::fs::rename(&self.temporary, &self.destination).map_err(io(&self.destination))?;
         Ok(())
     }
+}
+
+/// Encodes `image` as PNG into `writer`, with adaptive filtering.
+pub fn write_png<W: std::io::Write>(
+    writer: W,
+    image: &RgbaImage,
+    compression: PngCompression,
+) -> Result<()> {
+    let compression = match compression {
+        PngCompression::Fast => CompressionType::Fast,
+        PngCompression::Default => CompressionType::Default,
+        PngCompression::Best => CompressionType::Best,
+    };
+    PngEncoder::new_with_quality(writer, compression, FilterType::Adaptive).write_image(
+        image.as_raw(),
+        image.width(),
+        image.height(),
+        image::ExtendedColorType::Rgba8,
+    )?;
+    Ok(())
+}
+
+/// Encodes `image` as PNG in memory.
+pub fn encode_png(image: &RgbaImage, compression: PngCompression) -> Result<Vec<u8>> {
+    let mut bytes = Vec::new();
+    write_png(&mut bytes, image, compression)?;
+    Ok(bytes)
 }
 
 impl Drop for PendingPng {

@@ -1,10 +1,16 @@
 //! The offscreen renderer: a [`Scene`] in, an [`image::RgbaImage`] out.
 //!
-//! Owns a [`Context`] (instance, device, allocator), the [`Shading`] objects, one command
-//! buffer with its fence, the uploaded mesh and the offscreen target. Everything is created
-//! once and reused across renders; the target is re-created only when the size changes, the
-//! mesh only when it changes. [`Renderer::shutdown`] (or `Drop`) destroys it all in reverse
-//! order: target, mesh, command pool, shading objects, then the context.
+//! Owns a [`Context`] (instance, device, allocator), the [`Shading`] objects, a pipeline
+//! cache, a timestamp query pool, the uploaded mesh, and [`SLOTS`] frame slots (a command
+//! buffer with its fence and an offscreen target each). Everything is created once and
+//! reused across renders; a target is re-created only when the size changes, the mesh only
+//! when it changes. [`Renderer::shutdown`] (or `Drop`) destroys it all in reverse order:
+//! slots, mesh, timestamps, shading objects, pipeline cache, then the context.
+//!
+//! Two slots let [`Renderer::render_sequence`] draw frame i + 1 while frame i is read back
+//! and encoded; single renders use slot 0.
+
+use std::time::Instant;
 
 use ash::vk;
 use image::RgbaImage;
@@ -15,13 +21,27 @@ use crate::scene::Scene;
 use crate::shaders::Shading as FragmentShading;
 use crate::uniforms::PerDraw;
 use crate::vulkan::commands::{self, DrawCall, OneTimeCommands};
-use crate::vulkan::context::{Context, ContextOptions, TeardownReport};
+use crate::vulkan::context::{Context, ContextOptions, StartupTimings, TeardownReport};
 use crate::vulkan::device::DeviceInfo;
 use crate::vulkan::instance::ValidationLog;
 use crate::vulkan::mesh::GpuMesh;
 use crate::vulkan::pipeline::PipelineKey;
+use crate::vulkan::pipeline_cache::{self, PipelineCache};
 use crate::vulkan::shading::Shading;
 use crate::vulkan::target::{OffscreenTarget, OFFSCREEN_FORMAT};
+use crate::vulkan::timestamps::Timestamps;
+
+/// Frame slots: two, so one frame can be drawn while the previous one is read back.
+pub const SLOTS: usize = 2;
+
+/// What a frame records into its target.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrameWork {
+    /// Only the clear: the floor of any frame on this driver.
+    Clear,
+    /// Clear and draw the mesh with this fragment shader.
+    Draw(FragmentShading),
+}
 
 /// Renders scenes offscreen. Create one and reuse it: creating a device is the slow part.
 ///
@@ -39,44 +59,26 @@ pub struct Renderer {
     parts: Option<Parts>,
 }
 
-struct Parts {
-    shading: Shading,
+struct Slot {
     commands: OneTimeCommands,
-    mesh: Option<(Mesh, GpuMesh)>,
     target: Option<OffscreenTarget>,
+}
+
+struct Parts {
+    slots: Vec<Slot>,
+    mesh: Option<(Mesh, GpuMesh)>,
+    timestamps: Option<Timestamps>,
+    shading: Shading,
+    pipeline_cache: PipelineCache,
     // Declared last: destroyed after everything made from it.
     context: Context,
 }
 
 impl Renderer {
-    /// Creates instance, device, allocator, pipeline layout and command buffer.
+    /// Creates instance, device, allocator, pipeline layout, command buffers and queries.
     pub fn new(options: &ContextOptions) -> Result<Self> {
-        let mut context = Context::new(options, &[])?;
-        let device = context.device.device.clone();
-        let shading = match Shading::new(&device, &mut context.allocator, 1) {
-            Ok(shading) => shading,
-            Err(error) => {
-                context.destroy();
-                return Err(error);
-            }
-        };
-        let commands = match OneTimeCommands::new(&device, context.device.queue_family) {
-            Ok(commands) => commands,
-            Err(error) => {
-                shading.destroy(&device, &mut context.allocator);
-                context.destroy();
-                return Err(error);
-            }
-        };
-        Ok(Self {
-            parts: Some(Parts {
-                shading,
-                commands,
-                mesh: None,
-                target: None,
-                context,
-            }),
-        })
+        let context = Context::new(options, &[])?;
+        Parts::new(context, options).map(|parts| Self { parts: Some(parts) })
     }
 
     fn parts(&mut self) -> &mut Parts {
@@ -86,36 +88,31 @@ impl Renderer {
             .expect("renderer parts exist until shutdown")
     }
 
+    fn parts_ref(&self) -> &Parts {
+        self.parts
+            .as_ref()
+            .expect("renderer parts exist until shutdown")
+    }
+
     /// The device in use.
     pub fn device_info(&self) -> &DeviceInfo {
-        &self
-            .parts
-            .as_ref()
-            .expect("renderer parts exist")
-            .context
-            .device
-            .info
+        &self.parts_ref().context.device.info
+    }
+
+    /// How long creating the instance and the device took.
+    pub fn startup_timings(&self) -> StartupTimings {
+        self.parts_ref().context.startup
     }
 
     /// What the validation layer has reported so far.
     pub fn validation_log(&self) -> std::sync::Arc<ValidationLog> {
-        self.parts
-            .as_ref()
-            .expect("renderer parts exist")
-            .context
-            .validation_log()
+        self.parts_ref().context.validation_log()
     }
 
     /// The raw `ash::Device`, for code that wants to issue its own Vulkan calls (tests do, to
     /// provoke a validation error on purpose).
     pub fn raw_device(&self) -> &ash::Device {
-        &self
-            .parts
-            .as_ref()
-            .expect("renderer parts exist")
-            .context
-            .device
-            .device
+        &self.parts_ref().context.device.device
     }
 
     /// Renders `scene` into a `width × height` image with the Phong shader.
@@ -131,13 +128,91 @@ impl Renderer {
         height: u32,
         shading: FragmentShading,
     ) -> Result<RgbaImage> {
-        scene.validate()?;
-        let max = self.device_info().max_image_dimension_2d;
-        check_size(width, height, max)?;
+        let work = FrameWork::Draw(shading);
+        self.prepare(scene, width, height, work)?;
         let parts = self.parts();
-        parts.prepare(scene, vk::Extent2D { width, height }, shading)?;
-        parts.draw(scene, shading, true)?;
-        parts.read_image()
+        parts.submit(0, scene, work, true)?;
+        parts.wait(0)?;
+        parts.image(0)
+    }
+
+    /// Gets everything ready to draw `scene` at this size: validates it, checks the size
+    /// against `maxImageDimension2D` before allocating, creates the targets, uploads the mesh
+    /// (when it differs from the one uploaded) and creates the pipeline (the driver compiles
+    /// shaders here; lavapipe compiles the fragment shader again at the first draw).
+    pub fn prepare(
+        &mut self,
+        scene: &Scene,
+        width: u32,
+        height: u32,
+        work: FrameWork,
+    ) -> Result<()> {
+        scene.validate()?;
+        check_size(width, height, self.device_info().max_image_dimension_2d)?;
+        self.parts()
+            .prepare(scene, vk::Extent2D { width, height }, work)
+    }
+
+    /// Draws one frame of the [`prepare`](Self::prepare)d mesh with `scene`'s uniforms into
+    /// slot 0's target, without reading it back, and waits for it: the steady-state frame of
+    /// the benchmark. Returns the GPU time in milliseconds (from timestamps; `None` when the
+    /// queue has none).
+    pub fn frame(&mut self, scene: &Scene, work: FrameWork) -> Result<Option<f64>> {
+        let parts = self.parts();
+        parts.submit(0, scene, work, false)?;
+        parts.wait(0)?;
+        parts.gpu_ms(0)
+    }
+
+    /// Copies slot 0's last frame into the readback buffer and returns it as an image: the
+    /// readback step of the benchmark, on its own.
+    pub fn read_back(&mut self) -> Result<RgbaImage> {
+        let parts = self.parts();
+        parts.submit_copy_only(0)?;
+        parts.wait(0)?;
+        parts.image(0)
+    }
+
+    /// Renders every scene of `scenes` (all with the same mesh) at `width × height` and hands
+    /// each image, in order, to `sink`. Frame i + 1 is drawn on the GPU while `sink` handles
+    /// frame i, so reading back and encoding overlap with rendering.
+    pub fn render_sequence<I, F>(
+        &mut self,
+        scenes: I,
+        width: u32,
+        height: u32,
+        mut sink: F,
+    ) -> Result<()>
+    where
+        I: IntoIterator<Item = Scene>,
+        F: FnMut(usize, RgbaImage) -> Result<()>,
+    {
+        let work = FrameWork::Draw(FragmentShading::Phong);
+        let mut scenes = scenes.into_iter().enumerate().peekable();
+        let Some((_, first)) = scenes.peek() else {
+            return Ok(());
+        };
+        let first = first.clone();
+        self.prepare(&first, width, height, work)?;
+        let mesh = first.mesh;
+        let mut in_flight: Option<(usize, usize)> = None; // (frame index, slot)
+        for (index, scene) in scenes {
+            if scene.mesh != mesh {
+                return Err(Error::InvalidInput(
+                    "every frame of a sequence must use the same mesh".to_string(),
+                ));
+            }
+            scene.validate()?;
+            let slot = index % SLOTS;
+            self.parts().submit(slot, &scene, work, true)?;
+            if let Some((previous, previous_slot)) = in_flight.replace((index, slot)) {
+                sink(previous, self.parts().finish(previous_slot)?)?;
+            }
+        }
+        if let Some((last, slot)) = in_flight {
+            sink(last, self.parts().finish(slot)?)?;
+        }
+        Ok(())
     }
 
     /// Destroys everything and reports validation errors and leaked allocations.
@@ -173,93 +248,179 @@ pub fn check_size(width: u32, height: u32, max: u32) -> Result<()> {
 }
 
 impl Parts {
-    /// Makes sure target, mesh and pipeline exist for this render.
-    fn prepare(
-        &mut self,
-        scene: &Scene,
-        extent: vk::Extent2D,
-        shading: FragmentShading,
-    ) -> Result<()> {
+    fn new(mut context: Context, options: &ContextOptions) -> Result<Self> {
+        let device = context.device.device.clone();
+        let info = context.device.info.clone();
+        let cache_path = options
+            .pipeline_cache_dir
+            .as_deref()
+            .map(|dir| pipeline_cache::file_for(dir, &info));
+        let pipeline_cache = match PipelineCache::new(&device, &info, cache_path) {
+            Ok(cache) => cache,
+            Err(error) => {
+                context.destroy();
+                return Err(error);
+            }
+        };
+        let mut shading = match Shading::new(&device, &mut context.allocator, SLOTS) {
+            Ok(shading) => shading,
+            Err(error) => {
+                pipeline_cache.destroy(&device);
+                context.destroy();
+                return Err(error);
+            }
+        };
+        shading.set_pipeline_cache(pipeline_cache.cache);
+        let mut parts = Self {
+            slots: Vec::with_capacity(SLOTS),
+            mesh: None,
+            timestamps: None,
+            shading,
+            pipeline_cache,
+            context,
+        };
+        let created = (|| {
+            parts.timestamps = Timestamps::new(
+                &device,
+                SLOTS as u32,
+                info.timestamp_period,
+                info.timestamp_valid_bits,
+            )?;
+            for _ in 0..SLOTS {
+                let commands = OneTimeCommands::new(&device, parts.context.device.queue_family)?;
+                parts.slots.push(Slot {
+                    commands,
+                    target: None,
+                });
+            }
+            Ok(())
+        })();
+        match created {
+            Ok(()) => Ok(parts),
+            Err(error) => {
+                parts.destroy();
+                Err(error)
+            }
+        }
+    }
+
+    /// Makes sure every slot's target, the mesh and the pipeline exist for this render.
+    fn prepare(&mut self, scene: &Scene, extent: vk::Extent2D, work: FrameWork) -> Result<()> {
         let device = self.context.device.device.clone();
         let allocator = &mut self.context.allocator;
-        if self.target.as_ref().map(|t| t.extent()) != Some(extent) {
-            if let Some(old) = self.target.take() {
-                old.destroy(&device, allocator);
+        for slot in &mut self.slots {
+            if slot.target.as_ref().map(|t| t.extent()) != Some(extent) {
+                if let Some(old) = slot.target.take() {
+                    old.destroy(&device, allocator);
+                }
+                slot.target = Some(OffscreenTarget::new(&device, allocator, extent)?);
             }
-            self.target = Some(OffscreenTarget::new(&device, allocator, extent)?);
         }
         if self.mesh.as_ref().map(|(m, _)| m) != Some(&scene.mesh) {
             if let Some((_, old)) = self.mesh.take() {
                 old.destroy(&device, allocator);
             }
             let queue = self.context.device.queue;
-            let gpu = GpuMesh::upload(&device, allocator, &self.commands, queue, &scene.mesh)?;
+            let commands = &self.slots[0].commands;
+            let gpu = GpuMesh::upload(&device, allocator, commands, queue, &scene.mesh)?;
             self.mesh = Some((scene.mesh.clone(), gpu));
         }
-        self.shading
-            .pipeline(&device, pipeline_key(scene, shading))?;
+        if let FrameWork::Draw(shading) = work {
+            self.shading
+                .pipeline(&device, pipeline_key(scene, shading))?;
+        }
         Ok(())
     }
 
-    /// Records and submits one frame, optionally followed by the copy to the readback buffer,
-    /// and waits for it.
-    fn draw(&mut self, scene: &Scene, shading: FragmentShading, readback: bool) -> Result<()> {
+    /// Records and submits one frame into `slot`'s target, optionally followed by the copy
+    /// into its readback buffer. Does not wait.
+    fn submit(
+        &mut self,
+        slot: usize,
+        scene: &Scene,
+        work: FrameWork,
+        readback: bool,
+    ) -> Result<()> {
         let device = &self.context.device.device;
-        let (Some(target), Some((_, mesh))) = (&self.target, &self.mesh) else {
+        let (Some(target), Some((_, mesh))) = (&self.slots[slot].target, &self.mesh) else {
             return Err(Error::InvalidInput(
                 "render target not prepared".to_string(),
             ));
         };
         let extent = target.extent();
-        let pipeline = self
-            .shading
-            .pipeline(device, pipeline_key(scene, shading))?;
-        self.shading.write_uniforms(0, scene)?;
+        self.shading.write_uniforms(slot, scene)?;
         let per_draw = PerDraw::new(scene, extent.width as f32 / extent.height as f32);
         let b = scene.background;
+        let pipeline = match work {
+            FrameWork::Draw(shading) => Some(
+                self.shading
+                    .pipeline(device, pipeline_key(scene, shading))?,
+            ),
+            FrameWork::Clear => None,
+        };
+        let cmd = self.slots[slot].commands.begin(device)?;
+        if let Some(timestamps) = &self.timestamps {
+            timestamps.record_start(device, cmd, slot as u32);
+        }
         let call = DrawCall {
-            pipeline,
+            pipeline: pipeline.unwrap_or_default(),
             pipeline_layout: self.shading.layout.pipeline_layout,
-            descriptor_set: self.shading.frames[0].descriptor_set,
+            descriptor_set: self.shading.frames[slot].descriptor_set,
             push_constants: bytemuck::bytes_of(&per_draw),
             mesh,
             clear_color: [b.x, b.y, b.z, 1.0],
         };
-        let cmd = self.commands.begin(device)?;
-        commands::record_draw(device, cmd, &target.draw_target(), &call);
-        if readback {
-            let to_transfer = commands::image_barrier(
-                target.color.image,
-                vk::ImageAspectFlags::COLOR,
-                (
-                    vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
-                    vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
-                ),
-                (
-                    vk::PipelineStageFlags2::COPY,
-                    vk::AccessFlags2::TRANSFER_READ,
-                ),
-                (
-                    vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                ),
-            );
-            commands::pipeline_barrier(device, cmd, &[to_transfer]);
-            commands::record_readback(
-                device,
-                cmd,
-                target.color.image,
-                extent,
-                target.readback.buffer,
-            );
+        match pipeline {
+            Some(_) => commands::record_draw(device, cmd, &target.draw_target(), &call),
+            None => commands::record_clear(device, cmd, &target.draw_target(), call.clear_color),
         }
-        self.commands
-            .submit_and_wait(device, self.context.device.queue)
+        if let Some(timestamps) = &self.timestamps {
+            timestamps.record_end(device, cmd, slot as u32);
+        }
+        if readback {
+            record_copy(device, cmd, target);
+        }
+        self.slots[slot]
+            .commands
+            .submit(device, self.context.device.queue)
     }
 
-    /// Copies the readback buffer into an image.
-    fn read_image(&self) -> Result<RgbaImage> {
-        let target = self
+    /// Submits only the copy of `slot`'s last frame into its readback buffer.
+    fn submit_copy_only(&mut self, slot: usize) -> Result<()> {
+        let device = &self.context.device.device;
+        let Some(target) = &self.slots[slot].target else {
+            return Err(Error::InvalidInput(
+                "render target not prepared".to_string(),
+            ));
+        };
+        let cmd = self.slots[slot].commands.begin(device)?;
+        record_copy(device, cmd, target);
+        self.slots[slot]
+            .commands
+            .submit(device, self.context.device.queue)
+    }
+
+    fn wait(&self, slot: usize) -> Result<()> {
+        self.slots[slot].commands.wait(&self.context.device.device)
+    }
+
+    fn finish(&self, slot: usize) -> Result<RgbaImage> {
+        self.wait(slot)?;
+        self.image(slot)
+    }
+
+    fn gpu_ms(&self, slot: usize) -> Result<Option<f64>> {
+        match &self.timestamps {
+            Some(timestamps) => timestamps
+                .read_ms(&self.context.device.device, slot as u32)
+                .map(Some),
+            None => Ok(None),
+        }
+    }
+
+    /// Copies `slot`'s readback buffer into an image. Its submission must have finished.
+    fn image(&self, slot: usize) -> Result<RgbaImage> {
+        let target = self.slots[slot]
             .target
             .as_ref()
             .ok_or_else(|| Error::InvalidInput("render target not prepared".to_string()))?;
@@ -275,16 +436,50 @@ impl Parts {
         // SAFETY: waiting is always allowed; after it nothing is pending.
         let _ = unsafe { device.device_wait_idle() };
         let allocator = &mut self.context.allocator;
-        if let Some(target) = self.target.take() {
-            target.destroy(&device, allocator);
+        for slot in self.slots.drain(..) {
+            if let Some(target) = slot.target {
+                target.destroy(&device, allocator);
+            }
+            slot.commands.destroy(&device);
         }
         if let Some((_, mesh)) = self.mesh.take() {
             mesh.destroy(&device, allocator);
         }
-        self.commands.destroy(&device);
+        if let Some(timestamps) = self.timestamps.take() {
+            timestamps.destroy(&device);
+        }
         self.shading.destroy(&device, allocator);
+        self.pipeline_cache.destroy(&device);
         self.context.destroy()
     }
+}
+
+/// Records: colour attachment → transfer source, then the copy into the readback buffer.
+fn record_copy(device: &ash::Device, cmd: vk::CommandBuffer, target: &OffscreenTarget) {
+    let to_transfer = commands::image_barrier(
+        target.color.image,
+        vk::ImageAspectFlags::COLOR,
+        (
+            vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+            vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+        ),
+        (
+            vk::PipelineStageFlags2::COPY,
+            vk::AccessFlags2::TRANSFER_READ,
+        ),
+        (
+            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+        ),
+    );
+    commands::pipeline_barrier(device, cmd, &[to_transfer]);
+    commands::record_readback(
+        device,
+        cmd,
+        target.color.image,
+        target.extent(),
+        target.readback.buffer,
+    );
 }
 
 fn pipeline_key(scene: &Scene, shading: FragmentShading) -> PipelineKey {
@@ -293,4 +488,11 @@ fn pipeline_key(scene: &Scene, shading: FragmentShading) -> PipelineKey {
         cull: scene.cull,
         color_format: OFFSCREEN_FORMAT,
     }
+}
+
+/// Wall time of `f` in milliseconds, with its result.
+pub fn timed<T>(f: impl FnOnce() -> T) -> (T, f64) {
+    let start = Instant::now();
+    let value = f();
+    (value, start.elapsed().as_secs_f64() * 1e3)
 }

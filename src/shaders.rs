@@ -12,12 +12,13 @@ pub const PHONG_FRAG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/phong.fr
 pub const FLAT_FRAG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/flat.frag.spv"));
 
 /// Which fragment shader a pipeline uses.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum)]
 pub enum Shading {
     /// `phong.frag`: the course program.
     #[default]
     Phong,
-    /// `flat.frag`: constant colour, for measuring the cost of the Phong equation.
+    /// `flat.frag`: constant colour (the diffuse colour), for measuring the cost of the Phong
+    /// equation.
     Flat,
 }
 

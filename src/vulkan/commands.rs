@@ -52,6 +52,57 @@ pub fn record_draw(
     target: &DrawTarget,
     draw: &DrawCall,
 ) {
+    begin_rendering(device, cmd, target, draw.clear_color);
+    let area = vk::Rect2D::default().extent(target.extent);
+    // SAFETY: cmd is recording inside dynamic rendering; every handle in `draw` and `target`
+    // is alive until the submission that executes cmd has finished (the caller waits on its
+    // fence).
+    unsafe {
+        device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, draw.pipeline);
+        device.cmd_set_viewport(cmd, 0, &[flipped_viewport(target.extent)]);
+        device.cmd_set_scissor(cmd, 0, &[area]);
+        device.cmd_bind_descriptor_sets(
+            cmd,
+            vk::PipelineBindPoint::GRAPHICS,
+            draw.pipeline_layout,
+            0,
+            &[draw.descriptor_set],
+            &[],
+        );
+        device.cmd_push_constants(
+            cmd,
+            draw.pipeline_layout,
+            vk::ShaderStageFlags::VERTEX,
+            0,
+            draw.push_constants,
+        );
+        device.cmd_bind_vertex_buffers(cmd, 0, &[draw.mesh.vertices.buffer], &[0]);
+        device.cmd_bind_index_buffer(cmd, draw.mesh.indices.buffer, 0, vk::IndexType::UINT32);
+        device.cmd_draw_indexed(cmd, draw.mesh.index_count, 1, 0, 0, 0);
+        device.cmd_end_rendering(cmd);
+    }
+}
+
+/// Records only the clears of [`record_draw`]: the same barriers and attachments, no draw.
+/// The benchmark's floor.
+pub fn record_clear(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    target: &DrawTarget,
+    clear_color: [f32; 4],
+) {
+    begin_rendering(device, cmd, target, clear_color);
+    // SAFETY: cmd is recording inside the rendering begun above.
+    unsafe { device.cmd_end_rendering(cmd) };
+}
+
+/// Records the barriers into attachment layouts and `vkCmdBeginRendering` with clears.
+fn begin_rendering(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    target: &DrawTarget,
+    clear_color: [f32; 4],
+) {
     // The previous contents are not needed (we clear), so the old layout is UNDEFINED. The
     // colour barrier waits for earlier colour writes (the previous frame into the same image)
     // and, for a swapchain image, for the acquire semaphore's wait at this same stage.
@@ -100,7 +151,7 @@ pub fn record_draw(
         .store_op(vk::AttachmentStoreOp::STORE)
         .clear_value(vk::ClearValue {
             color: vk::ClearColorValue {
-                float32: draw.clear_color,
+                float32: clear_color,
             },
         })];
     let depth_attachment = vk::RenderingAttachmentInfo::default()
@@ -121,33 +172,9 @@ pub fn record_draw(
         .layer_count(1)
         .color_attachments(&color_attachments)
         .depth_attachment(&depth_attachment);
-    // SAFETY: cmd is recording; every handle in `draw` and `target` is alive until the
-    // submission that executes cmd has finished (the caller waits on its fence).
-    unsafe {
-        device.cmd_begin_rendering(cmd, &rendering);
-        device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, draw.pipeline);
-        device.cmd_set_viewport(cmd, 0, &[flipped_viewport(target.extent)]);
-        device.cmd_set_scissor(cmd, 0, &[area]);
-        device.cmd_bind_descriptor_sets(
-            cmd,
-            vk::PipelineBindPoint::GRAPHICS,
-            draw.pipeline_layout,
-            0,
-            &[draw.descriptor_set],
-            &[],
-        );
-        device.cmd_push_constants(
-            cmd,
-            draw.pipeline_layout,
-            vk::ShaderStageFlags::VERTEX,
-            0,
-            draw.push_constants,
-        );
-        device.cmd_bind_vertex_buffers(cmd, 0, &[draw.mesh.vertices.buffer], &[0]);
-        device.cmd_bind_index_buffer(cmd, draw.mesh.indices.buffer, 0, vk::IndexType::UINT32);
-        device.cmd_draw_indexed(cmd, draw.mesh.index_count, 1, 0, 0, 0);
-        device.cmd_end_rendering(cmd);
-    }
+    // SAFETY: cmd is recording and outside rendering; the views are alive until the
+    // submission has finished.
+    unsafe { device.cmd_begin_rendering(cmd, &rendering) };
 }
 
 /// A viewport of negative height, anchored at the bottom edge.
@@ -307,6 +334,12 @@ impl OneTimeCommands {
 
     /// Ends recording, submits to `queue`, and blocks until the GPU has finished.
     pub fn submit_and_wait(&self, device: &ash::Device, queue: vk::Queue) -> Result<()> {
+        self.submit(device, queue)?;
+        self.wait(device)
+    }
+
+    /// Ends recording and submits to `queue`; the fence signals when the GPU is done.
+    pub fn submit(&self, device: &ash::Device, queue: vk::Queue) -> Result<()> {
         let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(self.cmd)];
         let submit = vk::SubmitInfo2::default().command_buffer_infos(&buffers);
         // SAFETY: cmd is recording; the fence is unsignalled (reset after every wait).
@@ -316,13 +349,19 @@ impl OneTimeCommands {
                 .vk("vkEndCommandBuffer")?;
             device
                 .queue_submit2(queue, &[submit], self.fence)
-                .vk("vkQueueSubmit2")?;
+                .vk("vkQueueSubmit2")
+        }
+    }
+
+    /// Blocks until the last submission finished, then resets the fence for the next one.
+    pub fn wait(&self, device: &ash::Device) -> Result<()> {
+        // SAFETY: the fence belongs to this device and was submitted with `submit`.
+        unsafe {
             device
                 .wait_for_fences(&[self.fence], true, FENCE_TIMEOUT_NS)
                 .vk("vkWaitForFences")?;
-            device.reset_fences(&[self.fence]).vk("vkResetFences")?;
+            device.reset_fences(&[self.fence]).vk("vkResetFences")
         }
-        Ok(())
     }
 
     /// Destroys the fence and the pool (which frees its command buffer).

@@ -22,12 +22,15 @@ pub struct ContextOptions {
     pub synchronization_validation: bool,
     /// Use the device whose name contains this (case-insensitive).
     pub device: Option<String>,
+    /// Keep a `VkPipelineCache` file in this directory (`None`: no file).
+    pub pipeline_cache_dir: Option<std::path::PathBuf>,
 }
 
 impl ContextOptions {
     /// Options from the environment: `VKPHONG_VALIDATION=1` turns validation on,
     /// `VKPHONG_SYNC_VALIDATION=1` adds synchronization validation, `VKPHONG_DEVICE=NAME`
-    /// picks a device.
+    /// picks a device. The pipeline cache file lives in `VKPHONG_CACHE_DIR`, else
+    /// `$XDG_CACHE_HOME/vkphong`, else `~/.cache/vkphong`; `VKPHONG_PIPELINE_CACHE=0` turns it off.
     pub fn from_env() -> Self {
         let flag = |name| std::env::var(name).is_ok_and(|v| v == "1" || v == "true");
         let synchronization_validation = flag("VKPHONG_SYNC_VALIDATION");
@@ -37,8 +40,33 @@ impl ContextOptions {
             device: std::env::var("VKPHONG_DEVICE")
                 .ok()
                 .filter(|s| !s.is_empty()),
+            pipeline_cache_dir: if std::env::var("VKPHONG_PIPELINE_CACHE").is_ok_and(|v| v == "0") {
+                None
+            } else {
+                default_cache_dir()
+            },
         }
     }
+}
+
+fn default_cache_dir() -> Option<std::path::PathBuf> {
+    let var = |name| {
+        std::env::var_os(name)
+            .filter(|v| !v.is_empty())
+            .map(std::path::PathBuf::from)
+    };
+    var("VKPHONG_CACHE_DIR")
+        .or_else(|| var("XDG_CACHE_HOME").map(|d| d.join("vkphong")))
+        .or_else(|| var("HOME").map(|d| d.join(".cache").join("vkphong")))
+}
+
+/// How long each step of start-up took, in milliseconds.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StartupTimings {
+    /// Loading libvulkan and `vkCreateInstance` (with the layer, when validating).
+    pub instance_ms: f64,
+    /// Enumerating and choosing the physical device, `vkCreateDevice`, the allocator.
+    pub device_ms: f64,
 }
 
 /// What teardown found: the numbers a test asserts to be zero.
@@ -61,6 +89,8 @@ pub struct Context {
     pub device: Device,
     /// Every buffer and image gets its memory here.
     pub allocator: ManuallyDrop<Allocator>,
+    /// How long creating the instance and the device took.
+    pub startup: StartupTimings,
 }
 
 impl Context {
@@ -70,16 +100,22 @@ impl Context {
         options: &ContextOptions,
         surface_extensions: &[*const std::ffi::c_char],
     ) -> Result<Self> {
+        let start = std::time::Instant::now();
         let instance = Instance::new(&InstanceOptions {
             validation: options.validation,
             synchronization_validation: options.synchronization_validation,
             surface_extensions: surface_extensions.to_vec(),
         })?;
+        let instance_ms = start.elapsed().as_secs_f64() * 1e3;
         match Self::with_instance(&instance, options, !surface_extensions.is_empty()) {
             Ok((device, allocator)) => Ok(Self {
                 instance,
                 device,
                 allocator: ManuallyDrop::new(allocator),
+                startup: StartupTimings {
+                    instance_ms,
+                    device_ms: start.elapsed().as_secs_f64() * 1e3 - instance_ms,
+                },
             }),
             Err(error) => {
                 instance.destroy();

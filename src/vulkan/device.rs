@@ -31,6 +31,10 @@ pub struct DeviceInfo {
     pub timestamp_period: f32,
     /// A queue family that supports graphics, if any.
     pub graphics_queue_family: Option<u32>,
+    /// `timestampValidBits` of that family (0: no timestamps).
+    pub timestamp_valid_bits: u32,
+    /// `vendorID`, `deviceID` and `pipelineCacheUUID`: what a pipeline cache file must match.
+    pub cache_identity: (u32, u32, [u8; vk::UUID_SIZE]),
     /// Why the renderer cannot use this device, if it cannot.
     pub unsupported: Option<String>,
 }
@@ -111,8 +115,13 @@ fn describe(instance: &ash::Instance, physical_device: vk::PhysicalDevice) -> De
             .to_string_lossy()
             .into_owned()
     };
+    let timestamp_valid_bits = graphics_queue_family
+        .map(|family| families[family as usize].timestamp_valid_bits)
+        .unwrap_or(0);
     DeviceInfo {
         physical_device,
+        timestamp_valid_bits,
+        cache_identity: (p.vendor_id, p.device_id, p.pipeline_cache_uuid),
         name: text(&p.device_name),
         device_type: p.device_type,
         api_version: p.api_version,

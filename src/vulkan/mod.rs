@@ -11,6 +11,8 @@
 //! | [`shading`] | pipelines by key, uniform buffers, `VkDescriptorPool`, `VkDescriptorSet` |
 //! | [`target`] | offscreen colour + depth images, readback buffer |
 //! | [`commands`] | `VkCommandPool`, `VkCommandBuffer`, `VkFence`; recording the draw |
+//! | [`timestamps`] | `VkQueryPool` of GPU timestamps |
+//! | [`pipeline_cache`] | `VkPipelineCache` and its file |
 
 pub mod commands;
 pub mod context;
@@ -19,5 +21,7 @@ pub mod instance;
 pub mod memory;
 pub mod mesh;
 pub mod pipeline;
+pub mod pipeline_cache;
 pub mod shading;
 pub mod target;
+pub mod timestamps;

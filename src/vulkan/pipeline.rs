@@ -105,6 +105,16 @@ pub struct Pipeline {
 impl Pipeline {
     /// Builds the graphics pipeline for `key` with `layout`.
     pub fn new(device: &ash::Device, layout: &PhongLayout, key: PipelineKey) -> Result<Self> {
+        Self::with_cache(device, layout, key, vk::PipelineCache::null())
+    }
+
+    /// Like [`Pipeline::new`], letting the driver reuse work from `cache`.
+    pub fn with_cache(
+        device: &ash::Device,
+        layout: &PhongLayout,
+        key: PipelineKey,
+        cache: vk::PipelineCache,
+    ) -> Result<Self> {
         let vertex = ShaderModule::new(device, shaders::VERTEXTRANSFORM_VERT)?;
         let fragment = match ShaderModule::new(device, key.shading.fragment_spirv()) {
             Ok(module) => module,
@@ -113,7 +123,7 @@ impl Pipeline {
                 return Err(error);
             }
         };
-        let pipeline = create_pipeline(device, layout, key, vertex.module, fragment.module);
+        let pipeline = create_pipeline(device, layout, key, cache, vertex.module, fragment.module);
         // Shader modules are only needed while the pipeline is being created.
         vertex.destroy(device);
         fragment.destroy(device);
@@ -133,6 +143,7 @@ fn create_pipeline(
     device: &ash::Device,
     layout: &PhongLayout,
     key: PipelineKey,
+    cache: vk::PipelineCache,
     vertex: vk::ShaderModule,
     fragment: vk::ShaderModule,
 ) -> Result<vk::Pipeline> {
@@ -216,8 +227,7 @@ fn create_pipeline(
         .layout(layout.pipeline_layout)
         .push_next(&mut rendering);
     // SAFETY: all referenced objects are alive; the create-info points at locals.
-    let pipelines =
-        unsafe { device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) };
+    let pipelines = unsafe { device.create_graphics_pipelines(cache, &[info], None) };
     match pipelines {
         Ok(pipelines) => Ok(pipelines[0]),
         Err((_, result)) => Err(crate::Error::Vulkan {

@@ -35,6 +35,7 @@ pub struct Shading {
     /// The pipeline layout shared by every pipeline.
     pub layout: PhongLayout,
     pipelines: HashMap<PipelineKey, Pipeline>,
+    pipeline_cache: vk::PipelineCache,
     descriptor_pool: vk::DescriptorPool,
     /// One per frame in flight (one offscreen).
     pub frames: Vec<FrameUniforms>,
@@ -68,6 +69,7 @@ impl Shading {
         let mut shading = Self {
             layout,
             pipelines: HashMap::new(),
+            pipeline_cache: vk::PipelineCache::null(),
             descriptor_pool,
             frames: Vec::with_capacity(frame_count),
         };
@@ -144,12 +146,18 @@ impl Shading {
         Ok(())
     }
 
+    /// Creates later pipelines through `cache` (owned by the caller, who keeps it alive
+    /// while this object creates pipelines).
+    pub fn set_pipeline_cache(&mut self, cache: vk::PipelineCache) {
+        self.pipeline_cache = cache;
+    }
+
     /// The pipeline for `key`, created the first time it is asked for.
     pub fn pipeline(&mut self, device: &ash::Device, key: PipelineKey) -> Result<vk::Pipeline> {
         if let Some(pipeline) = self.pipelines.get(&key) {
             return Ok(pipeline.pipeline);
         }
-        let pipeline = Pipeline::new(device, &self.layout, key)?;
+        let pipeline = Pipeline::with_cache(device, &self.layout, key, self.pipeline_cache)?;
         let handle = pipeline.pipeline;
         self.pipelines.insert(key, pipeline);
         Ok(handle)

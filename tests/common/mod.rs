@@ -6,10 +6,12 @@ use vkphong::compare::{self, Comparison, Tolerance};
 use vkphong::oracle;
 use vkphong::{ContextOptions, Renderer, Scene};
 
-/// Validation is always on in tests, and any error fails the test.
+/// Validation is always on in tests, and any error fails the test. Tests keep no pipeline
+/// cache file, so they leave nothing behind in the user's cache directory.
 pub fn options() -> ContextOptions {
     ContextOptions {
         validation: true,
+        pipeline_cache_dir: None,
         ..ContextOptions::from_env()
     }
 }

@@ -1,0 +1,101 @@
+//! GPU timestamps around each frame.
+//!
+//! Owns: one `VkQueryPool` of type TIMESTAMP with two queries per slot (start, end).
+//! Destroyed by [`Timestamps::destroy`].
+//!
+//! A timestamp is the GPU's clock when all earlier work in the queue reached a pipeline
+//! stage; the difference of two, times `timestampPeriod` (ns per tick), is how long the GPU
+//! spent in between. On lavapipe the period is 1 ns from the CPU clock, and a timestamp
+//! written after the draw forces the tiles to be rasterised at that point (LAVAPIPE.md).
+
+use ash::vk;
+
+use crate::error::{Result, VkContext};
+
+/// A query pool for `slots` start/end pairs.
+pub struct Timestamps {
+    pool: vk::QueryPool,
+    period_ns: f64,
+    mask: u64,
+}
+
+impl Timestamps {
+    /// `None` when the queue family writes no timestamps (`timestampValidBits == 0`).
+    pub fn new(
+        device: &ash::Device,
+        slots: u32,
+        period_ns: f32,
+        valid_bits: u32,
+    ) -> Result<Option<Self>> {
+        if valid_bits == 0 {
+            return Ok(None);
+        }
+        let info = vk::QueryPoolCreateInfo::default()
+            .query_type(vk::QueryType::TIMESTAMP)
+            .query_count(2 * slots);
+        // SAFETY: a valid device and create-info.
+        let pool = unsafe { device.create_query_pool(&info, None) }.vk("vkCreateQueryPool")?;
+        let mask = if valid_bits >= 64 {
+            u64::MAX
+        } else {
+            (1u64 << valid_bits) - 1
+        };
+        Ok(Some(Self {
+            pool,
+            period_ns: f64::from(period_ns),
+            mask,
+        }))
+    }
+
+    /// Records the reset of `slot`'s two queries and the start timestamp. Must come first in
+    /// the command buffer, outside any rendering.
+    pub fn record_start(&self, device: &ash::Device, cmd: vk::CommandBuffer, slot: u32) {
+        // SAFETY: cmd is recording and outside rendering; the queries belong to this pool.
+        unsafe {
+            device.cmd_reset_query_pool(cmd, self.pool, 2 * slot, 2);
+            device.cmd_write_timestamp2(
+                cmd,
+                vk::PipelineStageFlags2::TOP_OF_PIPE,
+                self.pool,
+                2 * slot,
+            );
+        }
+    }
+
+    /// Records the end timestamp: when everything before it has completely finished.
+    pub fn record_end(&self, device: &ash::Device, cmd: vk::CommandBuffer, slot: u32) {
+        // SAFETY: cmd is recording; the query was reset by record_start in the same buffer.
+        unsafe {
+            device.cmd_write_timestamp2(
+                cmd,
+                vk::PipelineStageFlags2::ALL_COMMANDS,
+                self.pool,
+                2 * slot + 1,
+            );
+        }
+    }
+
+    /// The GPU time of `slot`'s last frame in milliseconds. Call after its fence signalled.
+    pub fn read_ms(&self, device: &ash::Device, slot: u32) -> Result<f64> {
+        let mut ticks = [0u64; 2];
+        // SAFETY: both queries were written by a submission whose fence the caller waited for;
+        // WAIT makes the call block (briefly) until the results are available.
+        unsafe {
+            device.get_query_pool_results(
+                self.pool,
+                2 * slot,
+                &mut ticks,
+                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+            )
+        }
+        .vk("vkGetQueryPoolResults")?;
+        let elapsed = (ticks[1] & self.mask).wrapping_sub(ticks[0] & self.mask) & self.mask;
+        Ok(elapsed as f64 * self.period_ns / 1e6)
+    }
+
+    /// Destroys the query pool.
+    pub fn destroy(self, device: &ash::Device) {
+        // SAFETY: no pending submission uses the pool.
+        unsafe { device.destroy_query_pool(self.pool, None) };
+    }
+}

@@ -1,0 +1,228 @@
+//! The benchmark's moving parts produce correct images and sane numbers: the steady-state
+//! frame API, the clear-only frame, timestamps, the animation loops, `vkphong bench --json`.
+
+mod common;
+
+use std::process::Command;
+
+use vkphong::animation::{numbered, render_overlapped, render_serial, turntable};
+use vkphong::bench::BenchScene;
+use vkphong::output::PngCompression;
+use vkphong::renderer::FrameWork;
+use vkphong::shaders::Shading;
+
+#[test]
+fn steady_state_frame_then_readback_equals_a_render_and_the_oracle() {
+    let scene = BenchScene::Sphere20k.build(160.0 / 90.0).unwrap();
+    common::with_renderer(|renderer| {
+        let work = FrameWork::Draw(Shading::Phong);
+        renderer.prepare(&scene, 160, 90, work).unwrap();
+        let gpu_ms = renderer.frame(&scene, work).unwrap();
+        assert!(gpu_ms.is_some_and(|ms| ms > 0.0), "no GPU time: {gpu_ms:?}");
+        let read = renderer.read_back().unwrap();
+        common::assert_image_matches_oracle("bench-sphere-20k", &read, &scene);
+        let rendered = renderer.render(&scene, 160, 90).unwrap();
+        assert_eq!(read.as_raw(), rendered.as_raw());
+    });
+}
+
+#[test]
+fn clear_only_frame_is_the_background_everywhere() {
+    let scene = BenchScene::Fullscreen.build(2.0).unwrap();
+    common::with_renderer(|renderer| {
+        renderer.prepare(&scene, 64, 32, FrameWork::Clear).unwrap();
+        renderer.frame(&scene, FrameWork::Clear).unwrap();
+        let image = renderer.read_back().unwrap();
+        let background = vkphong::oracle::to_unorm8(scene.background);
+        assert!(image.pixels().all(|p| p.0[..3] == background));
+    });
+}
+
+#[test]
+fn fullscreen_scene_matches_the_oracle_in_both_pipelines() {
+    let scene = BenchScene::Fullscreen.build(96.0 / 54.0).unwrap();
+    common::with_renderer(|renderer| {
+        common::assert_matches_oracle("bench-fullscreen", renderer, &scene, 96, 54);
+        // The constant-colour pipeline paints every pixel the diffuse colour (0.3 · 255 =
+        // 76.5 sits on a rounding tie, hence one step of slack).
+        let flat = renderer.render_with(&scene, 96, 54, Shading::Flat).unwrap();
+        let diffuse = vkphong::oracle::to_unorm8(scene.material.diffuse);
+        for pixel in flat.pixels() {
+            let off = (0..3).map(|c| pixel.0[c].abs_diff(diffuse[c])).max().unwrap();
+            assert!(off <= 1, "{pixel:?} vs {diffuse:?}");
+        }
+    });
+}
+
+#[test]
+fn overlapped_animation_writes_the_same_frames_as_the_serial_loop() {
+    let dir = std::env::temp_dir().join(format!("vkphong-anim-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut scene = vkphong::Scene::new(vkphong::mesh::cube());
+    scene.cull = vkphong::CullMode::Back;
+    scene.model.rotate_degrees.x = 25.0;
+    scene.camera.eye.z = 4.5;
+    let frames = 5;
+    let serial: Vec<_> = (0..frames)
+        .map(|i| numbered(&dir.join("s.png"), i))
+        .collect();
+    let overlapped: Vec<_> = (0..frames)
+        .map(|i| numbered(&dir.join("o.png"), i))
+        .collect();
+    common::with_renderer(|renderer| {
+        let size = (80, 60);
+        render_serial(
+            renderer,
+            turntable(&scene, frames),
+            size,
+            &serial,
+            PngCompression::Fast,
+        )
+        .unwrap();
+        render_overlapped(
+            renderer,
+            turntable(&scene, frames),
+            size,
+            &overlapped,
+            PngCompression::Fast,
+        )
+        .unwrap();
+        for (i, (a, b)) in serial.iter().zip(&overlapped).enumerate() {
+            let a = image::open(a).unwrap().to_rgba8();
+            let b = image::open(b).unwrap().to_rgba8();
+            assert_eq!(a.as_raw(), b.as_raw(), "frame {i}");
+            // And each frame is the turntable's frame i, right by the oracle.
+            let frame = turntable(&scene, frames).nth(i).unwrap();
+            common::assert_image_matches_oracle(&format!("turntable-{i}"), &a, &frame);
+        }
+        // The frames really differ (the model turns).
+        let first = std::fs::read(&serial[0]).unwrap();
+        assert_ne!(first, std::fs::read(&serial[1]).unwrap());
+    });
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn bench_json_has_every_row_with_positive_times() {
+    let output = Command::new(env!("CARGO_BIN_EXE_vkphong"))
+        .args([
+            "bench", "--width", "64", "--height", "36", "--frames", "3", "--warmup", "1",
+        ])
+        .args(["--scene", "sphere-20k,fullscreen", "--json"])
+        .env("VKPHONG_VALIDATION", "1")
+        .env("VKPHONG_PIPELINE_CACHE", "0")
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    let rows = json["bench"]["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 4, "2 scenes × phong, flat: {rows:?}");
+    for row in rows.iter().chain([&json["bench"]["clear"]]) {
+        for key in [
+            "wall_median_ms",
+            "wall_min_ms",
+            "cpu_ms_per_frame",
+            "gpu_median_ms",
+        ] {
+            let value = row[key].as_f64().unwrap_or(-1.0);
+            assert!(value > 0.0, "{key} = {value} in {row}");
+        }
+    }
+    let png = json["bench"]["output"]["png_encode"].as_array().unwrap();
+    assert_eq!(png.len(), 3);
+}
+
+#[test]
+fn render_timings_json_breaks_the_run_down() {
+    let dir = std::env::temp_dir().join(format!("vkphong-timings-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_vkphong"))
+        .args([
+            "render",
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "--timings",
+            "json",
+            "--out",
+        ])
+        .arg(dir.join("t.png"))
+        .env("VKPHONG_PIPELINE_CACHE", "0")
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    let total = json["total_ms"].as_f64().unwrap();
+    let parts: f64 = [
+        "instance_ms",
+        "device_ms",
+        "prepare_ms",
+        "first_frame_ms",
+        "readback_ms",
+        "encode_ms",
+    ]
+    .iter()
+    .map(|k| json[k].as_f64().unwrap())
+    .sum();
+    assert!(parts > 0.0 && parts <= total, "parts {parts} total {total}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn render_frames_writes_numbered_files() {
+    let dir = std::env::temp_dir().join(format!("vkphong-frames-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_vkphong"))
+        .args([
+            "render", "--width", "32", "--height", "24", "--frames", "3", "--out",
+        ])
+        .arg(dir.join("anim.png"))
+        .env("VKPHONG_VALIDATION", "1")
+        .env("VKPHONG_PIPELINE_CACHE", "0")
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let mut names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["anim-0000.png", "anim-0001.png", "anim-0002.png"]);
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn the_pipeline_cache_file_is_written_and_reused() {
+    let dir = std::env::temp_dir().join(format!("vkphong-pcache-{}", std::process::id()));
+    let options = vkphong::ContextOptions {
+        pipeline_cache_dir: Some(dir.clone()),
+        ..common::options()
+    };
+    let scene = vkphong::Scene::new(vkphong::mesh::triangle());
+    for _ in 0..2 {
+        let mut renderer = vkphong::Renderer::new(&options).unwrap();
+        renderer.render(&scene, 16, 16).unwrap();
+        let info = renderer.device_info().clone();
+        let report = renderer.shutdown();
+        assert_eq!(report.validation_errors, 0);
+        let file = vkphong::vulkan::pipeline_cache::file_for(&dir, &info);
+        let data = std::fs::read(&file).expect("cache file written");
+        assert!(vkphong::vulkan::pipeline_cache::header_matches(
+            &data, &info
+        ));
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
