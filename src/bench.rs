@@ -115,6 +115,8 @@ pub struct BenchOptions {
     pub scenes: Vec<BenchScene>,
     /// Pipelines to run each scene with.
     pub shadings: Vec<Shading>,
+    /// Override the scenes' back-face culling (an experiment: the spec'd bench culls).
+    pub cull: Option<CullMode>,
 }
 
 impl Default for BenchOptions {
@@ -126,6 +128,7 @@ impl Default for BenchOptions {
             frames: 30,
             scenes: BenchScene::ALL.to_vec(),
             shadings: vec![Shading::Phong, Shading::Flat],
+            cull: None,
         }
     }
 }
@@ -292,7 +295,8 @@ pub fn run(
     )?;
     let mut rows = Vec::new();
     for &kind in &options.scenes {
-        let scene = kind.build(aspect)?;
+        let mut scene = kind.build(aspect)?;
+        scene.cull = options.cull.unwrap_or(scene.cull);
         for &shading in &options.shadings {
             let label = format!("{} {shading:?}", kind.name()).to_lowercase();
             let row = measure(

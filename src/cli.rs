@@ -32,6 +32,15 @@ pub enum CullArg {
     Back,
 }
 
+impl From<CullArg> for CullMode {
+    fn from(cull: CullArg) -> Self {
+        match cull {
+            CullArg::None => CullMode::None,
+            CullArg::Back => CullMode::Back,
+        }
+    }
+}
+
 /// Scene, camera, model, light and material options.
 #[derive(Args, Clone, Debug)]
 pub struct SceneArgs {
@@ -157,11 +166,7 @@ impl SceneArgs {
                 shininess: self.shininess,
             },
             terms: self.terms,
-            cull: match self.cull {
-                Some(CullArg::None) => CullMode::None,
-                Some(CullArg::Back) => CullMode::Back,
-                None => default_cull,
-            },
+            cull: self.cull.map_or(default_cull, CullMode::from),
             background: self.background,
             normal_matrix_mode: Default::default(),
         };

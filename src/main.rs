@@ -137,6 +137,9 @@ struct BenchArgs {
     /// Pipelines to run (default: phong,flat), comma-separated.
     #[arg(long, value_enum, value_delimiter = ',')]
     shading: Vec<Shading>,
+    /// Override back-face culling (an experiment; the benchmark as specified culls back faces).
+    #[arg(long, value_enum)]
+    cull: Option<vkphong::cli::CullArg>,
     /// Skip the readback and PNG-encode measurements.
     #[arg(long)]
     no_output: bool,
@@ -297,6 +300,7 @@ fn run_bench(args: BenchArgs) -> anyhow::Result<()> {
         } else {
             args.shading.clone()
         },
+        cull: args.cull.map(vkphong::CullMode::from),
     };
     vkphong::renderer::check_size(args.width, args.height, u32::MAX)?;
     let mut renderer = Renderer::new(&args.device.options())?;
