@@ -2,7 +2,8 @@
 //!
 //! One `.spv` per shader lands in `OUT_DIR` and is embedded by `src/shaders.rs` with
 //! `include_bytes!`. A GLSL error fails the build and prints `shaders/FILE:LINE: error: …`,
-//! the way a C compiler would.
+//! the way a C compiler would. `*.glsl` files are not compiled on their own: they are
+//! `#include`d (GL_GOOGLE_include_directive), resolved beside the including file.
 
 use std::path::{Path, PathBuf};
 
@@ -56,6 +57,21 @@ fn compile_one(compiler: &shaderc::Compiler, path: &Path, out_dir: &Path) -> Res
         shaderc::EnvVersion::Vulkan1_1 as u32,
     );
     options.set_warnings_as_errors();
+    // `#include "lighting.glsl"` resolves beside the including file, as a C compiler's
+    // quoted include does. The runtime compiler (src/shader_compiler.rs, glslc) uses the same
+    // target, the same warnings-as-errors and the same include rule.
+    options.set_include_callback(|requested, _kind, requesting, _depth| {
+        let path = Path::new(requesting)
+            .parent()
+            .unwrap_or(Path::new(""))
+            .join(requested);
+        let content = std::fs::read_to_string(&path)
+            .map_err(|e| format!("cannot include {}: {e}", path.display()))?;
+        Ok(shaderc::ResolvedInclude {
+            resolved_name: path.display().to_string(),
+            content,
+        })
+    });
     // glslang reports errors as "NAME:LINE: error: …" using the name given here, so pass the
     // path relative to the crate root: the message then reads like a compiler's.
     let name = path.display().to_string();

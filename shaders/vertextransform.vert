@@ -4,7 +4,11 @@
 // world space, so the shader also hands the fragment shader the world-space position
 // (Model * Vertex) and the world-space normal (NormalMatrix * Normal, where NormalMatrix is
 // the inverse transpose of the model matrix's upper 3x3, computed once per draw on the CPU).
+// For Gouraud shading it also evaluates the lighting equation here, once per vertex.
 #version 450
+#extension GL_GOOGLE_include_directive : require
+
+#include "lighting.glsl"
 
 // The two per-draw mat4s live in push constants: written straight into the command buffer
 // with vkCmdPushConstants, no buffer or descriptor needed. Vulkan guarantees only 128 bytes
@@ -25,9 +29,15 @@ layout(location = 1) in vec3 Normal;
 
 layout(location = 0) out vec3 WorldPosition;
 layout(location = 1) out vec3 WorldNormal;
+layout(location = 2) out vec3 GouraudColor;
 
 void main() {
     gl_Position = CTM * vec4(Vertex, 1.0);
     WorldPosition = vec3(Model * vec4(Vertex, 1.0));
     WorldNormal = NormalMatrix * Normal;
+    if (SHADING_MODEL == GOURAUD) {
+        GouraudColor = lighting(normalize(WorldNormal), WorldPosition);
+    } else {
+        GouraudColor = vec3(0.0);
+    }
 }

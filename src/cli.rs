@@ -8,7 +8,10 @@ use glam::Vec3;
 
 use crate::error::{Error, Result};
 use crate::mesh;
-use crate::scene::{Camera, CullMode, Light, Material, Scene, Terms, Transform};
+use crate::scene::{
+    Camera, CullMode, DebugView, Light, Material, NormalMatrixMode, Scene, ShadingModel, Terms,
+    Transform,
+};
 
 /// The built-in scenes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -110,6 +113,19 @@ pub struct SceneArgs {
     /// Face culling (default: none for the triangle scenes, back for closed meshes).
     #[arg(long, value_enum)]
     pub cull: Option<CullArg>,
+
+    /// Shading model: Phong per fragment, Gouraud per vertex, Blinn-Phong half-vector
+    /// specular, or flat (one normal per triangle).
+    #[arg(long, value_enum, default_value = "phong")]
+    pub shading: ShadingModel,
+    /// What the image shows: the shaded colour, or the normal (0.5·N + 0.5), max(N·L, 0),
+    /// the specular cosine max(R·V, 0), or linear depth between --near and --far.
+    #[arg(long, value_enum, default_value = "shaded")]
+    pub view: DebugView,
+    /// How normals reach world space: the inverse transpose of the model matrix, or the model
+    /// matrix itself (wrong under non-uniform --scale; there to show why).
+    #[arg(long, value_enum, default_value = "inverse-transpose")]
+    pub normal_matrix: NormalMatrixMode,
 }
 
 impl SceneArgs {
@@ -163,7 +179,9 @@ impl SceneArgs {
                 None => default_cull,
             },
             background: self.background,
-            normal_matrix_mode: Default::default(),
+            normal_matrix_mode: self.normal_matrix,
+            shading_model: self.shading,
+            view: self.view,
         };
         scene.validate()?;
         Ok(scene)

@@ -63,6 +63,9 @@ pub enum Error {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// A shader could not be compiled at run time, or is not SPIR-V.
+    #[error(transparent)]
+    Shader(#[from] crate::shader_compiler::ShaderError),
     /// PNG encoding failed.
     #[error("PNG encoding failed: {0}")]
     Image(#[from] image::ImageError),

@@ -96,6 +96,7 @@ pub mod oracle;
 pub mod output;
 pub mod renderer;
 pub mod scene;
+pub mod shader_compiler;
 pub mod shaders;
 pub mod uniforms;
 pub mod vulkan;
@@ -103,5 +104,8 @@ pub mod vulkan;
 pub use error::{Error, Result};
 pub use mesh::{Mesh, Vertex};
 pub use renderer::Renderer;
-pub use scene::{Camera, CullMode, Light, Material, NormalMatrixMode, Scene, Terms, Transform};
+pub use scene::{
+    Camera, CullMode, DebugView, Light, Material, NormalMatrixMode, Scene, ShadingModel, Terms,
+    Transform,
+};
 pub use vulkan::context::{ContextOptions, TeardownReport};

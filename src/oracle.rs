@@ -1,12 +1,28 @@
 //! The oracle for the image tests: the same equations as the shaders, evaluated independently
 //! on the CPU.
 //!
-//! [`phong`] is `shaders/phong.frag` written out in Rust. [`render_reference`] is a small
-//! rasterizer that follows the fixed-function pipeline the renderer configures: the CTM,
+//! [`lighting::lighting`] is `shaders/lighting.glsl` written out in Rust, for every
+//! [`ShadingModel`] and [`DebugView`]; [`phong`] is its course-program case.
+//! [`render_reference`] is a small rasterizer that follows the pipeline the renderer
+//! configures, programmable stages included: the CTM,
 //! clipping to Vulkan's depth range 0..1, the perspective divide, a y-flipped viewport,
 //! back-face culling, a LESS depth test against a depth cleared to 1.0, and perspective-correct
 //! interpolation. It shares no code with the GPU path except the scene's matrix functions, and
 //! it computes in f64, so in every comparison it is the accurate side.
+//!
+//! Per shading model, as the GPU does it:
+//!
+//! - Phong, Blinn-Phong: the normal is interpolated perspective-correctly, renormalised, and
+//!   the equation evaluated per pixel.
+//! - Gouraud: the equation is evaluated per vertex (with the vertex's unit normal); its
+//!   *unclamped* colour is interpolated perspective-correctly, as a `smooth` varying is, and
+//!   clamped only when stored. Vertices made by clipping get the interpolated colour.
+//! - Flat: per pixel, with the triangle's world-space geometric normal
+//!   normalize((b − a) × (c − a)) of its corners in index order — the counter-clockwise
+//!   side. The vertex normals are not used. Neighbouring faces differ in colour, so for flat
+//!   shading two triangles count as connected (see [`PixelClass`]) only when coplanar.
+//! - The depth view is (w − near)/(far − near) with w interpolated as 1/w is, linearly in
+//!   screen space, whatever the model.
 //!
 //! A GPU and this rasterizer may legitimately disagree about a pixel whose centre lies within
 //! a fraction of a pixel of a triangle edge (coverage rules, the top-left rule, fixed-point
@@ -19,7 +35,11 @@ use std::ops::Range;
 use glam::{DVec2, DVec3, DVec4, Vec3};
 use image::{Rgba, RgbaImage};
 
-use crate::scene::{CullMode, Light, Material, Scene, Terms};
+use crate::scene::{CullMode, DebugView, Light, Material, Scene, ShadingModel, Terms};
+
+pub mod lighting;
+
+use lighting::SurfacePoint;
 
 /// `triangle_ids` entry of a pixel that no triangle covers.
 pub const BACKGROUND: u32 = u32::MAX;
@@ -44,47 +64,20 @@ pub fn phong(
     material: &Material,
     terms: Terms,
 ) -> Vec3 {
-    phong_f64(
-        normal.as_dvec3(),
-        world_position.as_dvec3(),
-        eye.as_dvec3(),
+    let point = SurfacePoint {
+        normal: normal.as_dvec3().normalize_or_zero(),
+        position: world_position.as_dvec3(),
+        eye: eye.as_dvec3(),
+    };
+    lighting::lighting(
+        ShadingModel::Phong,
+        DebugView::Shaded,
+        point,
         light,
         material,
         terms,
     )
     .as_vec3()
-}
-
-fn phong_f64(
-    normal: DVec3,
-    world_position: DVec3,
-    eye: DVec3,
-    light: &Light,
-    material: &Material,
-    terms: Terms,
-) -> DVec3 {
-    let n = normal.normalize_or_zero();
-    let l = (light.position.as_dvec3() - world_position).normalize_or_zero();
-    let v = (eye - world_position).normalize_or_zero();
-    let n_dot_l = n.dot(l);
-    let r = (2.0 * n_dot_l * n - l).normalize_or_zero();
-    let light_color = light.color.as_dvec3();
-
-    let mut color = DVec3::ZERO;
-    if terms.ambient {
-        color += light.ambient.as_dvec3() * material.ambient.as_dvec3();
-    }
-    if n_dot_l > 0.0 {
-        if terms.diffuse {
-            color += light_color * material.diffuse.as_dvec3() * n_dot_l;
-        }
-        let r_dot_v = r.dot(v);
-        if terms.specular && r_dot_v > 0.0 {
-            let highlight = r_dot_v.powf(f64::from(material.shininess));
-            color += light_color * material.specular.as_dvec3() * highlight;
-        }
-    }
-    color
 }
 
 /// A linear colour as an `R8G8B8A8_UNORM` attachment stores it: clamped to 0..1, then
@@ -108,7 +101,7 @@ pub fn to_unorm8(c: Vec3) -> [u8; 3] {
 ///   for a background pixel, the winner's depth is the clear depth 1.0).
 ///
 /// Two triangles are connected when a vertex index of one equals, or is joined by a mesh edge
-/// to, a vertex index of the other. Attributes are continuous across vertex indices that
+/// to, a vertex index of the other (and, for flat shading, they are coplanar). Attributes are continuous across vertex indices that
 /// triangles share, so where connected triangles meet it does not matter which one wins.
 /// (Sharing a vertex alone is too narrow: where a mesh is about a pixel fine, the triangles
 /// seen at two diagonal neighbours of a smooth surface are often one triangle apart.)
@@ -179,7 +172,7 @@ pub fn render_reference(scene: &Scene, width: u32, height: u32) -> Reference {
         .iter()
         .map(|&s| triangles.get(s as usize).map_or(BACKGROUND, |t| t.id))
         .collect();
-    let connectivity = Connectivity::new(&scene.mesh.indices);
+    let connectivity = Connectivity::new(&scene.mesh.indices, flat_facets(scene));
     let ties = find_near_ties(
         &triangles,
         &visibility,
@@ -217,12 +210,13 @@ fn pixel_centre(x: u32, y: u32) -> DVec2 {
 }
 
 /// A vertex on its way through clipping: clip-space position and the attributes that the
-/// fragment shader receives. All are linear in clip space.
+/// fragment shader receives (`GouraudColor` included). All are linear in clip space.
 #[derive(Clone, Copy)]
 struct ClipVertex {
     clip: DVec4,
     world: DVec3,
     normal: DVec3,
+    gouraud_color: DVec3,
 }
 
 impl ClipVertex {
@@ -231,8 +225,39 @@ impl ClipVertex {
             clip: self.clip.lerp(other.clip, t),
             world: self.world.lerp(other.world, t),
             normal: self.normal.lerp(other.normal, t),
+            gouraud_color: self.gouraud_color.lerp(other.gouraud_color, t),
         }
     }
+}
+
+/// The world-space geometric normal of triangle a, b, c (counter-clockwise side), unit length.
+fn face_normal(a: DVec3, b: DVec3, c: DVec3) -> DVec3 {
+    (b - a).cross(c - a).normalize_or_zero()
+}
+
+/// For flat shading, each mesh triangle's face normal (colour jumps between faces that are
+/// not coplanar); `None` for every other model and for the depth view, which are continuous
+/// across shared vertices.
+fn flat_facets(scene: &Scene) -> Option<Vec<DVec3>> {
+    if scene.shading_model != ShadingModel::Flat || scene.view == DebugView::Depth {
+        return None;
+    }
+    let model = scene.model.matrix().as_dmat4();
+    let world = |index: u32| {
+        scene
+            .mesh
+            .vertices
+            .get(index as usize)
+            .map_or(DVec3::ZERO, |v| {
+                model.transform_point3(Vec3::from(v.position).as_dvec3())
+            })
+    };
+    let facets = scene.mesh.indices.chunks_exact(3);
+    Some(
+        facets
+            .map(|t| face_normal(world(t[0]), world(t[1]), world(t[2])))
+            .collect(),
+    )
 }
 
 /// Transforms the vertices once, then clips, culls and sets up every triangle.
@@ -241,19 +266,36 @@ fn screen_triangles(scene: &Scene, screen: Screen) -> Vec<ScreenTriangle> {
     let ctm = scene.ctm(aspect).as_dmat4();
     let model = scene.model.matrix().as_dmat4();
     let normal_matrix = scene.normal_matrix().as_dmat3();
-    let vertices: Vec<ClipVertex> = scene
-        .mesh
-        .vertices
-        .iter()
-        .map(|v| {
-            let position = Vec3::from(v.position).as_dvec3().extend(1.0);
-            ClipVertex {
-                clip: ctm * position,
-                world: (model * position).truncate(),
-                normal: normal_matrix * Vec3::from(v.normal).as_dvec3(),
-            }
-        })
-        .collect();
+    let vertex_shader = |v: &crate::mesh::Vertex| {
+        let position = Vec3::from(v.position).as_dvec3().extend(1.0);
+        let world = (model * position).truncate();
+        let normal = normal_matrix * Vec3::from(v.normal).as_dvec3();
+        // Gouraud shading: the equation, once per vertex.
+        let gouraud_color = if scene.shading_model == ShadingModel::Gouraud {
+            let point = SurfacePoint {
+                normal: normal.normalize_or_zero(),
+                position: world,
+                eye: scene.camera.eye.as_dvec3(),
+            };
+            lighting::lighting(
+                ShadingModel::Gouraud,
+                scene.view,
+                point,
+                &scene.light,
+                &scene.material,
+                scene.terms,
+            )
+        } else {
+            DVec3::ZERO
+        };
+        ClipVertex {
+            clip: ctm * position,
+            world,
+            normal,
+            gouraud_color,
+        }
+    };
+    let vertices: Vec<ClipVertex> = scene.mesh.vertices.iter().map(vertex_shader).collect();
 
     let mut triangles = Vec::with_capacity(scene.mesh.triangle_count());
     for (id, corners) in scene.mesh.indices.chunks_exact(3).enumerate() {
@@ -261,10 +303,13 @@ fn screen_triangles(scene: &Scene, screen: Screen) -> Vec<ScreenTriangle> {
         let (Some(a), Some(b), Some(c)) = (corner(0), corner(1), corner(2)) else {
             continue;
         };
+        let face = face_normal(a.world, b.world, c.world);
         let polygon = clip_to_depth_range(&[a, b, c]);
         for k in 2..polygon.len() {
             let fan = [polygon[0], polygon[k - 1], polygon[k]];
-            triangles.extend(ScreenTriangle::new(id as u32, fan, scene.cull, screen));
+            triangles.extend(ScreenTriangle::new(
+                id as u32, fan, face, scene.cull, screen,
+            ));
         }
     }
     triangles
@@ -310,6 +355,9 @@ struct ScreenTriangle {
     inverse_w: [f64; 3],
     world: [DVec3; 3],
     normal: [DVec3; 3],
+    gouraud_color: [DVec3; 3],
+    /// The mesh triangle's geometric normal, for flat shading.
+    face_normal: DVec3,
     /// Twice the signed area in pixel coordinates.
     area: f64,
     /// Length of the edge opposite each vertex, in pixels.
@@ -318,7 +366,13 @@ struct ScreenTriangle {
 
 impl ScreenTriangle {
     /// `None` if the triangle is culled, degenerate, or not in front of the eye.
-    fn new(id: u32, corners: [ClipVertex; 3], cull: CullMode, screen: Screen) -> Option<Self> {
+    fn new(
+        id: u32,
+        corners: [ClipVertex; 3],
+        face_normal: DVec3,
+        cull: CullMode,
+        screen: Screen,
+    ) -> Option<Self> {
         if corners.iter().any(|v| v.clip.w <= 0.0) {
             return None;
         }
@@ -345,6 +399,8 @@ impl ScreenTriangle {
             inverse_w: corners.map(|v| 1.0 / v.clip.w),
             world: corners.map(|v| v.world),
             normal: corners.map(|v| v.normal),
+            gouraud_color: corners.map(|v| v.gouraud_color),
+            face_normal,
             area,
             edge_length: [
                 position[1].distance(position[2]),
@@ -376,8 +432,9 @@ impl ScreenTriangle {
         b[0] * self.depth[0] + b[1] * self.depth[1] + b[2] * self.depth[2]
     }
 
-    /// Perspective-correct world position and (unnormalised) world normal.
-    fn attributes_at(&self, b: [f64; 3]) -> (DVec3, DVec3) {
+    /// The fragment shader's inputs at the point with screen barycentrics `b`.
+    fn fragment_at(&self, b: [f64; 3]) -> Fragment {
+        // Perspective-correct interpolation: weight each vertex by b_i / w_i, normalised.
         let weights: [f64; 3] = std::array::from_fn(|i| b[i] * self.inverse_w[i]);
         let total: f64 = weights.iter().sum();
         let mix = |values: &[DVec3; 3]| {
@@ -385,7 +442,13 @@ impl ScreenTriangle {
                 .map(|i| values[i] * (weights[i] / total))
                 .sum::<DVec3>()
         };
-        (mix(&self.world), mix(&self.normal))
+        Fragment {
+            world: mix(&self.world),
+            normal: mix(&self.normal),
+            gouraud_color: mix(&self.gouraud_color),
+            // 1/w is linear in screen space: `gl_FragCoord.w`.
+            w: 1.0 / total,
+        }
     }
 
     /// The pixels whose centres lie within `margin` pixels of the bounding box.
@@ -407,6 +470,16 @@ impl ScreenTriangle {
         let columns = span(min.x, max.x, screen.width);
         span(min.y, max.y, screen.height).flat_map(move |y| columns.clone().map(move |x| (x, y)))
     }
+}
+
+/// What the fragment shader receives at one pixel.
+struct Fragment {
+    world: DVec3,
+    /// Unnormalised.
+    normal: DVec3,
+    gouraud_color: DVec3,
+    /// Clip-space w, the distance from the eye along the view direction.
+    w: f64,
 }
 
 /// `NO_WINNER` in `Visibility::winner`: the clear value.
@@ -444,15 +517,28 @@ fn resolve_visibility(triangles: &[ScreenTriangle], screen: Screen) -> Visibilit
 struct Connectivity<'a> {
     indices: &'a [u32],
     edges: HashSet<(u32, u32)>,
+    /// Per triangle, its face normal when colour only joins up between coplanar triangles.
+    facets: Option<Vec<DVec3>>,
 }
 
 impl<'a> Connectivity<'a> {
-    fn new(indices: &'a [u32]) -> Self {
+    fn new(indices: &'a [u32], facets: Option<Vec<DVec3>>) -> Self {
         let edges = (indices.chunks_exact(3))
             .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
             .map(|(a, b)| (a.min(b), a.max(b)))
             .collect();
-        Self { indices, edges }
+        Self {
+            indices,
+            edges,
+            facets,
+        }
+    }
+
+    fn coplanar(&self, a: u32, b: u32) -> bool {
+        self.facets.as_ref().map_or(true, |facets| {
+            let (na, nb) = (facets[a as usize], facets[b as usize]);
+            na.dot(nb) > 1.0 - 1e-9
+        })
     }
 
     fn corners(&self, triangle: u32) -> &[u32] {
@@ -460,9 +546,11 @@ impl<'a> Connectivity<'a> {
     }
 
     fn connected(&self, a: u32, b: u32) -> bool {
-        (self.corners(a).iter()).any(|&u| {
-            (self.corners(b).iter()).any(|&v| u == v || self.edges.contains(&(u.min(v), u.max(v))))
-        })
+        self.coplanar(a, b)
+            && (self.corners(a).iter()).any(|&u| {
+                (self.corners(b).iter())
+                    .any(|&v| u == v || self.edges.contains(&(u.min(v), u.max(v))))
+            })
     }
 
     /// Whether the colour may jump between pixels showing `a` and `b` (ids or
@@ -534,27 +622,43 @@ fn shade(
     screen: Screen,
 ) -> RgbaImage {
     let background = to_unorm8(scene.background);
-    let eye = scene.camera.eye.as_dvec3();
     RgbaImage::from_fn(screen.width, screen.height, |x, y| {
         let winner = visibility.winner[screen.index(x, y)];
         let [r, g, b] = match triangles.get(winner as usize) {
             None => background,
             Some(triangle) => {
-                let (world, normal) =
-                    triangle.attributes_at(triangle.barycentrics(pixel_centre(x, y)));
-                let color = phong_f64(
-                    normal,
-                    world,
-                    eye,
-                    &scene.light,
-                    &scene.material,
-                    scene.terms,
-                );
-                to_unorm8(color.as_vec3())
+                let fragment = triangle.fragment_at(triangle.barycentrics(pixel_centre(x, y)));
+                to_unorm8(fragment_color(scene, triangle, &fragment).as_vec3())
             }
         };
         Rgba([r, g, b, 255])
     })
+}
+
+/// `main()` of `shaders/phong.frag`.
+fn fragment_color(scene: &Scene, triangle: &ScreenTriangle, fragment: &Fragment) -> DVec3 {
+    let (near, far) = (f64::from(scene.camera.near), f64::from(scene.camera.far));
+    let normal = match scene.shading_model {
+        _ if scene.view == DebugView::Depth => {
+            return DVec3::splat((fragment.w - near) / (far - near));
+        }
+        ShadingModel::Gouraud => return fragment.gouraud_color,
+        ShadingModel::Flat => triangle.face_normal,
+        ShadingModel::Phong | ShadingModel::BlinnPhong => fragment.normal.normalize_or_zero(),
+    };
+    let point = SurfacePoint {
+        normal,
+        position: fragment.world,
+        eye: scene.camera.eye.as_dvec3(),
+    };
+    lighting::lighting(
+        scene.shading_model,
+        scene.view,
+        point,
+        &scene.light,
+        &scene.material,
+        scene.terms,
+    )
 }
 
 #[cfg(test)]

@@ -12,7 +12,7 @@ use image::RgbaImage;
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
 use crate::scene::Scene;
-use crate::shaders::Shading as FragmentShading;
+use crate::shaders::{ShaderProgram, Shading as FragmentShading};
 use crate::uniforms::PerDraw;
 use crate::vulkan::commands::{self, DrawCall, OneTimeCommands};
 use crate::vulkan::context::{Context, ContextOptions, TeardownReport};
@@ -44,6 +44,8 @@ struct Parts {
     commands: OneTimeCommands,
     mesh: Option<(Mesh, GpuMesh)>,
     target: Option<OffscreenTarget>,
+    /// The pipeline of the last render: the one live reload builds first.
+    last_key: Option<PipelineKey>,
     // Declared last: destroyed after everything made from it.
     context: Context,
 }
@@ -74,6 +76,7 @@ impl Renderer {
                 commands,
                 mesh: None,
                 target: None,
+                last_key: None,
                 context,
             }),
         })
@@ -118,12 +121,14 @@ impl Renderer {
             .device
     }
 
-    /// Renders `scene` into a `width × height` image with the Phong shader.
+    /// Renders `scene` into a `width × height` image with the course program, specialised for
+    /// the scene's [`crate::ShadingModel`] and [`crate::DebugView`].
     pub fn render(&mut self, scene: &Scene, width: u32, height: u32) -> Result<RgbaImage> {
         self.render_with(scene, width, height, FragmentShading::Phong)
     }
 
-    /// Renders with a chosen fragment shader (Phong, or flat for measurements).
+    /// Renders with a chosen fragment shader (the course program, or the constant-colour one
+    /// for measurements).
     pub fn render_with(
         &mut self,
         scene: &Scene,
@@ -138,6 +143,35 @@ impl Renderer {
         parts.prepare(scene, vk::Extent2D { width, height }, shading)?;
         parts.draw(scene, shading, true)?;
         parts.read_image()
+    }
+
+    /// The shader program renders use: the build-time one until [`Renderer::set_program`].
+    pub fn program(&self) -> &ShaderProgram {
+        self.parts
+            .as_ref()
+            .expect("renderer parts exist")
+            .shading
+            .program()
+    }
+
+    /// Replaces the shader program, e.g. with one [`crate::shader_compiler::compile_program`]
+    /// compiled at run time (live reload).
+    ///
+    /// The pipeline of the last render (or of the default scene, before the first) is built
+    /// from the new program at once, so an error shows up here, not at the next render; on
+    /// error the renderer keeps its current program and pipelines and renders as before.
+    pub fn set_program(&mut self, program: ShaderProgram) -> Result<()> {
+        let parts = self.parts();
+        let key = parts.last_key.unwrap_or(PipelineKey {
+            shading: FragmentShading::Phong,
+            model: Default::default(),
+            view: Default::default(),
+            cull: Default::default(),
+            color_format: OFFSCREEN_FORMAT,
+        });
+        let device = &parts.context.device.device;
+        parts.shading.set_program(device, program, key)?;
+        Ok(())
     }
 
     /// Destroys everything and reports validation errors and leaked allocations.
@@ -197,7 +231,7 @@ impl Parts {
             self.mesh = Some((scene.mesh.clone(), gpu));
         }
         self.shading
-            .pipeline(&device, pipeline_key(scene, shading))?;
+            .pipeline(&device, PipelineKey::new(scene, shading, OFFSCREEN_FORMAT))?;
         Ok(())
     }
 
@@ -211,9 +245,9 @@ impl Parts {
             ));
         };
         let extent = target.extent();
-        let pipeline = self
-            .shading
-            .pipeline(device, pipeline_key(scene, shading))?;
+        let key = PipelineKey::new(scene, shading, OFFSCREEN_FORMAT);
+        let pipeline = self.shading.pipeline(device, key)?;
+        self.last_key = Some(key);
         self.shading.write_uniforms(0, scene)?;
         let per_draw = PerDraw::new(scene, extent.width as f32 / extent.height as f32);
         let b = scene.background;
@@ -284,13 +318,5 @@ impl Parts {
         self.commands.destroy(&device);
         self.shading.destroy(&device, allocator);
         self.context.destroy()
-    }
-}
-
-fn pipeline_key(scene: &Scene, shading: FragmentShading) -> PipelineKey {
-    PipelineKey {
-        shading,
-        cull: scene.cull,
-        color_format: OFFSCREEN_FORMAT,
     }
 }

@@ -4,7 +4,7 @@
 //! |---|---|---|---|
 //! | [`PerDraw`] (CTM, model) | push constants, 128 bytes | std430 | `PerDraw` in `vertextransform.vert` |
 //! | [`NormalTransform`] (normal matrix) | uniform buffer, binding 1 | std140 | `NormalTransform` in `vertextransform.vert` |
-//! | [`PhongUniforms`] (light, eye, material, term mask) | uniform buffer, binding 0 | std140 | `PhongUniforms` in `phong.frag` |
+//! | [`PhongUniforms`] (light, eye, material, term mask, depth range) | uniform buffer, binding 0 | std140 | `PhongUniforms` in `lighting.glsl` (read by both stages: Gouraud lights vertices) |
 //!
 //! Why the normal matrix is not a push constant: Vulkan guarantees only 128 bytes of push
 //! constants (`maxPushConstantsSize`; lavapipe offers exactly 128), and CTM plus Model fill
@@ -20,7 +20,9 @@
 //!   vec3  DiffuseColor              80     12   + 4 padding
 //!   vec3  SpecularColor             96     12
 //!   float Shininess                108      4   (fills SpecularColor's padding slot)
-//!   uint  TermMask                 112      4   + 12 padding to a 16-byte multiple
+//!   uint  TermMask                 112      4
+//!   float NearPlane                116      4   (the depth view's range)
+//!   float FarPlane                 120      4   + 4 padding to a 16-byte multiple
 //!                                  128 bytes
 //! ```
 //!
@@ -93,7 +95,8 @@ impl NormalTransform {
     }
 }
 
-/// Light, eye, material and term mask: the uniform buffer at set 0, binding 0 (fragment stage).
+/// Light, eye, material, term mask and depth range: the uniform buffer at set 0, binding 0
+/// (vertex and fragment stages).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct PhongUniforms {
@@ -121,7 +124,11 @@ pub struct PhongUniforms {
     pub shininess: f32,
     /// `TermMask`: 1 = ambient, 2 = diffuse, 4 = specular.
     pub term_mask: u32,
-    _pad6: [u32; 3],
+    /// `NearPlane`: the camera's near distance (the depth view maps it to black).
+    pub near_plane: f32,
+    /// `FarPlane`: the camera's far distance (the depth view maps it to white).
+    pub far_plane: f32,
+    _pad6: u32,
 }
 
 const _: () = assert!(size_of::<PhongUniforms>() == 128);
@@ -134,6 +141,8 @@ const _: () = assert!(offset_of!(PhongUniforms, diffuse_color) == 80);
 const _: () = assert!(offset_of!(PhongUniforms, specular_color) == 96);
 const _: () = assert!(offset_of!(PhongUniforms, shininess) == 108);
 const _: () = assert!(offset_of!(PhongUniforms, term_mask) == 112);
+const _: () = assert!(offset_of!(PhongUniforms, near_plane) == 116);
+const _: () = assert!(offset_of!(PhongUniforms, far_plane) == 120);
 
 impl PhongUniforms {
     /// The uniform values for `scene`.
@@ -148,6 +157,8 @@ impl PhongUniforms {
             specular_color: scene.material.specular.to_array(),
             shininess: scene.material.shininess,
             term_mask: scene.terms.mask(),
+            near_plane: scene.camera.near,
+            far_plane: scene.camera.far,
             ..Zeroable::zeroed()
         }
     }
@@ -205,6 +216,8 @@ mod tests {
             ("SpecularColor", offset_of!(PhongUniforms, specular_color)),
             ("Shininess", offset_of!(PhongUniforms, shininess)),
             ("TermMask", offset_of!(PhongUniforms, term_mask)),
+            ("NearPlane", offset_of!(PhongUniforms, near_plane)),
+            ("FarPlane", offset_of!(PhongUniforms, far_plane)),
         ];
         for (name, rust_offset) in expected {
             assert_eq!(offsets.get(name), Some(&(rust_offset as u32)), "{name}");

@@ -10,7 +10,7 @@ mod common;
 use common::{assert_image_matches_oracle, assert_matches_oracle, with_renderer};
 use glam::Vec3;
 use vkphong::compare::{self, Tolerance};
-use vkphong::{mesh, oracle, CullMode, NormalMatrixMode, Scene, Terms};
+use vkphong::{mesh, oracle, CullMode, NormalMatrixMode, Scene, ShadingModel, Terms};
 
 const W: u32 = 160;
 const H: u32 = 120;
@@ -97,35 +97,69 @@ fn light_behind_the_triangle_gives_ambient_only() {
     });
 }
 
+/// Under non-uniform scale only (M⁻¹)ᵀ keeps normals perpendicular to the surface. For every
+/// model that uses the vertex normals (Phong, Gouraud, Blinn-Phong): the two matrices give
+/// clearly different images, the GPU with (M⁻¹)ᵀ matches the oracle, and the GPU with
+/// `mat3(model)` does not — while matching its own (wrong) oracle, so the GPU really used the
+/// matrix it was given. Flat shading takes its normal from the transformed positions, so the
+/// normal matrix cannot matter there: both images are identical.
 #[test]
 fn non_uniform_scale_needs_the_inverse_transpose() {
-    let mut scene = sphere();
-    scene.model.scale = Vec3::new(1.0, 0.35, 0.6);
-    scene.model.rotate_degrees = Vec3::new(0.0, 0.0, 35.0);
-    scene.light.position = Vec3::new(1.5, 2.5, 2.0);
-    let mut wrong = scene.clone();
-    wrong.normal_matrix_mode = NormalMatrixMode::Model;
-
-    // The scene is sensitive to the difference: the two oracles disagree clearly.
-    let right_reference = oracle::render_reference(&scene, W, H);
-    let wrong_reference = oracle::render_reference(&wrong, W, H);
-    let disagreement =
-        compare::max_difference(&right_reference.image, &wrong_reference.image).unwrap();
-    assert!(
-        disagreement >= 30,
-        "oracles differ by only {disagreement}/255"
-    );
+    let mut base = sphere();
+    base.model.scale = Vec3::new(1.0, 0.35, 0.6);
+    base.model.rotate_degrees = Vec3::new(0.0, 0.0, 35.0);
+    base.light.position = Vec3::new(1.5, 2.5, 2.0);
 
     with_renderer(|renderer| {
-        assert_matches_oracle("nonuniform-inverse-transpose", renderer, &scene, W, H);
-        let wrong_gpu = renderer.render(&wrong, W, H).unwrap();
-        let against_right = compare::compare(&wrong_gpu, &right_reference, Tolerance::STRICT);
-        assert!(
-            !against_right.passed(Tolerance::STRICT),
-            "mat3(model) should not match the inverse-transpose oracle: {against_right}"
-        );
-        // It does match its own (wrong) oracle: the GPU really used the matrix we gave it.
-        assert_image_matches_oracle("nonuniform-model-matrix", &wrong_gpu, &wrong);
+        for model in [
+            ShadingModel::Phong,
+            ShadingModel::Gouraud,
+            ShadingModel::BlinnPhong,
+        ] {
+            let name = model.name();
+            let mut scene = base.clone();
+            scene.shading_model = model;
+            let mut wrong = scene.clone();
+            wrong.normal_matrix_mode = NormalMatrixMode::Model;
+
+            // The scene is sensitive to the difference: the two oracles disagree clearly.
+            let right_reference = oracle::render_reference(&scene, W, H);
+            let wrong_reference = oracle::render_reference(&wrong, W, H);
+            let disagreement =
+                compare::max_difference(&right_reference.image, &wrong_reference.image).unwrap();
+            assert!(
+                disagreement >= 30,
+                "{name}: oracles differ by only {disagreement}/255"
+            );
+
+            assert_matches_oracle(
+                &format!("nonuniform-inverse-transpose-{name}"),
+                renderer,
+                &scene,
+                W,
+                H,
+            );
+            let wrong_gpu = renderer.render(&wrong, W, H).unwrap();
+            let against_right = compare::compare(&wrong_gpu, &right_reference, Tolerance::STRICT);
+            assert!(
+                !against_right.passed(Tolerance::STRICT),
+                "{name}: mat3(model) should not match the inverse-transpose oracle: {against_right}"
+            );
+            assert_image_matches_oracle(
+                &format!("nonuniform-model-matrix-{name}"),
+                &wrong_gpu,
+                &wrong,
+            );
+        }
+
+        let mut flat = base.clone();
+        flat.shading_model = ShadingModel::Flat;
+        let mut flat_wrong = flat.clone();
+        flat_wrong.normal_matrix_mode = NormalMatrixMode::Model;
+        let right = renderer.render(&flat, W, H).unwrap();
+        let wrong = renderer.render(&flat_wrong, W, H).unwrap();
+        assert_eq!(compare::max_difference(&right, &wrong), Some(0));
+        assert_image_matches_oracle("nonuniform-flat", &right, &flat);
     });
 }
 

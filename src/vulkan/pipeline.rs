@@ -3,6 +3,10 @@
 //! Owns: `VkDescriptorSetLayout`, `VkPipelineLayout` ([`PhongLayout`]) and `VkPipeline`s
 //! ([`Pipeline`]). Shader modules live only while a pipeline is being created. Destroyed by
 //! their `destroy(self, …)`: every pipeline before the layout it was made with.
+//!
+//! One pair of shaders serves every [`ShadingModel`] and [`DebugView`]: each pipeline fixes
+//! the shaders' two specialization constants (`SHADING_MODEL`, `DEBUG_VIEW`) at creation, and
+//! the driver compiles that combination with the other branches folded away.
 
 use std::mem::{offset_of, size_of};
 
@@ -10,15 +14,15 @@ use ash::vk;
 
 use crate::error::{Result, VkContext};
 use crate::mesh::Vertex;
-use crate::scene::CullMode;
-use crate::shaders::{self, Shading};
+use crate::scene::{CullMode, DebugView, Scene, ShadingModel};
+use crate::shaders::{self, ShaderProgram, Shading};
 use crate::uniforms::PerDraw;
 
 /// Depth format of every target: 32-bit float, universally supported for depth attachments.
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 
 /// The interface between the shaders and the rest of the program: uniform buffers at set 0,
-/// binding 0 (`PhongUniforms`, fragment stage) and binding 1 (`NormalTransform`, vertex
+/// binding 0 (`PhongUniforms`, both stages) and binding 1 (`NormalTransform`, vertex
 /// stage), and [`PerDraw`] push constants (vertex stage).
 pub struct PhongLayout {
     /// Describes binding 0: the `PhongUniforms` block.
@@ -35,8 +39,9 @@ impl PhongLayout {
                 .binding(0)
                 .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
                 .descriptor_count(1)
-                // `PhongUniforms`: only the fragment shader reads it.
-                .stage_flags(vk::ShaderStageFlags::FRAGMENT),
+                // `PhongUniforms`: the fragment shader reads it, and the vertex shader too
+                // (Gouraud shading lights the vertices).
+                .stage_flags(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT),
             vk::DescriptorSetLayoutBinding::default()
                 .binding(1)
                 .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
@@ -88,12 +93,31 @@ impl PhongLayout {
 /// What distinguishes one pipeline from another. Everything else is fixed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct PipelineKey {
-    /// Which fragment shader.
+    /// Which fragment shader: the course program's, or the benchmark's constant colour.
     pub shading: Shading,
+    /// The `SHADING_MODEL` specialization constant.
+    pub model: ShadingModel,
+    /// The `DEBUG_VIEW` specialization constant.
+    pub view: DebugView,
     /// Back-face culling on or off.
     pub cull: CullMode,
     /// The colour attachment's format (R8G8B8A8 offscreen, the swapchain's in a window).
     pub color_format: vk::Format,
+}
+
+impl PipelineKey {
+    /// The pipeline that draws `scene` with fragment shader `shading` into `color_format`:
+    /// shading model, debug view and culling come from the scene. The window and the
+    /// offscreen renderer both ask for pipelines this way.
+    pub fn new(scene: &Scene, shading: Shading, color_format: vk::Format) -> Self {
+        Self {
+            shading,
+            model: scene.shading_model,
+            view: scene.view,
+            cull: scene.cull,
+            color_format,
+        }
+    }
 }
 
 /// A graphics pipeline.
@@ -103,10 +127,28 @@ pub struct Pipeline {
 }
 
 impl Pipeline {
-    /// Builds the graphics pipeline for `key` with `layout`.
-    pub fn new(device: &ash::Device, layout: &PhongLayout, key: PipelineKey) -> Result<Self> {
-        let vertex = ShaderModule::new(device, shaders::VERTEXTRANSFORM_VERT)?;
-        let fragment = match ShaderModule::new(device, key.shading.fragment_spirv()) {
+    /// Builds the graphics pipeline for `key` with `layout`, from `program` (the vertex
+    /// stage, and the fragment stage unless `key` asks for the constant-colour shader).
+    pub fn new(
+        device: &ash::Device,
+        layout: &PhongLayout,
+        key: PipelineKey,
+        program: &ShaderProgram,
+    ) -> Result<Self> {
+        let flat_words;
+        let fragment_words = match key.shading {
+            Shading::Phong => program.fragment(),
+            Shading::Flat => {
+                flat_words =
+                    shaders::words(shaders::FLAT_FRAG).map_err(|source| crate::Error::Io {
+                        path: "embedded flat.frag SPIR-V".to_string(),
+                        source,
+                    })?;
+                &flat_words
+            }
+        };
+        let vertex = ShaderModule::new(device, program.vertex())?;
+        let fragment = match ShaderModule::new(device, fragment_words) {
             Ok(module) => module,
             Err(error) => {
                 vertex.destroy(device);
@@ -136,15 +178,35 @@ fn create_pipeline(
     vertex: vk::ShaderModule,
     fragment: vk::ShaderModule,
 ) -> Result<vk::Pipeline> {
+    // Specialization constants: constant_id 0 = SHADING_MODEL, 1 = DEBUG_VIEW, two u32s.
+    // Both stages get the same values; a stage that does not declare a constant ignores it.
+    let constants = [key.model.constant(), key.view.constant()];
+    let map_entries = [
+        vk::SpecializationMapEntry {
+            constant_id: 0,
+            offset: 0,
+            size: size_of::<u32>(),
+        },
+        vk::SpecializationMapEntry {
+            constant_id: 1,
+            offset: size_of::<u32>() as u32,
+            size: size_of::<u32>(),
+        },
+    ];
+    let specialization = vk::SpecializationInfo::default()
+        .map_entries(&map_entries)
+        .data(bytemuck::cast_slice(&constants));
     let stages = [
         vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::VERTEX)
             .module(vertex)
-            .name(c"main"),
+            .name(c"main")
+            .specialization_info(&specialization),
         vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::FRAGMENT)
             .module(fragment)
-            .name(c"main"),
+            .name(c"main")
+            .specialization_info(&specialization),
     ];
     // One interleaved vertex buffer: position then normal, 24 bytes per vertex.
     let bindings = [vk::VertexInputBindingDescription::default()
@@ -233,13 +295,10 @@ struct ShaderModule {
 }
 
 impl ShaderModule {
-    fn new(device: &ash::Device, spirv: &[u8]) -> Result<Self> {
-        let words = shaders::words(spirv).map_err(|source| crate::Error::Io {
-            path: "embedded SPIR-V".to_string(),
-            source,
-        })?;
-        let info = vk::ShaderModuleCreateInfo::default().code(&words);
-        // SAFETY: `words` is SPIR-V produced by glslang at build time.
+    fn new(device: &ash::Device, words: &[u32]) -> Result<Self> {
+        let info = vk::ShaderModuleCreateInfo::default().code(words);
+        // SAFETY: `words` is SPIR-V produced by glslang (at build time, or at run time by
+        // `shader_compiler`); `ShaderProgram` checked its magic number.
         let module =
             unsafe { device.create_shader_module(&info, None) }.vk("vkCreateShaderModule")?;
         Ok(Self { module })

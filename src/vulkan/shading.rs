@@ -1,7 +1,7 @@
 //! Everything the Phong draw binds: pipeline layout, pipelines, uniform buffers, descriptors.
 //!
-//! Owns: a [`PhongLayout`], the [`Pipeline`]s made so far (one per [`PipelineKey`], created on
-//! first use), a `VkDescriptorPool` and, per frame in flight, two uniform [`Buffer`]s and the
+//! Owns: a [`PhongLayout`], the current [`ShaderProgram`], the [`Pipeline`]s made from it so
+//! far (one per [`PipelineKey`], created on first use), a `VkDescriptorPool` and, per frame in flight, two uniform [`Buffer`]s and the
 //! `VkDescriptorSet` that points at them. Destroyed by [`Shading::destroy`]: pipelines, then the
 //! layout, then the pool (which frees its sets), then the buffers.
 
@@ -15,6 +15,7 @@ use crate::error::Result;
 use std::mem::size_of;
 
 use crate::scene::Scene;
+use crate::shaders::ShaderProgram;
 use crate::uniforms::{NormalTransform, PhongUniforms};
 use crate::vulkan::memory::Buffer;
 use crate::vulkan::pipeline::{PhongLayout, Pipeline, PipelineKey};
@@ -34,6 +35,7 @@ pub struct FrameUniforms {
 pub struct Shading {
     /// The pipeline layout shared by every pipeline.
     pub layout: PhongLayout,
+    program: ShaderProgram,
     pipelines: HashMap<PipelineKey, Pipeline>,
     descriptor_pool: vk::DescriptorPool,
     /// One per frame in flight (one offscreen).
@@ -67,6 +69,7 @@ impl Shading {
         };
         let mut shading = Self {
             layout,
+            program: ShaderProgram::embedded(),
             pipelines: HashMap::new(),
             descriptor_pool,
             frames: Vec::with_capacity(frame_count),
@@ -149,9 +152,39 @@ impl Shading {
         if let Some(pipeline) = self.pipelines.get(&key) {
             return Ok(pipeline.pipeline);
         }
-        let pipeline = Pipeline::new(device, &self.layout, key)?;
+        let pipeline = Pipeline::new(device, &self.layout, key, &self.program)?;
         let handle = pipeline.pipeline;
         self.pipelines.insert(key, pipeline);
+        Ok(handle)
+    }
+
+    /// The program every pipeline is built from.
+    pub fn program(&self) -> &ShaderProgram {
+        &self.program
+    }
+
+    /// Replaces the shader program (live reload) and returns the pipeline for `key` built
+    /// from it.
+    ///
+    /// The new pipeline is built first. If that fails, the error is returned and nothing
+    /// changes: the old program and its pipelines stay, so drawing goes on with the last good
+    /// ones. On success every old pipeline is destroyed and the others are rebuilt from the
+    /// new program on first use. The caller must make sure that no pending command buffer
+    /// uses an old pipeline (offscreen every submission has been waited for; a window waits
+    /// for its frames in flight, e.g. with `vkDeviceWaitIdle`, before calling this).
+    pub fn set_program(
+        &mut self,
+        device: &ash::Device,
+        program: ShaderProgram,
+        key: PipelineKey,
+    ) -> Result<vk::Pipeline> {
+        let pipeline = Pipeline::new(device, &self.layout, key, &program)?;
+        let handle = pipeline.pipeline;
+        for (_, old) in self.pipelines.drain() {
+            old.destroy(device);
+        }
+        self.pipelines.insert(key, pipeline);
+        self.program = program;
         Ok(handle)
     }
 

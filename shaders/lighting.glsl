@@ -1,0 +1,86 @@
+// lighting.glsl — the Phong equation and its variants, shared by vertextransform.vert (which
+// evaluates it per vertex for Gouraud shading) and phong.frag (per fragment for the others).
+// Included with `#include "lighting.glsl"` (GL_GOOGLE_include_directive); never compiled alone.
+//
+//   I = Ia*ka + Ip*kd*(N.L) + Ip*ks*(R.V)^n,   R = 2N(N.L) - L
+//
+// A negative dot product contributes nothing. All vectors are in world space.
+
+// Light, eye and material: one uniform buffer, std140 layout. Every vec3 starts on a 16-byte
+// boundary, so each is followed by 4 bytes of padding, except SpecularColor, whose padding
+// slot holds Shininess. The Rust mirror is `PhongUniforms` in src/uniforms.rs, with const
+// asserts on every offset below.
+layout(set = 0, binding = 0, std140) uniform PhongUniforms {
+    vec3 AmbientLightColor; // offset   0  Ia
+    vec3 LightPosition;     // offset  16
+    vec3 LightColor;        // offset  32  Ip
+    vec3 EyePosition;       // offset  48
+    vec3 AmbientColor;      // offset  64  ka
+    vec3 DiffuseColor;      // offset  80  kd
+    vec3 SpecularColor;     // offset  96  ks
+    float Shininess;        // offset 108  n
+    uint TermMask;          // offset 112  1 = ambient, 2 = diffuse, 4 = specular
+    float NearPlane;        // offset 116  the depth view's range
+    float FarPlane;         // offset 120
+};
+
+const uint AMBIENT = 1u;
+const uint DIFFUSE = 2u;
+const uint SPECULAR = 4u;
+
+// Specialization constants: fixed when the pipeline is created (VkSpecializationInfo), so the
+// driver compiles one shader per combination and folds every `if` on them away. The values
+// are `ShadingModel` and `DebugView` in src/scene.rs.
+layout(constant_id = 0) const uint SHADING_MODEL = 0u;
+const uint PHONG = 0u;
+const uint GOURAUD = 1u;
+const uint BLINN_PHONG = 2u;
+const uint FLAT = 3u;
+
+layout(constant_id = 1) const uint DEBUG_VIEW = 0u;
+const uint VIEW_SHADED = 0u;
+const uint VIEW_NORMAL = 1u;
+const uint VIEW_N_DOT_L = 2u;
+const uint VIEW_R_DOT_V = 3u;
+const uint VIEW_DEPTH = 4u;
+
+// The colour at surface point P with unit normal N, or the quantity DEBUG_VIEW asks for.
+vec3 lighting(vec3 N, vec3 P) {
+    vec3 L = normalize(LightPosition - P);
+    vec3 V = normalize(EyePosition - P);
+    float NdotL = dot(N, L);
+
+    // The cosine the specular term raises to the power n.
+    float specular_cosine;
+    if (SHADING_MODEL == BLINN_PHONG) {
+        vec3 H = normalize(L + V);
+        specular_cosine = dot(N, H);
+    } else {
+        vec3 R = normalize(2.0 * NdotL * N - L);
+        specular_cosine = dot(R, V);
+    }
+
+    if (DEBUG_VIEW == VIEW_NORMAL) {
+        return 0.5 * N + 0.5;
+    }
+    if (DEBUG_VIEW == VIEW_N_DOT_L) {
+        return vec3(max(NdotL, 0.0));
+    }
+    if (DEBUG_VIEW == VIEW_R_DOT_V) {
+        return vec3(NdotL > 0.0 ? max(specular_cosine, 0.0) : 0.0);
+    }
+
+    vec3 color = vec3(0.0);
+    if ((TermMask & AMBIENT) != 0u) {
+        color += AmbientLightColor * AmbientColor;
+    }
+    if (NdotL > 0.0) {
+        if ((TermMask & DIFFUSE) != 0u) {
+            color += LightColor * DiffuseColor * NdotL;
+        }
+        if ((TermMask & SPECULAR) != 0u && specular_cosine > 0.0) {
+            color += LightColor * SpecularColor * pow(specular_cosine, Shininess);
+        }
+    }
+    return color;
+}

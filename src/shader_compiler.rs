@@ -1,0 +1,253 @@
+//! Compiling GLSL at run time, for live shader reload: `shaders/*.vert|frag` → SPIR-V words.
+//!
+//! Owns nothing. [`compile_glsl`] runs `glslc`, the command-line compiler of the shaderc
+//! project (the same glslang front end that `build.rs` links through the `shaderc` crate),
+//! with the flags `build.rs` uses: Vulkan 1.1 target, warnings are errors, `#include "…"`
+//! resolved beside the including file. Errors come back as [`Diagnostic`]s that print as
+//! `file:line: message`, the way a C compiler's do.
+//!
+//! Why a subprocess and not the `shaderc` crate in process: the crate is already a
+//! build-dependency, but as a normal dependency cargo builds it as a second unit (build
+//! dependencies are built without debug info, normal ones with it), and that unit compiles
+//! glslang from source again — about 8 more minutes on 2 cores for every fresh target
+//! directory and profile, CI included. `glslc` is one Debian package (`.ci/install-deps`
+//! installs it); set `VKPHONG_GLSLC` to use another binary.
+//!
+//! ```no_run
+//! use std::path::Path;
+//! use vkphong::shader_compiler;
+//!
+//! match shader_compiler::compile_program(Path::new("shaders")) {
+//!     Ok(program) => println!("{} vertex words", program.vertex().len()),
+//!     Err(error) => eprintln!("{error}"), // shaders/phong.frag:42: error: …
+//! }
+//! ```
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use crate::shaders::{ShaderProgram, SPIRV_MAGIC};
+
+/// The course program's vertex shader, relative to a shader directory.
+pub const VERTEX_SHADER: &str = "vertextransform.vert";
+/// The course program's fragment shader, relative to a shader directory.
+pub const FRAGMENT_SHADER: &str = "phong.frag";
+
+/// One message of the compiler about one place in a file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Diagnostic {
+    /// The file, as the compiler names it (an included file by its resolved path).
+    pub file: String,
+    /// 1-based line, when the compiler gave one.
+    pub line: Option<u32>,
+    /// The rest: `error: 'foo' : undeclared identifier`.
+    pub message: String,
+}
+
+impl fmt::Display for Diagnostic {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.line {
+            Some(line) => write!(f, "{}:{line}: {}", self.file, self.message),
+            None => write!(f, "{}: {}", self.file, self.message),
+        }
+    }
+}
+
+/// Why a shader could not be compiled. Nothing here is fatal: live reload prints it and
+/// keeps drawing with the last good pipeline.
+#[derive(Debug, thiserror::Error)]
+pub enum ShaderError {
+    /// The compiler binary could not be started.
+    #[error("cannot run the GLSL compiler {compiler:?} ({source}); install it, e.g. `apt-get install glslc`, or set VKPHONG_GLSLC")]
+    CompilerMissing {
+        /// What was run.
+        compiler: String,
+        /// Why it did not start.
+        source: std::io::Error,
+    },
+    /// The file name does not say which stage it is.
+    #[error("{path}: unknown shader stage; use .vert or .frag")]
+    UnknownStage {
+        /// The file.
+        path: String,
+    },
+    /// glslang rejected the source. Displays one `file:line: message` per line.
+    #[error("{}", display_lines(.diagnostics))]
+    Compile {
+        /// The file that was compiled.
+        path: String,
+        /// What the compiler said, in order.
+        diagnostics: Vec<Diagnostic>,
+    },
+    /// Words that are not a SPIR-V module.
+    #[error("{stage} shader is not SPIR-V: {reason}")]
+    InvalidSpirv {
+        /// `vertex` or `fragment`.
+        stage: &'static str,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+impl ShaderError {
+    /// The compiler's diagnostics (empty unless this is [`ShaderError::Compile`]).
+    pub fn diagnostics(&self) -> &[Diagnostic] {
+        match self {
+            ShaderError::Compile { diagnostics, .. } => diagnostics,
+            _ => &[],
+        }
+    }
+}
+
+fn display_lines(diagnostics: &[Diagnostic]) -> String {
+    let lines: Vec<String> = diagnostics.iter().map(ToString::to_string).collect();
+    lines.join("\n")
+}
+
+/// The compiler to run: `$VKPHONG_GLSLC`, or `glslc` from `PATH`.
+pub fn compiler() -> PathBuf {
+    std::env::var_os("VKPHONG_GLSLC")
+        .filter(|s| !s.is_empty())
+        .map_or_else(|| PathBuf::from("glslc"), PathBuf::from)
+}
+
+/// Compiles one `.vert` or `.frag` file to SPIR-V words.
+///
+/// Errors name the file as `path` is written (pass `shaders/phong.frag`, get
+/// `shaders/phong.frag:42: …`) and an included file by its path beside the includer.
+pub fn compile_glsl(path: &Path) -> Result<Vec<u32>, ShaderError> {
+    let shown = path.display().to_string();
+    let stage = match path.extension().and_then(|e| e.to_str()) {
+        Some("vert") => "vert",
+        Some("frag") => "frag",
+        _ => return Err(ShaderError::UnknownStage { path: shown }),
+    };
+    let compiler = compiler();
+    let output = Command::new(&compiler)
+        .arg(format!("-fshader-stage={stage}"))
+        // The same target and strictness as build.rs.
+        .arg("--target-env=vulkan1.1")
+        .arg("-Werror")
+        .args(["-o", "-"])
+        .arg(path)
+        .output()
+        .map_err(|source| ShaderError::CompilerMissing {
+            compiler: compiler.display().to_string(),
+            source,
+        })?;
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    if !output.status.success() {
+        let mut diagnostics = parse_diagnostics(&stderr, &shown);
+        if diagnostics.is_empty() {
+            diagnostics.push(Diagnostic {
+                file: shown.clone(),
+                line: None,
+                message: format!("the compiler failed ({}) without a message", output.status),
+            });
+        }
+        return Err(ShaderError::Compile {
+            path: shown,
+            diagnostics,
+        });
+    }
+    spirv_words(&output.stdout, stage)
+}
+
+/// Compiles `dir/vertextransform.vert` and `dir/phong.frag` into a program.
+pub fn compile_program(dir: &Path) -> Result<ShaderProgram, ShaderError> {
+    let vertex = compile_glsl(&dir.join(VERTEX_SHADER))?;
+    let fragment = compile_glsl(&dir.join(FRAGMENT_SHADER))?;
+    ShaderProgram::new(vertex, fragment)
+}
+
+fn spirv_words(bytes: &[u8], stage: &'static str) -> Result<Vec<u32>, ShaderError> {
+    let stage = if stage == "vert" {
+        "vertex"
+    } else {
+        "fragment"
+    };
+    if bytes.len() % 4 != 0 {
+        return Err(ShaderError::InvalidSpirv {
+            stage,
+            reason: format!("{} bytes is not a whole number of words", bytes.len()),
+        });
+    }
+    let words: Vec<u32> = bytes
+        .chunks_exact(4)
+        .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        .collect();
+    if words.first() != Some(&SPIRV_MAGIC) {
+        return Err(ShaderError::InvalidSpirv {
+            stage,
+            reason: "the compiler's output does not start with the SPIR-V magic number".to_string(),
+        });
+    }
+    Ok(words)
+}
+
+/// Reads glslang's messages (`FILE:LINE: error: …`) from compiler output. Lines without a
+/// location are attributed to `fallback_file`; the closing "N errors generated." is dropped.
+pub fn parse_diagnostics(text: &str, fallback_file: &str) -> Vec<Diagnostic> {
+    text.lines()
+        .map(str::trim_end)
+        .filter(|line| !line.is_empty() && !line.ends_with(" generated."))
+        .map(|line| {
+            located(line).unwrap_or_else(|| Diagnostic {
+                file: fallback_file.to_string(),
+                line: None,
+                message: line.to_string(),
+            })
+        })
+        .collect()
+}
+
+/// `FILE:LINE: MESSAGE`, where LINE is the first all-digit field between colons.
+fn located(line: &str) -> Option<Diagnostic> {
+    let mut start = 0;
+    while let Some(offset) = line[start..].find(':') {
+        let colon = start + offset;
+        let rest = &line[colon + 1..];
+        let digits = rest.bytes().take_while(u8::is_ascii_digit).count();
+        if digits > 0 && rest[digits..].starts_with(':') && colon > 0 {
+            return Some(Diagnostic {
+                file: line[..colon].to_string(),
+                line: rest[..digits].parse().ok(),
+                message: rest[digits + 1..].trim_start().to_string(),
+            });
+        }
+        start = colon + 1;
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn glslang_messages_become_file_line_diagnostics() {
+        let text = "shaders/phong.frag:42: error: 'colour' : undeclared identifier\n\
+                    shaders/lighting.glsl:7: warning: something\n\
+                    glslc: error: cannot open input file: 'x.frag'\n\
+                    2 errors generated.\n";
+        let diagnostics = parse_diagnostics(text, "shaders/phong.frag");
+        assert_eq!(diagnostics.len(), 3, "{diagnostics:?}");
+        assert_eq!(
+            diagnostics[0].to_string(),
+            "shaders/phong.frag:42: error: 'colour' : undeclared identifier"
+        );
+        assert_eq!(diagnostics[1].file, "shaders/lighting.glsl");
+        assert_eq!(diagnostics[1].line, Some(7));
+        assert_eq!(diagnostics[2].line, None);
+        assert_eq!(diagnostics[2].file, "shaders/phong.frag");
+    }
+
+    #[test]
+    fn non_spirv_output_is_rejected() {
+        assert!(spirv_words(&[1, 2, 3], "vert").is_err());
+        assert!(spirv_words(&[0; 8], "frag").is_err());
+        let magic = SPIRV_MAGIC.to_le_bytes();
+        assert_eq!(spirv_words(&magic, "frag").unwrap(), vec![SPIRV_MAGIC]);
+    }
+}
