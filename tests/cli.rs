@@ -246,3 +246,68 @@ fn figure_puts_the_four_term_panels_side_by_side() {
     assert_ne!(centre(3, 0), centre(3, 5));
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// `--shading`, `--view` and `--normal-matrix` reach the renderer: each PNG the command writes
+/// matches the oracle's rendering of the scene that the same arguments describe, and not the
+/// default scene's.
+#[test]
+fn shading_view_and_normal_matrix_flags_reach_the_renderer() {
+    use clap::Parser;
+    use vkphong::cli::SceneArgs;
+    use vkphong::compare::{self, Tolerance};
+
+    #[derive(Parser)]
+    struct Args {
+        #[command(flatten)]
+        scene: SceneArgs,
+    }
+    let scene_of = |args: &[&str]| {
+        let argv = std::iter::once("vkphong").chain(args.iter().copied());
+        Args::parse_from(argv).scene.build().unwrap()
+    };
+    let dir = scratch("variants");
+    // Big enough that the facets' edges, exempt from the strict check for flat shading, stay
+    // within the comparator's bound on the edge fraction.
+    let size = ["--width", "128", "--height", "96"];
+    let coarse = ["--segments", "24", "--rings", "16"];
+    let default_reference = vkphong::oracle::render_reference(&scene_of(&coarse), 128, 96);
+    for flags in [
+        &["--shading", "gouraud"][..],
+        &["--shading", "blinn-phong"],
+        &["--shading", "flat"],
+        &["--view", "normal"],
+        &["--view", "n-dot-l"],
+        &["--view", "r-dot-v"],
+        &["--view", "depth", "--near", "2", "--far", "4.5"],
+        &["--scale", "1,0.35,0.6", "--normal-matrix", "model"],
+    ] {
+        let args: Vec<&str> = coarse.iter().chain(flags).copied().collect();
+        let with_size: Vec<&str> = args.iter().chain(&size).copied().collect();
+        let (output, out) = render_to(&dir, &with_size);
+        assert!(
+            output.status.success(),
+            "{flags:?}: {}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let image = image::open(&out).unwrap().to_rgba8();
+        let reference = vkphong::oracle::render_reference(&scene_of(&args), 128, 96);
+        let comparison = compare::compare(&image, &reference, Tolerance::STRICT);
+        assert!(comparison.passed(Tolerance::STRICT), "{flags:?}: {comparison}");
+        let against_default = compare::compare(&image, &default_reference, Tolerance::STRICT);
+        assert!(
+            !against_default.passed(Tolerance::STRICT),
+            "{flags:?} looks like the default scene"
+        );
+    }
+    for (args, needle) in [
+        (&["--shading", "toon"][..], "invalid value"),
+        (&["--view", "albedo"], "invalid value"),
+        (&["--normal-matrix", "transpose"], "invalid value"),
+    ] {
+        std::fs::remove_file(dir.join("out.png")).ok();
+        let (output, out) = render_to(&dir, args);
+        assert_clean_failure(&output, needle);
+        assert!(!out.exists());
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
