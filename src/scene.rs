@@ -450,3 +450,55 @@ impl Scene {
 fn invalid(message: String) -> Error {
     Error::InvalidInput(message)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The value each GLSL constant in `shaders/lighting.glsl` gives a model or a view.
+    fn glsl_constant(name: &str) -> Option<u32> {
+        let source = include_str!("../shaders/lighting.glsl");
+        let prefix = format!("const uint {name} = ");
+        let line = source.lines().find(|l| l.starts_with(&prefix))?;
+        line[prefix.len()..].trim_end_matches("u;").parse().ok()
+    }
+
+    #[test]
+    fn specialization_values_match_the_glsl_constants() {
+        let models = [
+            (ShadingModel::Phong, "PHONG"),
+            (ShadingModel::Gouraud, "GOURAUD"),
+            (ShadingModel::BlinnPhong, "BLINN_PHONG"),
+            (ShadingModel::Flat, "FLAT"),
+        ];
+        for (model, name) in models {
+            assert_eq!(glsl_constant(name), Some(model.constant()), "{name}");
+        }
+        let views = [
+            (DebugView::Shaded, "VIEW_SHADED"),
+            (DebugView::Normal, "VIEW_NORMAL"),
+            (DebugView::NDotL, "VIEW_N_DOT_L"),
+            (DebugView::RDotV, "VIEW_R_DOT_V"),
+            (DebugView::Depth, "VIEW_DEPTH"),
+        ];
+        for (view, name) in views {
+            assert_eq!(glsl_constant(name), Some(view.constant()), "{name}");
+        }
+    }
+
+    #[test]
+    fn next_cycles_through_every_value() {
+        let mut model = ShadingModel::Phong;
+        for expected in ShadingModel::ALL.iter().cycle().skip(1).take(4) {
+            model = model.next();
+            assert_eq!(model, *expected);
+        }
+        let mut view = DebugView::Shaded;
+        for _ in 0..DebugView::ALL.len() {
+            view = view.next();
+        }
+        assert_eq!(view, DebugView::Shaded);
+        assert_eq!(ShadingModel::BlinnPhong.name(), "blinn-phong");
+        assert_eq!(DebugView::RDotV.name(), "r-dot-v");
+    }
+}

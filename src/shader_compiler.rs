@@ -117,14 +117,18 @@ pub fn compiler() -> PathBuf {
 /// Errors name the file as `path` is written (pass `shaders/phong.frag`, get
 /// `shaders/phong.frag:42: …`) and an included file by its path beside the includer.
 pub fn compile_glsl(path: &Path) -> Result<Vec<u32>, ShaderError> {
+    compile_glsl_with(&compiler(), path)
+}
+
+/// [`compile_glsl`] with a chosen `glslc` binary.
+pub fn compile_glsl_with(compiler: &Path, path: &Path) -> Result<Vec<u32>, ShaderError> {
     let shown = path.display().to_string();
     let stage = match path.extension().and_then(|e| e.to_str()) {
         Some("vert") => "vert",
         Some("frag") => "frag",
         _ => return Err(ShaderError::UnknownStage { path: shown }),
     };
-    let compiler = compiler();
-    let output = Command::new(&compiler)
+    let output = Command::new(compiler)
         .arg(format!("-fshader-stage={stage}"))
         // The same target and strictness as build.rs.
         .arg("--target-env=vulkan1.1")

@@ -238,6 +238,45 @@ mod tests {
         );
     }
 
+    /// `OpName` and `OpDecorate … SpecId` from a SPIR-V module: specialization constant ids
+    /// by name.
+    fn specialization_ids(spirv: &[u8]) -> HashMap<String, u32> {
+        const OP_NAME: u32 = 5;
+        const OP_DECORATE: u32 = 71;
+        const DECORATION_SPEC_ID: u32 = 1;
+        let words = shaders::words(spirv).expect("valid SPIR-V");
+        let (mut names, mut ids) = (HashMap::new(), HashMap::new());
+        let mut at = 5;
+        while at < words.len() {
+            let (count, opcode) = ((words[at] >> 16) as usize, words[at] & 0xffff);
+            let operands = &words[at + 1..at + count];
+            if opcode == OP_NAME {
+                let bytes: Vec<u8> = bytemuck::cast_slice(&operands[1..]).to_vec();
+                let name = String::from_utf8_lossy(&bytes)
+                    .trim_end_matches('\0')
+                    .to_string();
+                names.insert(operands[0], name);
+            } else if opcode == OP_DECORATE && operands[1] == DECORATION_SPEC_ID {
+                ids.insert(operands[0], operands[2]);
+            }
+            at += count;
+        }
+        ids.into_iter()
+            .filter_map(|(target, id)| Some((names.get(&target)?.clone(), id)))
+            .collect()
+    }
+
+    /// The pipeline sets constant 0 to the shading model and 1 to the debug view
+    /// (`vulkan::pipeline`); both shaders must declare them with those ids.
+    #[test]
+    fn specialization_constant_ids_match_the_pipeline() {
+        for spirv in [shaders::VERTEXTRANSFORM_VERT, shaders::PHONG_FRAG] {
+            let ids = specialization_ids(spirv);
+            assert_eq!(ids.get("SHADING_MODEL"), Some(&0), "{ids:?}");
+            assert_eq!(ids.get("DEBUG_VIEW"), Some(&1), "{ids:?}");
+        }
+    }
+
     #[test]
     fn normal_matrix_columns_are_padded() {
         let m = Mat3::from_cols_array(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]);

@@ -292,7 +292,10 @@ fn shading_view_and_normal_matrix_flags_reach_the_renderer() {
         let image = image::open(&out).unwrap().to_rgba8();
         let reference = vkphong::oracle::render_reference(&scene_of(&args), 128, 96);
         let comparison = compare::compare(&image, &reference, Tolerance::STRICT);
-        assert!(comparison.passed(Tolerance::STRICT), "{flags:?}: {comparison}");
+        assert!(
+            comparison.passed(Tolerance::STRICT),
+            "{flags:?}: {comparison}"
+        );
         let against_default = compare::compare(&image, &default_reference, Tolerance::STRICT);
         assert!(
             !against_default.passed(Tolerance::STRICT),
