@@ -1,0 +1,547 @@
+//! The smallest complete vkphong program: one Phong-lit triangle, drawn offscreen, written to
+//! a PNG. `cargo run --example triangle [-- OUT.png]` (default `triangle.png`).
+//!
+//! Read it top to bottom: every Vulkan object is created here, in order, and destroyed at the
+//! end in reverse order. The crate is used only where this file would otherwise repeat
+//! boilerplate, and this is all it hides:
+//!
+//! - `vkphong::vulkan::memory::{Buffer, Image}`: create a `VkBuffer` or `VkImage`, get memory
+//!   for it from gpu-allocator, bind it (and, for the image, make a `VkImageView`). Five
+//!   buffers and one image would repeat the same three calls six times.
+//! - `vkphong::uniforms`: the byte layouts (std140, std430) of the shader blocks.
+//! - `vkphong::Scene` and `vkphong::mesh::triangle()`: camera, light, material and the three
+//!   vertices, and the CTM and normal matrix computed from them.
+//! - `vkphong::shaders`: the SPIR-V that `build.rs` compiled from the two course shaders,
+//!   `shaders/vertextransform.vert` and `shaders/phong.frag`.
+//!
+//! The validation layer is switched on when it is installed; without a debug messenger it
+//! prints what it finds to standard output. Errors go up with `?`, and the clean-up at the end
+//! runs only when everything worked: fine for an example (the process ends anyway), not for a
+//! library — `src/` cleans up on every path.
+
+use std::error::Error;
+use std::ffi::c_char;
+
+use ash::vk;
+use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
+use gpu_allocator::MemoryLocation;
+use vkphong::uniforms::{NormalTransform, PerDraw, PhongUniforms};
+use vkphong::vulkan::memory::{Buffer, Image};
+use vkphong::{mesh, shaders, Scene};
+
+const WIDTH: u32 = 320;
+const HEIGHT: u32 = 240;
+/// 8 bits per channel, stored as round(255 · x) with no sRGB conversion.
+const FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
+
+fn main() -> Result<(), Box<dyn Error>> {
+    let out = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "triangle.png".into());
+    // The default scene: the triangle facing the camera, the light at (0.5, 1, 2) so that its
+    // highlight falls inside the triangle.
+    let mut scene = Scene::new(mesh::triangle());
+    scene.light.position = glam::Vec3::new(0.5, 1.0, 2.0);
+
+    // ## Instance: the connection to the Vulkan loader ----------------------------------------
+    // https://registry.khronos.org/vulkan/specs/latest/man/html/vkCreateInstance.html
+    // SAFETY: loading libvulkan.so.1 runs no code of ours.
+    let entry = unsafe { ash::Entry::load()? };
+    let validation = c"VK_LAYER_KHRONOS_validation";
+    let instance = {
+        // SAFETY: a plain query.
+        let available = unsafe { entry.enumerate_instance_layer_properties()? };
+        let has_validation = available
+            .iter()
+            .any(|layer| layer.layer_name_as_c_str() == Ok(validation));
+        let layers: Vec<*const c_char> = if has_validation {
+            vec![validation.as_ptr()]
+        } else {
+            Vec::new()
+        };
+        println!(
+            "validation layer: {}",
+            if has_validation {
+                "on"
+            } else {
+                "not installed"
+            }
+        );
+        let app = vk::ApplicationInfo::default()
+            .application_name(c"triangle")
+            // Vulkan 1.3: dynamic rendering and synchronization2 are core.
+            .api_version(vk::API_VERSION_1_3);
+        let info = vk::InstanceCreateInfo::default()
+            .application_info(&app)
+            .enabled_layer_names(&layers);
+        // SAFETY: the create-info points at locals that outlive the call.
+        unsafe { entry.create_instance(&info, None)? }
+    };
+
+    // ## Physical device: the first one with a graphics queue and Vulkan 1.3 ------------------
+    let (physical_device, queue_family) = {
+        // SAFETY: the instance is alive.
+        let devices = unsafe { instance.enumerate_physical_devices()? };
+        let mut chosen = None;
+        for device in devices {
+            // SAFETY: `device` came from this instance.
+            let (properties, families) = unsafe {
+                (
+                    instance.get_physical_device_properties(device),
+                    instance.get_physical_device_queue_family_properties(device),
+                )
+            };
+            let graphics = families
+                .iter()
+                .position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS));
+            if let (Some(family), true) = (graphics, properties.api_version >= vk::API_VERSION_1_3)
+            {
+                let name = properties.device_name_as_c_str().unwrap_or(c"?");
+                println!("device: {}", name.to_string_lossy());
+                chosen = Some((device, family as u32));
+                break;
+            }
+        }
+        chosen.ok_or("no Vulkan 1.3 device with a graphics queue")?
+    };
+
+    // ## Device and queue -----------------------------------------------------------------
+    // https://registry.khronos.org/vulkan/specs/latest/man/html/vkCreateDevice.html
+    let (device, queue) = {
+        let priorities = [1.0];
+        let queues = [vk::DeviceQueueCreateInfo::default()
+            .queue_family_index(queue_family)
+            .queue_priorities(&priorities)];
+        // Dynamic rendering: draw into image views without VkRenderPass and VkFramebuffer.
+        // synchronization2: vkCmdPipelineBarrier2, with stage and access in one struct.
+        let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
+            .dynamic_rendering(true)
+            .synchronization2(true);
+        let info = vk::DeviceCreateInfo::default()
+            .queue_create_infos(&queues)
+            .push_next(&mut features13);
+        // SAFETY: the physical device belongs to this instance.
+        let device = unsafe { instance.create_device(physical_device, &info, None)? };
+        // SAFETY: family `queue_family`, index 0 was requested above.
+        let queue = unsafe { device.get_device_queue(queue_family, 0) };
+        (device, queue)
+    };
+
+    // ## Memory allocator: gpu-allocator sub-allocates a few large VkDeviceMemory blocks ------
+    let mut allocator = Allocator::new(&AllocatorCreateDesc {
+        instance: instance.clone(),
+        device: device.clone(),
+        physical_device,
+        debug_settings: Default::default(),
+        buffer_device_address: false,
+        allocation_sizes: Default::default(),
+    })?;
+
+    // ## The colour image we draw into, and the buffer we copy it to -------------------------
+    let extent = vk::Extent2D {
+        width: WIDTH,
+        height: HEIGHT,
+    };
+    let color = Image::new(
+        &device,
+        &mut allocator,
+        "colour",
+        extent,
+        FORMAT,
+        // Drawn into as an attachment, then the source of a copy.
+        vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+        vk::ImageAspectFlags::COLOR,
+    )?;
+    let readback = Buffer::new(
+        &device,
+        &mut allocator,
+        "readback",
+        u64::from(WIDTH * HEIGHT * 4),
+        vk::BufferUsageFlags::TRANSFER_DST,
+        MemoryLocation::GpuToCpu,
+    )?;
+
+    // ## Vertex, index and uniform buffers, filled through their mapped pointers ---------------
+    // (A real GPU reads vertices faster from device-local memory filled by a staging copy, as
+    // src/vulkan/mesh.rs does; host-visible memory keeps this file short.)
+    let mut host_buffer = |name, bytes: &[u8], usage| -> Result<Buffer, Box<dyn Error>> {
+        let mut buffer = Buffer::new(
+            &device,
+            &mut allocator,
+            name,
+            bytes.len() as u64,
+            usage,
+            MemoryLocation::CpuToGpu,
+        )?;
+        buffer.write(bytes)?;
+        Ok(buffer)
+    };
+    let vertices = host_buffer(
+        "vertices",
+        bytemuck::cast_slice(&scene.mesh.vertices),
+        vk::BufferUsageFlags::VERTEX_BUFFER,
+    )?;
+    let indices = host_buffer(
+        "indices",
+        bytemuck::cast_slice(&scene.mesh.indices),
+        vk::BufferUsageFlags::INDEX_BUFFER,
+    )?;
+    let phong_uniforms = host_buffer(
+        "PhongUniforms",
+        bytemuck::bytes_of(&PhongUniforms::new(&scene)),
+        vk::BufferUsageFlags::UNIFORM_BUFFER,
+    )?;
+    let normal_transform = host_buffer(
+        "NormalTransform",
+        bytemuck::bytes_of(&NormalTransform::new(&scene)),
+        vk::BufferUsageFlags::UNIFORM_BUFFER,
+    )?;
+
+    // ## Descriptor set layout and pipeline layout: the shaders' interface --------------------
+    // What glUniform* and glGetUniformLocation did in OpenGL is declared up front here: which
+    // buffers sit at which binding, and the push-constant range.
+    let (set_layout, pipeline_layout) = {
+        let bindings = [
+            // binding 0: PhongUniforms. The fragment shader lights the pixels; the vertex
+            // shader reads it too, for Gouraud shading (unused here, but the SPIR-V declares it).
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(0)
+                .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+                .descriptor_count(1)
+                .stage_flags(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT),
+            // binding 1: NormalTransform, the (M⁻¹)ᵀ the vertex shader applies to normals.
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(1)
+                .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+                .descriptor_count(1)
+                .stage_flags(vk::ShaderStageFlags::VERTEX),
+        ];
+        let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
+        // SAFETY: a valid device and create-info.
+        let set_layout = unsafe { device.create_descriptor_set_layout(&info, None)? };
+        // CTM and Model: 128 bytes of push constants, written into the command buffer.
+        let push_constants = [vk::PushConstantRange::default()
+            .stage_flags(vk::ShaderStageFlags::VERTEX)
+            .size(std::mem::size_of::<PerDraw>() as u32)];
+        let set_layouts = [set_layout];
+        let info = vk::PipelineLayoutCreateInfo::default()
+            .set_layouts(&set_layouts)
+            .push_constant_ranges(&push_constants);
+        // SAFETY: the set layout is alive.
+        let pipeline_layout = unsafe { device.create_pipeline_layout(&info, None)? };
+        (set_layout, pipeline_layout)
+    };
+
+    // ## The graphics pipeline: both shaders and all fixed-function state in one object ------
+    // https://registry.khronos.org/vulkan/specs/latest/man/html/vkCreateGraphicsPipelines.html
+    // This is what an OpenGL "shader program" plus its glEnable/glCullFace/... state became.
+    let pipeline = {
+        let module = |spirv: &[u8]| -> Result<vk::ShaderModule, Box<dyn Error>> {
+            let words = shaders::words(spirv)?;
+            let info = vk::ShaderModuleCreateInfo::default().code(&words);
+            // SAFETY: SPIR-V that glslang produced at build time.
+            Ok(unsafe { device.create_shader_module(&info, None)? })
+        };
+        let vertex_shader = module(shaders::VERTEXTRANSFORM_VERT)?;
+        let fragment_shader = module(shaders::PHONG_FRAG)?;
+        // No VkSpecializationInfo: the shaders' specialization constants keep their defaults,
+        // which are Phong shading and the shaded view. (The renderer sets them per pipeline.)
+        let stages = [
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::VERTEX)
+                .module(vertex_shader)
+                .name(c"main"),
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::FRAGMENT)
+                .module(fragment_shader)
+                .name(c"main"),
+        ];
+        // One interleaved buffer: `Vertex` (location 0) and `Normal` (location 1), 24 bytes.
+        let vertex_bindings = [vk::VertexInputBindingDescription::default()
+            .stride(std::mem::size_of::<vkphong::Vertex>() as u32)
+            .input_rate(vk::VertexInputRate::VERTEX)];
+        let attributes = [
+            vk::VertexInputAttributeDescription::default()
+                .location(0)
+                .format(vk::Format::R32G32B32_SFLOAT)
+                .offset(std::mem::offset_of!(vkphong::Vertex, position) as u32),
+            vk::VertexInputAttributeDescription::default()
+                .location(1)
+                .format(vk::Format::R32G32B32_SFLOAT)
+                .offset(std::mem::offset_of!(vkphong::Vertex, normal) as u32),
+        ];
+        let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
+            .vertex_binding_descriptions(&vertex_bindings)
+            .vertex_attribute_descriptions(&attributes);
+        let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
+            .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        // The viewport is negative-height: Vulkan's clip space has y down, the course text's
+        // (OpenGL's) y up. Flipping it keeps the matrices, and counter-clockwise front faces.
+        let viewports = [vk::Viewport {
+            x: 0.0,
+            y: HEIGHT as f32,
+            width: WIDTH as f32,
+            height: -(HEIGHT as f32),
+            min_depth: 0.0,
+            max_depth: 1.0,
+        }];
+        let scissors = [vk::Rect2D::default().extent(extent)];
+        let viewport = vk::PipelineViewportStateCreateInfo::default()
+            .viewports(&viewports)
+            .scissors(&scissors);
+        let rasterization = vk::PipelineRasterizationStateCreateInfo::default()
+            .polygon_mode(vk::PolygonMode::FILL)
+            .cull_mode(vk::CullModeFlags::NONE)
+            .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+            .line_width(1.0);
+        let multisample = vk::PipelineMultisampleStateCreateInfo::default()
+            .rasterization_samples(vk::SampleCountFlags::TYPE_1);
+        let blend = [vk::PipelineColorBlendAttachmentState::default()
+            .color_write_mask(vk::ColorComponentFlags::RGBA)];
+        let color_blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend);
+        // With dynamic rendering the pipeline states the attachment formats instead of naming
+        // a VkRenderPass. One triangle needs no depth buffer.
+        let formats = [FORMAT];
+        let mut rendering =
+            vk::PipelineRenderingCreateInfo::default().color_attachment_formats(&formats);
+        let info = vk::GraphicsPipelineCreateInfo::default()
+            .stages(&stages)
+            .vertex_input_state(&vertex_input)
+            .input_assembly_state(&input_assembly)
+            .viewport_state(&viewport)
+            .rasterization_state(&rasterization)
+            .multisample_state(&multisample)
+            .color_blend_state(&color_blend)
+            .layout(pipeline_layout)
+            .push_next(&mut rendering);
+        // SAFETY: every handle is alive; the create-info points at locals.
+        let pipelines =
+            unsafe { device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) }
+                .map_err(|(_, result)| result)?;
+        // The modules are only needed while the pipeline is created.
+        // SAFETY: the pipeline no longer needs them.
+        unsafe {
+            device.destroy_shader_module(vertex_shader, None);
+            device.destroy_shader_module(fragment_shader, None);
+        }
+        pipelines[0]
+    };
+
+    // ## Descriptor pool and set: point binding 0 and 1 at the two uniform buffers -----------
+    let (descriptor_pool, descriptor_set) = {
+        let sizes = [vk::DescriptorPoolSize::default()
+            .ty(vk::DescriptorType::UNIFORM_BUFFER)
+            .descriptor_count(2)];
+        let info = vk::DescriptorPoolCreateInfo::default()
+            .max_sets(1)
+            .pool_sizes(&sizes);
+        // SAFETY: a valid device and create-info.
+        let pool = unsafe { device.create_descriptor_pool(&info, None)? };
+        let set_layouts = [set_layout];
+        let info = vk::DescriptorSetAllocateInfo::default()
+            .descriptor_pool(pool)
+            .set_layouts(&set_layouts);
+        // SAFETY: the pool has room for one set of this layout.
+        let set = unsafe { device.allocate_descriptor_sets(&info)? }[0];
+        let whole = |buffer: &Buffer| {
+            [vk::DescriptorBufferInfo::default()
+                .buffer(buffer.buffer)
+                .range(vk::WHOLE_SIZE)]
+        };
+        let (phong_info, normal_info) = (whole(&phong_uniforms), whole(&normal_transform));
+        let writes = [
+            vk::WriteDescriptorSet::default()
+                .dst_set(set)
+                .dst_binding(0)
+                .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+                .buffer_info(&phong_info),
+            vk::WriteDescriptorSet::default()
+                .dst_set(set)
+                .dst_binding(1)
+                .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+                .buffer_info(&normal_info),
+        ];
+        // SAFETY: the set is not in use yet.
+        unsafe { device.update_descriptor_sets(&writes, &[]) };
+        (pool, set)
+    };
+
+    // ## Command pool, command buffer, fence --------------------------------------------------
+    let (command_pool, cmd, fence) = {
+        let info = vk::CommandPoolCreateInfo::default().queue_family_index(queue_family);
+        // SAFETY: a valid device and create-info.
+        let pool = unsafe { device.create_command_pool(&info, None)? };
+        let info = vk::CommandBufferAllocateInfo::default()
+            .command_pool(pool)
+            .level(vk::CommandBufferLevel::PRIMARY)
+            .command_buffer_count(1);
+        // SAFETY: the pool is alive.
+        let cmd = unsafe { device.allocate_command_buffers(&info)? }[0];
+        // SAFETY: a valid device.
+        let fence = unsafe { device.create_fence(&vk::FenceCreateInfo::default(), None)? };
+        (pool, cmd, fence)
+    };
+
+    // ## Record one frame: what glClear + glDrawArrays + glReadPixels became ------------------
+    {
+        let begin = vk::CommandBufferBeginInfo::default()
+            .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+        // Layout transitions: images have layouts, and barriers move them between uses.
+        let barrier =
+            |from: (vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout),
+             to: (vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout)| {
+                vk::ImageMemoryBarrier2::default()
+                    .src_stage_mask(from.0)
+                    .src_access_mask(from.1)
+                    .old_layout(from.2)
+                    .dst_stage_mask(to.0)
+                    .dst_access_mask(to.1)
+                    .new_layout(to.2)
+                    .image(color.image)
+                    .subresource_range(vkphong::vulkan::memory::subresource_range(
+                        vk::ImageAspectFlags::COLOR,
+                    ))
+            };
+        let attachment_write = (
+            vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+            vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+        );
+        let to_attachment = [barrier(
+            (
+                vk::PipelineStageFlags2::TOP_OF_PIPE,
+                vk::AccessFlags2::NONE,
+                vk::ImageLayout::UNDEFINED, // the old contents are not needed: we clear
+            ),
+            attachment_write,
+        )];
+        let to_copy = [barrier(
+            attachment_write,
+            (
+                vk::PipelineStageFlags2::COPY,
+                vk::AccessFlags2::TRANSFER_READ,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            ),
+        )];
+        let b = scene.background;
+        let attachments = [vk::RenderingAttachmentInfo::default()
+            .image_view(color.view)
+            .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::STORE)
+            .clear_value(vk::ClearValue {
+                color: vk::ClearColorValue {
+                    float32: [b.x, b.y, b.z, 1.0],
+                },
+            })];
+        let rendering = vk::RenderingInfo::default()
+            .render_area(vk::Rect2D::default().extent(extent))
+            .layer_count(1)
+            .color_attachments(&attachments);
+        let per_draw = PerDraw::new(&scene, WIDTH as f32 / HEIGHT as f32);
+        let copy = vk::BufferImageCopy::default()
+            .image_subresource(
+                vk::ImageSubresourceLayers::default()
+                    .aspect_mask(vk::ImageAspectFlags::COLOR)
+                    .layer_count(1),
+            )
+            .image_extent(extent.into());
+        // After the copy, make the bytes visible to the CPU (once the fence has signalled).
+        let to_host = [vk::BufferMemoryBarrier2::default()
+            .src_stage_mask(vk::PipelineStageFlags2::COPY)
+            .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+            .dst_stage_mask(vk::PipelineStageFlags2::HOST)
+            .dst_access_mask(vk::AccessFlags2::HOST_READ)
+            .buffer(readback.buffer)
+            .size(vk::WHOLE_SIZE)];
+        // SAFETY: cmd is freshly allocated; every handle recorded stays alive until the fence
+        // wait below.
+        unsafe {
+            device.begin_command_buffer(cmd, &begin)?;
+            device.cmd_pipeline_barrier2(
+                cmd,
+                &vk::DependencyInfo::default().image_memory_barriers(&to_attachment),
+            );
+            device.cmd_begin_rendering(cmd, &rendering);
+            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline);
+            device.cmd_bind_descriptor_sets(
+                cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                pipeline_layout,
+                0,
+                &[descriptor_set],
+                &[],
+            );
+            device.cmd_push_constants(
+                cmd,
+                pipeline_layout,
+                vk::ShaderStageFlags::VERTEX,
+                0,
+                bytemuck::bytes_of(&per_draw),
+            );
+            device.cmd_bind_vertex_buffers(cmd, 0, &[vertices.buffer], &[0]);
+            device.cmd_bind_index_buffer(cmd, indices.buffer, 0, vk::IndexType::UINT32);
+            device.cmd_draw_indexed(cmd, scene.mesh.indices.len() as u32, 1, 0, 0, 0);
+            device.cmd_end_rendering(cmd);
+            device.cmd_pipeline_barrier2(
+                cmd,
+                &vk::DependencyInfo::default().image_memory_barriers(&to_copy),
+            );
+            device.cmd_copy_image_to_buffer(
+                cmd,
+                color.image,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                readback.buffer,
+                &[copy],
+            );
+            device.cmd_pipeline_barrier2(
+                cmd,
+                &vk::DependencyInfo::default().buffer_memory_barriers(&to_host),
+            );
+            device.end_command_buffer(cmd)?;
+        }
+    }
+
+    // ## Submit, wait, and write the PNG -----------------------------------------------------
+    {
+        let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
+        let submit = vk::SubmitInfo2::default().command_buffer_infos(&buffers);
+        // SAFETY: cmd is fully recorded; the fence is unsignalled.
+        unsafe {
+            device.queue_submit2(queue, &[submit], fence)?;
+            device.wait_for_fences(&[fence], true, u64::MAX)?;
+        }
+        let pixels = readback.mapped()?.to_vec();
+        let image = image::RgbaImage::from_raw(WIDTH, HEIGHT, pixels).ok_or("short readback")?;
+        image.save(&out)?;
+        println!("wrote {out} ({WIDTH}×{HEIGHT})");
+    }
+
+    // ## Clean up, in reverse order of creation ------------------------------------------------
+    // SAFETY: the fence wait above means the GPU is done with everything.
+    unsafe {
+        device.destroy_fence(fence, None);
+        device.destroy_command_pool(command_pool, None); // frees cmd
+        device.destroy_descriptor_pool(descriptor_pool, None); // frees the set
+        device.destroy_pipeline(pipeline, None);
+        device.destroy_pipeline_layout(pipeline_layout, None);
+        device.destroy_descriptor_set_layout(set_layout, None);
+    }
+    for buffer in [
+        normal_transform,
+        phong_uniforms,
+        indices,
+        vertices,
+        readback,
+    ] {
+        buffer.destroy(&device, &mut allocator);
+    }
+    color.destroy(&device, &mut allocator);
+    drop(allocator); // returns its VkDeviceMemory blocks: before the device goes
+                     // SAFETY: every object made from the device and the instance is destroyed.
+    unsafe {
+        device.destroy_device(None);
+        instance.destroy_instance(None);
+    }
+    Ok(())
+}
