@@ -13,6 +13,8 @@ render: deps
 test: deps
 	xvfb-run -a -s "-screen 0 2560x1600x24" cargo test
 
-# Regenerates the pictures in README.md with vkphong itself.
+# Regenerates the pictures in README.md and docs/tour.md with vkphong itself
+# (tests/figures.rs fails when a checked-in picture no longer matches a fresh render).
+FIGURES = terms shading normal-matrix views
 docs: deps
-	cargo run --release -- figure terms --out docs/terms.png
+	for figure in $(FIGURES); do cargo run --release -- figure $$figure --out docs/$$figure.png || exit 1; done

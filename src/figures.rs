@@ -1,7 +1,8 @@
-//! The pictures in the documentation, rendered by vkphong itself (`vkphong figure`).
+//! The pictures in the documentation, rendered by vkphong itself (`vkphong figure NAME`).
 //!
 //! Each figure is a row of panels rendered with the ordinary [`Renderer`], so the pictures in
-//! the README are exactly what the renderer draws; `make docs` regenerates them.
+//! the README and in `docs/tour.md` are exactly what the renderer draws; `make docs`
+//! regenerates them all, and a test fails when a checked-in picture no longer matches.
 
 use glam::Vec3;
 use image::RgbaImage;
@@ -9,13 +10,82 @@ use image::RgbaImage;
 use crate::error::Result;
 use crate::mesh;
 use crate::renderer::Renderer;
-use crate::scene::{CullMode, Scene, Terms};
+use crate::scene::{CullMode, DebugView, NormalMatrixMode, Scene, ShadingModel, Terms};
 
 /// Which figure.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Figure {
     /// Ambient, diffuse, specular, and their sum, on the sphere (the course report's figure).
     Terms,
+    /// Phong, Gouraud, Blinn-Phong and flat shading of a coarse sphere.
+    Shading,
+    /// A squashed sphere lit with normals carried by (M⁻¹)ᵀ (right) and by mat3(model)
+    /// (wrong).
+    NormalMatrix,
+    /// The debug views: shaded, normal, N·L, R·V, depth.
+    Views,
+}
+
+impl Figure {
+    /// Every figure, in the order `make docs` renders them.
+    pub const ALL: [Figure; 4] = [
+        Figure::Terms,
+        Figure::Shading,
+        Figure::NormalMatrix,
+        Figure::Views,
+    ];
+
+    /// The figure's name on the command line and its file name, `docs/NAME.png`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Figure::Terms => "terms",
+            Figure::Shading => "shading",
+            Figure::NormalMatrix => "normal-matrix",
+            Figure::Views => "views",
+        }
+    }
+
+    /// The scenes of the panels, left to right.
+    pub fn panels(self) -> Result<Vec<Scene>> {
+        let with = |base: &Scene, change: &dyn Fn(&mut Scene)| {
+            let mut scene = base.clone();
+            change(&mut scene);
+            scene
+        };
+        Ok(match self {
+            Figure::Terms => {
+                let base = terms_scene()?;
+                [Terms::AMBIENT, Terms::DIFFUSE, Terms::SPECULAR, Terms::ALL]
+                    .into_iter()
+                    .map(|terms| with(&base, &|s| s.terms = terms))
+                    .collect()
+            }
+            Figure::Shading => {
+                let base = coarse_sphere_scene()?;
+                ShadingModel::ALL
+                    .into_iter()
+                    .map(|model| with(&base, &|s| s.shading_model = model))
+                    .collect()
+            }
+            Figure::NormalMatrix => {
+                let base = squashed_sphere_scene()?;
+                [NormalMatrixMode::InverseTranspose, NormalMatrixMode::Model]
+                    .into_iter()
+                    .map(|mode| with(&base, &|s| s.normal_matrix_mode = mode))
+                    .collect()
+            }
+            Figure::Views => {
+                let mut base = terms_scene()?;
+                // Near and far hug the sphere, so the depth view spans most of the greys.
+                base.camera.near = 2.4;
+                base.camera.far = 4.2;
+                DebugView::ALL
+                    .into_iter()
+                    .map(|view| with(&base, &|s| s.view = view))
+                    .collect()
+            }
+        })
+    }
 }
 
 /// The scene of the terms figure: the sphere, seen whole, lit from the upper right, with a
@@ -30,6 +100,26 @@ pub fn terms_scene() -> Result<Scene> {
     Ok(scene)
 }
 
+/// The terms scene with a coarse sphere (16 segments, 12 rings): coarse enough that where the
+/// equation is evaluated shows — Gouraud's highlight follows the mesh, flat shows the facets.
+pub fn coarse_sphere_scene() -> Result<Scene> {
+    Ok(Scene {
+        mesh: mesh::uv_sphere(16, 12)?,
+        ..terms_scene()?
+    })
+}
+
+/// The sphere squashed to (1, 0.35, 0.6) and turned 35° about z, lit from above: under this
+/// non-uniform scale `mat3(model)` tilts the normals away from the surface's true normals.
+pub fn squashed_sphere_scene() -> Result<Scene> {
+    let mut scene = terms_scene()?;
+    scene.model.scale = Vec3::new(1.0, 0.35, 0.6);
+    scene.model.rotate_degrees = Vec3::new(0.0, 0.0, 35.0);
+    scene.light.position = Vec3::new(1.5, 2.5, 2.0);
+    scene.camera.eye = Vec3::new(0.0, 0.0, 2.5);
+    Ok(scene)
+}
+
 /// Renders `figure` as panels of `width × height`, side by side.
 pub fn render(
     renderer: &mut Renderer,
@@ -37,18 +127,7 @@ pub fn render(
     width: u32,
     height: u32,
 ) -> Result<RgbaImage> {
-    let panels = match figure {
-        Figure::Terms => {
-            let base = terms_scene()?;
-            [Terms::AMBIENT, Terms::DIFFUSE, Terms::SPECULAR, Terms::ALL]
-                .into_iter()
-                .map(|terms| Scene {
-                    terms,
-                    ..base.clone()
-                })
-                .collect::<Vec<_>>()
-        }
-    };
+    let panels = figure.panels()?;
     let mut row = RgbaImage::new(width * panels.len() as u32, height);
     for (index, scene) in panels.iter().enumerate() {
         let panel = renderer.render(scene, width, height)?;

@@ -32,7 +32,8 @@ enum Command {
     Render(Box<RenderArgs>),
     /// Print the Vulkan version and every device, and which one would be used.
     Info(DeviceArgs),
-    /// Render a documentation figure (e.g. the three terms and their sum side by side).
+    /// Render a documentation figure: terms, shading, normal-matrix or views (panels side by
+    /// side).
     Figure(FigureArgs),
 }
 
@@ -47,9 +48,9 @@ struct FigureArgs {
     /// Height of one panel.
     #[arg(long, default_value_t = 240)]
     height: u32,
-    /// Output PNG.
-    #[arg(long, short, default_value = "docs/terms.png")]
-    out: PathBuf,
+    /// Output PNG (default: docs/NAME.png).
+    #[arg(long, short)]
+    out: Option<PathBuf>,
     #[command(flatten)]
     device: DeviceArgs,
 }
@@ -143,7 +144,11 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
 }
 
 fn figure(args: FigureArgs) -> anyhow::Result<()> {
-    let output = PendingPng::create(&args.out)?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("docs/{}.png", args.figure.name())));
+    let output = PendingPng::create(&out)?;
     let mut renderer = Renderer::new(&args.device.options())?;
     let image = vkphong::figures::render(&mut renderer, args.figure, args.width, args.height)?;
     output.finish(&image, PngCompression::Best)?;
@@ -151,7 +156,7 @@ fn figure(args: FigureArgs) -> anyhow::Result<()> {
     if report.validation_errors > 0 {
         anyhow::bail!("{} validation errors (see above)", report.validation_errors);
     }
-    eprintln!("vkphong: wrote {}", args.out.display());
+    eprintln!("vkphong: wrote {}", out.display());
     Ok(())
 }
 
