@@ -8,7 +8,15 @@
 //! inverse transpose of the model matrix, (M⁻¹)ᵀ. The shaders keep the course program's
 //! names: `shaders/vertextransform.vert` (`gl_Position = CTM * vec4(Vertex, 1.0)`) and
 //! `shaders/phong.frag` (`AmbientLightColor`, `LightPosition`, `LightColor`, `EyePosition`,
-//! `AmbientColor`, `DiffuseColor`, `SpecularColor`, `Shininess`).
+//! `AmbientColor`, `DiffuseColor`, `SpecularColor`, `Shininess`); the equation itself is in
+//! `shaders/lighting.glsl`, which both include.
+//!
+//! **Where to start reading.** `examples/triangle.rs` is the whole path in one file —
+//! instance, device, one triangle, the two course shaders, an offscreen image, a PNG. Then
+//! this tour; then `docs/tour.md`, which puts every equation of the course text next to the
+//! GLSL line that computes it and the oracle line that checks it, shows the shading models,
+//! the normal matrix and the debug views in pictures rendered by vkphong, and maps OpenGL
+//! calls to their Vulkan counterparts.
 //!
 //! # A tour
 //!
@@ -31,8 +39,11 @@
 //!          │  │            depth D32_SFLOAT
 //!          │  └─ VkBuffer: readback (host-visible)              vulkan::target
 //!          ├─ VkDescriptorSetLayout, VkPipelineLayout           vulkan::pipeline
-//!          ├─ VkPipeline per (shader, culling, colour format)   vulkan::pipeline
-//!          │  └─ VkShaderModule ×2 (only while creating it)
+//!          ├─ VkPipeline per PipelineKey: fragment shader,      vulkan::pipeline
+//!          │  shading model, debug view (the two                (cached by
+//!          │  specialization constants), culling, colour format  vulkan::shading)
+//!          │  └─ VkShaderModule ×2 (only while creating it), from the current
+//!          │     ShaderProgram: build-time SPIR-V, or glslc's at run time (live reload)
 //!          ├─ VkDescriptorPool → VkDescriptorSet                vulkan::shading
 //!          └─ VkCommandPool → VkCommandBuffer, VkFence          vulkan::commands
 //! ```
@@ -42,7 +53,9 @@
 //! 1. [`Scene::validate`] rejects bad numbers; the size is checked against
 //!    `maxImageDimension2D` before anything is allocated.
 //! 2. The target and the mesh buffers are (re)created only if the size or the mesh changed;
-//!    the pipeline for this scene's culling is created on first use.
+//!    the pipeline for this scene's [`vulkan::pipeline::PipelineKey`] — its
+//!    [`ShadingModel`], [`DebugView`] and culling — is created on first use, with the
+//!    specialization constants `SHADING_MODEL` and `DEBUG_VIEW` fixed in it.
 //! 3. The uniform buffers get [`uniforms::PhongUniforms`] and [`uniforms::NormalTransform`]
 //!    with one memcpy each (they are persistently mapped).
 //! 4. [`vulkan::commands::record_draw`] records: barriers that move the colour and depth
@@ -61,10 +74,46 @@
 //! |---|---|---|---|
 //! | `CTM`, `Model` | `PerDraw` | push constants, 128 bytes (all that Vulkan guarantees) | std430 |
 //! | `NormalMatrix` | `NormalTransform` | uniform buffer, set 0 binding 1, vertex stage | std140 |
-//! | `AmbientLightColor` … `Shininess`, `TermMask` | `PhongUniforms` | uniform buffer, set 0 binding 0, fragment stage | std140 |
+//! | `AmbientLightColor` … `Shininess`, `TermMask`, `NearPlane`, `FarPlane` | `PhongUniforms` | uniform buffer, set 0 binding 0, vertex and fragment stages (Gouraud lights vertices) | std140 |
+//! | `SHADING_MODEL`, `DEBUG_VIEW` | specialization constants 0 and 1 | fixed per pipeline (`VkSpecializationInfo`) | two `u32` |
 //!
-//! The byte layout of each is drawn out in [`uniforms`], checked by `const` asserts and by a
+//! ```text
+//! push constants (std430, vertex)        NormalTransform (std140, binding 1)
+//!   mat4 CTM      0 .. 64                  mat3 NormalMatrix: three columns,
+//!   mat4 Model   64 .. 128                   each a vec3 padded to 16 bytes
+//!   = 128 bytes, all Vulkan guarantees       col 0: 0..12 (+4)  col 1: 16..28 (+4)
+//!                                            col 2: 32..44 (+4) = 48 bytes
+//!
+//! PhongUniforms (std140, binding 0)       offset
+//!   vec3  AmbientLightColor  Ia             0   ████████████····
+//!   vec3  LightPosition                    16   ████████████····
+//!   vec3  LightColor         Ip            32   ████████████····
+//!   vec3  EyePosition                      48   ████████████····
+//!   vec3  AmbientColor       ka            64   ████████████····
+//!   vec3  DiffuseColor       kd            80   ████████████····
+//!   vec3  SpecularColor      ks            96   ████████████
+//!   float Shininess          n            108               ████   (a scalar may fill
+//!   uint  TermMask                        112   ████                 a vec3's last 4 bytes)
+//!   float NearPlane                       116       ████
+//!   float FarPlane                        120           ████····
+//!                                         128 bytes  (█ = 1 byte used, · = padding)
+//! ```
+//!
+//! The byte layout of each is mirrored in [`uniforms`], checked by `const` asserts and by a
 //! test that reads the offsets glslang wrote into the SPIR-V.
+//!
+//! ## Shading models, debug views, live reload
+//!
+//! [`Scene::shading_model`] picks Phong, Gouraud (per vertex), Blinn-Phong (half vector) or
+//! flat (one normal per face); [`Scene::view`] shows the shaded colour or the normal, N·L,
+//! R·V or depth. Both are specialization constants, so each combination is its own pipeline,
+//! not a branch per pixel. [`oracle`] evaluates every combination where the GPU does.
+//! [`shader_compiler::compile_program`] compiles the shaders at run time and
+//! [`Renderer::set_program`] swaps them in, keeping the last good pipeline on error: what the
+//! window's live reload uses. A window uses the same pieces directly: cycle
+//! [`ShadingModel::next`] / [`DebugView::next`] on its scene, ask
+//! [`vulkan::shading::Shading::pipeline`] for [`vulkan::pipeline::PipelineKey::new`], and
+//! call [`vulkan::shading::Shading::set_program`] once its frames in flight are done.
 //!
 //! ## Testing
 //!
@@ -109,3 +158,10 @@ pub use scene::{
     Transform,
 };
 pub use vulkan::context::{ContextOptions, TeardownReport};
+
+/// The Rust snippets of `README.md` and `docs/tour.md`, compiled as doctests so they keep
+/// building.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+#[doc = include_str!("../docs/tour.md")]
+pub struct MarkdownDoctests;
