@@ -18,6 +18,9 @@ layout(set = 0, binding = 0, std140) uniform PhongUniforms {
 
 layout(location = 0) in vec3 WorldPosition;
 layout(location = 1) in vec3 WorldNormal;
+// Declared, unused, so that every output of vertextransform.vert is consumed (Gouraud's
+// per-vertex colour); the validation layer warns about an unconsumed output otherwise.
+layout(location = 2) in vec3 GouraudColor;
 
 layout(location = 0) out vec4 FragColor;
 

@@ -150,6 +150,13 @@ fn every_debug_view_of_every_shading_model_matches_its_oracle() {
                 );
             }
         }
+        // The benchmark's constant-colour shader shares the vertex stage.
+        renderer
+            .render_with(&base, W, H, vkphong::shaders::Shading::Flat)
+            .unwrap();
+        // Not even a warning: every pipeline's stages match (no unconsumed outputs).
+        let log = renderer.validation_log();
+        assert_eq!(log.warning_count(), 0, "{:#?}", log.messages());
     });
 }
 
