@@ -33,6 +33,15 @@ use crate::shaders::{ShaderProgram, SPIRV_MAGIC};
 pub const VERTEX_SHADER: &str = "vertextransform.vert";
 /// The course program's fragment shader, relative to a shader directory.
 pub const FRAGMENT_SHADER: &str = "phong.frag";
+/// Every file [`compile_program`] reads, relative to a shader directory: what a file watch
+/// for live reload watches (the two stages and the `lighting.glsl` both include).
+pub const PROGRAM_SOURCES: [&str; 3] = [VERTEX_SHADER, FRAGMENT_SHADER, "lighting.glsl"];
+
+/// The `shaders/` directory of the checkout this binary was built from: where live reload
+/// finds the course program when it runs from a source tree.
+pub fn source_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders")
+}
 
 /// One message of the compiler about one place in a file.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -91,6 +100,16 @@ pub enum ShaderError {
 }
 
 impl ShaderError {
+    /// The first line of the message, e.g. `shaders/phong.frag:41: error: …`: short enough
+    /// for a window title.
+    pub fn summary(&self) -> String {
+        self.to_string()
+            .lines()
+            .next()
+            .unwrap_or_default()
+            .to_string()
+    }
+
     /// The compiler's diagnostics (empty unless this is [`ShaderError::Compile`]).
     pub fn diagnostics(&self) -> &[Diagnostic] {
         match self {
@@ -245,6 +264,19 @@ mod tests {
         assert_eq!(diagnostics[1].line, Some(7));
         assert_eq!(diagnostics[2].line, None);
         assert_eq!(diagnostics[2].file, "shaders/phong.frag");
+    }
+
+    #[test]
+    fn the_program_sources_exist_and_the_summary_is_one_line() {
+        for name in PROGRAM_SOURCES {
+            assert!(source_dir().join(name).is_file(), "{name}");
+        }
+        let error = ShaderError::Compile {
+            path: "a.frag".into(),
+            diagnostics: parse_diagnostics("a.frag:1: error: x\na.frag:2: error: y\n", "a.frag"),
+        };
+        assert_eq!(error.summary(), "a.frag:1: error: x");
+        assert_eq!(error.to_string().lines().count(), 2);
     }
 
     #[test]
