@@ -18,7 +18,7 @@ use image::RgbaImage;
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
 use crate::scene::Scene;
-use crate::shaders::Shading as FragmentShading;
+use crate::shaders::{ShaderProgram, Shading as FragmentShading};
 use crate::uniforms::PerDraw;
 use crate::vulkan::commands::{self, DrawCall, OneTimeCommands};
 use crate::vulkan::context::{Context, ContextOptions, StartupTimings, TeardownReport};
@@ -70,6 +70,8 @@ struct Parts {
     timestamps: Option<Timestamps>,
     shading: Shading,
     pipeline_cache: PipelineCache,
+    /// The pipeline of the last render: the one live reload builds first.
+    last_key: Option<PipelineKey>,
     // Declared last: destroyed after everything made from it.
     context: Context,
 }
@@ -115,12 +117,14 @@ impl Renderer {
         &self.parts_ref().context.device.device
     }
 
-    /// Renders `scene` into a `width × height` image with the Phong shader.
+    /// Renders `scene` into a `width × height` image with the course program, specialised for
+    /// the scene's [`crate::ShadingModel`] and [`crate::DebugView`].
     pub fn render(&mut self, scene: &Scene, width: u32, height: u32) -> Result<RgbaImage> {
         self.render_with(scene, width, height, FragmentShading::Phong)
     }
 
-    /// Renders with a chosen fragment shader (Phong, or flat for measurements).
+    /// Renders with a chosen fragment shader (the course program, or the constant-colour one
+    /// for measurements).
     pub fn render_with(
         &mut self,
         scene: &Scene,
@@ -215,6 +219,31 @@ impl Renderer {
         Ok(())
     }
 
+    /// The shader program renders use: the build-time one until [`Renderer::set_program`].
+    pub fn program(&self) -> &ShaderProgram {
+        self.parts_ref().shading.program()
+    }
+
+    /// Replaces the shader program, e.g. with one [`crate::shader_compiler::compile_program`]
+    /// compiled at run time (live reload).
+    ///
+    /// The pipeline of the last render (or of the default scene, before the first) is built
+    /// from the new program at once, so an error shows up here, not at the next render; on
+    /// error the renderer keeps its current program and pipelines and renders as before.
+    pub fn set_program(&mut self, program: ShaderProgram) -> Result<()> {
+        let parts = self.parts();
+        let key = parts.last_key.unwrap_or(PipelineKey {
+            shading: FragmentShading::Phong,
+            model: Default::default(),
+            view: Default::default(),
+            cull: Default::default(),
+            color_format: OFFSCREEN_FORMAT,
+        });
+        let device = &parts.context.device.device;
+        parts.shading.set_program(device, program, key)?;
+        Ok(())
+    }
+
     /// Destroys everything and reports validation errors and leaked allocations.
     pub fn shutdown(mut self) -> TeardownReport {
         match self.parts.take() {
@@ -277,6 +306,7 @@ impl Parts {
             timestamps: None,
             shading,
             pipeline_cache,
+            last_key: None,
             context,
         };
         let created = (|| {
@@ -326,8 +356,8 @@ impl Parts {
             self.mesh = Some((scene.mesh.clone(), gpu));
         }
         if let FrameWork::Draw(shading) = work {
-            self.shading
-                .pipeline(&device, pipeline_key(scene, shading))?;
+            let key = PipelineKey::new(scene, shading, OFFSCREEN_FORMAT);
+            self.shading.pipeline(&device, key)?;
         }
         Ok(())
     }
@@ -352,10 +382,11 @@ impl Parts {
         let per_draw = PerDraw::new(scene, extent.width as f32 / extent.height as f32);
         let b = scene.background;
         let pipeline = match work {
-            FrameWork::Draw(shading) => Some(
-                self.shading
-                    .pipeline(device, pipeline_key(scene, shading))?,
-            ),
+            FrameWork::Draw(shading) => {
+                let key = PipelineKey::new(scene, shading, OFFSCREEN_FORMAT);
+                self.last_key = Some(key);
+                Some(self.shading.pipeline(device, key)?)
+            }
             FrameWork::Clear => None,
         };
         let cmd = self.slots[slot].commands.begin(device)?;
@@ -480,14 +511,6 @@ fn record_copy(device: &ash::Device, cmd: vk::CommandBuffer, target: &OffscreenT
         target.extent(),
         target.readback.buffer,
     );
-}
-
-fn pipeline_key(scene: &Scene, shading: FragmentShading) -> PipelineKey {
-    PipelineKey {
-        shading,
-        cull: scene.cull,
-        color_format: OFFSCREEN_FORMAT,
-    }
 }
 
 /// Wall time of `f` in milliseconds, with its result.

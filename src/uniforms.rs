@@ -4,7 +4,7 @@
 //! |---|---|---|---|
 //! | [`PerDraw`] (CTM, model) | push constants, 128 bytes | std430 | `PerDraw` in `vertextransform.vert` |
 //! | [`NormalTransform`] (normal matrix) | uniform buffer, binding 1 | std140 | `NormalTransform` in `vertextransform.vert` |
-//! | [`PhongUniforms`] (light, eye, material, term mask) | uniform buffer, binding 0 | std140 | `PhongUniforms` in `phong.frag` |
+//! | [`PhongUniforms`] (light, eye, material, term mask, depth range) | uniform buffer, binding 0 | std140 | `PhongUniforms` in `lighting.glsl` (read by both stages: Gouraud lights vertices) |
 //!
 //! Why the normal matrix is not a push constant: Vulkan guarantees only 128 bytes of push
 //! constants (`maxPushConstantsSize`; lavapipe offers exactly 128), and CTM plus Model fill
@@ -20,7 +20,9 @@
 //!   vec3  DiffuseColor              80     12   + 4 padding
 //!   vec3  SpecularColor             96     12
 //!   float Shininess                108      4   (fills SpecularColor's padding slot)
-//!   uint  TermMask                 112      4   + 12 padding to a 16-byte multiple
+//!   uint  TermMask                 112      4
+//!   float NearPlane                116      4   (the depth view's range)
+//!   float FarPlane                 120      4   + 4 padding to a 16-byte multiple
 //!                                  128 bytes
 //! ```
 //!
@@ -93,7 +95,8 @@ impl NormalTransform {
     }
 }
 
-/// Light, eye, material and term mask: the uniform buffer at set 0, binding 0 (fragment stage).
+/// Light, eye, material, term mask and depth range: the uniform buffer at set 0, binding 0
+/// (vertex and fragment stages).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct PhongUniforms {
@@ -121,7 +124,11 @@ pub struct PhongUniforms {
     pub shininess: f32,
     /// `TermMask`: 1 = ambient, 2 = diffuse, 4 = specular.
     pub term_mask: u32,
-    _pad6: [u32; 3],
+    /// `NearPlane`: the camera's near distance (the depth view maps it to black).
+    pub near_plane: f32,
+    /// `FarPlane`: the camera's far distance (the depth view maps it to white).
+    pub far_plane: f32,
+    _pad6: u32,
 }
 
 const _: () = assert!(size_of::<PhongUniforms>() == 128);
@@ -134,6 +141,8 @@ const _: () = assert!(offset_of!(PhongUniforms, diffuse_color) == 80);
 const _: () = assert!(offset_of!(PhongUniforms, specular_color) == 96);
 const _: () = assert!(offset_of!(PhongUniforms, shininess) == 108);
 const _: () = assert!(offset_of!(PhongUniforms, term_mask) == 112);
+const _: () = assert!(offset_of!(PhongUniforms, near_plane) == 116);
+const _: () = assert!(offset_of!(PhongUniforms, far_plane) == 120);
 
 impl PhongUniforms {
     /// The uniform values for `scene`.
@@ -148,6 +157,8 @@ impl PhongUniforms {
             specular_color: scene.material.specular.to_array(),
             shininess: scene.material.shininess,
             term_mask: scene.terms.mask(),
+            near_plane: scene.camera.near,
+            far_plane: scene.camera.far,
             ..Zeroable::zeroed()
         }
     }
@@ -205,6 +216,8 @@ mod tests {
             ("SpecularColor", offset_of!(PhongUniforms, specular_color)),
             ("Shininess", offset_of!(PhongUniforms, shininess)),
             ("TermMask", offset_of!(PhongUniforms, term_mask)),
+            ("NearPlane", offset_of!(PhongUniforms, near_plane)),
+            ("FarPlane", offset_of!(PhongUniforms, far_plane)),
         ];
         for (name, rust_offset) in expected {
             assert_eq!(offsets.get(name), Some(&(rust_offset as u32)), "{name}");
@@ -223,6 +236,45 @@ mod tests {
             offsets.get("NormalMatrix"),
             Some(&(offset_of!(NormalTransform, normal_matrix) as u32))
         );
+    }
+
+    /// `OpName` and `OpDecorate … SpecId` from a SPIR-V module: specialization constant ids
+    /// by name.
+    fn specialization_ids(spirv: &[u8]) -> HashMap<String, u32> {
+        const OP_NAME: u32 = 5;
+        const OP_DECORATE: u32 = 71;
+        const DECORATION_SPEC_ID: u32 = 1;
+        let words = shaders::words(spirv).expect("valid SPIR-V");
+        let (mut names, mut ids) = (HashMap::new(), HashMap::new());
+        let mut at = 5;
+        while at < words.len() {
+            let (count, opcode) = ((words[at] >> 16) as usize, words[at] & 0xffff);
+            let operands = &words[at + 1..at + count];
+            if opcode == OP_NAME {
+                let bytes: Vec<u8> = bytemuck::cast_slice(&operands[1..]).to_vec();
+                let name = String::from_utf8_lossy(&bytes)
+                    .trim_end_matches('\0')
+                    .to_string();
+                names.insert(operands[0], name);
+            } else if opcode == OP_DECORATE && operands[1] == DECORATION_SPEC_ID {
+                ids.insert(operands[0], operands[2]);
+            }
+            at += count;
+        }
+        ids.into_iter()
+            .filter_map(|(target, id)| Some((names.get(&target)?.clone(), id)))
+            .collect()
+    }
+
+    /// The pipeline sets constant 0 to the shading model and 1 to the debug view
+    /// (`vulkan::pipeline`); both shaders must declare them with those ids.
+    #[test]
+    fn specialization_constant_ids_match_the_pipeline() {
+        for spirv in [shaders::VERTEXTRANSFORM_VERT, shaders::PHONG_FRAG] {
+            let ids = specialization_ids(spirv);
+            assert_eq!(ids.get("SHADING_MODEL"), Some(&0), "{ids:?}");
+            assert_eq!(ids.get("DEBUG_VIEW"), Some(&1), "{ids:?}");
+        }
     }
 
     #[test]

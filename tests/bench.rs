@@ -48,7 +48,10 @@ fn fullscreen_scene_matches_the_oracle_in_both_pipelines() {
         let flat = renderer.render_with(&scene, 96, 54, Shading::Flat).unwrap();
         let diffuse = vkphong::oracle::to_unorm8(scene.material.diffuse);
         for pixel in flat.pixels() {
-            let off = (0..3).map(|c| pixel.0[c].abs_diff(diffuse[c])).max().unwrap();
+            let off = (0..3)
+                .map(|c| pixel.0[c].abs_diff(diffuse[c]))
+                .max()
+                .unwrap();
             assert!(off <= 1, "{pixel:?} vs {diffuse:?}");
         }
     });
