@@ -66,6 +66,26 @@ pub enum Error {
     /// PNG encoding failed.
     #[error("PNG encoding failed: {0}")]
     Image(#[from] image::ImageError),
+    /// The device stopped working (`VK_ERROR_DEVICE_LOST`): a driver crash, a GPU reset, or a
+    /// hang. Nothing made from the device can be used again, so the program ends.
+    #[error("{call} failed: the Vulkan device was lost (driver crash or GPU reset); vkphong cannot continue")]
+    DeviceLost {
+        /// The Vulkan function that reported it.
+        call: &'static str,
+    },
+    /// The window's surface is gone (`VK_ERROR_SURFACE_LOST_KHR`), e.g. the display server
+    /// closed the window under us.
+    #[error("{call} failed: the window's Vulkan surface was lost (the display server took the window away)")]
+    SurfaceLost {
+        /// The Vulkan function that reported it.
+        call: &'static str,
+    },
+    /// No display server to open a window on.
+    #[error("cannot open a window: {0}\nvkphong's window needs an X11 or Wayland display (DISPLAY or WAYLAND_DISPLAY). Without one, render to a file instead: `vkphong render --out vkphong.png`")]
+    NoDisplay(String),
+    /// The windowing system refused something (creating the window, its handles).
+    #[error("window system error: {0}")]
+    Window(String),
 }
 
 /// Shorthand used throughout the crate.
@@ -81,6 +101,18 @@ pub trait VkContext<T> {
 
 impl<T> VkContext<T> for std::result::Result<T, vk::Result> {
     fn vk(self, call: &'static str) -> Result<T> {
-        self.map_err(|result| Error::Vulkan { call, result })
+        self.map_err(|result| Error::from_vk(call, result))
+    }
+}
+
+impl Error {
+    /// The error for `call` returning `result`: the two results that end the program for good
+    /// (device lost, surface lost) get their own variants and messages.
+    pub fn from_vk(call: &'static str, result: vk::Result) -> Self {
+        match result {
+            vk::Result::ERROR_DEVICE_LOST => Error::DeviceLost { call },
+            vk::Result::ERROR_SURFACE_LOST_KHR => Error::SurfaceLost { call },
+            result => Error::Vulkan { call, result },
+        }
     }
 }
