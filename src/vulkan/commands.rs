@@ -1,8 +1,9 @@
 //! Command recording: the Phong draw, the barriers around it, and one-off submissions.
 //!
 //! Owns nothing long-lived except what [`OneTimeCommands`] creates and destroys within one
-//! call. [`record_draw`] is the single place the Phong draw is recorded; the offscreen
-//! renderer and the window both call it with their own target.
+//! call. [`record_draws`] (and its one-draw form [`record_draw`]) is the single place the
+//! Phong draw is recorded; the offscreen renderer and the window both call it with their own
+//! target.
 
 use ash::vk;
 
@@ -47,6 +48,21 @@ pub struct DrawCall<'a> {
 /// On return the colour image is in `COLOR_ATTACHMENT_OPTIMAL` with the colour writes not yet
 /// made visible; the caller adds the barrier for what comes next (copy or present).
 pub fn record_draw(device: &ash::Device, cmd: vk::CommandBuffer, target: &DrawTarget, draw: &DrawCall) {
+    record_draws(device, cmd, target, std::slice::from_ref(draw));
+}
+
+/// [`record_draw`] for several draws into the same target in one rendering pass (the window
+/// adds its light marker this way): one clear, with the first draw's clear colour, then each
+/// draw in order, depth-tested against the ones before.
+pub fn record_draws(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    target: &DrawTarget,
+    draws: &[DrawCall],
+) {
+    let clear_color = draws
+        .first()
+        .map_or([0.0, 0.0, 0.0, 1.0], |d| d.clear_color);
     // The previous contents are not needed (we clear), so the old layout is UNDEFINED. The
     // colour barrier waits for earlier colour writes (the previous frame into the same image)
     // and, for a swapchain image, for the acquire semaphore's wait at this same stage.
@@ -86,7 +102,7 @@ pub fn record_draw(device: &ash::Device, cmd: vk::CommandBuffer, target: &DrawTa
         .store_op(vk::AttachmentStoreOp::STORE)
         .clear_value(vk::ClearValue {
             color: vk::ClearColorValue {
-                float32: draw.clear_color,
+                float32: clear_color,
             },
         })];
     let depth_attachment = vk::RenderingAttachmentInfo::default()
@@ -107,13 +123,26 @@ pub fn record_draw(device: &ash::Device, cmd: vk::CommandBuffer, target: &DrawTa
         .layer_count(1)
         .color_attachments(&color_attachments)
         .depth_attachment(&depth_attachment);
-    // SAFETY: cmd is recording; every handle in `draw` and `target` is alive until the
-    // submission that executes cmd has finished (the caller waits on its fence).
+    // SAFETY: cmd is recording; every handle in `target` is alive until the submission that
+    // executes cmd has finished (the caller waits on its fence).
     unsafe {
         device.cmd_begin_rendering(cmd, &rendering);
-        device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, draw.pipeline);
         device.cmd_set_viewport(cmd, 0, &[flipped_viewport(target.extent)]);
         device.cmd_set_scissor(cmd, 0, &[area]);
+    }
+    for draw in draws {
+        record_indexed_draw(device, cmd, draw);
+    }
+    // SAFETY: inside the rendering pass begun above.
+    unsafe { device.cmd_end_rendering(cmd) };
+}
+
+/// Binds what `draw` needs and records its indexed draw (inside a rendering pass).
+fn record_indexed_draw(device: &ash::Device, cmd: vk::CommandBuffer, draw: &DrawCall) {
+    // SAFETY: cmd is recording inside a rendering pass; every handle in `draw` is alive until
+    // the submission that executes cmd has finished.
+    unsafe {
+        device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, draw.pipeline);
         device.cmd_bind_descriptor_sets(
             cmd,
             vk::PipelineBindPoint::GRAPHICS,
@@ -132,7 +161,6 @@ pub fn record_draw(device: &ash::Device, cmd: vk::CommandBuffer, target: &DrawTa
         device.cmd_bind_vertex_buffers(cmd, 0, &[draw.mesh.vertices.buffer], &[0]);
         device.cmd_bind_index_buffer(cmd, draw.mesh.indices.buffer, 0, vk::IndexType::UINT32);
         device.cmd_draw_indexed(cmd, draw.mesh.index_count, 1, 0, 0, 0);
-        device.cmd_end_rendering(cmd);
     }
 }
 
