@@ -11,13 +11,19 @@
 //! | [`shading`] | pipelines by key, uniform buffers, `VkDescriptorPool`, `VkDescriptorSet` |
 //! | [`target`] | offscreen colour + depth images, readback buffer |
 //! | [`commands`] | `VkCommandPool`, `VkCommandBuffer`, `VkFence`; recording the draw |
+//! | [`surface`] | `VkSurfaceKHR` (the window's) |
+//! | [`swapchain`] | `VkSwapchainKHR`, its image views and render-finished semaphores, depth image |
+//! | [`frames`] | per frame in flight: `VkCommandPool` + buffer, `VkFence`, image-available `VkSemaphore` |
 
 pub mod commands;
 pub mod context;
 pub mod device;
+pub mod frames;
 pub mod instance;
 pub mod memory;
 pub mod mesh;
 pub mod pipeline;
 pub mod shading;
+pub mod surface;
+pub mod swapchain;
 pub mod target;

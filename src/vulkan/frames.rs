@@ -1,0 +1,149 @@
+//! Frames in flight: what lets the CPU record frame N+1 while the GPU still draws frame N.
+//!
+//! Owns, per frame in flight: a `VkCommandPool` with one `VkCommandBuffer`, an *in-flight*
+//! `VkFence` and an *image-available* `VkSemaphore`. Destroyed by [`FrameInFlight::destroy`]
+//! once the device is idle: semaphore, fence, then the pool (which frees its buffer).
+//!
+//! The cycle of one frame slot: wait for its fence (its previous submission is done, so its
+//! command buffer, uniform buffers and semaphore are free again) → acquire an image, which
+//! signals the semaphore → reset the fence → record → submit, waiting on the semaphore and
+//! signalling the fence. The fence is reset only after a successful acquire: resetting it and
+//! then bailing out (out of date) would leave nothing to ever signal it, and the next wait on
+//! this slot would hang.
+
+use ash::vk;
+
+use crate::error::{Error, Result, VkContext};
+use crate::vulkan::commands::FENCE_TIMEOUT_NS;
+
+/// How many frames the CPU may run ahead of the GPU. Two: while the GPU draws one, the CPU
+/// records the next; more only adds latency.
+pub const MAX_FRAMES_IN_FLIGHT: usize = 2;
+
+/// The objects of one frame slot.
+pub struct FrameInFlight {
+    /// One pool per slot, reset as a whole each time the slot comes round.
+    pub pool: vk::CommandPool,
+    /// The slot's command buffer.
+    pub cmd: vk::CommandBuffer,
+    /// Signalled when the slot's last submission has finished.
+    pub in_flight: vk::Fence,
+    /// Signalled by `vkAcquireNextImageKHR` when the acquired image may be drawn into.
+    pub image_available: vk::Semaphore,
+}
+
+impl FrameInFlight {
+    /// Creates the pool, the command buffer, a signalled fence and a semaphore.
+    pub fn new(device: &ash::Device, queue_family: u32) -> Result<Self> {
+        // TRANSIENT: the buffer is re-recorded every time, so the driver need not optimise
+        // for reuse.
+        let pool_info = vk::CommandPoolCreateInfo::default()
+            .flags(vk::CommandPoolCreateFlags::TRANSIENT)
+            .queue_family_index(queue_family);
+        // SAFETY: a valid device and create-info.
+        let pool =
+            unsafe { device.create_command_pool(&pool_info, None) }.vk("vkCreateCommandPool")?;
+        let mut frame = Self {
+            pool,
+            cmd: vk::CommandBuffer::null(),
+            in_flight: vk::Fence::null(),
+            image_available: vk::Semaphore::null(),
+        };
+        if let Err(error) = frame.create_rest(device) {
+            frame.destroy(device);
+            return Err(error);
+        }
+        Ok(frame)
+    }
+
+    fn create_rest(&mut self, device: &ash::Device) -> Result<()> {
+        let allocate = vk::CommandBufferAllocateInfo::default()
+            .command_pool(self.pool)
+            .level(vk::CommandBufferLevel::PRIMARY)
+            .command_buffer_count(1);
+        // SAFETY: the pool is alive.
+        let buffers =
+            unsafe { device.allocate_command_buffers(&allocate) }.vk("vkAllocateCommandBuffers")?;
+        self.cmd = buffers.first().copied().ok_or(Error::Vulkan {
+            call: "vkAllocateCommandBuffers",
+            result: vk::Result::ERROR_UNKNOWN,
+        })?;
+        // Created signalled, so the first wait on this slot returns at once.
+        let fence_info = vk::FenceCreateInfo::default().flags(vk::FenceCreateFlags::SIGNALED);
+        // SAFETY: a valid device and create-info.
+        self.in_flight = unsafe { device.create_fence(&fence_info, None) }.vk("vkCreateFence")?;
+        // SAFETY: as above.
+        self.image_available =
+            unsafe { device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
+                .vk("vkCreateSemaphore")?;
+        Ok(())
+    }
+
+    /// Blocks until the slot's previous submission has finished.
+    pub fn wait(&self, device: &ash::Device) -> Result<()> {
+        // SAFETY: the fence is alive; waiting has no other requirement.
+        unsafe { device.wait_for_fences(&[self.in_flight], true, FENCE_TIMEOUT_NS) }
+            .vk("vkWaitForFences")
+    }
+
+    /// Resets the fence and the pool and begins recording the command buffer.
+    /// Call only after [`FrameInFlight::wait`] and a successful acquire.
+    pub fn begin(&self, device: &ash::Device) -> Result<vk::CommandBuffer> {
+        let info = vk::CommandBufferBeginInfo::default()
+            .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+        // SAFETY: the fence was waited for, so the command buffer is not pending.
+        unsafe {
+            device.reset_fences(&[self.in_flight]).vk("vkResetFences")?;
+            device
+                .reset_command_pool(self.pool, vk::CommandPoolResetFlags::empty())
+                .vk("vkResetCommandPool")?;
+            device
+                .begin_command_buffer(self.cmd, &info)
+                .vk("vkBeginCommandBuffer")?;
+        }
+        Ok(self.cmd)
+    }
+
+    /// Ends recording and submits: waits for `image_available` before writing colour,
+    /// signals `render_finished` when every command is done, and the fence after that.
+    pub fn submit(
+        &self,
+        device: &ash::Device,
+        queue: vk::Queue,
+        render_finished: vk::Semaphore,
+    ) -> Result<()> {
+        let waits = [vk::SemaphoreSubmitInfo::default()
+            .semaphore(self.image_available)
+            // Only the colour writes need the image; vertex work may start before it is free.
+            .stage_mask(vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT)];
+        let signals = [vk::SemaphoreSubmitInfo::default()
+            .semaphore(render_finished)
+            // Everything, including a screenshot copy, happens before presentation.
+            .stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS)];
+        let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(self.cmd)];
+        let submit = vk::SubmitInfo2::default()
+            .wait_semaphore_infos(&waits)
+            .command_buffer_infos(&buffers)
+            .signal_semaphore_infos(&signals);
+        // SAFETY: cmd is recording; the fence was reset in `begin`; the semaphores are alive
+        // and `image_available` has a signal operation pending (the acquire).
+        unsafe {
+            device
+                .end_command_buffer(self.cmd)
+                .vk("vkEndCommandBuffer")?;
+            device
+                .queue_submit2(queue, &[submit], self.in_flight)
+                .vk("vkQueueSubmit2")
+        }
+    }
+
+    /// Destroys the semaphore, the fence and the pool. The device must be idle.
+    pub fn destroy(self, device: &ash::Device) {
+        // SAFETY: the caller waited for the device; null handles are ignored by vkDestroy*.
+        unsafe {
+            device.destroy_semaphore(self.image_available, None);
+            device.destroy_fence(self.in_flight, None);
+            device.destroy_command_pool(self.pool, None);
+        }
+    }
+}
