@@ -13,6 +13,7 @@ pub mod scene;
 pub mod shaders;
 pub mod uniforms;
 pub mod vulkan;
+pub mod window;
 
 pub use error::{Error, Result};
 pub use mesh::{Mesh, Vertex};

@@ -1,0 +1,410 @@
+//! What the keys and the mouse do to the scene: plain data, no Vulkan, no window.
+//!
+//! Owns nothing. Real input (winit events) and scripted input (`--keys`) both end up as an
+//! [`Action`] through [`action_for_key`], and [`ViewState::apply`] is the one place an action
+//! changes the scene, so a test that scripts keys exercises the same code a person does.
+
+use glam::{Quat, Vec3};
+use winit::keyboard::{Key, NamedKey};
+
+use crate::cli::{SceneArgs, SceneKind};
+use crate::error::Result;
+use crate::mesh::Mesh;
+use crate::scene::{CullMode, Scene, Terms};
+
+/// The controls, as printed at start and shown in `--help`.
+pub const CONTROLS: &str = "\
+Controls:
+  mouse drag (left button)   orbit the camera around the target
+  mouse wheel                zoom in / out
+  arrows or W A S D          move the light left / right / up / down (as seen on screen)
+  Q / E  (PageDown / PageUp) move the light towards / away from the camera
+  1 2 3 4                    ambient only / diffuse only / specular only / all terms
+  + / -                      shininess ×2 / ÷2
+  N                          next scene (triangle, triangles, sphere, cube)
+  C                          back-face culling on / off
+  P                          save a screenshot PNG of what the window shows
+  Esc                        quit (closing the window does too)";
+
+/// How far one light key press moves the light, in world units.
+pub const LIGHT_STEP: f32 = 0.25;
+/// Camera distance factor per wheel notch towards the target.
+pub const ZOOM_PER_NOTCH: f32 = 0.9;
+/// Orbit angle per dragged pixel, radians.
+pub const ORBIT_PER_PIXEL: f32 = 0.01;
+
+/// Something the user asked for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Action {
+    /// Sum only these Phong terms.
+    SetTerms(Terms),
+    /// Multiply the shininess by this (2 or ½).
+    ScaleShininess(f32),
+    /// Move the light by this many [`LIGHT_STEP`]s along the camera's right, up and
+    /// backward (towards the viewer) axes.
+    MoveLight(Vec3),
+    /// Orbit by a mouse drag of this many pixels (x right, y down).
+    Orbit {
+        /// Pixels dragged to the right.
+        dx: f32,
+        /// Pixels dragged down.
+        dy: f32,
+    },
+    /// Wheel notches; positive zooms in.
+    Zoom(f32),
+    /// Switch to the next built-in scene.
+    NextScene,
+    /// Back-face culling on ↔ off.
+    ToggleCull,
+    /// Save a screenshot of the next frame.
+    Screenshot,
+    /// Leave.
+    Quit,
+}
+
+/// The action a key stands for, if any (letters in either case).
+pub fn action_for_key(key: &Key) -> Option<Action> {
+    let light = |x, y, z| Some(Action::MoveLight(Vec3::new(x, y, z)));
+    match key {
+        Key::Named(named) => match named {
+            NamedKey::ArrowLeft => light(-1.0, 0.0, 0.0),
+            NamedKey::ArrowRight => light(1.0, 0.0, 0.0),
+            NamedKey::ArrowUp => light(0.0, 1.0, 0.0),
+            NamedKey::ArrowDown => light(0.0, -1.0, 0.0),
+            NamedKey::PageDown => light(0.0, 0.0, 1.0),
+            NamedKey::PageUp => light(0.0, 0.0, -1.0),
+            NamedKey::Escape => Some(Action::Quit),
+            _ => None,
+        },
+        Key::Character(text) => match text.to_lowercase().as_str() {
+            "1" => Some(Action::SetTerms(Terms::AMBIENT)),
+            "2" => Some(Action::SetTerms(Terms::DIFFUSE)),
+            "3" => Some(Action::SetTerms(Terms::SPECULAR)),
+            "4" => Some(Action::SetTerms(Terms::ALL)),
+            // `=` is `+` without shift on most layouts.
+            "+" | "=" => Some(Action::ScaleShininess(2.0)),
+            "-" | "_" => Some(Action::ScaleShininess(0.5)),
+            "a" => light(-1.0, 0.0, 0.0),
+            "d" => light(1.0, 0.0, 0.0),
+            "w" => light(0.0, 1.0, 0.0),
+            "s" => light(0.0, -1.0, 0.0),
+            "q" => light(0.0, 0.0, 1.0),
+            "e" => light(0.0, 0.0, -1.0),
+            "n" => Some(Action::NextScene),
+            "c" => Some(Action::ToggleCull),
+            "p" => Some(Action::Screenshot),
+            _ => None,
+        },
+        _ => None,
+    }
+}
+
+/// What an action changed, so the caller knows what to redo.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Effect {
+    /// Nothing visible (or not a scene change).
+    None,
+    /// Uniforms or pipeline state changed.
+    Scene,
+    /// The mesh changed: upload the new one.
+    Mesh,
+}
+
+/// The scene the window shows and which built-in scene it is.
+pub struct ViewState {
+    /// What is drawn.
+    pub scene: Scene,
+    /// The name shown in the title.
+    pub scene_name: String,
+    args: SceneArgs,
+    kind_index: Option<usize>,
+}
+
+/// The order `N` cycles through.
+const SCENE_CYCLE: [SceneKind; 4] = [
+    SceneKind::Triangle,
+    SceneKind::Triangles,
+    SceneKind::Sphere,
+    SceneKind::Cube,
+];
+
+impl ViewState {
+    /// The scene of the command-line options.
+    pub fn new(args: &SceneArgs) -> Result<Self> {
+        let scene = args.build()?;
+        let (kind_index, scene_name) = match &args.mesh {
+            Some(path) => (None, path.display().to_string()),
+            None => (
+                SCENE_CYCLE.iter().position(|&k| k == args.scene),
+                format!("{:?}", args.scene).to_lowercase(),
+            ),
+        };
+        Ok(Self {
+            scene,
+            scene_name,
+            args: args.clone(),
+            kind_index,
+        })
+    }
+
+    /// Changes the scene as `action` asks. Screenshot and Quit are the window's business.
+    pub fn apply(&mut self, action: Action) -> Result<Effect> {
+        let scene = &mut self.scene;
+        match action {
+            Action::SetTerms(terms) => scene.terms = terms,
+            Action::ScaleShininess(factor) => {
+                let n = scene.material.shininess * factor;
+                // Doubling 0 would stay 0 forever: start again from 1.
+                scene.material.shininess = if n == 0.0 && factor > 1.0 {
+                    1.0
+                } else {
+                    n.min(1e6)
+                };
+            }
+            Action::MoveLight(steps) => {
+                let (right, up, back) = camera_axes(scene);
+                scene.light.position +=
+                    LIGHT_STEP * (steps.x * right + steps.y * up + steps.z * back);
+            }
+            Action::Orbit { dx, dy } => orbit(scene, dx * ORBIT_PER_PIXEL, dy * ORBIT_PER_PIXEL),
+            Action::Zoom(notches) => zoom(scene, ZOOM_PER_NOTCH.powf(notches)),
+            Action::NextScene => {
+                self.next_scene()?;
+                return Ok(Effect::Mesh);
+            }
+            Action::ToggleCull => {
+                scene.cull = match scene.cull {
+                    CullMode::None => CullMode::Back,
+                    CullMode::Back => CullMode::None,
+                }
+            }
+            Action::Screenshot | Action::Quit => return Ok(Effect::None),
+        }
+        Ok(Effect::Scene)
+    }
+
+    /// Replaces mesh and culling with the next built-in scene's; everything else stays.
+    fn next_scene(&mut self) -> Result<()> {
+        let index = self.kind_index.map_or(0, |i| (i + 1) % SCENE_CYCLE.len());
+        let kind = SCENE_CYCLE[index];
+        let mut args = self.args.clone();
+        args.scene = kind;
+        args.mesh = None;
+        args.cull = None;
+        let (mesh, cull): (Mesh, CullMode) = {
+            let built = args.build()?;
+            (built.mesh, built.cull)
+        };
+        self.scene.mesh = mesh;
+        self.scene.cull = cull;
+        self.kind_index = Some(index);
+        self.scene_name = format!("{kind:?}").to_lowercase();
+        Ok(())
+    }
+
+    /// The window title: scene, terms, shininess, culling, frame time and rate.
+    pub fn title(&self, frame_ms: f64) -> String {
+        let terms = self.scene.terms;
+        let names: Vec<&str> = [
+            (terms.ambient, "ambient"),
+            (terms.diffuse, "diffuse"),
+            (terms.specular, "specular"),
+        ]
+        .into_iter()
+        .filter_map(|(on, name)| on.then_some(name))
+        .collect();
+        let cull = match self.scene.cull {
+            CullMode::None => "off",
+            CullMode::Back => "back",
+        };
+        let fps = if frame_ms > 0.0 {
+            1000.0 / frame_ms
+        } else {
+            0.0
+        };
+        format!(
+            "vkphong — {} · {} · n = {} · culling {} · {:.2} ms ({:.0} fps)",
+            self.scene_name,
+            names.join("+"),
+            self.scene.material.shininess,
+            cull,
+            frame_ms,
+            fps
+        )
+    }
+}
+
+/// The camera's right, up and backward unit vectors (backward points from target to eye).
+fn camera_axes(scene: &Scene) -> (Vec3, Vec3, Vec3) {
+    let camera = &scene.camera;
+    let back = (camera.eye - camera.target).normalize();
+    let right = camera.up.cross(back).normalize();
+    let up = back.cross(right);
+    (right, up, back)
+}
+
+/// Turns the eye about the target: `yaw` about the camera's up vector, then `pitch` towards
+/// the up pole (a drag down lifts the eye), stopping 5° short of either pole so the view
+/// never flips over.
+fn orbit(scene: &mut Scene, yaw: f32, pitch: f32) {
+    let camera = &mut scene.camera;
+    let up = camera.up.normalize();
+    let offset = Quat::from_axis_angle(up, -yaw) * (camera.eye - camera.target);
+    let right = up.cross(offset).normalize();
+    let limit = 5f32.to_radians();
+    // The angle between the up vector and the eye, seen from the target: 0 at the top pole.
+    let elevation = offset.normalize().dot(up).clamp(-1.0, 1.0).acos();
+    let wanted = (elevation - pitch).clamp(limit, std::f32::consts::PI - limit);
+    // A positive turn about up × offset tips the offset away from up.
+    camera.eye = camera.target + Quat::from_axis_angle(right, wanted - elevation) * offset;
+}
+
+/// Moves the eye towards the target by `factor` of its distance, staying between the near
+/// and far planes.
+fn zoom(scene: &mut Scene, factor: f32) {
+    let camera = &mut scene.camera;
+    let offset = camera.eye - camera.target;
+    let distance = offset.length();
+    let wanted = (distance * factor).clamp(camera.near * 2.0, camera.far * 0.9);
+    camera.eye = camera.target + offset * (wanted / distance);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+    use winit::keyboard::SmolStr;
+
+    #[derive(Parser)]
+    struct Args {
+        #[command(flatten)]
+        scene: SceneArgs,
+    }
+
+    fn view(args: &[&str]) -> ViewState {
+        let args = Args::parse_from(std::iter::once("test").chain(args.iter().copied()));
+        ViewState::new(&args.scene).unwrap()
+    }
+
+    fn key(text: &str) -> Key {
+        Key::Character(SmolStr::new(text))
+    }
+
+    #[test]
+    fn number_keys_choose_the_terms() {
+        let mut state = view(&[]);
+        for (text, terms) in [
+            ("1", Terms::AMBIENT),
+            ("2", Terms::DIFFUSE),
+            ("3", Terms::SPECULAR),
+            ("4", Terms::ALL),
+        ] {
+            state.apply(action_for_key(&key(text)).unwrap()).unwrap();
+            assert_eq!(state.scene.terms, terms, "key {text}");
+        }
+    }
+
+    #[test]
+    fn plus_and_minus_double_and_halve_the_shininess() {
+        let mut state = view(&["--shininess", "32"]);
+        state.apply(action_for_key(&key("+")).unwrap()).unwrap();
+        assert_eq!(state.scene.material.shininess, 64.0);
+        state.apply(action_for_key(&key("-")).unwrap()).unwrap();
+        state.apply(action_for_key(&key("-")).unwrap()).unwrap();
+        assert_eq!(state.scene.material.shininess, 16.0);
+        let mut state = view(&["--shininess", "0"]);
+        state.apply(Action::ScaleShininess(2.0)).unwrap();
+        assert_eq!(state.scene.material.shininess, 1.0);
+    }
+
+    #[test]
+    fn light_keys_move_along_the_screen_axes() {
+        let mut state = view(&[]);
+        state
+            .apply(action_for_key(&Key::Named(NamedKey::ArrowRight)).unwrap())
+            .unwrap();
+        assert_eq!(state.scene.light.position, Vec3::new(2.25, 2.0, 2.0));
+        state.apply(action_for_key(&key("W")).unwrap()).unwrap();
+        state.apply(action_for_key(&key("q")).unwrap()).unwrap();
+        assert_eq!(state.scene.light.position, Vec3::new(2.25, 2.25, 2.25));
+        // Seen from behind, "right" is world −X.
+        let mut state = view(&["--eye", "0,0,-4"]);
+        state.apply(Action::MoveLight(Vec3::X)).unwrap();
+        assert!((state.scene.light.position - Vec3::new(1.75, 2.0, 2.0)).length() < 1e-6);
+    }
+
+    #[test]
+    fn zoom_moves_the_eye_along_the_view_direction_within_near_and_far() {
+        let mut state = view(&[]);
+        state.apply(Action::Zoom(1.0)).unwrap();
+        assert_eq!(state.scene.camera.eye, Vec3::new(0.0, 0.0, 3.6));
+        state.apply(Action::Zoom(-100.0)).unwrap();
+        assert!((state.scene.camera.eye.z - 9.0).abs() < 1e-5);
+        state.apply(Action::Zoom(100.0)).unwrap();
+        assert!((state.scene.camera.eye.z - 0.2).abs() < 1e-5);
+    }
+
+    #[test]
+    fn orbit_keeps_the_distance_and_stops_short_of_the_poles() {
+        let mut state = view(&[]);
+        // A drag to the right by a quarter turn: the eye goes round to −X (the object
+        // appears to turn right).
+        state
+            .apply(Action::Orbit {
+                dx: std::f32::consts::FRAC_PI_2 / ORBIT_PER_PIXEL,
+                dy: 0.0,
+            })
+            .unwrap();
+        let eye = state.scene.camera.eye;
+        assert!((eye - Vec3::new(-4.0, 0.0, 0.0)).length() < 1e-4, "{eye}");
+        // Dragging far down would go over the top: stop 5° short.
+        state
+            .apply(Action::Orbit {
+                dx: 0.0,
+                dy: 10_000.0,
+            })
+            .unwrap();
+        let eye = state.scene.camera.eye;
+        assert!((eye.length() - 4.0).abs() < 1e-4);
+        let elevation = eye.normalize().dot(Vec3::Y).acos().to_degrees();
+        assert!((elevation - 5.0).abs() < 0.01, "{elevation}");
+        assert!(state.scene.validate().is_ok());
+    }
+
+    #[test]
+    fn n_cycles_the_scenes_and_their_culling() {
+        let mut state = view(&[]);
+        assert_eq!(state.scene_name, "sphere");
+        let names: Vec<String> = (0..4)
+            .map(|_| {
+                assert_eq!(state.apply(Action::NextScene).unwrap(), Effect::Mesh);
+                state.scene_name.clone()
+            })
+            .collect();
+        assert_eq!(names, ["cube", "triangle", "triangles", "sphere"]);
+        state.apply(Action::NextScene).unwrap();
+        assert_eq!(state.scene.cull, CullMode::Back);
+        state.apply(Action::NextScene).unwrap();
+        assert_eq!(state.scene.cull, CullMode::None);
+        state.apply(action_for_key(&key("c")).unwrap()).unwrap();
+        assert_eq!(state.scene.cull, CullMode::Back);
+    }
+
+    #[test]
+    fn the_title_shows_the_state() {
+        let mut state = view(&[]);
+        state.apply(Action::SetTerms(Terms::SPECULAR)).unwrap();
+        let title = state.title(4.0);
+        assert!(title.contains("sphere") && title.contains("specular") && title.contains("n = 32"));
+        assert!(title.contains("4.00 ms (250 fps)"), "{title}");
+    }
+
+    #[test]
+    fn unknown_keys_do_nothing() {
+        assert_eq!(action_for_key(&key("x")), None);
+        assert_eq!(
+            action_for_key(&Key::Named(NamedKey::Escape)),
+            Some(Action::Quit)
+        );
+    }
+}
