@@ -2,14 +2,166 @@
 //!
 //! | module | owns |
 //! |---|---|
+//! | [`app`] | the winit `Window` and event handling (`ApplicationHandler`) |
+//! | [`presenter`] | context, `VkSurfaceKHR`, swapchain, frames in flight, meshes, shading |
 //! | [`resize`] | nothing: when to rebuild the swapchain (unit-tested with a fake surface) |
 //! | [`controls`] | nothing: keys and mouse → [`controls::Action`] → changes to the scene |
+//! | [`readback`] | a screenshot's readback buffer; the barriers before presentation |
 //! | [`marker`] | nothing: the light marker's mesh |
 //! | [`script`] | nothing: the test mode's per-frame input |
+//!
+//! The Vulkan objects of the window path live in [`crate::vulkan::surface`],
+//! [`crate::vulkan::swapchain`] and [`crate::vulkan::frames`].
+//!
+//! Data flow of a frame: winit event → [`controls::action_for_key`] (or a mouse action) →
+//! [`controls::ViewState::apply`] changes the [`crate::Scene`] → `RedrawRequested` →
+//! [`presenter::Presenter::draw_frame`] → the title shows the frame time.
 
+pub mod app;
 pub mod controls;
 pub mod marker;
+pub mod presenter;
+pub mod readback;
 pub mod resize;
 pub mod script;
 
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use winit::event_loop::EventLoop;
+
+use crate::cli::SceneArgs;
+use crate::error::{Error, Result};
+use crate::output::PngCompression;
+use crate::vulkan::context::{ContextOptions, TeardownReport};
+use crate::vulkan::swapchain::PresentMode;
+use crate::window::resize::ResizeCounters;
+use crate::window::script::Script;
+
 pub use controls::CONTROLS;
+
+/// Everything `vkphong window` was asked to do.
+#[derive(Clone, Debug)]
+pub struct WindowOptions {
+    /// Scene, camera, light and material, as for `vkphong render`.
+    pub scene: SceneArgs,
+    /// Initial inner (drawable) width in pixels.
+    pub width: u32,
+    /// Initial inner height in pixels.
+    pub height: u32,
+    /// FIFO unless asked otherwise (falls back to FIFO when unsupported).
+    pub present_mode: PresentMode,
+    /// Validation and device choice.
+    pub context: ContextOptions,
+    /// Draw the light marker.
+    pub light_marker: bool,
+    /// Test mode: stop after this many presented frames (and the script).
+    pub frames: Option<u64>,
+    /// Test mode: save the last frame here.
+    pub screenshot: Option<PathBuf>,
+    /// Where `P` saves screenshots.
+    pub screenshot_dir: PathBuf,
+    /// Test mode: scripted input, one step per frame.
+    pub script: Script,
+    /// PNG effort for screenshots.
+    pub png_compression: PngCompression,
+    /// Leave out one barrier on purpose (see [`readback::record_present_barriers`]).
+    pub inject_sync_hazard: bool,
+    /// When the program started, for "startup to first frame".
+    pub started: Instant,
+}
+
+/// What a run did, for the summary line and the tests.
+#[derive(Clone, Debug, Default)]
+pub struct RunStats {
+    /// Frames drawn and queued for presentation.
+    pub frames_presented: u64,
+    /// `RedrawRequested` events handled: presented, skipped or found stale.
+    pub redraws: u64,
+    /// From program start to the first `vkQueuePresentKHR` returning.
+    pub startup_to_first_present: Option<Duration>,
+    /// Intervals between consecutive presents, milliseconds.
+    pub frame_intervals_ms: Vec<f64>,
+    /// Swapchain bookkeeping.
+    pub resize: ResizeCounters,
+    /// Screenshots written.
+    pub screenshots: Vec<PathBuf>,
+}
+
+/// Frames left out of the frame-time average: the first ones compile shaders and fill caches.
+pub const WARMUP_FRAMES: usize = 10;
+
+impl RunStats {
+    /// Mean present-to-present interval after the warm-up frames, in milliseconds.
+    pub fn mean_frame_ms(&self) -> Option<f64> {
+        let steady = self
+            .frame_intervals_ms
+            .get(WARMUP_FRAMES..)
+            .filter(|s| !s.is_empty())?;
+        Some(steady.iter().sum::<f64>() / steady.len() as f64)
+    }
+
+    /// One `key=value` line that tests and scripts can read.
+    pub fn summary(&self, teardown: &TeardownReport) -> String {
+        let frame_ms = self.mean_frame_ms().unwrap_or(0.0);
+        let fps = if frame_ms > 0.0 {
+            1000.0 / frame_ms
+        } else {
+            0.0
+        };
+        format!(
+            "frames={} redraws={} skipped={} rebuilds={} resize_events={} stale={} screenshots={} startup_ms={:.1} frame_ms={:.3} fps={:.1} validation_errors={} leaked_allocations={}",
+            self.frames_presented,
+            self.redraws,
+            self.resize.skipped_frames,
+            self.resize.rebuilds,
+            self.resize.resize_events,
+            self.resize.stale_reports,
+            self.screenshots.len(),
+            self.startup_to_first_present.map_or(0.0, |d| d.as_secs_f64() * 1e3),
+            frame_ms,
+            fps,
+            teardown.validation_errors,
+            teardown.leaked_allocations,
+        )
+    }
+}
+
+/// What [`run`] returns once the window closed.
+#[derive(Clone, Debug)]
+pub struct RunReport {
+    /// Frames, timings, rebuilds.
+    pub stats: RunStats,
+    /// Validation errors and leaks found at teardown.
+    pub teardown: TeardownReport,
+}
+
+/// Opens the window and runs until Esc, a close request, the end of the test script, or an
+/// error. Must be called on the main thread, once per process (winit's rule).
+pub fn run(options: WindowOptions) -> Result<RunReport> {
+    if options.width == 0 || options.height == 0 {
+        return Err(Error::InvalidInput(format!(
+            "window size must be at least 1×1, got {}×{}",
+            options.width, options.height
+        )));
+    }
+    check_display_variables()?;
+    let event_loop = EventLoop::new().map_err(|e| Error::NoDisplay(e.to_string()))?;
+    let mut app = app::App::new(options)?;
+    let ran = event_loop.run_app(&mut app);
+    let report = app.finish();
+    ran.map_err(|e| Error::Window(e.to_string()))?;
+    report
+}
+
+/// Fails early, with a clear message, when no display server is named in the environment.
+fn check_display_variables() -> Result<()> {
+    let set = |name| std::env::var_os(name).is_some_and(|v| !v.is_empty());
+    if set("DISPLAY") || set("WAYLAND_DISPLAY") || set("WAYLAND_SOCKET") {
+        Ok(())
+    } else {
+        Err(Error::NoDisplay(
+            "neither DISPLAY nor WAYLAND_DISPLAY is set".to_string(),
+        ))
+    }
+}

@@ -1,0 +1,427 @@
+//! The winit application: window events in, frames out.
+//!
+//! Owns: the winit `Window` and the [`Presenter`] drawing into it. The presenter (and with
+//! it the surface) is shut down in [`ApplicationHandler::exiting`], before the window it
+//! was made from is dropped.
+//!
+//! Errors cannot be returned from winit's callbacks: the first one is kept, the event loop
+//! is told to exit, and [`App::finish`] hands it back to [`crate::window::run`].
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use winit::application::ApplicationHandler;
+use winit::dpi::{PhysicalPosition, PhysicalSize};
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, ControlFlow};
+use winit::window::{Window, WindowId};
+
+use crate::error::{Error, Result};
+use crate::output::PendingPng;
+use crate::vulkan::context::TeardownReport;
+use crate::window::controls::{self, Action, Effect, ViewState};
+use crate::window::presenter::{FrameOutcome, FrameRequest, Presenter};
+use crate::window::script::{Script, Step};
+use crate::window::{RunReport, RunStats, WindowOptions, CONTROLS};
+
+/// Frames the test mode waits, past `--frames` and the script, for the window to reach its
+/// requested size before giving up.
+const SETTLE_FRAMES: u64 = 600;
+/// How often the title is refreshed.
+const TITLE_PERIOD_S: f64 = 0.25;
+/// Wheel pixels per notch, for touchpads that report pixels.
+const PIXELS_PER_NOTCH: f64 = 40.0;
+
+/// The application state winit calls into.
+pub struct App {
+    options: WindowOptions,
+    view: ViewState,
+    script: Script,
+    script_resizes: bool,
+    window: Option<Window>,
+    presenter: Option<Presenter>,
+    error: Option<Error>,
+    teardown: Option<TeardownReport>,
+    stats: RunStats,
+    screenshot_pending: bool,
+    dragging: bool,
+    cursor: Option<PhysicalPosition<f64>>,
+    last_present: Option<Instant>,
+    title: (Instant, u32, f64),
+    next_screenshot_number: u32,
+}
+
+impl App {
+    /// Builds the scene; the window itself is created when winit says the app has resumed.
+    pub fn new(options: WindowOptions) -> Result<Self> {
+        let view = ViewState::new(&options.scene)?;
+        let script = options.script.clone();
+        Ok(Self {
+            script_resizes: script.resize_count() > 0,
+            script,
+            view,
+            options,
+            window: None,
+            presenter: None,
+            error: None,
+            teardown: None,
+            stats: RunStats::default(),
+            screenshot_pending: false,
+            dragging: false,
+            cursor: None,
+            last_present: None,
+            title: (Instant::now(), 0, 0.0),
+            next_screenshot_number: 1,
+        })
+    }
+
+    /// The run's outcome: the first error, or the statistics and the teardown report.
+    pub fn finish(mut self) -> Result<RunReport> {
+        self.shut_down();
+        if let Some(error) = self.error.take() {
+            return Err(error);
+        }
+        Ok(RunReport {
+            stats: std::mem::take(&mut self.stats),
+            teardown: self.teardown.take().unwrap_or_default(),
+        })
+    }
+
+    fn fail(&mut self, event_loop: &ActiveEventLoop, error: Error) {
+        if self.error.is_none() {
+            self.error = Some(error);
+        }
+        event_loop.exit();
+    }
+
+    fn shut_down(&mut self) {
+        if let Some(presenter) = self.presenter.take() {
+            self.stats.resize = presenter.counters();
+            self.teardown = Some(presenter.shutdown());
+        }
+        self.window = None;
+    }
+
+    /// Creates the window at the requested inner size, then the presenter for it.
+    fn open(&mut self, event_loop: &ActiveEventLoop) -> Result<()> {
+        let attributes = Window::default_attributes()
+            .with_title("vkphong")
+            // Physical pixels: the drawable area is exactly --width × --height, whatever the
+            // display's scale factor.
+            .with_inner_size(PhysicalSize::new(self.options.width, self.options.height));
+        let window = event_loop
+            .create_window(attributes)
+            .map_err(|e| Error::Window(format!("creating the window failed: {e}")))?;
+        let (mut presenter, messages) = Presenter::new(
+            &window,
+            &self.options.context,
+            self.options.present_mode,
+            self.options.inject_sync_hazard,
+        )?;
+        for message in messages {
+            eprintln!("vkphong: {message}");
+        }
+        if let (Some(info), Some(mode)) = (presenter.device_info(), presenter.present_mode()) {
+            eprintln!(
+                "vkphong: device {} ({}), present mode {mode:?}",
+                info.name,
+                info.type_name()
+            );
+        }
+        presenter.set_mesh(&self.view.scene.mesh)?;
+        eprintln!("{CONTROLS}");
+        window.request_redraw();
+        self.window = Some(window);
+        self.presenter = Some(presenter);
+        Ok(())
+    }
+
+    /// The one place actions take effect, for real and scripted input alike.
+    fn act(&mut self, event_loop: &ActiveEventLoop, action: Action) {
+        match action {
+            Action::Quit => event_loop.exit(),
+            Action::Screenshot => {
+                if self
+                    .presenter
+                    .as_ref()
+                    .is_some_and(Presenter::can_screenshot)
+                {
+                    self.screenshot_pending = true;
+                } else {
+                    eprintln!("vkphong: this surface does not allow reading back its images (no TRANSFER_SRC usage); no screenshot");
+                }
+            }
+            action => match self.view.apply(action) {
+                Ok(Effect::Mesh) => {
+                    let uploaded = match self.presenter.as_mut() {
+                        Some(presenter) => presenter.set_mesh(&self.view.scene.mesh),
+                        None => Ok(()),
+                    };
+                    if let Err(error) = uploaded {
+                        self.fail(event_loop, error);
+                    }
+                }
+                Ok(Effect::Scene | Effect::None) => {}
+                Err(error) => self.fail(event_loop, error),
+            },
+        }
+    }
+
+    fn resized(&mut self, size: PhysicalSize<u32>) {
+        if let Some(presenter) = self.presenter.as_mut() {
+            presenter.resized(size.width, size.height);
+        }
+    }
+
+    /// Test mode: this frame's scripted input, through the same paths as real input.
+    fn take_script_step(&mut self, event_loop: &ActiveEventLoop) {
+        let Some(step) = self.script.next_step() else {
+            return;
+        };
+        match step {
+            Step::Key(key) => {
+                if let Some(action) = controls::action_for_key(&key) {
+                    self.act(event_loop, action);
+                }
+            }
+            Step::Drag(dx, dy) => self.act(event_loop, Action::Orbit { dx, dy }),
+            Step::Wheel(notches) => self.act(event_loop, Action::Zoom(notches)),
+            Step::Resize(sizes) => {
+                for (width, height) in sizes {
+                    let applied = self
+                        .window
+                        .as_ref()
+                        .and_then(|w| w.request_inner_size(PhysicalSize::new(width, height)));
+                    // X11 answers later with a Resized event; some platforms apply at once.
+                    if let Some(size) = applied {
+                        self.resized(size);
+                    }
+                }
+            }
+            Step::Minimise => self.resized(PhysicalSize::new(0, 0)),
+            Step::Restore => {
+                if let Some(size) = self.window.as_ref().map(Window::inner_size) {
+                    self.resized(size);
+                }
+            }
+        }
+    }
+
+    /// Test mode: whether this frame is the last one (and gets the `--screenshot`).
+    fn is_final_frame(&self) -> bool {
+        let Some(frames) = self.options.frames else {
+            return false;
+        };
+        if !self.script.is_empty() || self.stats.frames_presented + 1 < frames {
+            return false;
+        }
+        let wanted = (self.options.width, self.options.height);
+        let window = self.presenter.as_ref().map(|p| p.sizes().1);
+        !self.script_resizes || window.is_some_and(|w| (w.width, w.height) == wanted)
+    }
+
+    fn redraw(&mut self, event_loop: &ActiveEventLoop) {
+        self.take_script_step(event_loop);
+        let last = self.is_final_frame();
+        if last
+            && self.options.screenshot.is_some()
+            && !self
+                .presenter
+                .as_ref()
+                .is_some_and(Presenter::can_screenshot)
+        {
+            let error = Error::Window(
+                "--screenshot: this surface does not allow reading back its images (no TRANSFER_SRC usage)".to_string(),
+            );
+            return self.fail(event_loop, error);
+        }
+        let request = FrameRequest {
+            scene: &self.view.scene,
+            light_marker: self.options.light_marker,
+            screenshot: self.screenshot_pending || (last && self.options.screenshot.is_some()),
+        };
+        let Some(presenter) = self.presenter.as_mut() else {
+            return;
+        };
+        self.stats.redraws += 1;
+        match presenter.draw_frame(&request) {
+            Ok(FrameOutcome::Presented { screenshot }) => {
+                self.presented();
+                if let Err(error) = self.after_present(event_loop, last, screenshot) {
+                    self.fail(event_loop, error);
+                }
+            }
+            Ok(FrameOutcome::Skipped | FrameOutcome::Stale) => self.check_settling(event_loop),
+            Err(error) => self.fail(event_loop, error),
+        }
+    }
+
+    /// Frame statistics and the title.
+    fn presented(&mut self) {
+        let now = Instant::now();
+        self.stats.frames_presented += 1;
+        if self.stats.startup_to_first_present.is_none() {
+            self.stats.startup_to_first_present = Some(now - self.options.started);
+        }
+        if let Some(last) = self.last_present {
+            let ms = (now - last).as_secs_f64() * 1e3;
+            self.stats.frame_intervals_ms.push(ms);
+            self.title.1 += 1;
+            self.title.2 += ms;
+        }
+        self.last_present = Some(now);
+        if (now - self.title.0).as_secs_f64() >= TITLE_PERIOD_S && self.title.1 > 0 {
+            let mean = self.title.2 / f64::from(self.title.1);
+            if let Some(window) = &self.window {
+                window.set_title(&self.view.title(mean));
+            }
+            self.title = (now, 0, 0.0);
+        }
+    }
+
+    fn after_present(
+        &mut self,
+        event_loop: &ActiveEventLoop,
+        last: bool,
+        screenshot: Option<image::RgbaImage>,
+    ) -> Result<()> {
+        let wanted = (self.options.width, self.options.height);
+        if let Some(image) = &screenshot {
+            if std::mem::take(&mut self.screenshot_pending) {
+                let path = self.next_screenshot_path();
+                self.save(&path, image)?;
+            }
+            if last && image.dimensions() == wanted {
+                if let Some(path) = self.options.screenshot.clone() {
+                    self.save(&path, image)?;
+                }
+            }
+        }
+        let complete = screenshot.is_some_and(|image| image.dimensions() == wanted)
+            || self.options.screenshot.is_none();
+        if last && complete {
+            event_loop.exit();
+        } else {
+            self.check_settling(event_loop);
+        }
+        Ok(())
+    }
+
+    /// Test mode: give up if the window never reaches its requested size.
+    fn check_settling(&mut self, event_loop: &ActiveEventLoop) {
+        let Some(frames) = self.options.frames else {
+            return;
+        };
+        let limit = frames + self.script_length_bound() + SETTLE_FRAMES;
+        if self.stats.frames_presented + self.stats.resize.skipped_frames > limit {
+            let (live, window) = self
+                .presenter
+                .as_ref()
+                .map(Presenter::sizes)
+                .unwrap_or_default();
+            let error = Error::Window(format!(
+                "test mode: the window did not settle at {}×{} (window {}×{}, swapchain {:?})",
+                self.options.width, self.options.height, window.width, window.height, live
+            ));
+            self.fail(event_loop, error);
+        }
+        if let Some(presenter) = &self.presenter {
+            self.stats.resize = presenter.counters();
+        }
+    }
+
+    fn script_length_bound(&self) -> u64 {
+        self.options.script.resize_count() as u64 + 100
+    }
+
+    fn next_screenshot_path(&mut self) -> PathBuf {
+        loop {
+            let name = format!("vkphong-{:03}.png", self.next_screenshot_number);
+            self.next_screenshot_number += 1;
+            let path = self.options.screenshot_dir.join(name);
+            if !path.exists() {
+                return path;
+            }
+        }
+    }
+
+    fn save(&mut self, path: &std::path::Path, image: &image::RgbaImage) -> Result<()> {
+        PendingPng::create(path)?.finish(image, self.options.png_compression)?;
+        eprintln!(
+            "vkphong: saved {} ({}×{})",
+            path.display(),
+            image.width(),
+            image.height()
+        );
+        self.stats.screenshots.push(path.to_path_buf());
+        Ok(())
+    }
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.window.is_none() {
+            if let Err(error) = self.open(event_loop) {
+                self.fail(event_loop, error);
+            }
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Resized(size) => self.resized(size),
+            WindowEvent::KeyboardInput {
+                event,
+                is_synthetic: false,
+                ..
+            } if event.state == ElementState::Pressed => {
+                if let Some(action) = controls::action_for_key(&event.logical_key) {
+                    self.act(event_loop, action);
+                }
+            }
+            WindowEvent::MouseInput {
+                state,
+                button: MouseButton::Left,
+                ..
+            } => {
+                self.dragging = state == ElementState::Pressed;
+            }
+            WindowEvent::CursorMoved { position, .. } => {
+                if let (true, Some(last)) = (self.dragging, self.cursor) {
+                    let (dx, dy) = ((position.x - last.x) as f32, (position.y - last.y) as f32);
+                    self.act(event_loop, Action::Orbit { dx, dy });
+                }
+                self.cursor = Some(position);
+            }
+            WindowEvent::MouseWheel { delta, .. } => {
+                let notches = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => y,
+                    MouseScrollDelta::PixelDelta(position) => {
+                        (position.y / PIXELS_PER_NOTCH) as f32
+                    }
+                };
+                self.act(event_loop, Action::Zoom(notches));
+            }
+            WindowEvent::RedrawRequested => self.redraw(event_loop),
+            _ => {}
+        }
+    }
+
+    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        let minimised = self.presenter.as_ref().is_some_and(|p| {
+            let (_, window) = p.sizes();
+            window.width == 0 || window.height == 0
+        });
+        // A minimised window sleeps until an event wakes it; the test script keeps going.
+        if minimised && self.script.is_empty() {
+            event_loop.set_control_flow(ControlFlow::Wait);
+        } else if let Some(window) = &self.window {
+            window.request_redraw();
+        }
+    }
+
+    fn exiting(&mut self, _event_loop: &ActiveEventLoop) {
+        self.shut_down();
+    }
+}

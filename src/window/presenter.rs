@@ -1,0 +1,573 @@
+//! The Vulkan side of the window: everything between a [`Scene`] and a presented image.
+//!
+//! Owns, in creation order: a [`Context`] (instance with the surface extensions, device with
+//! `VK_KHR_swapchain`, allocator), the [`Surface`], the [`Shading`] objects (uniforms and
+//! descriptor sets for every frame in flight, for the scene and for the light marker), a
+//! [`OneTimeCommands`] for uploads, the light marker's and the scene's [`GpuMesh`]es, the
+//! [`MAX_FRAMES_IN_FLIGHT`] [`FrameInFlight`]s, and the current [`Swapchain`] (with its depth
+//! image). [`Presenter::shutdown`] (or `Drop`) waits for the device and destroys them in
+//! reverse order; the swapchain goes before the surface, the surface before the instance.
+//!
+//! One frame, in [`Presenter::draw_frame`]: plan (draw / rebuild / skip, see
+//! [`SwapchainState`]) → wait for this frame slot's fence → acquire an image → record the
+//! same draw as the offscreen renderer ([`commands::record_draws`]) plus the barrier to
+//! `PRESENT_SRC_KHR` (or a copy into a readback buffer first, for a screenshot) → submit →
+//! present.
+
+use ash::{khr, vk};
+use glam::{Mat3, Mat4, Vec3};
+use image::RgbaImage;
+use raw_window_handle::{HasDisplayHandle, HasWindowHandle};
+use winit::window::Window;
+
+use crate::error::{Error, Result, VkContext};
+use crate::mesh::Mesh;
+use crate::scene::{CullMode, Scene};
+use crate::shaders::Shading as FragmentShading;
+use crate::uniforms::{NormalTransform, PerDraw, PhongUniforms};
+use crate::vulkan::commands::{self, DrawCall, OneTimeCommands};
+use crate::vulkan::context::{Context, ContextOptions, TeardownReport};
+use crate::vulkan::device::DeviceInfo;
+use crate::vulkan::frames::{FrameInFlight, MAX_FRAMES_IN_FLIGHT};
+use crate::vulkan::mesh::GpuMesh;
+use crate::vulkan::pipeline::PipelineKey;
+use crate::vulkan::shading::Shading;
+use crate::vulkan::surface::Surface;
+use crate::vulkan::swapchain::{Acquired, PresentMode, Presented, Swapchain, SwapchainConfig};
+use crate::window::marker;
+use crate::window::readback::{self, Readback};
+use crate::window::resize::{CapabilitySource, Plan, ResizeCounters, SwapchainState};
+
+/// What one frame should show.
+pub struct FrameRequest<'a> {
+    /// The scene.
+    pub scene: &'a Scene,
+    /// Draw the light's position as a small marker.
+    pub light_marker: bool,
+    /// Read the presented image back.
+    pub screenshot: bool,
+}
+
+/// What became of a frame.
+pub enum FrameOutcome {
+    /// Drawn and queued for display, with the image read back if one was asked for.
+    Presented {
+        /// The frame as the window shows it (RGBA), if requested.
+        screenshot: Option<RgbaImage>,
+    },
+    /// Nothing drawn: the window has no area.
+    Skipped,
+    /// Nothing drawn: the swapchain went out of date at acquire; the next frame rebuilds.
+    Stale,
+}
+
+/// Draws scenes into a window's swapchain.
+pub struct Presenter {
+    parts: Option<Parts>,
+}
+
+struct Parts {
+    state: SwapchainState,
+    config: SwapchainConfig,
+    swapchain: Option<Swapchain>,
+    frames: Vec<FrameInFlight>,
+    frame_index: usize,
+    scene_mesh: Option<GpuMesh>,
+    marker_mesh: GpuMesh,
+    upload: OneTimeCommands,
+    shading: Shading,
+    loader: khr::swapchain::Device,
+    inject_sync_hazard: bool,
+    surface: Surface,
+    // Declared last: destroyed after everything made from it.
+    context: Context,
+}
+
+/// The real surface as the state machine's capability source.
+struct SurfaceQuery<'a> {
+    surface: &'a Surface,
+    physical_device: vk::PhysicalDevice,
+}
+
+impl CapabilitySource for SurfaceQuery<'_> {
+    fn capabilities(&self) -> Result<vk::SurfaceCapabilitiesKHR> {
+        self.surface.capabilities(self.physical_device)
+    }
+}
+
+impl Presenter {
+    /// Creates instance, device, surface and per-frame objects for `window`. The swapchain
+    /// is created by the first frame. Returns messages worth showing (e.g. a present-mode
+    /// fallback). `inject_sync_hazard` leaves out one barrier on purpose (see
+    /// [`readback::record_present_barriers`]), to prove that synchronization validation is on.
+    pub fn new(
+        window: &Window,
+        options: &ContextOptions,
+        present_mode: PresentMode,
+        inject_sync_hazard: bool,
+    ) -> Result<(Self, Vec<String>)> {
+        let handle_error = |e: raw_window_handle::HandleError| Error::Window(e.to_string());
+        let display = window.display_handle().map_err(handle_error)?.as_raw();
+        let window_handle = window.window_handle().map_err(handle_error)?.as_raw();
+        let mut context = Context::new(options, Surface::required_extensions(display)?)?;
+        // SAFETY: the handles come from a live winit window, which the caller keeps alive
+        // until this presenter is shut down; the instance has the surface extensions.
+        let surface = unsafe {
+            Surface::new(
+                &context.instance.entry,
+                &context.instance.instance,
+                display,
+                window_handle,
+            )
+        };
+        let surface = match surface {
+            Ok(surface) => surface,
+            Err(error) => {
+                context.destroy();
+                return Err(error);
+            }
+        };
+        match Resources::new(&mut context, &surface) {
+            Ok(resources) => {
+                let size = window.inner_size();
+                let parts =
+                    resources.into_parts(context, surface, present_mode, inject_sync_hazard, size);
+                match parts {
+                    Ok((parts, messages)) => Ok((Self { parts: Some(parts) }, messages)),
+                    Err((parts, error)) => {
+                        (*parts).destroy();
+                        Err(error)
+                    }
+                }
+            }
+            Err(error) => {
+                surface.destroy();
+                context.destroy();
+                Err(error)
+            }
+        }
+    }
+
+    fn parts(&mut self) -> Result<&mut Parts> {
+        self.parts
+            .as_mut()
+            .ok_or_else(|| Error::InvalidInput("the presenter was shut down".to_string()))
+    }
+
+    /// The device in use.
+    pub fn device_info(&self) -> Option<&DeviceInfo> {
+        self.parts.as_ref().map(|p| p.context.device_info())
+    }
+
+    /// The present mode in use.
+    pub fn present_mode(&self) -> Option<vk::PresentModeKHR> {
+        self.parts.as_ref().map(|p| p.config.present_mode)
+    }
+
+    /// Whether screenshots can be read back from the swapchain images.
+    pub fn can_screenshot(&self) -> bool {
+        match self.parts.as_ref().map(|p| p.swapchain.as_ref()) {
+            Some(Some(s)) => s.can_read_back && readback::supported_format(s.format),
+            // Not known before the first swapchain exists: assume yes.
+            Some(None) => true,
+            None => false,
+        }
+    }
+
+    /// The window was resized (or minimised: 0×0). Takes effect at the next frame.
+    pub fn resized(&mut self, width: u32, height: u32) {
+        if let Some(parts) = self.parts.as_mut() {
+            parts.state.resized(vk::Extent2D { width, height });
+        }
+    }
+
+    /// Swapchain bookkeeping, for the summary and the tests.
+    pub fn counters(&self) -> ResizeCounters {
+        self.parts
+            .as_ref()
+            .map(|p| p.state.counters)
+            .unwrap_or_default()
+    }
+
+    /// The live swapchain's size and the latest window size.
+    pub fn sizes(&self) -> (Option<vk::Extent2D>, vk::Extent2D) {
+        self.parts
+            .as_ref()
+            .map_or((None, vk::Extent2D::default()), |p| {
+                (p.state.live_extent(), p.state.window_size())
+            })
+    }
+
+    /// Uploads the mesh to draw from now on (after the frames in flight are done with the old).
+    pub fn set_mesh(&mut self, mesh: &Mesh) -> Result<()> {
+        let parts = self.parts()?;
+        let device = parts.context.device.device.clone();
+        // SAFETY: waiting is always allowed; afterwards no submission uses the old mesh.
+        unsafe { device.device_wait_idle() }.vk("vkDeviceWaitIdle")?;
+        if let Some(old) = parts.scene_mesh.take() {
+            old.destroy(&device, &mut parts.context.allocator);
+        }
+        let queue = parts.context.device.queue;
+        let gpu = GpuMesh::upload(
+            &device,
+            &mut parts.context.allocator,
+            &parts.upload,
+            queue,
+            mesh,
+        )?;
+        parts.scene_mesh = Some(gpu);
+        Ok(())
+    }
+
+    /// Draws and presents one frame (or skips it, or finds the swapchain stale).
+    pub fn draw_frame(&mut self, request: &FrameRequest) -> Result<FrameOutcome> {
+        let parts = self.parts()?;
+        let query = SurfaceQuery {
+            surface: &parts.surface,
+            physical_device: parts.context.device.info.physical_device,
+        };
+        match parts.state.plan(&query)? {
+            Plan::Skip => return Ok(FrameOutcome::Skipped),
+            Plan::Rebuild {
+                extent,
+                capabilities,
+            } => parts.rebuild(extent, &capabilities)?,
+            Plan::Draw => {}
+        }
+        parts.draw(request)
+    }
+
+    /// Destroys everything and reports validation errors and leaked allocations.
+    pub fn shutdown(mut self) -> TeardownReport {
+        self.parts.take().map(Parts::destroy).unwrap_or_default()
+    }
+}
+
+impl Drop for Presenter {
+    fn drop(&mut self) {
+        if let Some(parts) = self.parts.take() {
+            parts.destroy();
+        }
+    }
+}
+
+/// The device objects that do not depend on the surface's size.
+struct Resources {
+    shading: Shading,
+    upload: OneTimeCommands,
+    marker_mesh: GpuMesh,
+    frames: Vec<FrameInFlight>,
+}
+
+impl Resources {
+    fn new(context: &mut Context, surface: &Surface) -> Result<Self> {
+        let family = context.device.queue_family;
+        if !surface.supports_present(context.device.info.physical_device, family)? {
+            return Err(Error::Unsupported {
+                device: context.device.info.name.clone(),
+                reason: "its graphics queue cannot present to this window".to_string(),
+            });
+        }
+        let device = context.device.device.clone();
+        let allocator = &mut context.allocator;
+        // Two descriptor sets per frame in flight: the scene's and the light marker's.
+        let shading = Shading::new(&device, allocator, 2 * MAX_FRAMES_IN_FLIGHT)?;
+        let upload = match OneTimeCommands::new(&device, family) {
+            Ok(upload) => upload,
+            Err(error) => {
+                shading.destroy(&device, allocator);
+                return Err(error);
+            }
+        };
+        let queue = context.device.queue;
+        let marker_mesh = match GpuMesh::upload(&device, allocator, &upload, queue, &marker::mesh())
+        {
+            Ok(mesh) => mesh,
+            Err(error) => {
+                upload.destroy(&device);
+                shading.destroy(&device, allocator);
+                return Err(error);
+            }
+        };
+        let mut resources = Self {
+            shading,
+            upload,
+            marker_mesh,
+            frames: Vec::new(),
+        };
+        for _ in 0..MAX_FRAMES_IN_FLIGHT {
+            match FrameInFlight::new(&device, family) {
+                Ok(frame) => resources.frames.push(frame),
+                Err(error) => {
+                    resources.destroy(context);
+                    return Err(error);
+                }
+            }
+        }
+        Ok(resources)
+    }
+
+    fn destroy(self, context: &mut Context) {
+        let device = &context.device.device;
+        for frame in self.frames {
+            frame.destroy(device);
+        }
+        self.marker_mesh.destroy(device, &mut context.allocator);
+        self.upload.destroy(device);
+        self.shading.destroy(device, &mut context.allocator);
+    }
+
+    /// Chooses the swapchain configuration and assembles the presenter's parts. On error the
+    /// parts come back so the caller can destroy them.
+    fn into_parts(
+        self,
+        context: Context,
+        surface: Surface,
+        present_mode: PresentMode,
+        inject_sync_hazard: bool,
+        size: winit::dpi::PhysicalSize<u32>,
+    ) -> std::result::Result<(Parts, Vec<String>), (Box<Parts>, Error)> {
+        let loader =
+            khr::swapchain::Device::new(&context.instance.instance, &context.device.device);
+        let mut parts = Parts {
+            state: SwapchainState::new(vk::Extent2D {
+                width: size.width,
+                height: size.height,
+            }),
+            config: SwapchainConfig {
+                format: vk::SurfaceFormatKHR::default(),
+                present_mode: vk::PresentModeKHR::FIFO,
+            },
+            swapchain: None,
+            frames: self.frames,
+            frame_index: 0,
+            scene_mesh: None,
+            marker_mesh: self.marker_mesh,
+            upload: self.upload,
+            shading: self.shading,
+            loader,
+            inject_sync_hazard,
+            surface,
+            context,
+        };
+        match parts
+            .surface
+            .support(parts.context.device.info.physical_device)
+        {
+            Ok(support) => {
+                let (config, messages) = SwapchainConfig::choose(&support, present_mode);
+                parts.config = config;
+                Ok((parts, messages))
+            }
+            Err(error) => Err((Box::new(parts), error)),
+        }
+    }
+}
+
+impl Parts {
+    /// Replaces the swapchain with one of `extent`. Waits for the device first: frames in
+    /// flight may still use the old swapchain's images and depth image.
+    fn rebuild(
+        &mut self,
+        extent: vk::Extent2D,
+        capabilities: &vk::SurfaceCapabilitiesKHR,
+    ) -> Result<()> {
+        let device = &self.context.device.device;
+        // SAFETY: waiting is always allowed.
+        unsafe { device.device_wait_idle() }.vk("vkDeviceWaitIdle")?;
+        let old = self.swapchain.take();
+        let created = Swapchain::new(
+            device,
+            &self.loader,
+            &mut self.context.allocator,
+            self.surface.surface,
+            &self.config,
+            capabilities,
+            extent,
+            old.as_ref()
+                .map_or(vk::SwapchainKHR::null(), |s| s.swapchain),
+        );
+        // Passed as oldSwapchain, the old one is retired even if creation failed.
+        if let Some(old) = old {
+            old.destroy(device, &self.loader, &mut self.context.allocator);
+        }
+        let swapchain = created?;
+        self.state.rebuilt(swapchain.extent);
+        self.swapchain = Some(swapchain);
+        Ok(())
+    }
+
+    fn draw(&mut self, request: &FrameRequest) -> Result<FrameOutcome> {
+        let device = self.context.device.device.clone();
+        let (Some(swapchain), Some(scene_mesh)) = (&self.swapchain, &self.scene_mesh) else {
+            return Err(Error::InvalidInput(
+                "no swapchain or no mesh to draw".to_string(),
+            ));
+        };
+        let frame = &self.frames[self.frame_index];
+        frame.wait(&device)?;
+        let index = match swapchain.acquire(&self.loader, frame.image_available)? {
+            Acquired::OutOfDate => {
+                self.state.stale();
+                return Ok(FrameOutcome::Stale);
+            }
+            Acquired::Image { index, suboptimal } => {
+                if suboptimal {
+                    self.state.stale();
+                }
+                index
+            }
+        };
+        let scene = request.scene;
+        let format = swapchain.format;
+        let key = |shading, cull| PipelineKey {
+            shading,
+            cull,
+            color_format: format,
+        };
+        let scene_pipeline = self
+            .shading
+            .pipeline(&device, key(FragmentShading::Phong, scene.cull))?;
+        let marker_pipeline = self
+            .shading
+            .pipeline(&device, key(FragmentShading::Flat, CullMode::None))?;
+        self.shading.write_uniforms(self.frame_index, scene)?;
+        let marker_set = MAX_FRAMES_IN_FLIGHT + self.frame_index;
+        write_marker_uniforms(&mut self.shading, marker_set, scene)?;
+
+        let extent = swapchain.extent;
+        let aspect = extent.width as f32 / extent.height as f32;
+        let scene_constants = PerDraw::new(scene, aspect);
+        let marker_constants = marker_per_draw(scene, aspect);
+        let b = scene.background;
+        let layout = self.shading.layout.pipeline_layout;
+        let scene_draw = DrawCall {
+            pipeline: scene_pipeline,
+            pipeline_layout: layout,
+            descriptor_set: self.shading.frames[self.frame_index].descriptor_set,
+            push_constants: bytemuck::bytes_of(&scene_constants),
+            mesh: scene_mesh,
+            clear_color: [b.x, b.y, b.z, 1.0],
+        };
+        let marker_draw = DrawCall {
+            pipeline: marker_pipeline,
+            descriptor_set: self.shading.frames[marker_set].descriptor_set,
+            push_constants: bytemuck::bytes_of(&marker_constants),
+            mesh: &self.marker_mesh,
+            ..scene_draw
+        };
+        let draws = if request.light_marker {
+            vec![scene_draw, marker_draw]
+        } else {
+            vec![scene_draw]
+        };
+
+        let readback = if request.screenshot
+            && swapchain.can_read_back
+            && readback::supported_format(format)
+        {
+            Some(Readback::new(
+                &device,
+                &mut self.context.allocator,
+                extent,
+                format,
+            )?)
+        } else {
+            None
+        };
+        let submitted = (|| {
+            let cmd = frame.begin(&device)?;
+            commands::record_draws(&device, cmd, &swapchain.draw_target(index), &draws);
+            let target = swapchain.images[index as usize];
+            readback::record_present_barriers(
+                &device,
+                cmd,
+                target,
+                extent,
+                readback.as_ref(),
+                self.inject_sync_hazard,
+            );
+            frame.submit(
+                &device,
+                self.context.device.queue,
+                swapchain.render_finished[index as usize],
+            )
+        })();
+        let outcome = submitted
+            .and_then(|()| swapchain.present(&self.loader, self.context.device.queue, index))
+            .and_then(|presented| {
+                if presented == Presented::Stale {
+                    self.state.stale();
+                }
+                match &readback {
+                    // The copy is done once the frame's fence is signalled.
+                    Some(readback) => frame
+                        .wait(&device)
+                        .and_then(|()| readback.image())
+                        .map(Some),
+                    None => Ok(None),
+                }
+            });
+        if let Some(readback) = readback {
+            if outcome.is_err() {
+                // A failed submit may leave the buffer in use: wait before freeing it.
+                // SAFETY: waiting is always allowed.
+                let _ = unsafe { device.device_wait_idle() };
+            }
+            readback.destroy(&device, &mut self.context.allocator);
+        }
+        self.frame_index = (self.frame_index + 1) % MAX_FRAMES_IN_FLIGHT;
+        Ok(FrameOutcome::Presented {
+            screenshot: outcome?,
+        })
+    }
+
+    fn destroy(self) -> TeardownReport {
+        let mut context = self.context;
+        let device = context.device.device.clone();
+        // SAFETY: waiting is always allowed; afterwards nothing is pending.
+        let _ = unsafe { device.device_wait_idle() };
+        if let Some(swapchain) = self.swapchain {
+            swapchain.destroy(&device, &self.loader, &mut context.allocator);
+        }
+        if let Some(mesh) = self.scene_mesh {
+            mesh.destroy(&device, &mut context.allocator);
+        }
+        let resources = Resources {
+            shading: self.shading,
+            upload: self.upload,
+            marker_mesh: self.marker_mesh,
+            frames: self.frames,
+        };
+        resources.destroy(&mut context);
+        self.surface.destroy();
+        context.destroy()
+    }
+}
+
+/// The marker's uniforms: the flat shader paints it in the light's colour.
+fn write_marker_uniforms(shading: &mut Shading, set: usize, scene: &Scene) -> Result<()> {
+    let mut uniforms = PhongUniforms::new(scene);
+    // Bright enough to see even for a dim light.
+    uniforms.diffuse_color = scene
+        .light
+        .color
+        .max(Vec3::splat(0.2))
+        .min(Vec3::ONE)
+        .to_array();
+    let frame = &mut shading.frames[set];
+    frame.phong.write(bytemuck::bytes_of(&uniforms))?;
+    frame
+        .normal_transform
+        .write(bytemuck::bytes_of(&NormalTransform::from_matrix(
+            Mat3::IDENTITY,
+        )))
+}
+
+/// The marker's matrices: the marker mesh scaled to [`marker::SIZE`] at the light.
+fn marker_per_draw(scene: &Scene, aspect: f32) -> PerDraw {
+    let model =
+        Mat4::from_translation(scene.light.position) * Mat4::from_scale(Vec3::splat(marker::SIZE));
+    let camera = &scene.camera;
+    PerDraw::from_matrices(camera.projection(aspect) * camera.view() * model, model)
+}

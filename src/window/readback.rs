@@ -1,0 +1,158 @@
+//! The end of a window frame: the barrier to presentation, and the screenshot copy.
+//!
+//! Owns: a [`Readback`] — one host-visible [`Buffer`] the size of a swapchain image, created
+//! for a screenshot frame and destroyed by [`Readback::destroy`] once that frame's fence has
+//! been waited for.
+//!
+//! A screenshot is read from the swapchain image itself, after the draw and before
+//! presentation, so it holds exactly what the window shows. That needs the swapchain to be
+//! created with `TRANSFER_SRC` usage, which surfaces may not allow (see
+//! `swapchain::choose_usage`).
+
+use ash::vk;
+use gpu_allocator::vulkan::Allocator;
+use gpu_allocator::MemoryLocation;
+use image::RgbaImage;
+
+use crate::error::{Error, Result};
+use crate::vulkan::commands::{self, image_barrier};
+use crate::vulkan::memory::Buffer;
+
+/// Whether screenshots of images of `format` can be turned into an RGBA PNG: 8 bits per
+/// channel, in RGBA or BGRA order.
+pub fn supported_format(format: vk::Format) -> bool {
+    matches!(
+        format,
+        vk::Format::B8G8R8A8_UNORM
+            | vk::Format::B8G8R8A8_SRGB
+            | vk::Format::R8G8B8A8_UNORM
+            | vk::Format::R8G8B8A8_SRGB
+    )
+}
+
+/// A buffer to copy one swapchain image into.
+pub struct Readback {
+    buffer: Buffer,
+    extent: vk::Extent2D,
+    format: vk::Format,
+}
+
+impl Readback {
+    /// A `GpuToCpu` buffer of `width · height · 4` bytes.
+    pub fn new(
+        device: &ash::Device,
+        allocator: &mut Allocator,
+        extent: vk::Extent2D,
+        format: vk::Format,
+    ) -> Result<Self> {
+        let size = u64::from(extent.width) * u64::from(extent.height) * 4;
+        let buffer = Buffer::new(
+            device,
+            allocator,
+            "screenshot readback",
+            size,
+            vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuToCpu,
+        )?;
+        Ok(Self {
+            buffer,
+            extent,
+            format,
+        })
+    }
+
+    /// The copied pixels as RGBA (swapping red and blue for a BGRA swapchain). Call after the
+    /// frame's fence signalled.
+    pub fn image(&self) -> Result<RgbaImage> {
+        let len = self.extent.width as usize * self.extent.height as usize * 4;
+        let mut bytes = self.buffer.mapped()?[..len].to_vec();
+        if matches!(
+            self.format,
+            vk::Format::B8G8R8A8_UNORM | vk::Format::B8G8R8A8_SRGB
+        ) {
+            for pixel in bytes.chunks_exact_mut(4) {
+                pixel.swap(0, 2);
+            }
+        }
+        RgbaImage::from_raw(self.extent.width, self.extent.height, bytes)
+            .ok_or_else(|| Error::InvalidInput("screenshot buffer too small".to_string()))
+    }
+
+    /// Frees the buffer. The frame that copied into it must have finished.
+    pub fn destroy(self, device: &ash::Device, allocator: &mut Allocator) {
+        self.buffer.destroy(device, allocator);
+    }
+}
+
+/// After `commands::record_draws`: moves the swapchain image from `COLOR_ATTACHMENT_OPTIMAL`
+/// to `PRESENT_SRC_KHR`, copying it into `readback` on the way when a screenshot is wanted.
+///
+/// `inject_sync_hazard` records the screenshot's last barrier without its source stage: the
+/// layout transition (a write) is then not ordered after the copy that reads the image, a
+/// write-after-read hazard. Only synchronization validation notices, so a test uses this to
+/// prove that it is really on. (The layer of Vulkan SDK 1.3.239 does not yet track dynamic
+/// rendering's attachment writes, so a hazard around the draw itself would go unreported.)
+pub fn record_present_barriers(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    image: vk::Image,
+    extent: vk::Extent2D,
+    readback: Option<&Readback>,
+    inject_sync_hazard: bool,
+) {
+    let color = vk::ImageAspectFlags::COLOR;
+    let color_written = (
+        vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+        vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+    );
+    // Presentation is not a pipeline stage: the semaphore that vkQueuePresentKHR waits on
+    // makes the writes visible to it, so the barrier's second scope is empty.
+    let presented = (vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE);
+    let Some(readback) = readback else {
+        let to_present = image_barrier(
+            image,
+            color,
+            color_written,
+            presented,
+            (
+                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+                vk::ImageLayout::PRESENT_SRC_KHR,
+            ),
+        );
+        commands::pipeline_barrier(device, cmd, &[to_present]);
+        return;
+    };
+    let to_copy = image_barrier(
+        image,
+        color,
+        color_written,
+        (
+            vk::PipelineStageFlags2::COPY,
+            vk::AccessFlags2::TRANSFER_READ,
+        ),
+        (
+            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+        ),
+    );
+    commands::pipeline_barrier(device, cmd, &[to_copy]);
+    commands::record_readback(device, cmd, image, extent, readback.buffer.buffer);
+    // The copy only reads the image: the layout transition after it needs an execution
+    // dependency (write-after-read), no memory dependency.
+    let copy_done = if inject_sync_hazard {
+        vk::PipelineStageFlags2::NONE
+    } else {
+        vk::PipelineStageFlags2::COPY
+    };
+    let to_present = image_barrier(
+        image,
+        color,
+        (copy_done, vk::AccessFlags2::NONE),
+        presented,
+        (
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            vk::ImageLayout::PRESENT_SRC_KHR,
+        ),
+    );
+    commands::pipeline_barrier(device, cmd, &[to_present]);
+}
