@@ -103,18 +103,25 @@ pub fn choose_present_mode(
 
 /// The swapchain's size. Most platforms dictate it (`currentExtent`); where the surface takes
 /// its size from the swapchain (`currentExtent` = 0xFFFFFFFF, e.g. Wayland), the window's
-/// size clamped to what the surface allows.
+/// size. Either way clamped to what the surface allows (a window wider than
+/// `maxImageExtent` gets a smaller swapchain, scaled by the presentation engine).
 pub fn choose_extent(
     capabilities: &vk::SurfaceCapabilitiesKHR,
     window: vk::Extent2D,
 ) -> vk::Extent2D {
-    if capabilities.current_extent.width != u32::MAX {
-        return capabilities.current_extent;
+    let wanted = if capabilities.current_extent.width != u32::MAX {
+        capabilities.current_extent
+    } else {
+        window
+    };
+    // No area (minimised) stays no area: there is nothing to create a swapchain for.
+    if wanted.width == 0 || wanted.height == 0 {
+        return vk::Extent2D::default();
     }
     let (min, max) = (capabilities.min_image_extent, capabilities.max_image_extent);
     vk::Extent2D {
-        width: window.width.clamp(min.width, max.width),
-        height: window.height.clamp(min.height, max.height),
+        width: wanted.width.clamp(min.width, max.width.max(min.width)),
+        height: wanted.height.clamp(min.height, max.height.max(min.height)),
     }
 }
 
@@ -449,42 +456,29 @@ mod tests {
         assert_eq!(choose_present_mode(PresentMode::Fifo, &offered).1, None);
     }
 
+    fn extent(width: u32, height: u32) -> vk::Extent2D {
+        vk::Extent2D { width, height }
+    }
+
     #[test]
-    fn extent_follows_the_surface_or_clamps_the_window() {
+    fn extent_follows_the_surface_or_the_window_within_the_limits() {
         let mut capabilities = vk::SurfaceCapabilitiesKHR {
-            current_extent: vk::Extent2D {
-                width: 640,
-                height: 480,
-            },
-            min_image_extent: vk::Extent2D {
-                width: 1,
-                height: 1,
-            },
-            max_image_extent: vk::Extent2D {
-                width: 1000,
-                height: 1000,
-            },
+            current_extent: extent(640, 480),
+            min_image_extent: extent(1, 1),
+            max_image_extent: extent(1000, 1000),
             ..Default::default()
         };
-        let window = vk::Extent2D {
-            width: 2000,
-            height: 0,
-        };
-        assert_eq!(
-            choose_extent(&capabilities, window),
-            capabilities.current_extent
-        );
-        capabilities.current_extent = vk::Extent2D {
-            width: u32::MAX,
-            height: u32::MAX,
-        };
-        assert_eq!(
-            choose_extent(&capabilities, window),
-            vk::Extent2D {
-                width: 1000,
-                height: 1
-            }
-        );
+        let window = extent(2000, 3);
+        assert_eq!(choose_extent(&capabilities, window), extent(640, 480));
+        // The surface takes its size from the swapchain: the window's, clamped.
+        capabilities.current_extent = extent(u32::MAX, u32::MAX);
+        assert_eq!(choose_extent(&capabilities, window), extent(1000, 3));
+        // A current extent beyond the maximum is clamped too.
+        capabilities.current_extent = extent(5000, 480);
+        assert_eq!(choose_extent(&capabilities, window), extent(1000, 480));
+        // Minimised: no area, whatever the minimum says.
+        capabilities.current_extent = extent(0, 0);
+        assert_eq!(choose_extent(&capabilities, window), extent(0, 0));
     }
 
     #[test]
