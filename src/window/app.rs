@@ -376,8 +376,11 @@ impl ApplicationHandler for App {
                 is_synthetic: false,
                 ..
             } if event.state == ElementState::Pressed => {
-                if let Some(action) = controls::action_for_key(&event.logical_key) {
-                    self.act(event_loop, action);
+                match controls::action_for_key(&event.logical_key) {
+                    // Holding a key repeats it: fine for moving the light, not for toggles.
+                    Some(action @ Action::MoveLight(_)) => self.act(event_loop, action),
+                    Some(action) if !event.repeat => self.act(event_loop, action),
+                    _ => {}
                 }
             }
             WindowEvent::MouseInput {
