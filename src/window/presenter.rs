@@ -9,34 +9,32 @@
 //! reverse order; the swapchain goes before the surface, the surface before the instance.
 //!
 //! One frame, in [`Presenter::draw_frame`]: plan (draw / rebuild / skip, see
-//! [`SwapchainState`]) → wait for this frame slot's fence → acquire an image → record the
-//! same draw as the offscreen renderer ([`commands::record_draws`]) plus the barrier to
-//! `PRESENT_SRC_KHR` (or a copy into a readback buffer first, for a screenshot) → submit →
-//! present.
+//! [`SwapchainState`]), then the steps in `presenter/frame.rs`: wait for this frame slot's
+//! fence → acquire an image → record the same draw as the offscreen renderer
+//! ([`crate::vulkan::commands::record_draws`]) plus the barrier to `PRESENT_SRC_KHR` (or a
+//! copy into a readback buffer first, for a screenshot) → submit → present.
 
 use ash::{khr, vk};
-use glam::{Mat3, Mat4, Vec3};
 use image::RgbaImage;
 use raw_window_handle::{HasDisplayHandle, HasWindowHandle};
 use winit::window::Window;
 
 use crate::error::{Error, Result, VkContext};
 use crate::mesh::Mesh;
-use crate::scene::{CullMode, Scene};
-use crate::shaders::Shading as FragmentShading;
-use crate::uniforms::{NormalTransform, PerDraw, PhongUniforms};
-use crate::vulkan::commands::{self, DrawCall, OneTimeCommands};
+use crate::scene::Scene;
+use crate::vulkan::commands::OneTimeCommands;
 use crate::vulkan::context::{Context, ContextOptions, TeardownReport};
 use crate::vulkan::device::DeviceInfo;
 use crate::vulkan::frames::{FrameInFlight, MAX_FRAMES_IN_FLIGHT};
 use crate::vulkan::mesh::GpuMesh;
-use crate::vulkan::pipeline::PipelineKey;
 use crate::vulkan::shading::Shading;
 use crate::vulkan::surface::Surface;
-use crate::vulkan::swapchain::{Acquired, PresentMode, Presented, Swapchain, SwapchainConfig};
+use crate::vulkan::swapchain::{PresentMode, Swapchain, SwapchainConfig};
 use crate::window::marker;
-use crate::window::readback::{self, Readback};
+use crate::window::readback;
 use crate::window::resize::{CapabilitySource, Plan, ResizeCounters, SwapchainState};
+
+mod frame;
 
 /// What one frame should show.
 pub struct FrameRequest<'a> {
@@ -397,131 +395,6 @@ impl Parts {
         Ok(())
     }
 
-    fn draw(&mut self, request: &FrameRequest) -> Result<FrameOutcome> {
-        let device = self.context.device.device.clone();
-        let (Some(swapchain), Some(scene_mesh)) = (&self.swapchain, &self.scene_mesh) else {
-            return Err(Error::InvalidInput(
-                "no swapchain or no mesh to draw".to_string(),
-            ));
-        };
-        let frame = &self.frames[self.frame_index];
-        frame.wait(&device)?;
-        let index = match swapchain.acquire(&self.loader, frame.image_available)? {
-            Acquired::OutOfDate => {
-                self.state.stale();
-                return Ok(FrameOutcome::Stale);
-            }
-            Acquired::Image { index, suboptimal } => {
-                if suboptimal {
-                    self.state.stale();
-                }
-                index
-            }
-        };
-        let scene = request.scene;
-        let format = swapchain.format;
-        let key = |shading, cull| PipelineKey {
-            shading,
-            cull,
-            color_format: format,
-        };
-        let scene_pipeline = self
-            .shading
-            .pipeline(&device, key(FragmentShading::Phong, scene.cull))?;
-        let marker_pipeline = self
-            .shading
-            .pipeline(&device, key(FragmentShading::Flat, CullMode::None))?;
-        self.shading.write_uniforms(self.frame_index, scene)?;
-        let marker_set = MAX_FRAMES_IN_FLIGHT + self.frame_index;
-        write_marker_uniforms(&mut self.shading, marker_set, scene)?;
-
-        let extent = swapchain.extent;
-        let aspect = extent.width as f32 / extent.height as f32;
-        let scene_constants = PerDraw::new(scene, aspect);
-        let marker_constants = marker_per_draw(scene, aspect);
-        let b = scene.background;
-        let layout = self.shading.layout.pipeline_layout;
-        let scene_draw = DrawCall {
-            pipeline: scene_pipeline,
-            pipeline_layout: layout,
-            descriptor_set: self.shading.frames[self.frame_index].descriptor_set,
-            push_constants: bytemuck::bytes_of(&scene_constants),
-            mesh: scene_mesh,
-            clear_color: [b.x, b.y, b.z, 1.0],
-        };
-        let marker_draw = DrawCall {
-            pipeline: marker_pipeline,
-            descriptor_set: self.shading.frames[marker_set].descriptor_set,
-            push_constants: bytemuck::bytes_of(&marker_constants),
-            mesh: &self.marker_mesh,
-            ..scene_draw
-        };
-        let draws = if request.light_marker {
-            vec![scene_draw, marker_draw]
-        } else {
-            vec![scene_draw]
-        };
-
-        let readback = if request.screenshot
-            && swapchain.can_read_back
-            && readback::supported_format(format)
-        {
-            Some(Readback::new(
-                &device,
-                &mut self.context.allocator,
-                extent,
-                format,
-            )?)
-        } else {
-            None
-        };
-        let submitted = (|| {
-            let cmd = frame.begin(&device)?;
-            commands::record_draws(&device, cmd, &swapchain.draw_target(index), &draws);
-            let target = swapchain.images[index as usize];
-            readback::record_present_barriers(
-                &device,
-                cmd,
-                target,
-                extent,
-                readback.as_ref(),
-                self.inject_sync_hazard,
-            );
-            frame.submit(
-                &device,
-                self.context.device.queue,
-                swapchain.render_finished[index as usize],
-            )
-        })();
-        let outcome = submitted
-            .and_then(|()| swapchain.present(&self.loader, self.context.device.queue, index))
-            .and_then(|presented| {
-                if presented == Presented::Stale {
-                    self.state.stale();
-                }
-                match &readback {
-                    // The copy is done once the frame's fence is signalled.
-                    Some(readback) => frame
-                        .wait(&device)
-                        .and_then(|()| readback.image())
-                        .map(Some),
-                    None => Ok(None),
-                }
-            });
-        if let Some(readback) = readback {
-            if outcome.is_err() {
-                // A failed submit may leave the buffer in use: wait before freeing it.
-                // SAFETY: waiting is always allowed.
-                let _ = unsafe { device.device_wait_idle() };
-            }
-            readback.destroy(&device, &mut self.context.allocator);
-        }
-        self.frame_index = (self.frame_index + 1) % MAX_FRAMES_IN_FLIGHT;
-        Ok(FrameOutcome::Presented {
-            screenshot: outcome?,
-        })
-    }
-
     fn destroy(self) -> TeardownReport {
         let mut context = self.context;
         let device = context.device.device.clone();
@@ -543,31 +416,4 @@ impl Parts {
         self.surface.destroy();
         context.destroy()
     }
-}
-
-/// The marker's uniforms: the flat shader paints it in the light's colour.
-fn write_marker_uniforms(shading: &mut Shading, set: usize, scene: &Scene) -> Result<()> {
-    let mut uniforms = PhongUniforms::new(scene);
-    // Bright enough to see even for a dim light.
-    uniforms.diffuse_color = scene
-        .light
-        .color
-        .max(Vec3::splat(0.2))
-        .min(Vec3::ONE)
-        .to_array();
-    let frame = &mut shading.frames[set];
-    frame.phong.write(bytemuck::bytes_of(&uniforms))?;
-    frame
-        .normal_transform
-        .write(bytemuck::bytes_of(&NormalTransform::from_matrix(
-            Mat3::IDENTITY,
-        )))
-}
-
-/// The marker's matrices: the marker mesh scaled to [`marker::SIZE`] at the light.
-fn marker_per_draw(scene: &Scene, aspect: f32) -> PerDraw {
-    let model =
-        Mat4::from_translation(scene.light.position) * Mat4::from_scale(Vec3::splat(marker::SIZE));
-    let camera = &scene.camera;
-    PerDraw::from_matrices(camera.projection(aspect) * camera.view() * model, model)
 }

@@ -1,0 +1,215 @@
+//! One window frame, step by step: wait → acquire → uniforms → record → submit → present.
+//!
+//! Owns nothing beyond one call: a screenshot frame creates a [`Readback`] buffer and
+//! destroys it once the frame's fence says the copy is done.
+
+use ash::vk;
+use glam::{Mat3, Mat4, Vec3};
+use image::RgbaImage;
+
+use super::{FrameOutcome, FrameRequest, Parts};
+use crate::error::{Error, Result};
+use crate::scene::{CullMode, Scene};
+use crate::shaders::Shading as FragmentShading;
+use crate::uniforms::{NormalTransform, PerDraw, PhongUniforms};
+use crate::vulkan::commands::{self, DrawCall};
+use crate::vulkan::frames::MAX_FRAMES_IN_FLIGHT;
+use crate::vulkan::pipeline::PipelineKey;
+use crate::vulkan::shading::Shading;
+use crate::vulkan::swapchain::{Acquired, Presented};
+use crate::window::marker;
+use crate::window::readback::{self, Readback};
+
+/// What [`Parts::prepare`] set up for this frame's draws.
+struct FrameSetup {
+    scene_pipeline: vk::Pipeline,
+    marker_pipeline: vk::Pipeline,
+    scene_constants: PerDraw,
+    marker_constants: PerDraw,
+}
+
+impl Parts {
+    /// Draws and presents one frame into the live swapchain.
+    pub(super) fn draw(&mut self, request: &FrameRequest) -> Result<FrameOutcome> {
+        let device = self.context.device.device.clone();
+        // This slot's previous submission must be done before its command buffer, uniform
+        // buffers and semaphore are used again.
+        self.frames[self.frame_index].wait(&device)?;
+        let Some(index) = self.acquire()? else {
+            return Ok(FrameOutcome::Stale);
+        };
+        let setup = self.prepare(&device, request.scene)?;
+        let readback = self.create_readback(&device, request.screenshot)?;
+        let outcome = self
+            .record_and_submit(&device, index, &setup, request, readback.as_ref())
+            .and_then(|()| self.present_and_read_back(&device, index, readback.as_ref()));
+        if let Some(readback) = readback {
+            if outcome.is_err() {
+                // After a failed submit or present the copy may still be pending.
+                // SAFETY: waiting is always allowed.
+                let _ = unsafe { device.device_wait_idle() };
+            }
+            readback.destroy(&device, &mut self.context.allocator);
+        }
+        self.frame_index = (self.frame_index + 1) % MAX_FRAMES_IN_FLIGHT;
+        Ok(FrameOutcome::Presented {
+            screenshot: outcome?,
+        })
+    }
+
+    /// The next swapchain image, or `None` when the swapchain is out of date. The images
+    /// come back in whatever order the presentation engine frees them.
+    fn acquire(&mut self) -> Result<Option<u32>> {
+        let swapchain = self.swapchain.as_ref().ok_or_else(no_swapchain)?;
+        let image_available = self.frames[self.frame_index].image_available;
+        match swapchain.acquire(&self.loader, image_available)? {
+            Acquired::OutOfDate => {
+                self.state.stale();
+                Ok(None)
+            }
+            Acquired::Image { index, suboptimal } => {
+                // Still usable: draw and present it, rebuild at the next frame.
+                if suboptimal {
+                    self.state.stale();
+                }
+                Ok(Some(index))
+            }
+        }
+    }
+
+    /// Pipelines for the swapchain's format, this slot's uniforms, the push constants.
+    fn prepare(&mut self, device: &ash::Device, scene: &Scene) -> Result<FrameSetup> {
+        let swapchain = self.swapchain.as_ref().ok_or_else(no_swapchain)?;
+        let extent = swapchain.extent;
+        let key = |shading, cull| PipelineKey {
+            shading,
+            cull,
+            color_format: swapchain.format,
+        };
+        let scene_pipeline = self
+            .shading
+            .pipeline(device, key(FragmentShading::Phong, scene.cull))?;
+        let marker_pipeline = self
+            .shading
+            .pipeline(device, key(FragmentShading::Flat, CullMode::None))?;
+        self.shading.write_uniforms(self.frame_index, scene)?;
+        write_marker_uniforms(&mut self.shading, marker_set(self.frame_index), scene)?;
+        let aspect = extent.width as f32 / extent.height as f32;
+        Ok(FrameSetup {
+            scene_pipeline,
+            marker_pipeline,
+            scene_constants: PerDraw::new(scene, aspect),
+            marker_constants: marker_per_draw(scene, aspect),
+        })
+    }
+
+    /// A buffer for the screenshot copy, when one is wanted and possible.
+    fn create_readback(&mut self, device: &ash::Device, wanted: bool) -> Result<Option<Readback>> {
+        let swapchain = self.swapchain.as_ref().ok_or_else(no_swapchain)?;
+        if !(wanted && swapchain.can_read_back && readback::supported_format(swapchain.format)) {
+            return Ok(None);
+        }
+        let allocator = &mut self.context.allocator;
+        Readback::new(device, allocator, swapchain.extent, swapchain.format).map(Some)
+    }
+
+    /// Records the frame — the same draw as the offscreen renderer, then the way to
+    /// presentation — and submits it.
+    fn record_and_submit(
+        &self,
+        device: &ash::Device,
+        index: u32,
+        setup: &FrameSetup,
+        request: &FrameRequest,
+        readback: Option<&Readback>,
+    ) -> Result<()> {
+        let swapchain = self.swapchain.as_ref().ok_or_else(no_swapchain)?;
+        let scene_mesh = self
+            .scene_mesh
+            .as_ref()
+            .ok_or_else(|| Error::InvalidInput("no mesh to draw".to_string()))?;
+        let b = request.scene.background;
+        let scene_draw = DrawCall {
+            pipeline: setup.scene_pipeline,
+            pipeline_layout: self.shading.layout.pipeline_layout,
+            descriptor_set: self.shading.frames[self.frame_index].descriptor_set,
+            push_constants: bytemuck::bytes_of(&setup.scene_constants),
+            mesh: scene_mesh,
+            clear_color: [b.x, b.y, b.z, 1.0],
+        };
+        let marker_draw = DrawCall {
+            pipeline: setup.marker_pipeline,
+            descriptor_set: self.shading.frames[marker_set(self.frame_index)].descriptor_set,
+            push_constants: bytemuck::bytes_of(&setup.marker_constants),
+            mesh: &self.marker_mesh,
+            ..scene_draw
+        };
+        let draws: &[DrawCall] = if request.light_marker {
+            &[scene_draw, marker_draw]
+        } else {
+            &[scene_draw]
+        };
+        let frame = &self.frames[self.frame_index];
+        let cmd = frame.begin(device)?;
+        commands::record_draws(device, cmd, &swapchain.draw_target(index), draws);
+        readback::record_present_barriers(
+            device,
+            cmd,
+            swapchain.images[index as usize],
+            swapchain.extent,
+            readback,
+            self.inject_sync_hazard,
+        );
+        // Signals the semaphore of *this image*: see the swapchain module for why.
+        let render_finished = swapchain.render_finished[index as usize];
+        frame.submit(device, self.context.device.queue, render_finished)
+    }
+
+    /// Queues the image for display; for a screenshot, waits for the frame and reads it.
+    fn present_and_read_back(
+        &mut self,
+        device: &ash::Device,
+        index: u32,
+        readback: Option<&Readback>,
+    ) -> Result<Option<RgbaImage>> {
+        let swapchain = self.swapchain.as_ref().ok_or_else(no_swapchain)?;
+        if swapchain.present(&self.loader, self.context.device.queue, index)? == Presented::Stale {
+            self.state.stale();
+        }
+        let Some(readback) = readback else {
+            return Ok(None);
+        };
+        // The copy is done once this slot's fence is signalled.
+        self.frames[self.frame_index].wait(device)?;
+        readback.image().map(Some)
+    }
+}
+
+fn no_swapchain() -> Error {
+    Error::InvalidInput("no swapchain to draw into".to_string())
+}
+
+/// The light marker's descriptor set for frame slot `frame`: the sets after the scene's.
+fn marker_set(frame: usize) -> usize {
+    MAX_FRAMES_IN_FLIGHT + frame
+}
+
+/// The marker's uniforms: the flat shader paints it in the light's colour.
+fn write_marker_uniforms(shading: &mut Shading, set: usize, scene: &Scene) -> Result<()> {
+    let mut uniforms = PhongUniforms::new(scene);
+    // Bright enough to see even for a dim light.
+    let color = scene.light.color.clamp(Vec3::splat(0.2), Vec3::ONE);
+    uniforms.diffuse_color = color.to_array();
+    let frame = &mut shading.frames[set];
+    frame.phong.write(bytemuck::bytes_of(&uniforms))?;
+    let identity = NormalTransform::from_matrix(Mat3::IDENTITY);
+    frame.normal_transform.write(bytemuck::bytes_of(&identity))
+}
+
+/// The marker's matrices: the marker mesh scaled to [`marker::SIZE`] at the light.
+fn marker_per_draw(scene: &Scene, aspect: f32) -> PerDraw {
+    let model =
+        Mat4::from_translation(scene.light.position) * Mat4::from_scale(Vec3::splat(marker::SIZE));
+    let camera = &scene.camera;
+    PerDraw::from_matrices(camera.projection(aspect) * camera.view() * model, model)
+}
