@@ -265,7 +265,10 @@ fn zoom(scene: &mut Scene, factor: f32) {
     let camera = &mut scene.camera;
     let offset = camera.eye - camera.target;
     let distance = offset.length();
-    let wanted = (distance * factor).clamp(camera.near * 2.0, camera.far * 0.9);
+    let closest = camera.near * 2.0;
+    // max(): with near and far close together the range could otherwise be empty.
+    let farthest = (camera.far * 0.9).max(closest);
+    let wanted = (distance * factor).clamp(closest, farthest);
     camera.eye = camera.target + offset * (wanted / distance);
 }
 
@@ -342,6 +345,10 @@ mod tests {
         assert!((state.scene.camera.eye.z - 9.0).abs() < 1e-5);
         state.apply(Action::Zoom(100.0)).unwrap();
         assert!((state.scene.camera.eye.z - 0.2).abs() < 1e-5);
+        // A near/far pair with no room between 2·near and 0.9·far does not panic.
+        let mut state = view(&["--near", "5", "--far", "6", "--eye", "0,0,5.5"]);
+        state.apply(Action::Zoom(1.0)).unwrap();
+        assert!(state.scene.camera.eye.is_finite());
     }
 
     #[test]
