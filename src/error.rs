@@ -116,3 +116,27 @@ impl Error {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lost_devices_and_surfaces_get_their_own_messages() {
+        let lost = Err::<(), _>(vk::Result::ERROR_DEVICE_LOST).vk("vkQueueSubmit2");
+        assert!(matches!(
+            lost,
+            Err(Error::DeviceLost {
+                call: "vkQueueSubmit2"
+            })
+        ));
+        let message =
+            Error::from_vk("vkAcquireNextImageKHR", vk::Result::ERROR_SURFACE_LOST_KHR).to_string();
+        assert!(message.contains("surface was lost"), "{message}");
+        let other = Error::from_vk("vkCreateImage", vk::Result::ERROR_OUT_OF_DEVICE_MEMORY);
+        assert!(matches!(other, Error::Vulkan { .. }));
+        assert!(Error::NoDisplay("x".into())
+            .to_string()
+            .contains("vkphong render"));
+    }
+}
