@@ -1,0 +1,96 @@
+//! Frame time in the window next to the offscreen frame time of the same scene and size,
+//! measured in one process (the window first: winit wants the main thread).
+//!
+//! ```text
+//! cargo run --release --example window_vs_offscreen -- --width 1920 --height 1080 --frames 300
+//! ```
+//!
+//! Window frame time: the mean interval between consecutive `vkQueuePresentKHR`s after the
+//! warm-up frames. Offscreen frame time: the mean of `Renderer::render`, which records, submits,
+//! waits, and copies the image back to the host (what `vkphong render` does per image).
+
+use std::time::Instant;
+
+use clap::Parser;
+use vkphong::cli::SceneArgs;
+use vkphong::output::PngCompression;
+use vkphong::vulkan::swapchain::PresentMode;
+use vkphong::window::script::Script;
+use vkphong::window::{WindowOptions, WARMUP_FRAMES};
+use vkphong::{ContextOptions, Renderer};
+
+#[derive(Parser)]
+struct Args {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Width of the window's drawable area and of the offscreen image.
+    #[arg(long, default_value_t = 800)]
+    width: u32,
+    /// Height of both.
+    #[arg(long, default_value_t = 600)]
+    height: u32,
+    /// Frames to time in each path (after the warm-up frames).
+    #[arg(long, default_value_t = 300)]
+    frames: u64,
+    /// The window's present mode.
+    #[arg(long, value_enum, default_value = "fifo")]
+    present_mode: PresentMode,
+}
+
+fn main() -> anyhow::Result<()> {
+    let started = Instant::now();
+    let args = Args::parse();
+    let options = WindowOptions {
+        scene: args.scene.clone(),
+        width: args.width,
+        height: args.height,
+        present_mode: args.present_mode,
+        context: ContextOptions::default(),
+        light_marker: true,
+        frames: Some(args.frames + WARMUP_FRAMES as u64 + 1),
+        screenshot: None,
+        screenshot_dir: ".".into(),
+        script: Script::default(),
+        png_compression: PngCompression::Fast,
+        inject_sync_hazard: false,
+        started,
+    };
+    let report = vkphong::window::run(options)?;
+    let window_ms = report.stats.mean_frame_ms().unwrap_or(f64::NAN);
+    let startup_ms = report
+        .stats
+        .startup_to_first_present
+        .map_or(f64::NAN, |d| d.as_secs_f64() * 1e3);
+
+    let scene = args.scene.build()?;
+    let mut renderer = Renderer::new(&ContextOptions::default())?;
+    for _ in 0..WARMUP_FRAMES {
+        renderer.render(&scene, args.width, args.height)?;
+    }
+    let timed = Instant::now();
+    for _ in 0..args.frames {
+        renderer.render(&scene, args.width, args.height)?;
+    }
+    let offscreen_ms = timed.elapsed().as_secs_f64() * 1e3 / args.frames as f64;
+    drop(renderer);
+
+    println!(
+        "{}x{} {} triangles, {} frames each, present mode {:?}",
+        args.width,
+        args.height,
+        scene.mesh.triangle_count(),
+        args.frames,
+        args.present_mode
+    );
+    println!(
+        "window:    {window_ms:7.3} ms/frame ({:6.1} fps)",
+        1000.0 / window_ms
+    );
+    println!(
+        "offscreen: {offscreen_ms:7.3} ms/frame ({:6.1} fps)",
+        1000.0 / offscreen_ms
+    );
+    println!("ratio window/offscreen: {:.3}", window_ms / offscreen_ms);
+    println!("startup to first presented frame: {startup_ms:.1} ms");
+    Ok(())
+}
