@@ -9,6 +9,7 @@
 //! `VKPHONG_REQUIRE_DISPLAY=1` to make that a failure instead. The no-display test needs none.
 
 use std::collections::HashMap;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::sync::RwLock;
@@ -65,7 +66,8 @@ fn x_server_reachable() -> bool {
         if std::env::var("VKPHONG_REQUIRE_DISPLAY").is_ok_and(|v| v == "1") {
             panic!("{message}");
         }
-        eprintln!("{message}");
+        // Straight to the terminal: the test harness would hide an eprintln! of a passing test.
+        let _ = writeln!(std::io::stderr(), "{message}");
     }
     reachable
 }
