@@ -5,9 +5,10 @@
 //! cargo run --release --example window_vs_offscreen -- --width 1920 --height 1080 --frames 300
 //! ```
 //!
-//! Window frame time: the mean interval between consecutive `vkQueuePresentKHR`s after the
-//! warm-up frames. Offscreen frame time: the mean of `Renderer::render`, which records, submits,
-//! waits, and copies the image back to the host (what `vkphong render` does per image).
+//! Window frame time: the interval between consecutive `vkQueuePresentKHR`s after the warm-up
+//! frames. Offscreen frame time: one `Renderer::render`, which records, submits, waits, and
+//! copies the image back to the host (what `vkphong render` does per image). Both as mean and
+//! median.
 
 use std::time::Instant;
 
@@ -56,7 +57,8 @@ fn main() -> anyhow::Result<()> {
         started,
     };
     let report = vkphong::window::run(options)?;
-    let window_ms = report.stats.mean_frame_ms().unwrap_or(f64::NAN);
+    let steady = report.stats.frame_intervals_ms.get(WARMUP_FRAMES..);
+    let window_ms = Times::of(steady.unwrap_or_default().to_vec());
     let startup_ms = report
         .stats
         .startup_to_first_present
@@ -67,11 +69,13 @@ fn main() -> anyhow::Result<()> {
     for _ in 0..WARMUP_FRAMES {
         renderer.render(&scene, args.width, args.height)?;
     }
-    let timed = Instant::now();
+    let mut offscreen = Vec::new();
     for _ in 0..args.frames {
+        let start = Instant::now();
         renderer.render(&scene, args.width, args.height)?;
+        offscreen.push(start.elapsed().as_secs_f64() * 1e3);
     }
-    let offscreen_ms = timed.elapsed().as_secs_f64() * 1e3 / args.frames as f64;
+    let offscreen_ms = Times::of(offscreen);
     drop(renderer);
 
     println!(
@@ -82,15 +86,42 @@ fn main() -> anyhow::Result<()> {
         args.frames,
         args.present_mode
     );
+    println!("window:    {window_ms}");
+    println!("offscreen: {offscreen_ms}");
     println!(
-        "window:    {window_ms:7.3} ms/frame ({:6.1} fps)",
-        1000.0 / window_ms
+        "ratio window/offscreen: mean {:.3}, median {:.3}",
+        window_ms.mean / offscreen_ms.mean,
+        window_ms.median / offscreen_ms.median
     );
-    println!(
-        "offscreen: {offscreen_ms:7.3} ms/frame ({:6.1} fps)",
-        1000.0 / offscreen_ms
-    );
-    println!("ratio window/offscreen: {:.3}", window_ms / offscreen_ms);
     println!("startup to first presented frame: {startup_ms:.1} ms");
     Ok(())
+}
+
+/// Mean and median of frame times in milliseconds. The median shrugs off the frames that
+/// another process on the same CPU cores stretched.
+struct Times {
+    mean: f64,
+    median: f64,
+}
+
+impl Times {
+    fn of(mut ms: Vec<f64>) -> Self {
+        ms.sort_by(f64::total_cmp);
+        let mean = ms.iter().sum::<f64>() / ms.len().max(1) as f64;
+        let median = ms.get(ms.len() / 2).copied().unwrap_or(f64::NAN);
+        Self { mean, median }
+    }
+}
+
+impl std::fmt::Display for Times {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "mean {:7.3} ms ({:6.1} fps), median {:7.3} ms ({:6.1} fps)",
+            self.mean,
+            1000.0 / self.mean,
+            self.median,
+            1000.0 / self.median
+        )
+    }
 }
