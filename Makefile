@@ -11,7 +11,7 @@ render: deps
 	cargo run --release -- render --out vkphong.png
 
 test: deps
-	xvfb-run -a -s "-screen 0 2560x1600x24" cargo test
+	VKPHONG_REQUIRE_DISPLAY=1 xvfb-run -a -s "-screen 0 2560x1600x24" cargo test
 
 # Regenerates the pictures in README.md and docs/tour.md with vkphong itself
 # (tests/figures.rs fails when a checked-in picture no longer matches a fresh render).

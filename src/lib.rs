@@ -151,6 +151,7 @@ pub mod shader_compiler;
 pub mod shaders;
 pub mod uniforms;
 pub mod vulkan;
+pub mod window;
 
 pub use error::{Error, Result};
 pub use mesh::{Mesh, Vertex};

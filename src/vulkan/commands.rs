@@ -1,8 +1,9 @@
 //! Command recording: the Phong draw, the barriers around it, and one-off submissions.
 //!
 //! Owns nothing long-lived except what [`OneTimeCommands`] creates and destroys within one
-//! call. [`record_draw`] is the single place the Phong draw is recorded; the offscreen
-//! renderer and the window both call it with their own target.
+//! call. [`record_draws`] (and its one-draw form [`record_draw`]) is the single place the
+//! Phong draw is recorded; the offscreen renderer and the window both call it with their own
+//! target.
 
 use ash::vk;
 
@@ -52,15 +53,41 @@ pub fn record_draw(
     target: &DrawTarget,
     draw: &DrawCall,
 ) {
-    begin_rendering(device, cmd, target, draw.clear_color);
+    record_draws(device, cmd, target, std::slice::from_ref(draw));
+}
+
+/// [`record_draw`] for several draws into the same target in one rendering pass (the window
+/// adds its light marker this way): one clear, with the first draw's clear colour, then each
+/// draw in order, depth-tested against the ones before.
+pub fn record_draws(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    target: &DrawTarget,
+    draws: &[DrawCall],
+) {
+    let clear_color = draws
+        .first()
+        .map_or([0.0, 0.0, 0.0, 1.0], |d| d.clear_color);
+    begin_rendering(device, cmd, target, clear_color);
     let area = vk::Rect2D::default().extent(target.extent);
-    // SAFETY: cmd is recording inside dynamic rendering; every handle in `draw` and `target`
-    // is alive until the submission that executes cmd has finished (the caller waits on its
-    // fence).
+    // SAFETY: cmd is recording inside the rendering pass begun above.
     unsafe {
-        device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, draw.pipeline);
         device.cmd_set_viewport(cmd, 0, &[flipped_viewport(target.extent)]);
         device.cmd_set_scissor(cmd, 0, &[area]);
+    }
+    for draw in draws {
+        record_indexed_draw(device, cmd, draw);
+    }
+    // SAFETY: inside the rendering pass begun above.
+    unsafe { device.cmd_end_rendering(cmd) };
+}
+
+/// Binds what `draw` needs and records its indexed draw (inside a rendering pass).
+fn record_indexed_draw(device: &ash::Device, cmd: vk::CommandBuffer, draw: &DrawCall) {
+    // SAFETY: cmd is recording inside a rendering pass; every handle in `draw` is alive until
+    // the submission that executes cmd has finished.
+    unsafe {
+        device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, draw.pipeline);
         device.cmd_bind_descriptor_sets(
             cmd,
             vk::PipelineBindPoint::GRAPHICS,
@@ -79,7 +106,6 @@ pub fn record_draw(
         device.cmd_bind_vertex_buffers(cmd, 0, &[draw.mesh.vertices.buffer], &[0]);
         device.cmd_bind_index_buffer(cmd, draw.mesh.indices.buffer, 0, vk::IndexType::UINT32);
         device.cmd_draw_indexed(cmd, draw.mesh.index_count, 1, 0, 0, 0);
-        device.cmd_end_rendering(cmd);
     }
 }
 

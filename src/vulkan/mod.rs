@@ -13,15 +13,21 @@
 //! | [`commands`] | `VkCommandPool`, `VkCommandBuffer`, `VkFence`; recording the draw |
 //! | [`timestamps`] | `VkQueryPool` of GPU timestamps |
 //! | [`pipeline_cache`] | `VkPipelineCache` and its file |
+//! | [`surface`] | `VkSurfaceKHR` (the window's) |
+//! | [`swapchain`] | `VkSwapchainKHR`, its image views and render-finished semaphores, depth image |
+//! | [`frames`] | per frame in flight: `VkCommandPool` + buffer, `VkFence`, image-available `VkSemaphore` |
 
 pub mod commands;
 pub mod context;
 pub mod device;
+pub mod frames;
 pub mod instance;
 pub mod memory;
 pub mod mesh;
 pub mod pipeline;
 pub mod pipeline_cache;
 pub mod shading;
+pub mod surface;
+pub mod swapchain;
 pub mod target;
 pub mod timestamps;
