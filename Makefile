@@ -2,7 +2,9 @@
 # idempotent; uses sudo when not root).
 #   make render   build (release) and render the default scene to vkphong.png
 #   make test     run the whole test suite on lavapipe, with validation, under Xvfb
-.PHONY: render test deps docs
+#   make bench    vkphong bench (Vulkan, lavapipe), then the OpenGL reference (llvmpipe):
+#                 both tables from one session on one machine (issue 4); takes minutes
+.PHONY: render test deps docs bench
 
 deps:
 	./.ci/install-deps
@@ -18,3 +20,10 @@ test: deps
 FIGURES = terms shading normal-matrix views
 docs: deps
 	for figure in $(FIGURES); do cargo run --release -- figure $$figure --out docs/$$figure.png || exit 1; done
+
+# One session, one machine: `vkphong bench` first (every scene, readback, PNG encode, cold
+# start, a 30-frame animation), then benches/opengl.rs, the same scenes in OpenGL 3.3 on
+# llvmpipe. VKPHONG_BENCH_FRAMES / VKPHONG_BENCH_SIZE tune the second (see its doc comment).
+bench: deps
+	cargo run --release -- bench --cold-start --animation 30
+	cargo bench --bench opengl
