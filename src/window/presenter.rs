@@ -22,6 +22,7 @@ use winit::window::Window;
 use crate::error::{Error, Result, VkContext};
 use crate::mesh::Mesh;
 use crate::scene::Scene;
+use crate::shaders::ShaderProgram;
 use crate::vulkan::commands::OneTimeCommands;
 use crate::vulkan::context::{Context, ContextOptions, TeardownReport};
 use crate::vulkan::device::DeviceInfo;
@@ -214,6 +215,30 @@ impl Presenter {
             mesh,
         )?;
         parts.scene_mesh = Some(gpu);
+        Ok(())
+    }
+
+    /// Swaps in a new shader program (live reload) and builds from it the pipelines the next
+    /// frame of `scene` needs. On error the old program and pipelines stay and draw on.
+    ///
+    /// Waits for the device first: [`Shading::set_program`] destroys every old pipeline, and
+    /// the frames in flight may still be using them.
+    pub fn set_program(&mut self, program: ShaderProgram, scene: &Scene) -> Result<()> {
+        let parts = self.parts()?;
+        let device = parts.context.device.device.clone();
+        // SAFETY: waiting is always allowed; afterwards no submission uses an old pipeline.
+        unsafe { device.device_wait_idle() }.vk("vkDeviceWaitIdle")?;
+        // The swapchain's format, known before the first swapchain exists.
+        let format = parts.config.format.format;
+        let scene_key = frame::scene_key(scene, format);
+        let old = parts.shading.program().clone();
+        parts.shading.set_program(&device, program, scene_key)?;
+        // The marker's pipeline uses the new vertex stage too (with flat.frag): build it now,
+        // so a program it cannot use is refused here instead of failing the next frame.
+        if let Err(error) = parts.shading.pipeline(&device, frame::marker_key(format)) {
+            parts.shading.set_program(&device, old, scene_key)?;
+            return Err(error);
+        }
         Ok(())
     }
 

@@ -81,17 +81,13 @@ impl Parts {
     fn prepare(&mut self, device: &ash::Device, scene: &Scene) -> Result<FrameSetup> {
         let swapchain = self.swapchain.as_ref().ok_or_else(no_swapchain)?;
         let extent = swapchain.extent;
-        let scene_key = PipelineKey::new(scene, FragmentShading::Phong, swapchain.format);
-        // The marker: constant colour, seen from any side, whatever the scene's shading.
-        let marker_key = PipelineKey {
-            shading: FragmentShading::Flat,
-            model: Default::default(),
-            view: Default::default(),
-            cull: CullMode::None,
-            color_format: swapchain.format,
-        };
-        let scene_pipeline = self.shading.pipeline(device, scene_key)?;
-        let marker_pipeline = self.shading.pipeline(device, marker_key)?;
+        // Both are built on first use, and again after a shader reload destroyed them.
+        let scene_pipeline = self
+            .shading
+            .pipeline(device, scene_key(scene, swapchain.format))?;
+        let marker_pipeline = self
+            .shading
+            .pipeline(device, marker_key(swapchain.format))?;
         self.shading.write_uniforms(self.frame_index, scene)?;
         write_marker_uniforms(&mut self.shading, marker_set(self.frame_index), scene)?;
         let aspect = extent.width as f32 / extent.height as f32;
@@ -182,6 +178,24 @@ impl Parts {
         // The copy is done once this slot's fence is signalled.
         self.frames[self.frame_index].wait(device)?;
         readback.image().map(Some)
+    }
+}
+
+/// The scene's pipeline: the course program, specialised for the scene's shading model and
+/// debug view.
+pub(super) fn scene_key(scene: &Scene, color_format: vk::Format) -> PipelineKey {
+    PipelineKey::new(scene, FragmentShading::Phong, color_format)
+}
+
+/// The light marker's pipeline: constant colour, seen from any side, whatever the scene's
+/// shading.
+pub(super) fn marker_key(color_format: vk::Format) -> PipelineKey {
+    PipelineKey {
+        shading: FragmentShading::Flat,
+        model: Default::default(),
+        view: Default::default(),
+        cull: CullMode::None,
+        color_format,
     }
 }
 
