@@ -1,0 +1,142 @@
+//! The controls' unit tests: keys → actions → scene, without a window.
+
+use super::*;
+use clap::Parser;
+use winit::keyboard::SmolStr;
+
+#[derive(Parser)]
+struct Args {
+    #[command(flatten)]
+    scene: SceneArgs,
+}
+
+fn view(args: &[&str]) -> ViewState {
+    let args = Args::parse_from(std::iter::once("test").chain(args.iter().copied()));
+    ViewState::new(&args.scene).unwrap()
+}
+
+fn key(text: &str) -> Key {
+    Key::Character(SmolStr::new(text))
+}
+
+#[test]
+fn number_keys_choose_the_terms() {
+    let mut state = view(&[]);
+    for (text, terms) in [
+        ("1", Terms::AMBIENT),
+        ("2", Terms::DIFFUSE),
+        ("3", Terms::SPECULAR),
+        ("4", Terms::ALL),
+    ] {
+        state.apply(action_for_key(&key(text)).unwrap()).unwrap();
+        assert_eq!(state.scene.terms, terms, "key {text}");
+    }
+}
+
+#[test]
+fn plus_and_minus_double_and_halve_the_shininess() {
+    let mut state = view(&["--shininess", "32"]);
+    state.apply(action_for_key(&key("+")).unwrap()).unwrap();
+    assert_eq!(state.scene.material.shininess, 64.0);
+    state.apply(action_for_key(&key("-")).unwrap()).unwrap();
+    state.apply(action_for_key(&key("-")).unwrap()).unwrap();
+    assert_eq!(state.scene.material.shininess, 16.0);
+    let mut state = view(&["--shininess", "0"]);
+    state.apply(Action::ScaleShininess(2.0)).unwrap();
+    assert_eq!(state.scene.material.shininess, 1.0);
+}
+
+#[test]
+fn light_keys_move_along_the_screen_axes() {
+    let mut state = view(&[]);
+    state
+        .apply(action_for_key(&Key::Named(NamedKey::ArrowRight)).unwrap())
+        .unwrap();
+    assert_eq!(state.scene.light.position, Vec3::new(2.25, 2.0, 2.0));
+    state.apply(action_for_key(&key("W")).unwrap()).unwrap();
+    state.apply(action_for_key(&key("q")).unwrap()).unwrap();
+    assert_eq!(state.scene.light.position, Vec3::new(2.25, 2.25, 2.25));
+    // Seen from behind, "right" is world −X.
+    let mut state = view(&["--eye", "0,0,-4"]);
+    state.apply(Action::MoveLight(Vec3::X)).unwrap();
+    assert!((state.scene.light.position - Vec3::new(1.75, 2.0, 2.0)).length() < 1e-6);
+}
+
+#[test]
+fn zoom_moves_the_eye_along_the_view_direction_within_near_and_far() {
+    let mut state = view(&[]);
+    state.apply(Action::Zoom(1.0)).unwrap();
+    assert_eq!(state.scene.camera.eye, Vec3::new(0.0, 0.0, 3.6));
+    state.apply(Action::Zoom(-100.0)).unwrap();
+    assert!((state.scene.camera.eye.z - 9.0).abs() < 1e-5);
+    state.apply(Action::Zoom(100.0)).unwrap();
+    assert!((state.scene.camera.eye.z - 0.2).abs() < 1e-5);
+    // A near/far pair with no room between 2·near and 0.9·far does not panic.
+    let mut state = view(&["--near", "5", "--far", "6", "--eye", "0,0,5.5"]);
+    state.apply(Action::Zoom(1.0)).unwrap();
+    assert!(state.scene.camera.eye.is_finite());
+}
+
+#[test]
+fn orbit_keeps_the_distance_and_stops_short_of_the_poles() {
+    let mut state = view(&[]);
+    // A drag to the right by a quarter turn: the eye goes round to −X (the object
+    // appears to turn right).
+    state
+        .apply(Action::Orbit {
+            dx: std::f32::consts::FRAC_PI_2 / ORBIT_PER_PIXEL,
+            dy: 0.0,
+        })
+        .unwrap();
+    let eye = state.scene.camera.eye;
+    assert!((eye - Vec3::new(-4.0, 0.0, 0.0)).length() < 1e-4, "{eye}");
+    // Dragging far down would go over the top: stop 5° short.
+    state
+        .apply(Action::Orbit {
+            dx: 0.0,
+            dy: 10_000.0,
+        })
+        .unwrap();
+    let eye = state.scene.camera.eye;
+    assert!((eye.length() - 4.0).abs() < 1e-4);
+    let elevation = eye.normalize().dot(Vec3::Y).acos().to_degrees();
+    assert!((elevation - 5.0).abs() < 0.01, "{elevation}");
+    assert!(state.scene.validate().is_ok());
+}
+
+#[test]
+fn n_cycles_the_scenes_and_their_culling() {
+    let mut state = view(&[]);
+    assert_eq!(state.scene_name, "sphere");
+    let names: Vec<String> = (0..4)
+        .map(|_| {
+            assert_eq!(state.apply(Action::NextScene).unwrap(), Effect::Mesh);
+            state.scene_name.clone()
+        })
+        .collect();
+    assert_eq!(names, ["cube", "triangle", "triangles", "sphere"]);
+    state.apply(Action::NextScene).unwrap();
+    assert_eq!(state.scene.cull, CullMode::Back);
+    state.apply(Action::NextScene).unwrap();
+    assert_eq!(state.scene.cull, CullMode::None);
+    state.apply(action_for_key(&key("c")).unwrap()).unwrap();
+    assert_eq!(state.scene.cull, CullMode::Back);
+}
+
+#[test]
+fn the_title_shows_the_state() {
+    let mut state = view(&[]);
+    state.apply(Action::SetTerms(Terms::SPECULAR)).unwrap();
+    let title = state.title(4.0);
+    assert!(title.contains("sphere") && title.contains("specular") && title.contains("n = 32"));
+    assert!(title.contains("4.00 ms (250 fps)"), "{title}");
+}
+
+#[test]
+fn unknown_keys_do_nothing() {
+    assert_eq!(action_for_key(&key("x")), None);
+    assert_eq!(
+        action_for_key(&Key::Named(NamedKey::Escape)),
+        Some(Action::Quit)
+    );
+}
