@@ -52,6 +52,7 @@ fn main() -> anyhow::Result<()> {
         screenshot: None,
         screenshot_dir: ".".into(),
         script: Script::default(),
+        shader_dir: None,
         png_compression: PngCompression::Fast,
         inject_sync_hazard: false,
         started,

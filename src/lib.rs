@@ -110,10 +110,12 @@
 //! not a branch per pixel. [`oracle`] evaluates every combination where the GPU does.
 //! [`shader_compiler::compile_program`] compiles the shaders at run time and
 //! [`Renderer::set_program`] swaps them in, keeping the last good pipeline on error: what the
-//! window's live reload uses. A window uses the same pieces directly: cycle
-//! [`ShadingModel::next`] / [`DebugView::next`] on its scene, ask
+//! window's live reload uses. The window uses the same pieces directly: `G` and `V` cycle
+//! [`ShadingModel::next`] / [`DebugView::next`] on its scene, each frame asks
 //! [`vulkan::shading::Shading::pipeline`] for [`vulkan::pipeline::PipelineKey::new`], and
-//! call [`vulkan::shading::Shading::set_program`] once its frames in flight are done.
+//! [`window::reload::LiveReload`] polls the shader sources once per frame (or `R` asks) and
+//! hands the new program to [`window::presenter::Presenter::set_program`], which waits for
+//! the frames in flight and calls [`vulkan::shading::Shading::set_program`].
 //!
 //! ## Testing
 //!

@@ -200,6 +200,11 @@ struct WindowArgs {
     /// PNG compression effort for screenshots.
     #[arg(long, value_enum, default_value = "fast")]
     png_compression: PngCompression,
+    /// Live reload: compile the shaders (vertextransform.vert, phong.frag, lighting.glsl)
+    /// from DIR at start, and again whenever one of them changes or R is pressed. Without
+    /// it: the checkout's shaders/, starting with those compiled into the binary.
+    #[arg(long, value_name = "DIR")]
+    shader_dir: Option<PathBuf>,
     #[command(flatten)]
     device: DeviceArgs,
     #[command(flatten)]
@@ -216,8 +221,10 @@ struct TestModeArgs {
     /// Save the last frame, read back from the swapchain image, to this PNG.
     #[arg(long, value_name = "PATH.png", requires = "frames")]
     screenshot: Option<PathBuf>,
-    /// Scripted input, one entry per frame, comma-separated: key names (1 2 3 4 + - n c p
-    /// w a s d q e left right up down pageup pagedown esc), drag:DX:DY (pixels), wheel:N.
+    /// Scripted input, one entry per frame, comma-separated: key names (1 2 3 4 + - g v n c
+    /// r p w a s d q e left right up down pageup pagedown esc), drag:DX:DY (pixels), wheel:N,
+    /// wait:PATH (hold the script, drawing on, until PATH exists: a test edits shaders, then
+    /// creates PATH, and the entries after it see the edit).
     #[arg(long, value_name = "LIST")]
     keys: Option<String>,
     /// Request COUNT random window sizes between 1×1 and 2000×2000 (three per frame, with a
@@ -277,6 +284,7 @@ fn window(args: WindowArgs, started: Instant) -> anyhow::Result<()> {
         screenshot: test.screenshot.clone(),
         screenshot_dir: args.screenshot_dir.clone(),
         script,
+        shader_dir: args.shader_dir.clone(),
         png_compression: args.png_compression,
         inject_sync_hazard: test.inject_sync_hazard,
         started,

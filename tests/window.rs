@@ -55,6 +55,26 @@ fn offscreen(args: &[&str], width: u32, height: u32) -> RgbaImage {
     image
 }
 
+/// The offscreen renderer's images of several scenes, from one renderer.
+fn offscreen_each(scenes: &[&[&str]], width: u32, height: u32) -> Vec<RgbaImage> {
+    let options = ContextOptions {
+        validation: true,
+        ..Default::default()
+    };
+    let mut renderer = Renderer::new(&options).expect("offscreen renderer");
+    let images = scenes
+        .iter()
+        .map(|args| {
+            renderer
+                .render(&scene(args), width, height)
+                .expect("offscreen render")
+        })
+        .collect();
+    let report = renderer.shutdown();
+    assert_eq!(report.validation_errors, 0, "offscreen validation errors");
+    images
+}
+
 /// Whether an X server answers at `DISPLAY`; prints why not.
 fn x_server_reachable() -> bool {
     let display = std::env::var("DISPLAY").unwrap_or_default();
@@ -561,15 +581,8 @@ fn drive_with_xdotool(dir: &Path) {
 }
 
 fn wait_for_exit(child: &mut Child, timeout: Duration) -> Output {
-    let deadline = Instant::now() + timeout;
-    while child.try_wait().ok().flatten().is_none() && Instant::now() < deadline {
-        std::thread::sleep(Duration::from_millis(50));
-    }
-    if child.try_wait().ok().flatten().is_none() {
-        let _ = child.kill();
-    }
     let stderr = child.stderr.take();
-    let status = child.wait().expect("child status");
+    let status = wait_for_exit_status(child, timeout);
     let mut bytes = Vec::new();
     if let Some(mut stderr) = stderr {
         let _ = std::io::Read::read_to_end(&mut stderr, &mut bytes);
@@ -688,6 +701,9 @@ fn help_lists_the_controls() {
             "orbit",
             "zoom",
             "shininess",
+            "shading model",
+            "debug view",
+            "reload the shaders",
             "culling",
             "screenshot",
             "Esc",
@@ -735,4 +751,254 @@ fn the_window_matches_the_cpu_oracle() {
             panic!("{name}: the window differs from the CPU oracle: {message}");
         }
     }
+}
+
+#[test]
+fn g_and_v_cycle_the_shading_models_and_views_as_the_offscreen_renderer_predicts() {
+    if !x_server_reachable() {
+        return;
+    }
+    let _shared = INPUT_FOCUS.read();
+    let dir = scratch("models-and-views");
+    let output = window(&[
+        "--width",
+        "320",
+        "--height",
+        "240",
+        "--frames",
+        "1",
+        "--keys",
+        "g,p,g,p,g,p,g,p,v,p,v,p,v,p,v,p,v,p",
+        "--screenshot-dir",
+        dir.to_str().unwrap(),
+    ]);
+    let summary = assert_clean(&output);
+    assert_eq!(summary["screenshots"], 9.0);
+    // What each `p` should show, as command-line options of the offscreen renderer: G walks
+    // phong → gouraud → blinn-phong → flat → phong, then V shaded → normal → … → shaded.
+    let expected: [&[&str]; 9] = [
+        &["--shading", "gouraud"],
+        &["--shading", "blinn-phong"],
+        &["--shading", "flat"],
+        &["--shading", "phong"],
+        &["--view", "normal"],
+        &["--view", "n-dot-l"],
+        &["--view", "r-dot-v"],
+        &["--view", "depth"],
+        &["--view", "shaded"],
+    ];
+    let images = offscreen_each(&expected, 320, 240);
+    let mut previous = offscreen(&[], 320, 240);
+    for (number, (args, image)) in expected.iter().zip(&images).enumerate() {
+        let path = dir.join(format!("vkphong-{:03}.png", number + 1));
+        assert_matches(&path, image);
+        // Each key changed the image: no model or view silently fell back to another.
+        assert!(
+            max_difference(&previous, image) > TOLERANCE,
+            "{args:?} looks like the image before it"
+        );
+        previous = image.clone();
+    }
+}
+
+/// Writes `text` to `path` the way many editors save: a new file renamed over the old one,
+/// so the window never reads half a file.
+fn save(path: &Path, text: &str) {
+    let temporary = path.with_extension("saving");
+    std::fs::write(&temporary, text).expect("write the new version");
+    std::fs::rename(&temporary, path).expect("rename it over the old one");
+}
+
+/// Waits (at most 30 s) for `path` to exist.
+fn wait_for_file(path: &Path) {
+    let deadline = Instant::now() + Duration::from_secs(30);
+    while !path.exists() {
+        assert!(
+            Instant::now() < deadline,
+            "{} never appeared",
+            path.display()
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Red and blue swapped wherever `image` is not `background`.
+fn swapped(image: &RgbaImage, background: image::Rgba<u8>) -> RgbaImage {
+    let mut out = image.clone();
+    for pixel in out.pixels_mut() {
+        if *pixel != background {
+            pixel.0.swap(0, 2);
+        }
+    }
+    out
+}
+
+/// The live reload story of the issue, in a real window: the test edits the shaders while
+/// the window runs, and `wait:` steps tell the window's script when an edit is complete.
+///
+/// Steps (one per frame): `p` the original; `wait:` for the broken phong.frag, `p` (the last
+/// good pipeline draws on); `wait:` for the fixed one, `p` (red and blue swapped); `r`
+/// (a forced reload, no file changed), `g`, `p` (the Gouraud pipeline, built from the new
+/// program too).
+#[test]
+fn editing_the_shaders_while_the_window_runs_reloads_them_and_an_error_keeps_the_last_good_pipeline(
+) {
+    if !x_server_reachable() {
+        return;
+    }
+    let _shared = INPUT_FOCUS.read();
+    let dir = scratch("live-reload");
+    let shaders = dir.join("shaders");
+    std::fs::create_dir_all(&shaders).unwrap();
+    for name in vkphong::shader_compiler::PROGRAM_SOURCES {
+        let from = vkphong::shader_compiler::source_dir().join(name);
+        std::fs::copy(from, shaders.join(name)).unwrap();
+    }
+    let fragment = shaders.join("phong.frag");
+    let original = std::fs::read_to_string(&fragment).unwrap();
+    let statement = "FragColor = vec4(color, 1.0);";
+    assert_eq!(original.matches(statement).count(), 1, "{statement}");
+    let line = original[..original.find(statement).unwrap()]
+        .matches('\n')
+        .count()
+        + 1;
+    let (broken_saved, fixed_saved) = (dir.join("broken-saved"), dir.join("fixed-saved"));
+    let keys = format!(
+        "p,wait:{},p,wait:{},p,r,g,p",
+        broken_saved.display(),
+        fixed_saved.display()
+    );
+    let stderr_path = dir.join("stderr.txt");
+    let mut child = vkphong()
+        .args([
+            "window",
+            "--sync-validate",
+            "--width",
+            "320",
+            "--height",
+            "240",
+        ])
+        .args(["--frames", "1", "--keys", &keys, "--shader-dir"])
+        .arg(&shaders)
+        .arg("--screenshot-dir")
+        .arg(&dir)
+        .stderr(std::fs::File::create(&stderr_path).unwrap())
+        .spawn()
+        .expect("vkphong starts");
+    let stderr = || std::fs::read_to_string(&stderr_path).unwrap_or_default();
+    let edits = std::panic::catch_unwind(|| {
+        wait_for_file(&dir.join("vkphong-001.png"));
+        save(
+            &fragment,
+            &original.replace(statement, "FragColor = vec4(colour, 1.0);"),
+        );
+        std::fs::write(&broken_saved, "").unwrap();
+        wait_for_file(&dir.join("vkphong-002.png"));
+        let expected = format!("phong.frag:{line}: error: 'colour' : undeclared identifier");
+        assert!(stderr().contains(&expected), "{expected:?} not printed");
+        // While the window waits for the fix, its title names the error.
+        let title = format!("shader error: phong\\.frag:{line}: error: 'colour'");
+        assert!(window_titled(&title), "no window title matches {title:?}");
+        save(
+            &fragment,
+            &original.replace(statement, "FragColor = vec4(color.bgr, 1.0);"),
+        );
+        std::fs::write(&fixed_saved, "").unwrap();
+    });
+    let status = wait_for_exit_status(&mut child, Duration::from_secs(60));
+    let output = Output {
+        status,
+        stdout: Vec::new(),
+        stderr: stderr().into_bytes(),
+    };
+    eprintln!("{}", stderr());
+    if let Err(panic) = edits {
+        std::panic::resume_unwind(panic);
+    }
+    let summary = assert_clean(&output);
+    // At start (--shader-dir), after the fix, and at `r`; the broken save failed once.
+    assert_eq!(summary["shader_reloads"], 3.0, "{summary:?}");
+    assert_eq!(summary["shader_errors"], 1.0, "{summary:?}");
+    assert!(stderr().contains("vkphong: shaders reloaded"));
+
+    let [phong, gouraud]: [RgbaImage; 2] =
+        offscreen_each(&[&[], &["--shading", "gouraud"]], 320, 240)
+            .try_into()
+            .unwrap();
+    let shot = |n: u32| dir.join(format!("vkphong-{n:03}.png"));
+    assert_matches(&shot(1), &phong);
+    let first = load(&shot(1));
+    assert_eq!(
+        load(&shot(2)).as_raw(),
+        first.as_raw(),
+        "the last good pipeline draws on after the error"
+    );
+    let background = *first.get_pixel(0, 0);
+    assert!(
+        max_difference(&phong, &swapped(&phong, background)) > TOLERANCE,
+        "swapping red and blue is visible in this scene"
+    );
+    assert_matches(&shot(3), &swapped(&phong, background));
+    assert_matches(&shot(4), &swapped(&gouraud, background));
+}
+
+/// Whether, within 10 s, some window's title matches the regular expression `pattern`.
+fn window_titled(pattern: &str) -> bool {
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while Instant::now() < deadline {
+        let found = Command::new("xdotool")
+            .args(["search", "--name", pattern])
+            .output()
+            .expect("xdotool is installed (.ci/install-deps)");
+        if found.status.success() && !found.stdout.is_empty() {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    false
+}
+
+/// Waits for `child` to exit, killing it after `timeout`.
+fn wait_for_exit_status(child: &mut Child, timeout: Duration) -> std::process::ExitStatus {
+    let deadline = Instant::now() + timeout;
+    while child.try_wait().ok().flatten().is_none() && Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    if child.try_wait().ok().flatten().is_none() {
+        let _ = child.kill();
+    }
+    child.wait().expect("child status")
+}
+
+#[test]
+fn without_a_glsl_compiler_reload_reports_it_and_the_window_draws_on() {
+    if !x_server_reachable() {
+        return;
+    }
+    let _shared = INPUT_FOCUS.read();
+    let dir = scratch("no-compiler");
+    let shot = dir.join("window.png");
+    let output = vkphong()
+        .env("VKPHONG_GLSLC", "/nonexistent/glslc")
+        .args([
+            "window",
+            "--sync-validate",
+            "--width",
+            "160",
+            "--height",
+            "120",
+        ])
+        .args(["--frames", "2", "--keys", "r", "--shader-dir"])
+        .arg(vkphong::shader_compiler::source_dir())
+        .arg("--screenshot")
+        .arg(&shot)
+        .output()
+        .expect("vkphong runs");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    eprintln!("{stderr}");
+    let summary = assert_clean(&output);
+    // At start (--shader-dir) and at `r`: reported, not fatal.
+    assert_eq!(summary["shader_errors"], 2.0, "{summary:?}");
+    assert!(stderr.contains("cannot run the GLSL compiler"), "{stderr}");
+    assert_matches(&shot, &offscreen(&[], 160, 120));
 }

@@ -5,7 +5,9 @@
 //! was made from is dropped.
 //!
 //! Errors cannot be returned from winit's callbacks: the first one is kept, the event loop
-//! is told to exit, and [`App::finish`] hands it back to [`crate::window::run`].
+//! is told to exit, and [`App::finish`] hands it back to [`crate::window::run`]. A shader
+//! that does not compile is not such an error: [`LiveReload`] prints it, the title shows it,
+//! and the last good pipeline draws on.
 //!
 //! The test mode's methods (scripted steps, the last frame, giving up) are in
 //! `app/test_mode.rs`.
@@ -24,6 +26,7 @@ use crate::output::PendingPng;
 use crate::vulkan::context::TeardownReport;
 use crate::window::controls::{self, Action, Effect, ViewState};
 use crate::window::presenter::{FrameOutcome, FrameRequest, Presenter};
+use crate::window::reload::LiveReload;
 use crate::window::script::Script;
 use crate::window::{RunReport, RunStats, WindowOptions, CONTROLS};
 
@@ -49,8 +52,16 @@ pub struct App {
     dragging: bool,
     cursor: Option<PhysicalPosition<f64>>,
     last_present: Option<Instant>,
+    /// Since when, how many frames, and their total milliseconds, for the title's mean.
     title: (Instant, u32, f64),
+    /// The mean frame time the title shows now.
+    title_frame_ms: f64,
     next_screenshot_number: u32,
+    live_reload: LiveReload,
+    /// Test mode: when the current `wait:` step began waiting.
+    wait_started: Option<Instant>,
+    /// Test mode: frames drawn while `wait:` steps waited.
+    waited_frames: u64,
 }
 
 impl App {
@@ -58,7 +69,15 @@ impl App {
     pub fn new(options: WindowOptions) -> Result<Self> {
         let view = ViewState::new(&options.scene)?;
         let script = options.script.clone();
+        let shader_dir = options
+            .shader_dir
+            .clone()
+            .unwrap_or_else(crate::shader_compiler::source_dir);
         Ok(Self {
+            live_reload: LiveReload::new(shader_dir),
+            wait_started: None,
+            waited_frames: 0,
+            title_frame_ms: 0.0,
             script_resizes: script.resize_count() > 0,
             script,
             view,
@@ -97,6 +116,8 @@ impl App {
     }
 
     fn shut_down(&mut self) {
+        self.stats.shader_reloads = self.live_reload.reloads;
+        self.stats.shader_errors = self.live_reload.failures;
         if let Some(presenter) = self.presenter.take() {
             self.stats.resize = presenter.counters();
             self.teardown = Some(presenter.shutdown());
@@ -132,16 +153,47 @@ impl App {
         }
         presenter.set_mesh(&self.view.scene.mesh)?;
         eprintln!("{CONTROLS}");
+        eprintln!(
+            "vkphong: watching {} for shader changes ({})",
+            self.live_reload.dir().display(),
+            crate::shader_compiler::PROGRAM_SOURCES.join(", ")
+        );
         window.request_redraw();
         self.window = Some(window);
         self.presenter = Some(presenter);
+        // Shaders from a directory named on the command line are used from the start; by
+        // default the window starts with those compiled into the binary.
+        if self.options.shader_dir.is_some() {
+            self.reload_shaders();
+        }
         Ok(())
+    }
+
+    /// Compiles the watched sources and swaps them in; on error the last good ones draw on.
+    /// The title says which, at once.
+    fn reload_shaders(&mut self) {
+        let (Some(presenter), scene) = (self.presenter.as_mut(), &self.view.scene) else {
+            return;
+        };
+        self.live_reload
+            .reload(|program| presenter.set_program(program, scene));
+        self.show_title();
+    }
+
+    fn show_title(&self) {
+        if let Some(window) = &self.window {
+            let title = self
+                .view
+                .title(self.title_frame_ms, self.live_reload.error());
+            window.set_title(&title);
+        }
     }
 
     /// The one place actions take effect, for real and scripted input alike.
     fn act(&mut self, event_loop: &ActiveEventLoop, action: Action) {
         match action {
             Action::Quit => event_loop.exit(),
+            Action::ReloadShaders => self.reload_shaders(),
             Action::Screenshot => {
                 if self
                     .presenter
@@ -177,6 +229,10 @@ impl App {
 
     fn redraw(&mut self, event_loop: &ActiveEventLoop) {
         self.take_script_step(event_loop);
+        // After the script's step, so a test's edit is drawn in the frame that follows it.
+        if self.live_reload.poll() {
+            self.reload_shaders();
+        }
         let last = self.is_final_frame();
         if last
             && self.options.screenshot.is_some()
@@ -226,10 +282,8 @@ impl App {
         }
         self.last_present = Some(now);
         if (now - self.title.0).as_secs_f64() >= TITLE_PERIOD_S && self.title.1 > 0 {
-            let mean = self.title.2 / f64::from(self.title.1);
-            if let Some(window) = &self.window {
-                window.set_title(&self.view.title(mean));
-            }
+            self.title_frame_ms = self.title.2 / f64::from(self.title.1);
+            self.show_title();
             self.title = (now, 0, 0.0);
         }
     }

@@ -21,8 +21,11 @@ Controls:
   Q / E  (PageDown / PageUp) move the light towards / away from the camera
   1 2 3 4                    ambient only / diffuse only / specular only / all terms
   + / -                      shininess ×2 / ÷2
+  G                          next shading model (phong, gouraud, blinn-phong, flat)
+  V                          next debug view (shaded, normal, n-dot-l, r-dot-v, depth)
   N                          next scene (triangle, triangles, sphere, cube)
   C                          back-face culling on / off
+  R                          reload the shaders now (they also reload when a file changes)
   P                          save a screenshot PNG of what the window shows
   Esc                        quit (closing the window does too)";
 
@@ -56,6 +59,12 @@ pub enum Action {
     NextScene,
     /// Back-face culling on ↔ off.
     ToggleCull,
+    /// The next [`crate::ShadingModel`] (phong → gouraud → blinn-phong → flat → phong).
+    NextShadingModel,
+    /// The next [`crate::DebugView`] (shaded → normal → n-dot-l → r-dot-v → depth → shaded).
+    NextView,
+    /// Compile the shader sources again and rebuild the pipelines from them.
+    ReloadShaders,
     /// Save a screenshot of the next frame.
     Screenshot,
     /// Leave.
@@ -92,6 +101,9 @@ pub fn action_for_key(key: &Key) -> Option<Action> {
             "e" => light(0.0, 0.0, -1.0),
             "n" => Some(Action::NextScene),
             "c" => Some(Action::ToggleCull),
+            "g" => Some(Action::NextShadingModel),
+            "v" => Some(Action::NextView),
+            "r" => Some(Action::ReloadShaders),
             "p" => Some(Action::Screenshot),
             _ => None,
         },
@@ -147,7 +159,8 @@ impl ViewState {
         })
     }
 
-    /// Changes the scene as `action` asks. Screenshot and Quit are the window's business.
+    /// Changes the scene as `action` asks. Screenshot, shader reload and Quit are the
+    /// window's business.
     pub fn apply(&mut self, action: Action) -> Result<Effect> {
         let scene = &mut self.scene;
         match action {
@@ -178,7 +191,11 @@ impl ViewState {
                     CullMode::Back => CullMode::None,
                 }
             }
-            Action::Screenshot | Action::Quit => return Ok(Effect::None),
+            // A new specialization of the same shaders: the pipeline key changes, and the
+            // frame picks (or builds) the pipeline for it.
+            Action::NextShadingModel => scene.shading_model = scene.shading_model.next(),
+            Action::NextView => scene.view = scene.view.next(),
+            Action::Screenshot | Action::ReloadShaders | Action::Quit => return Ok(Effect::None),
         }
         Ok(Effect::Scene)
     }
@@ -202,8 +219,9 @@ impl ViewState {
         Ok(())
     }
 
-    /// The window title: scene, terms, shininess, culling, frame time and rate.
-    pub fn title(&self, frame_ms: f64) -> String {
+    /// The window title: scene, shading model, debug view, terms, shininess, culling, frame
+    /// time and rate; first, if there is one, the shader error that live reload is showing.
+    pub fn title(&self, frame_ms: f64, shader_error: Option<&str>) -> String {
         let terms = self.scene.terms;
         let names: Vec<&str> = [
             (terms.ambient, "ambient"),
@@ -222,9 +240,12 @@ impl ViewState {
         } else {
             0.0
         };
+        let error = shader_error.map_or(String::new(), |e| format!("shader error: {e} · "));
         format!(
-            "vkphong — {} · {} · n = {} · culling {} · {:.2} ms ({:.0} fps)",
+            "vkphong — {error}{} · {} · {} view · {} · n = {} · culling {} · {:.2} ms ({:.0} fps)",
             self.scene_name,
+            self.scene.shading_model.name(),
+            self.scene.view.name(),
             names.join("+"),
             self.scene.material.shininess,
             cull,

@@ -8,6 +8,7 @@
 //! | [`controls`] | nothing: keys and mouse → [`controls::Action`] → changes to the scene |
 //! | [`readback`] | a screenshot's readback buffer; the barriers before presentation |
 //! | [`marker`] | nothing: the light marker's mesh |
+//! | [`reload`] | nothing Vulkan: which shader files changed, compiling them, the last error |
 //! | [`script`] | nothing: the test mode's per-frame input |
 //!
 //! The Vulkan objects of the window path live in [`crate::vulkan::surface`],
@@ -16,12 +17,19 @@
 //! Data flow of a frame: winit event → [`controls::action_for_key`] (or a mouse action) →
 //! [`controls::ViewState::apply`] changes the [`crate::Scene`] → `RedrawRequested` →
 //! [`presenter::Presenter::draw_frame`] → the title shows the frame time.
+//!
+//! Live shader reload, once per frame before drawing: [`reload::LiveReload::poll`] sees a
+//! shader source change (or `R` asks) → [`crate::shader_compiler::compile_program`] →
+//! [`presenter::Presenter::set_program`] waits for the frames in flight and rebuilds the
+//! pipelines, or on a compile error the terminal gets `file:line: message`, the title the
+//! first line, and the old pipelines draw on.
 
 pub mod app;
 pub mod controls;
 pub mod marker;
 pub mod presenter;
 pub mod readback;
+pub mod reload;
 pub mod resize;
 pub mod script;
 
@@ -63,6 +71,10 @@ pub struct WindowOptions {
     pub screenshot_dir: PathBuf,
     /// Test mode: scripted input, one step per frame.
     pub script: Script,
+    /// Where live reload reads and watches the shader sources. `None`: the checkout's
+    /// `shaders/` ([`crate::shader_compiler::source_dir`]), starting with the shaders compiled
+    /// into the binary; a directory named here is compiled at start already.
+    pub shader_dir: Option<PathBuf>,
     /// PNG effort for screenshots.
     pub png_compression: PngCompression,
     /// Leave out one barrier on purpose (see [`readback::record_present_barriers`]).
@@ -86,6 +98,10 @@ pub struct RunStats {
     pub resize: ResizeCounters,
     /// Screenshots written.
     pub screenshots: Vec<PathBuf>,
+    /// Shader programs compiled and swapped in at run time.
+    pub shader_reloads: u64,
+    /// Reloads that failed (the old program drew on).
+    pub shader_errors: u64,
 }
 
 /// Frames left out of the frame-time average: the first ones compile shaders and fill caches.
@@ -110,7 +126,7 @@ impl RunStats {
             0.0
         };
         format!(
-            "frames={} redraws={} skipped={} rebuilds={} resize_events={} stale={} screenshots={} startup_ms={:.1} frame_ms={:.3} fps={:.1} validation_errors={} leaked_allocations={}",
+            "frames={} redraws={} skipped={} rebuilds={} resize_events={} stale={} screenshots={} shader_reloads={} shader_errors={} startup_ms={:.1} frame_ms={:.3} fps={:.1} validation_errors={} leaked_allocations={}",
             self.frames_presented,
             self.redraws,
             self.resize.skipped_frames,
@@ -118,6 +134,8 @@ impl RunStats {
             self.resize.resize_events,
             self.resize.stale_reports,
             self.screenshots.len(),
+            self.shader_reloads,
+            self.shader_errors,
             self.startup_to_first_present.map_or(0.0, |d| d.as_secs_f64() * 1e3),
             frame_ms,
             fps,

@@ -6,6 +6,13 @@
 //! resizes through a real `Window::request_inner_size` (the X server then sends the `Resized`
 //! event like any other), and a minimise through the `Resized(0×0)` handler, since Xvfb has no
 //! window manager that could iconify a window.
+//!
+//! One step is not input: `wait:PATH` holds the script (the window draws on, and polls its
+//! shader files every frame) until `PATH` exists. That is how a test edits files while the
+//! window runs and still knows which frame sees the edit: it waits for the screenshot before
+//! the `wait`, edits, then creates `PATH`; the steps after it see the edited files.
+
+use std::path::PathBuf;
 
 use winit::keyboard::{Key, NamedKey, SmolStr};
 
@@ -27,6 +34,8 @@ pub enum Step {
     Minimise,
     /// What a restored window reports: `Resized(its real size)`.
     Restore,
+    /// Hold the script, drawing on, until this file exists.
+    Wait(PathBuf),
 }
 
 /// A queue of steps.
@@ -42,7 +51,8 @@ pub const STORM_MINIMISE_EVERY: usize = 60;
 
 impl Script {
     /// Parses `--keys`: comma-separated key names (`1`, `+`, `n`, `left`, `pageup`, `esc`, …),
-    /// plus `drag:DX:DY` and `wheel:N`. One entry per frame.
+    /// plus `drag:DX:DY`, `wheel:N` and `wait:PATH` (a path without commas). One entry per
+    /// frame.
     pub fn parse_keys(text: &str) -> Result<Self> {
         let mut script = Script::default();
         for token in text.split(',').map(str::trim).filter(|t| !t.is_empty()) {
@@ -77,6 +87,11 @@ impl Script {
     /// The next frame's step, if any are left.
     pub fn next_step(&mut self) -> Option<Step> {
         self.steps.pop_front()
+    }
+
+    /// The next frame's step, left in the queue.
+    pub fn peek(&self) -> Option<&Step> {
+        self.steps.front()
     }
 
     /// Whether every step has been taken.
@@ -114,6 +129,12 @@ fn parse_token(token: &str) -> Result<Step> {
     }
     if let Some(rest) = token.strip_prefix("wheel:") {
         return Ok(Step::Wheel(number(rest)?));
+    }
+    if let Some(rest) = token.strip_prefix("wait:") {
+        if rest.is_empty() {
+            return Err(invalid());
+        }
+        return Ok(Step::Wait(PathBuf::from(rest)));
     }
     let named = match token.to_lowercase().as_str() {
         "left" => Some(NamedKey::ArrowLeft),
@@ -156,7 +177,8 @@ mod tests {
 
     #[test]
     fn keys_parse_into_steps() {
-        let mut script = Script::parse_keys("1, +,left,N,drag:10:-5,wheel:2,esc").unwrap();
+        let mut script =
+            Script::parse_keys("1, +,left,N,drag:10:-5,wheel:2,wait:/tmp/a:b,esc").unwrap();
         assert_eq!(
             script.next_step(),
             Some(Step::Key(Key::Character(SmolStr::new("1"))))
@@ -175,6 +197,11 @@ mod tests {
         );
         assert_eq!(script.next_step(), Some(Step::Drag(10.0, -5.0)));
         assert_eq!(script.next_step(), Some(Step::Wheel(2.0)));
+        assert_eq!(script.peek(), Some(&Step::Wait(PathBuf::from("/tmp/a:b"))));
+        assert_eq!(
+            script.next_step(),
+            Some(Step::Wait(PathBuf::from("/tmp/a:b")))
+        );
         assert_eq!(
             script.next_step(),
             Some(Step::Key(Key::Named(NamedKey::Escape)))
@@ -183,6 +210,7 @@ mod tests {
         assert!(Script::parse_keys("shift").is_err());
         assert!(Script::parse_keys("drag:1").is_err());
         assert!(Script::parse_keys("wheel:nan").is_err());
+        assert!(Script::parse_keys("wait:").is_err());
     }
 
     #[test]

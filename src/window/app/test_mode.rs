@@ -2,6 +2,8 @@
 //!
 //! Owns nothing: these are `App` methods kept apart from the event handling a person drives.
 
+use std::time::{Duration, Instant};
+
 use winit::dpi::PhysicalSize;
 use winit::event_loop::ActiveEventLoop;
 use winit::window::Window;
@@ -15,10 +17,20 @@ use crate::window::script::Step;
 /// Frames the test mode waits, past `--frames` and the script, for the window to reach its
 /// requested size before giving up.
 const SETTLE_FRAMES: u64 = 600;
+/// How long a `wait:PATH` step waits for its file before the run fails.
+const WAIT_TIMEOUT: Duration = Duration::from_secs(60);
+/// A nap per frame while a `wait:PATH` step waits, so the test editing files gets the CPU.
+const WAIT_NAP: Duration = Duration::from_millis(10);
 
 impl App {
     /// Test mode: this frame's scripted input, through the same paths as real input.
     pub(super) fn take_script_step(&mut self, event_loop: &ActiveEventLoop) {
+        if let Some(Step::Wait(path)) = self.script.peek() {
+            if !path.exists() {
+                let path = path.clone();
+                return self.keep_waiting(event_loop, &path);
+            }
+        }
         let Some(step) = self.script.next_step() else {
             return;
         };
@@ -48,7 +60,23 @@ impl App {
                     self.resized(size);
                 }
             }
+            Step::Wait(_) => self.wait_started = None,
         }
+    }
+
+    /// A `wait:PATH` step whose file is not there yet: draw on, fail after [`WAIT_TIMEOUT`].
+    fn keep_waiting(&mut self, event_loop: &ActiveEventLoop, path: &std::path::Path) {
+        let started = *self.wait_started.get_or_insert_with(Instant::now);
+        self.waited_frames += 1;
+        if started.elapsed() > WAIT_TIMEOUT {
+            let error = Error::Window(format!(
+                "test mode: wait:{} — the file did not appear within {} s",
+                path.display(),
+                WAIT_TIMEOUT.as_secs()
+            ));
+            return self.fail(event_loop, error);
+        }
+        std::thread::sleep(WAIT_NAP);
     }
 
     /// Test mode: whether this frame is the last one (and gets the `--screenshot`).
@@ -69,7 +97,8 @@ impl App {
         let Some(frames) = self.options.frames else {
             return;
         };
-        let limit = frames + self.script_length_bound() + SETTLE_FRAMES;
+        // Frames drawn while a `wait:` step waited do not count.
+        let limit = frames + self.script_length_bound() + SETTLE_FRAMES + self.waited_frames;
         if self.stats.frames_presented + self.stats.resize.skipped_frames > limit {
             let (live, window) = self
                 .presenter

@@ -1,6 +1,7 @@
 //! The controls' unit tests: keys → actions → scene, without a window.
 
 use super::*;
+use crate::scene::{DebugView, ShadingModel};
 use clap::Parser;
 use winit::keyboard::SmolStr;
 
@@ -127,9 +128,65 @@ fn n_cycles_the_scenes_and_their_culling() {
 fn the_title_shows_the_state() {
     let mut state = view(&[]);
     state.apply(Action::SetTerms(Terms::SPECULAR)).unwrap();
-    let title = state.title(4.0);
+    let title = state.title(4.0, None);
     assert!(title.contains("sphere") && title.contains("specular") && title.contains("n = 32"));
     assert!(title.contains("4.00 ms (250 fps)"), "{title}");
+}
+
+#[test]
+fn g_and_v_cycle_the_shading_models_and_views_and_the_title_says_which() {
+    let mut state = view(&[]);
+    let title = state.title(4.0, None);
+    assert!(title.contains("· phong · shaded view ·"), "{title}");
+    let models: Vec<ShadingModel> = (0..4)
+        .map(|_| {
+            let action = action_for_key(&key("G")).unwrap();
+            assert_eq!(state.apply(action).unwrap(), Effect::Scene);
+            state.scene.shading_model
+        })
+        .collect();
+    assert_eq!(
+        models,
+        [
+            ShadingModel::Gouraud,
+            ShadingModel::BlinnPhong,
+            ShadingModel::Flat,
+            ShadingModel::Phong
+        ]
+    );
+    let views: Vec<DebugView> = (0..5)
+        .map(|_| {
+            state.apply(action_for_key(&key("v")).unwrap()).unwrap();
+            state.scene.view
+        })
+        .collect();
+    assert_eq!(
+        views,
+        [
+            DebugView::Normal,
+            DebugView::NDotL,
+            DebugView::RDotV,
+            DebugView::Depth,
+            DebugView::Shaded
+        ]
+    );
+    state.apply(Action::NextShadingModel).unwrap();
+    state.apply(Action::NextView).unwrap();
+    let title = state.title(4.0, None);
+    assert!(title.contains("· gouraud · normal view ·"), "{title}");
+    let title = state.title(4.0, Some("phong.frag:41: error: 'colour'"));
+    assert!(
+        title.starts_with("vkphong — shader error: phong.frag:41: error: 'colour' · sphere"),
+        "{title}"
+    );
+}
+
+#[test]
+fn r_asks_for_a_reload_and_leaves_the_scene_alone() {
+    let mut state = view(&[]);
+    let action = action_for_key(&key("R")).unwrap();
+    assert_eq!(action, Action::ReloadShaders);
+    assert_eq!(state.apply(action).unwrap(), Effect::None);
 }
 
 #[test]

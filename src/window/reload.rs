@@ -1,0 +1,199 @@
+//! Live shader reload: notice that a shader source changed, compile it, report how it went.
+//!
+//! Owns nothing Vulkan. [`LiveReload`] knows the directory the runtime compiler reads
+//! ([`crate::shader_compiler::source_dir`] unless `--shader-dir` says otherwise), the last
+//! seen [`Stamp`] of each of its [`PROGRAM_SOURCES`], and whether the last compile failed.
+//! Swapping the program in is the caller's job (a closure, so this is testable without a
+//! device): the window's presenter waits for its frames in flight and calls
+//! [`crate::vulkan::shading::Shading::set_program`], which keeps the old pipelines on error.
+//!
+//! The watch is a poll, once per frame, of three files' modification time and length: a few
+//! microseconds, no extra thread or crate. Per frame rather than every few hundred
+//! milliseconds so that the test mode is deterministic: a change made before frame k is
+//! compiled before frame k is drawn. Editors that save by writing a new file and renaming it
+//! over the old one are noticed too (the new file has its own time).
+
+use std::path::{Path, PathBuf};
+use std::time::SystemTime;
+
+use crate::error::Result;
+use crate::shader_compiler::{self, ShaderError, PROGRAM_SOURCES};
+use crate::shaders::ShaderProgram;
+
+/// What the watch compares: a file's modification time and length (`None`: no such file).
+pub type Stamp = Option<(SystemTime, u64)>;
+
+/// The shader sources being watched, and the outcome of the last reload.
+pub struct LiveReload {
+    dir: PathBuf,
+    stamps: Vec<Stamp>,
+    error: Option<String>,
+    /// Successful reloads so far.
+    pub reloads: u64,
+    /// Failed reloads so far (compile errors, or a pipeline that could not be built).
+    pub failures: u64,
+}
+
+/// What became of one reload.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    /// The new program draws from now on.
+    Reloaded,
+    /// The old program keeps drawing; the message says why (possibly several lines).
+    Failed(String),
+}
+
+impl LiveReload {
+    /// Starts watching `dir`: what is there now counts as seen.
+    pub fn new(dir: PathBuf) -> Self {
+        let stamps = read_stamps(&dir);
+        Self {
+            dir,
+            stamps,
+            error: None,
+            reloads: 0,
+            failures: 0,
+        }
+    }
+
+    /// The directory the shaders are compiled from.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Whether any watched file changed (appeared, vanished, was written) since the last call.
+    pub fn poll(&mut self) -> bool {
+        let stamps = read_stamps(&self.dir);
+        let changed = stamps != self.stamps;
+        self.stamps = stamps;
+        changed
+    }
+
+    /// Compiles the sources and hands the program to `install`, which swaps it in (and
+    /// leaves the old one in place when it fails). Prints the outcome to stderr: on error one
+    /// `file:line: message` line per compiler diagnostic.
+    pub fn reload(&mut self, install: impl FnOnce(ShaderProgram) -> Result<()>) -> Outcome {
+        // Whatever is compiled now is what the watch has seen.
+        self.stamps = read_stamps(&self.dir);
+        let (outcome, title) = match shader_compiler::compile_program(&self.dir) {
+            Ok(program) => match install(program) {
+                Ok(()) => (Outcome::Reloaded, None),
+                Err(error) => {
+                    let message = format!("building the pipeline failed: {error}");
+                    let title = message.lines().next().map(str::to_string);
+                    (Outcome::Failed(message), title)
+                }
+            },
+            Err(error) => (
+                Outcome::Failed(error.to_string()),
+                Some(self.title_summary(&error)),
+            ),
+        };
+        self.error = title;
+        match &outcome {
+            Outcome::Reloaded => {
+                self.reloads += 1;
+                eprintln!("vkphong: shaders reloaded from {}", self.dir.display());
+            }
+            Outcome::Failed(message) => {
+                self.failures += 1;
+                eprintln!("vkphong: shader reload failed; the last good shaders keep drawing:");
+                for line in message.lines() {
+                    eprintln!("{line}");
+                }
+            }
+        }
+        outcome
+    }
+
+    /// For the window title: the first error of the last reload, while it stands.
+    pub fn error(&self) -> Option<&str> {
+        self.error.as_deref()
+    }
+
+    /// [`ShaderError::summary`] with the directory left out: `phong.frag:41: error: …`.
+    fn title_summary(&self, error: &ShaderError) -> String {
+        let prefix = format!("{}{}", self.dir.display(), std::path::MAIN_SEPARATOR);
+        error.summary().replace(&prefix, "")
+    }
+}
+
+fn read_stamps(dir: &Path) -> Vec<Stamp> {
+    PROGRAM_SOURCES
+        .iter()
+        .map(|name| {
+            let metadata = std::fs::metadata(dir.join(name)).ok()?;
+            Some((metadata.modified().ok()?, metadata.len()))
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error::Error;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("vkphong-watch-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        for name in PROGRAM_SOURCES {
+            let from = shader_compiler::source_dir().join(name);
+            std::fs::copy(from, dir.join(name)).unwrap();
+        }
+        dir
+    }
+
+    #[test]
+    fn the_watch_sees_writes_renames_and_removals_and_nothing_else() {
+        let dir = scratch("poll");
+        let mut watch = LiveReload::new(dir.clone());
+        assert!(!watch.poll(), "unchanged files");
+        std::fs::write(dir.join("unwatched.txt"), "x").unwrap();
+        assert!(!watch.poll(), "a file that is not a shader source");
+        let path = dir.join("lighting.glsl");
+        let mut source = std::fs::read_to_string(&path).unwrap();
+        source.push_str("\n// edited\n");
+        std::fs::write(&path, &source).unwrap();
+        assert!(watch.poll(), "a write");
+        assert!(!watch.poll(), "seen once");
+        // An editor's save: a new file renamed over the old one.
+        let temporary = dir.join("phong.frag.swp");
+        std::fs::copy(dir.join("phong.frag"), &temporary).unwrap();
+        std::fs::write(&temporary, "// shorter\n").unwrap();
+        std::fs::rename(&temporary, dir.join("phong.frag")).unwrap();
+        assert!(watch.poll(), "a rename");
+        std::fs::remove_file(dir.join("vertextransform.vert")).unwrap();
+        assert!(watch.poll(), "a removal");
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn a_failed_reload_keeps_its_error_for_the_title_until_one_succeeds() {
+        let dir = scratch("failure");
+        std::fs::remove_file(dir.join("phong.frag")).unwrap();
+        let mut watch = LiveReload::new(dir.clone());
+        // No phong.frag (or no glslc at all): an error, and `install` is never called.
+        let outcome = watch.reload(|_| panic!("nothing to install"));
+        assert!(matches!(outcome, Outcome::Failed(_)), "{outcome:?}");
+        let error = watch.error().unwrap().to_string();
+        assert!(!error.contains('\n'), "one line: {error}");
+        assert_eq!((watch.reloads, watch.failures), (0, 1));
+        // A program the device refuses is a failure too, with the device's reason.
+        std::fs::copy(
+            shader_compiler::source_dir().join("phong.frag"),
+            dir.join("phong.frag"),
+        )
+        .unwrap();
+        // (Needs glslc, as the first half does not: the failure above is one either way.)
+        if shader_compiler::compile_program(&dir).is_ok() {
+            let refused = watch.reload(|_| Err(Error::InvalidInput("refused".to_string())));
+            assert!(matches!(&refused, Outcome::Failed(m) if m.contains("refused")));
+            assert!(watch.error().unwrap().contains("refused"));
+            assert_eq!(watch.reload(|_| Ok(())), Outcome::Reloaded);
+            assert_eq!(watch.error(), None);
+            assert_eq!((watch.reloads, watch.failures), (1, 2));
+        }
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+}
