@@ -5,7 +5,12 @@
 //! was made from is dropped.
 //!
 //! Errors cannot be returned from winit's callbacks: the first one is kept, the event loop
-//! is told to exit, and [`App::finish`] hands it back to [`crate::window::run`].
+//! is told to exit, and [`App::finish`] hands it back to [`crate::window::run`]. A shader
+//! that does not compile is not such an error: [`LiveReload`] prints it, the title shows it,
+//! and the last good pipeline draws on.
+//!
+//! The test mode's methods (scripted steps, the last frame, giving up) are in
+//! `app/test_mode.rs`.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -21,12 +26,12 @@ use crate::output::PendingPng;
 use crate::vulkan::context::TeardownReport;
 use crate::window::controls::{self, Action, Effect, ViewState};
 use crate::window::presenter::{FrameOutcome, FrameRequest, Presenter};
-use crate::window::script::{Script, Step};
+use crate::window::reload::LiveReload;
+use crate::window::script::Script;
 use crate::window::{RunReport, RunStats, WindowOptions, CONTROLS};
 
-/// Frames the test mode waits, past `--frames` and the script, for the window to reach its
-/// requested size before giving up.
-const SETTLE_FRAMES: u64 = 600;
+mod test_mode;
+
 /// How often the title is refreshed.
 const TITLE_PERIOD_S: f64 = 0.25;
 /// Wheel pixels per notch, for touchpads that report pixels.
@@ -47,8 +52,16 @@ pub struct App {
     dragging: bool,
     cursor: Option<PhysicalPosition<f64>>,
     last_present: Option<Instant>,
+    /// Since when, how many frames, and their total milliseconds, for the title's mean.
     title: (Instant, u32, f64),
+    /// The mean frame time the title shows now.
+    title_frame_ms: f64,
     next_screenshot_number: u32,
+    live_reload: LiveReload,
+    /// Test mode: when the current `wait:` step began waiting.
+    wait_started: Option<Instant>,
+    /// Test mode: frames drawn while `wait:` steps waited.
+    waited_frames: u64,
 }
 
 impl App {
@@ -56,7 +69,15 @@ impl App {
     pub fn new(options: WindowOptions) -> Result<Self> {
         let view = ViewState::new(&options.scene)?;
         let script = options.script.clone();
+        let shader_dir = options
+            .shader_dir
+            .clone()
+            .unwrap_or_else(crate::shader_compiler::source_dir);
         Ok(Self {
+            live_reload: LiveReload::new(shader_dir),
+            wait_started: None,
+            waited_frames: 0,
+            title_frame_ms: 0.0,
             script_resizes: script.resize_count() > 0,
             script,
             view,
@@ -95,6 +116,8 @@ impl App {
     }
 
     fn shut_down(&mut self) {
+        self.stats.shader_reloads = self.live_reload.reloads;
+        self.stats.shader_errors = self.live_reload.failures;
         if let Some(presenter) = self.presenter.take() {
             self.stats.resize = presenter.counters();
             self.teardown = Some(presenter.shutdown());
@@ -130,16 +153,47 @@ impl App {
         }
         presenter.set_mesh(&self.view.scene.mesh)?;
         eprintln!("{CONTROLS}");
+        eprintln!(
+            "vkphong: watching {} for shader changes ({})",
+            self.live_reload.dir().display(),
+            crate::shader_compiler::PROGRAM_SOURCES.join(", ")
+        );
         window.request_redraw();
         self.window = Some(window);
         self.presenter = Some(presenter);
+        // Shaders from a directory named on the command line are used from the start; by
+        // default the window starts with those compiled into the binary.
+        if self.options.shader_dir.is_some() {
+            self.reload_shaders();
+        }
         Ok(())
+    }
+
+    /// Compiles the watched sources and swaps them in; on error the last good ones draw on.
+    /// The title says which, at once.
+    fn reload_shaders(&mut self) {
+        let (Some(presenter), scene) = (self.presenter.as_mut(), &self.view.scene) else {
+            return;
+        };
+        self.live_reload
+            .reload(|program| presenter.set_program(program, scene));
+        self.show_title();
+    }
+
+    fn show_title(&self) {
+        if let Some(window) = &self.window {
+            let title = self
+                .view
+                .title(self.title_frame_ms, self.live_reload.error());
+            window.set_title(&title);
+        }
     }
 
     /// The one place actions take effect, for real and scripted input alike.
     fn act(&mut self, event_loop: &ActiveEventLoop, action: Action) {
         match action {
             Action::Quit => event_loop.exit(),
+            Action::ReloadShaders => self.reload_shaders(),
             Action::Screenshot => {
                 if self
                     .presenter
@@ -173,55 +227,12 @@ impl App {
         }
     }
 
-    /// Test mode: this frame's scripted input, through the same paths as real input.
-    fn take_script_step(&mut self, event_loop: &ActiveEventLoop) {
-        let Some(step) = self.script.next_step() else {
-            return;
-        };
-        match step {
-            Step::Key(key) => {
-                if let Some(action) = controls::action_for_key(&key) {
-                    self.act(event_loop, action);
-                }
-            }
-            Step::Drag(dx, dy) => self.act(event_loop, Action::Orbit { dx, dy }),
-            Step::Wheel(notches) => self.act(event_loop, Action::Zoom(notches)),
-            Step::Resize(sizes) => {
-                for (width, height) in sizes {
-                    let applied = self
-                        .window
-                        .as_ref()
-                        .and_then(|w| w.request_inner_size(PhysicalSize::new(width, height)));
-                    // X11 answers later with a Resized event; some platforms apply at once.
-                    if let Some(size) = applied {
-                        self.resized(size);
-                    }
-                }
-            }
-            Step::Minimise => self.resized(PhysicalSize::new(0, 0)),
-            Step::Restore => {
-                if let Some(size) = self.window.as_ref().map(Window::inner_size) {
-                    self.resized(size);
-                }
-            }
-        }
-    }
-
-    /// Test mode: whether this frame is the last one (and gets the `--screenshot`).
-    fn is_final_frame(&self) -> bool {
-        let Some(frames) = self.options.frames else {
-            return false;
-        };
-        if !self.script.is_empty() || self.stats.frames_presented + 1 < frames {
-            return false;
-        }
-        let wanted = (self.options.width, self.options.height);
-        let window = self.presenter.as_ref().map(|p| p.sizes().1);
-        !self.script_resizes || window.is_some_and(|w| (w.width, w.height) == wanted)
-    }
-
     fn redraw(&mut self, event_loop: &ActiveEventLoop) {
         self.take_script_step(event_loop);
+        // After the script's step, so a test's edit is drawn in the frame that follows it.
+        if self.live_reload.poll() {
+            self.reload_shaders();
+        }
         let last = self.is_final_frame();
         if last
             && self.options.screenshot.is_some()
@@ -271,10 +282,8 @@ impl App {
         }
         self.last_present = Some(now);
         if (now - self.title.0).as_secs_f64() >= TITLE_PERIOD_S && self.title.1 > 0 {
-            let mean = self.title.2 / f64::from(self.title.1);
-            if let Some(window) = &self.window {
-                window.set_title(&self.view.title(mean));
-            }
+            self.title_frame_ms = self.title.2 / f64::from(self.title.1);
+            self.show_title();
             self.title = (now, 0, 0.0);
         }
     }
@@ -305,33 +314,6 @@ impl App {
             self.check_settling(event_loop);
         }
         Ok(())
-    }
-
-    /// Test mode: give up if the window never reaches its requested size.
-    fn check_settling(&mut self, event_loop: &ActiveEventLoop) {
-        let Some(frames) = self.options.frames else {
-            return;
-        };
-        let limit = frames + self.script_length_bound() + SETTLE_FRAMES;
-        if self.stats.frames_presented + self.stats.resize.skipped_frames > limit {
-            let (live, window) = self
-                .presenter
-                .as_ref()
-                .map(Presenter::sizes)
-                .unwrap_or_default();
-            let error = Error::Window(format!(
-                "test mode: the window did not settle at {}×{} (window {}×{}, swapchain {:?})",
-                self.options.width, self.options.height, window.width, window.height, live
-            ));
-            self.fail(event_loop, error);
-        }
-        if let Some(presenter) = &self.presenter {
-            self.stats.resize = presenter.counters();
-        }
-    }
-
-    fn script_length_bound(&self) -> u64 {
-        self.options.script.resize_count() as u64 + 100
     }
 
     fn next_screenshot_path(&mut self) -> PathBuf {
