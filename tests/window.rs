@@ -125,19 +125,29 @@ fn vkphong() -> Command {
 }
 
 /// Runs `vkphong window ARGS` with synchronization validation to completion.
+///
+/// Under a heavily loaded CI machine, Xvfb has been seen to refuse a connection while a dozen
+/// test windows open at once ("Failed to open connection to X server", with the server up and
+/// answering). Such a run is retried, at most twice, and says so; any other failure is final.
 fn window(args: &[&str]) -> Output {
-    let output = vkphong()
-        .arg("window")
-        .arg("--sync-validate")
-        .args(args)
-        .output()
-        .expect("vkphong runs");
-    eprintln!(
-        "--- vkphong window {}\n{}",
-        args.join(" "),
-        String::from_utf8_lossy(&output.stderr)
-    );
-    output
+    let mut attempt = 1;
+    loop {
+        let output = vkphong()
+            .arg("window")
+            .arg("--sync-validate")
+            .args(args)
+            .output()
+            .expect("vkphong runs");
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        eprintln!("--- vkphong window {}\n{stderr}", args.join(" "));
+        let refused = stderr.contains("Failed to open connection to X server");
+        if !(refused && attempt < 3 && x_server_reachable()) {
+            return output;
+        }
+        eprintln!("--- the X server refused the connection; retrying (attempt {attempt} of 2)");
+        attempt += 1;
+        std::thread::sleep(Duration::from_millis(500));
+    }
 }
 
 /// The `key=value` pairs of the binary's summary line.
