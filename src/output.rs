@@ -90,18 +90,22 @@ impl PendingPng {
     }
 }
 
-/// Encodes `image` as PNG into `writer`, with adaptive filtering.
+/// Encodes `image` as PNG into `writer`.
+///
+/// `Fast` pairs the fastest deflate with the `Up` filter (one subtraction per byte);
+/// `Default` and `Best` use adaptive filtering, which tries every filter on every row for
+/// smaller files at several times the cost.
 pub fn write_png<W: std::io::Write>(
     writer: W,
     image: &RgbaImage,
     compression: PngCompression,
 ) -> Result<()> {
-    let compression = match compression {
-        PngCompression::Fast => CompressionType::Fast,
-        PngCompression::Default => CompressionType::Default,
-        PngCompression::Best => CompressionType::Best,
+    let (compression, filter) = match compression {
+        PngCompression::Fast => (CompressionType::Fast, FilterType::Up),
+        PngCompression::Default => (CompressionType::Default, FilterType::Adaptive),
+        PngCompression::Best => (CompressionType::Best, FilterType::Adaptive),
     };
-    PngEncoder::new_with_quality(writer, compression, FilterType::Adaptive).write_image(
+    PngEncoder::new_with_quality(writer, compression, filter).write_image(
         image.as_raw(),
         image.width(),
         image.height(),
