@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use glam::Vec3;
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::mesh;
 use crate::scene::{
     Camera, CullMode, DebugView, Light, Material, NormalMatrixMode, Scene, ShadingModel, Terms,
@@ -242,11 +242,6 @@ pub fn parse_terms(text: &str) -> std::result::Result<Terms, String> {
         }
     }
     Ok(terms)
-}
-
-/// An error for a bad value, in the crate's error type.
-pub fn invalid(message: impl Into<String>) -> Error {
-    Error::InvalidInput(message.into())
 }
 
 #[cfg(test)]

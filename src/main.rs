@@ -325,6 +325,14 @@ struct RenderTimings {
     total_ms: f64,
 }
 
+/// Fails the command when the validation layer reported an error during the run.
+fn check_teardown(report: &vkphong::TeardownReport) -> anyhow::Result<()> {
+    if report.validation_errors > 0 {
+        anyhow::bail!("{} validation errors (see above)", report.validation_errors);
+    }
+    Ok(())
+}
+
 fn print_device(renderer: &Renderer) {
     let info = renderer.device_info();
     eprintln!(
@@ -382,9 +390,7 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
         Some(TimingsFormat::Text) => eprintln!("vkphong: timings (ms) {timings:.2?}"),
         None => {}
     }
-    if report.validation_errors > 0 {
-        anyhow::bail!("{} validation errors (see above)", report.validation_errors);
-    }
+    check_teardown(&report)?;
     Ok(())
 }
 
@@ -414,32 +420,26 @@ fn render_animation(args: &RenderArgs, scene: &vkphong::Scene) -> anyhow::Result
         frames as f64 / (ms / 1e3),
         if args.serial { "serial" } else { "overlapped" }
     );
-    if report.validation_errors > 0 {
-        anyhow::bail!("{} validation errors (see above)", report.validation_errors);
-    }
+    check_teardown(&report)?;
     Ok(())
 }
 
 fn run_bench(args: BenchArgs) -> anyhow::Result<()> {
     use std::io::IsTerminal;
-    let options = bench::BenchOptions {
+    let mut options = bench::BenchOptions {
         width: args.width,
         height: args.height,
         warmup: args.warmup,
         frames: args.frames,
-        scenes: if args.scene.is_empty() {
-            bench::BenchScene::ALL.to_vec()
-        } else {
-            args.scene.clone()
-        },
-        shadings: if args.shading.is_empty() {
-            vec![Shading::Phong, Shading::Flat]
-        } else {
-            args.shading.clone()
-        },
         cull: args.cull.map(vkphong::CullMode::from),
+        ..bench::BenchOptions::default()
     };
-    vkphong::renderer::check_size(args.width, args.height, u32::MAX)?;
+    if !args.scene.is_empty() {
+        options.scenes = args.scene.clone();
+    }
+    if !args.shading.is_empty() {
+        options.shadings = args.shading.clone();
+    }
     let mut renderer = Renderer::new(&args.device.options())?;
     print_device(&renderer);
     let total = options.frames * (1 + options.scenes.len() * options.shadings.len());
@@ -488,12 +488,7 @@ fn run_bench(args: BenchArgs) -> anyhow::Result<()> {
             print!("{}", bench::animation_table(animation));
         }
     }
-    if teardown.validation_errors > 0 {
-        anyhow::bail!(
-            "{} validation errors (see above)",
-            teardown.validation_errors
-        );
-    }
+    check_teardown(&teardown)?;
     Ok(())
 }
 
@@ -507,9 +502,7 @@ fn figure(args: FigureArgs) -> anyhow::Result<()> {
     let image = vkphong::figures::render(&mut renderer, args.figure, args.width, args.height)?;
     output.finish(&image, PngCompression::Best)?;
     let report = renderer.shutdown();
-    if report.validation_errors > 0 {
-        anyhow::bail!("{} validation errors (see above)", report.validation_errors);
-    }
+    check_teardown(&report)?;
     eprintln!("vkphong: wrote {}", out.display());
     Ok(())
 }
