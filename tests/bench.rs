@@ -105,22 +105,28 @@ fn overlapped_animation_writes_the_same_frames_as_the_serial_loop() {
     std::fs::remove_dir_all(dir).unwrap();
 }
 
-#[test]
-fn bench_json_has_every_row_with_positive_times() {
-    let output = Command::new(env!("CARGO_BIN_EXE_vkphong"))
-        .args([
-            "bench", "--width", "64", "--height", "36", "--frames", "3", "--warmup", "1",
-        ])
-        .args(["--scene", "sphere-20k,fullscreen", "--json"])
-        .env("VKPHONG_VALIDATION", "1")
-        .env("VKPHONG_PIPELINE_CACHE", "0")
-        .output()
-        .unwrap();
+/// Runs `command` and fails the test, showing its stderr, unless it succeeded.
+fn run_ok(command: &mut Command) -> std::process::Output {
+    let output = command.output().expect("run vkphong");
     assert!(
         output.status.success(),
         "{}",
         String::from_utf8_lossy(&output.stderr)
     );
+    output
+}
+
+#[test]
+fn bench_json_has_every_row_with_positive_times() {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_vkphong"));
+    command
+        .args([
+            "bench", "--width", "64", "--height", "36", "--frames", "3", "--warmup", "1",
+        ])
+        .args(["--scene", "sphere-20k,fullscreen", "--json"])
+        .env("VKPHONG_VALIDATION", "1")
+        .env("VKPHONG_PIPELINE_CACHE", "0");
+    let output = run_ok(&mut command);
     let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     let rows = json["bench"]["rows"].as_array().unwrap();
     assert_eq!(rows.len(), 4, "2 scenes × phong, flat: {rows:?}");
@@ -143,7 +149,8 @@ fn bench_json_has_every_row_with_positive_times() {
 fn render_timings_json_breaks_the_run_down() {
     let dir = std::env::temp_dir().join(format!("vkphong-timings-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let output = Command::new(env!("CARGO_BIN_EXE_vkphong"))
+    let mut command = Command::new(env!("CARGO_BIN_EXE_vkphong"));
+    command
         .args([
             "render",
             "--width",
@@ -155,14 +162,8 @@ fn render_timings_json_breaks_the_run_down() {
             "--out",
         ])
         .arg(dir.join("t.png"))
-        .env("VKPHONG_PIPELINE_CACHE", "0")
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+        .env("VKPHONG_PIPELINE_CACHE", "0");
+    let output = run_ok(&mut command);
     let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     let total = json["total_ms"].as_f64().unwrap();
     let parts: f64 = [
@@ -184,20 +185,15 @@ fn render_timings_json_breaks_the_run_down() {
 fn render_frames_writes_numbered_files() {
     let dir = std::env::temp_dir().join(format!("vkphong-frames-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let output = Command::new(env!("CARGO_BIN_EXE_vkphong"))
+    let mut command = Command::new(env!("CARGO_BIN_EXE_vkphong"));
+    command
         .args([
             "render", "--width", "32", "--height", "24", "--frames", "3", "--out",
         ])
         .arg(dir.join("anim.png"))
         .env("VKPHONG_VALIDATION", "1")
-        .env("VKPHONG_PIPELINE_CACHE", "0")
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+        .env("VKPHONG_PIPELINE_CACHE", "0");
+    run_ok(&mut command);
     let mut names: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())
