@@ -11,7 +11,9 @@
 //! Environment: `VKPHONG_BENCH_FRAMES` (timed frames, default 30), `VKPHONG_BENCH_SIZE=WxH`
 //! (default 1920x1080), `VKPHONG_BENCH_JSON=path` (also write the report as JSON: a
 //! `vkphong::bench::Report`, as under `"bench"` in `vkphong bench --json`), `VKPHONG_GL_ANY_RENDERER=1` (accept a GL renderer other than
-//! llvmpipe; by default anything else is an error, since the point is the same Mesa).
+//! llvmpipe; by default anything else is an error, since the point is the same Mesa),
+//! `VKPHONG_BENCH_SCENES=fullscreen,sphere-20k` and `VKPHONG_BENCH_SHADING=phong` (measure
+//! only these rows, like `vkphong bench --scene`/`--shading`; the oracle check covers all).
 //! `LP_NUM_THREADS` sets llvmpipe's rasteriser threads, as it does lavapipe's.
 //!
 //! **Same scene.** The meshes, camera, light and material are `vkphong::bench::BenchScene`'s
@@ -101,6 +103,8 @@ struct Options {
     frames: usize,
     json: Option<std::path::PathBuf>,
     any_renderer: bool,
+    scenes: Vec<BenchScene>,
+    shadings: Vec<Shading>,
 }
 
 impl Options {
@@ -124,8 +128,39 @@ impl Options {
             frames,
             json: std::env::var_os("VKPHONG_BENCH_JSON").map(Into::into),
             any_renderer: std::env::var("VKPHONG_GL_ANY_RENDERER").is_ok_and(|v| v == "1"),
+            scenes: parse_list("VKPHONG_BENCH_SCENES", &BenchScene::ALL, |s| s.name())?,
+            shadings: parse_list(
+                "VKPHONG_BENCH_SHADING",
+                &[Shading::Phong, Shading::Flat],
+                |s| shading_name(*s),
+            )?,
         })
     }
+}
+
+/// The comma-separated names in `variable`, as in `vkphong bench --scene`/`--shading`; all
+/// of `choices` when it is unset.
+fn parse_list<T: Copy>(
+    variable: &str,
+    choices: &[T],
+    name: impl Fn(&T) -> &'static str,
+) -> Result<Vec<T>> {
+    let Ok(list) = std::env::var(variable) else {
+        return Ok(choices.to_vec());
+    };
+    list.split(',')
+        .map(|wanted| {
+            let wanted = wanted.trim();
+            choices
+                .iter()
+                .find(|choice| name(choice) == wanted)
+                .copied()
+                .ok_or_else(|| {
+                    let known: Vec<_> = choices.iter().map(&name).collect();
+                    anyhow!("{variable}: unknown name {wanted:?} (known: {})", known.join(", "))
+                })
+        })
+        .collect()
 }
 
 fn parse_size(size: &str) -> Option<(u32, u32)> {
@@ -337,8 +372,8 @@ fn run(
         row
     };
     let mut rows = Vec::new();
-    for kind in BenchScene::ALL {
-        rows.extend(measure_scene(gl, programs, kind, aspect, options.frames)?);
+    for &kind in &options.scenes {
+        rows.extend(measure_scene(gl, programs, kind, aspect, options)?);
     }
     progress("glReadPixels");
     let output = measure_read_back(gl, programs, &target, options.frames)?;
@@ -363,12 +398,13 @@ fn measure_scene(
     programs: &Programs,
     kind: BenchScene,
     aspect: f32,
-    frames: usize,
+    options: &Options,
 ) -> Result<Vec<Row>> {
+    let frames = options.frames;
     let scene = kind.build(aspect)?;
     let mesh = GpuMesh::upload(gl, &scene.mesh)?;
     let mut rows = Vec::new();
-    for shading in [Shading::Phong, Shading::Flat] {
+    for &shading in &options.shadings {
         let work = FrameWork::Draw(shading);
         progress(&format!("{} {}", kind.name(), shading_name(shading)));
         prepare(gl, programs, &scene, &mesh, work, aspect);
