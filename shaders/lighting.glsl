@@ -28,6 +28,15 @@ const uint AMBIENT = 1u;
 const uint DIFFUSE = 2u;
 const uint SPECULAR = 4u;
 
+// 1.0 when TermMask switches the term on, else 0.0. The terms are weighted, not skipped with
+// an `if` on TermMask: lavapipe (Mesa's "inline uniforms") recompiles a shader whose branches
+// depend on a uniform-buffer value, with that value baked in, every time the buffer is bound —
+// every frame. A branch on a fragment's own value (N·L > 0) is not affected. Multiplying by
+// 1.0 is exact, so the image is the same.
+float term(uint bit) {
+    return (TermMask & bit) != 0u ? 1.0 : 0.0;
+}
+
 // Specialization constants: fixed when the pipeline is created (VkSpecializationInfo), so the
 // driver compiles one shader per combination and folds every `if` on them away. The values
 // are `ShadingModel` and `DebugView` in src/scene.rs.
@@ -45,18 +54,27 @@ const uint VIEW_R_DOT_V = 3u;
 const uint VIEW_DEPTH = 4u;
 
 // The colour at surface point P with unit normal N, or the quantity DEBUG_VIEW asks for.
+// v scaled to length 1, as one reciprocal square root and three multiplies. GLSL's
+// `normalize` means the same, but lavapipe's SPIR-V path compiles it to a square root and three
+// divisions, and a division is several times the cost of a multiply on the CPU; OpenGL's
+// compiler on the same Mesa emits this form. Four normalisations per fragment: measured in
+// issue 4.
+vec3 unit(vec3 v) {
+    return v * inversesqrt(dot(v, v));
+}
+
 vec3 lighting(vec3 N, vec3 P) {
-    vec3 L = normalize(LightPosition - P);
-    vec3 V = normalize(EyePosition - P);
+    vec3 L = unit(LightPosition - P);
+    vec3 V = unit(EyePosition - P);
     float NdotL = dot(N, L);
 
     // The cosine the specular term raises to the power n.
     float specular_cosine;
     if (SHADING_MODEL == BLINN_PHONG) {
-        vec3 H = normalize(L + V);
+        vec3 H = unit(L + V);
         specular_cosine = dot(N, H);
     } else {
-        vec3 R = normalize(2.0 * NdotL * N - L);
+        vec3 R = unit(2.0 * NdotL * N - L);
         specular_cosine = dot(R, V);
     }
 
@@ -70,16 +88,11 @@ vec3 lighting(vec3 N, vec3 P) {
         return vec3(NdotL > 0.0 ? max(specular_cosine, 0.0) : 0.0);
     }
 
-    vec3 color = vec3(0.0);
-    if ((TermMask & AMBIENT) != 0u) {
-        color += AmbientLightColor * AmbientColor;
-    }
+    vec3 color = term(AMBIENT) * AmbientLightColor * AmbientColor;
     if (NdotL > 0.0) {
-        if ((TermMask & DIFFUSE) != 0u) {
-            color += LightColor * DiffuseColor * NdotL;
-        }
-        if ((TermMask & SPECULAR) != 0u && specular_cosine > 0.0) {
-            color += LightColor * SpecularColor * pow(specular_cosine, Shininess);
+        color += term(DIFFUSE) * LightColor * DiffuseColor * NdotL;
+        if (specular_cosine > 0.0) {
+            color += term(SPECULAR) * LightColor * SpecularColor * pow(specular_cosine, Shininess);
         }
     }
     return color;

@@ -20,7 +20,7 @@ layout(location = 0) out vec4 FragColor;
 // cross(dFdy, dFdx) faces the viewer; flipping it on back faces gives the normal of the
 // counter-clockwise side, whichever side is seen.
 vec3 face_normal() {
-    vec3 towards_viewer = normalize(cross(dFdy(WorldPosition), dFdx(WorldPosition)));
+    vec3 towards_viewer = unit(cross(dFdy(WorldPosition), dFdx(WorldPosition)));
     return gl_FrontFacing ? towards_viewer : -towards_viewer;
 }
 
@@ -36,7 +36,7 @@ void main() {
         color = lighting(face_normal(), WorldPosition);
     } else {
         // Interpolation shortens normals; renormalise per fragment (that is Phong shading).
-        color = lighting(normalize(WorldNormal), WorldPosition);
+        color = lighting(unit(WorldNormal), WorldPosition);
     }
     FragColor = vec4(color, 1.0);
 }

@@ -36,7 +36,7 @@ void main() {
     WorldPosition = vec3(Model * vec4(Vertex, 1.0));
     WorldNormal = NormalMatrix * Normal;
     if (SHADING_MODEL == GOURAUD) {
-        GouraudColor = lighting(normalize(WorldNormal), WorldPosition);
+        GouraudColor = lighting(unit(WorldNormal), WorldPosition);
     } else {
         GouraudColor = vec3(0.0);
     }

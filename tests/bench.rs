@@ -225,3 +225,48 @@ fn the_pipeline_cache_file_is_written_and_reused() {
     }
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// Executable memory the process has mapped without a file behind it: where a JIT (here
+/// llvmpipe's LLVM) puts the code it compiles.
+#[cfg(target_os = "linux")]
+fn anonymous_code_mappings() -> usize {
+    let maps = std::fs::read_to_string("/proc/self/maps").unwrap();
+    maps.lines()
+        .filter(|line| {
+            let fields: Vec<&str> = line.split_whitespace().collect();
+            fields.len() == 5 && fields[1].contains('x')
+        })
+        .count()
+}
+
+/// lavapipe compiles a shader again, with the value baked in, when the shader branches on a
+/// uniform-buffer value and the buffer is bound ("inline uniforms") — that is, every frame; an
+/// earlier `phong.frag` did exactly that with `if (TermMask & …)`, and each frame paid for a
+/// fresh fragment-shader variant. Steady-state frames must not map new code: the shaders in
+/// use are compiled once.
+#[cfg(target_os = "linux")]
+#[test]
+fn steady_state_frames_compile_no_new_shader_code() {
+    use vkphong::scene::Terms;
+    let mut scene = BenchScene::Sphere20k.build(2.0).unwrap();
+    common::with_renderer(|renderer| {
+        for terms in [Terms::ALL, Terms::AMBIENT] {
+            scene.terms = terms;
+            let work = FrameWork::Draw(Shading::Phong);
+            renderer.prepare(&scene, 64, 32, work).unwrap();
+            for _ in 0..3 {
+                renderer.frame(&scene, work).unwrap();
+            }
+            let before = anonymous_code_mappings();
+            for _ in 0..20 {
+                renderer.frame(&scene, work).unwrap();
+            }
+            let after = anonymous_code_mappings();
+            assert_eq!(
+                before, after,
+                "{terms:?}: 20 frames of the same pipeline mapped {} new pieces of JIT code",
+                after.saturating_sub(before)
+            );
+        }
+    });
+}

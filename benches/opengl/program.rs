@@ -31,6 +31,8 @@ void main() {
 
 /// `shaders/lighting.glsl`'s `lighting()` for Phong shading with R·V, called as
 /// `shaders/phong.frag` calls it: I = Ia*ka + Ip*kd*(N.L) + Ip*ks*(R.V)^n, R = 2N(N.L) - L.
+/// Written the same way, `term()` and `unit()` included, so that both APIs compile the same
+/// GLSL (see lighting.glsl for why those two exist).
 pub const PHONG_FRAG: &str = r#"#version 330 core
 uniform vec3 AmbientLightColor; // Ia
 uniform vec3 LightPosition;
@@ -51,23 +53,26 @@ in vec3 WorldNormal;
 
 layout(location = 0) out vec4 FragColor;
 
+float term(uint bit) {
+    return (TermMask & bit) != 0u ? 1.0 : 0.0;
+}
+
+vec3 unit(vec3 v) {
+    return v * inversesqrt(dot(v, v));
+}
+
 vec3 lighting(vec3 N, vec3 P) {
-    vec3 L = normalize(LightPosition - P);
-    vec3 V = normalize(EyePosition - P);
+    vec3 L = unit(LightPosition - P);
+    vec3 V = unit(EyePosition - P);
     float NdotL = dot(N, L);
-    vec3 R = normalize(2.0 * NdotL * N - L);
+    vec3 R = unit(2.0 * NdotL * N - L);
     float specular_cosine = dot(R, V);
 
-    vec3 color = vec3(0.0);
-    if ((TermMask & AMBIENT) != 0u) {
-        color += AmbientLightColor * AmbientColor;
-    }
+    vec3 color = term(AMBIENT) * AmbientLightColor * AmbientColor;
     if (NdotL > 0.0) {
-        if ((TermMask & DIFFUSE) != 0u) {
-            color += LightColor * DiffuseColor * NdotL;
-        }
-        if ((TermMask & SPECULAR) != 0u && specular_cosine > 0.0) {
-            color += LightColor * SpecularColor * pow(specular_cosine, Shininess);
+        color += term(DIFFUSE) * LightColor * DiffuseColor * NdotL;
+        if (specular_cosine > 0.0) {
+            color += term(SPECULAR) * LightColor * SpecularColor * pow(specular_cosine, Shininess);
         }
     }
     return color;
@@ -75,7 +80,7 @@ vec3 lighting(vec3 N, vec3 P) {
 
 void main() {
     // Interpolation shortens normals; renormalise per fragment (that is Phong shading).
-    FragColor = vec4(lighting(normalize(WorldNormal), WorldPosition), 1.0);
+    FragColor = vec4(lighting(unit(WorldNormal), WorldPosition), 1.0);
 }
 "#;
 
