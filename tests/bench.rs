@@ -226,17 +226,24 @@ fn the_pipeline_cache_file_is_written_and_reused() {
     std::fs::remove_dir_all(dir).unwrap();
 }
 
-/// Executable memory the process has mapped without a file behind it: where a JIT (here
-/// llvmpipe's LLVM) puts the code it compiles.
+/// Bytes of executable memory the process has mapped without a file behind it: where a JIT
+/// (here llvmpipe's LLVM) puts the code it compiles. Bytes, not mappings: the kernel merges
+/// neighbouring mappings into one line of `/proc/self/maps`.
 #[cfg(target_os = "linux")]
-fn anonymous_code_mappings() -> usize {
+fn anonymous_code_bytes() -> u64 {
     let maps = std::fs::read_to_string("/proc/self/maps").unwrap();
     maps.lines()
-        .filter(|line| {
+        .filter_map(|line| {
             let fields: Vec<&str> = line.split_whitespace().collect();
-            fields.len() == 5 && fields[1].contains('x')
+            if fields.len() != 5 || !fields[1].contains('x') {
+                return None;
+            }
+            let (start, end) = fields[0].split_once('-')?;
+            let start = u64::from_str_radix(start, 16).ok()?;
+            let end = u64::from_str_radix(end, 16).ok()?;
+            Some(end - start)
         })
-        .count()
+        .sum()
 }
 
 /// lavapipe compiles a shader again, with the value baked in, when the shader branches on a
@@ -257,15 +264,16 @@ fn steady_state_frames_compile_no_new_shader_code() {
             for _ in 0..3 {
                 renderer.frame(&scene, work).unwrap();
             }
-            let before = anonymous_code_mappings();
+            let before = anonymous_code_bytes();
             for _ in 0..20 {
                 renderer.frame(&scene, work).unwrap();
             }
-            let after = anonymous_code_mappings();
-            assert_eq!(
-                before, after,
-                "{terms:?}: 20 frames of the same pipeline mapped {} new pieces of JIT code",
-                after.saturating_sub(before)
+            let after = anonymous_code_bytes();
+            // The JIT may free code meanwhile (after < before); it must not add any.
+            assert!(
+                after <= before,
+                "{terms:?}: 20 frames of the same pipeline mapped {} new bytes of JIT code",
+                after - before
             );
         }
     });

@@ -59,6 +59,14 @@ pub fn record_draw(
 /// [`record_draw`] for several draws into the same target in one rendering pass (the window
 /// adds its light marker this way): one clear, with the first draw's clear colour, then each
 /// draw in order, depth-tested against the ones before.
+///
+/// The first draw's pipeline and bindings are recorded *before* `vkCmdBeginRendering`. Any
+/// order is valid Vulkan, but on lavapipe it decides how fast the frame is: binding a pipeline
+/// after the attachments' clear was queued makes llvmpipe close its binned scene, so the clear
+/// runs over the whole framebuffer first and the draw then reads the depth buffer back from
+/// memory instead of from a freshly cleared, cache-hot 64×64 tile. Bound first, clear and draw
+/// share one scene (measured in issue 4: the depth-load stalls went from 32% of the fragment
+/// shader's samples to 1%, the 1080p fullscreen frame from 23 to 16 ms on one thread).
 pub fn record_draws(
     device: &ash::Device,
     cmd: vk::CommandBuffer,
@@ -68,24 +76,31 @@ pub fn record_draws(
     let clear_color = draws
         .first()
         .map_or([0.0, 0.0, 0.0, 1.0], |d| d.clear_color);
-    begin_rendering(device, cmd, target, clear_color);
     let area = vk::Rect2D::default().extent(target.extent);
-    // SAFETY: cmd is recording inside the rendering pass begun above.
+    // SAFETY: cmd is recording; viewport and scissor are dynamic state of the pipelines.
     unsafe {
         device.cmd_set_viewport(cmd, 0, &[flipped_viewport(target.extent)]);
         device.cmd_set_scissor(cmd, 0, &[area]);
     }
-    for draw in draws {
-        record_indexed_draw(device, cmd, draw);
+    if let Some(first) = draws.first() {
+        bind_draw_state(device, cmd, first);
+    }
+    begin_rendering(device, cmd, target, clear_color);
+    for (i, draw) in draws.iter().enumerate() {
+        if i > 0 {
+            bind_draw_state(device, cmd, draw);
+        }
+        // SAFETY: inside the rendering pass begun above, with `draw`'s state bound.
+        unsafe { device.cmd_draw_indexed(cmd, draw.mesh.index_count, 1, 0, 0, 0) };
     }
     // SAFETY: inside the rendering pass begun above.
     unsafe { device.cmd_end_rendering(cmd) };
 }
 
-/// Binds what `draw` needs and records its indexed draw (inside a rendering pass).
-fn record_indexed_draw(device: &ash::Device, cmd: vk::CommandBuffer, draw: &DrawCall) {
-    // SAFETY: cmd is recording inside a rendering pass; every handle in `draw` is alive until
-    // the submission that executes cmd has finished.
+/// Binds what `draw` needs: pipeline, descriptor set, push constants, vertex and index buffer.
+fn bind_draw_state(device: &ash::Device, cmd: vk::CommandBuffer, draw: &DrawCall) {
+    // SAFETY: cmd is recording; every handle in `draw` is alive until the submission that
+    // executes cmd has finished.
     unsafe {
         device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, draw.pipeline);
         device.cmd_bind_descriptor_sets(
@@ -105,7 +120,6 @@ fn record_indexed_draw(device: &ash::Device, cmd: vk::CommandBuffer, draw: &Draw
         );
         device.cmd_bind_vertex_buffers(cmd, 0, &[draw.mesh.vertices.buffer], &[0]);
         device.cmd_bind_index_buffer(cmd, draw.mesh.indices.buffer, 0, vk::IndexType::UINT32);
-        device.cmd_draw_indexed(cmd, draw.mesh.index_count, 1, 0, 0, 0);
     }
 }
 
