@@ -3,12 +3,14 @@
 //!
 //! ```text
 //! cargo run --release --example window_vs_offscreen -- --width 1920 --height 1080 --frames 300
+//! cargo run --release --example window_vs_offscreen -- --width 1920 --height 1080 --frames 150 --rounds 5
 //! ```
 //!
 //! Window frame time: the interval between consecutive `vkQueuePresentKHR`s after the warm-up
 //! frames. Offscreen frame time: one `Renderer::render`, which records, submits, waits, and
 //! copies the image back to the host (what `vkphong render` does per image). Both as mean and
-//! median.
+//! median, and the window frame's host-side steps (fence wait, acquire, record + submit,
+//! present: on lavapipe the present waits for the frame and copies it to the X server).
 
 use std::time::Instant;
 
@@ -36,11 +38,19 @@ struct Args {
     /// The window's present mode.
     #[arg(long, value_enum, default_value = "fifo")]
     present_mode: PresentMode,
+    /// Measure this many times, each in a fresh process (winit allows one event loop per
+    /// process), and print the median of the rounds' window/offscreen ratios: on a shared
+    /// machine one round can be an outlier.
+    #[arg(long, default_value_t = 1)]
+    rounds: u32,
 }
 
 fn main() -> anyhow::Result<()> {
     let started = Instant::now();
     let args = Args::parse();
+    if args.rounds > 1 {
+        return rounds(args.rounds);
+    }
     let options = WindowOptions {
         scene: args.scene.clone(),
         width: args.width,
@@ -60,6 +70,12 @@ fn main() -> anyhow::Result<()> {
     let report = vkphong::window::run(options)?;
     let steady = report.stats.frame_intervals_ms.get(WARMUP_FRAMES..);
     let window_ms = Times::of(steady.unwrap_or_default().to_vec());
+    let phases = report
+        .stats
+        .frame_phases
+        .get(WARMUP_FRAMES..)
+        .unwrap_or_default()
+        .to_vec();
     let startup_ms = report
         .stats
         .startup_to_first_present
@@ -94,7 +110,60 @@ fn main() -> anyhow::Result<()> {
         window_ms.mean / offscreen_ms.mean,
         window_ms.median / offscreen_ms.median
     );
+    let median_of = |f: fn(&vkphong::window::FramePhases) -> f64| {
+        Times::of(phases.iter().map(f).collect()).median
+    };
+    println!(
+        "window frame, median per step: fence wait {:.3} ms, acquire {:.3} ms, record + submit {:.3} ms, present {:.3} ms",
+        median_of(|p| p.wait_ms),
+        median_of(|p| p.acquire_ms),
+        median_of(|p| p.submit_ms),
+        median_of(|p| p.present_ms),
+    );
     println!("startup to first presented frame: {startup_ms:.1} ms");
+    Ok(())
+}
+
+/// Runs this program `count` times with `--rounds 1` and the same other arguments, shows each
+/// round's output, then the median of the median ratios.
+fn rounds(count: u32) -> anyhow::Result<()> {
+    let mut forwarded: Vec<String> = Vec::new();
+    let mut arguments = std::env::args().skip(1);
+    while let Some(argument) = arguments.next() {
+        if argument == "--rounds" {
+            arguments.next();
+        } else if !argument.starts_with("--rounds=") {
+            forwarded.push(argument);
+        }
+    }
+    let mut ratios = Vec::new();
+    for round in 1..=count {
+        let output = std::process::Command::new(std::env::current_exe()?)
+            .args(&forwarded)
+            .args(["--rounds", "1"])
+            .output()?;
+        let stdout = String::from_utf8_lossy(&output.stdout);
+        anyhow::ensure!(
+            output.status.success(),
+            "round {round} failed: {}{}",
+            stdout,
+            String::from_utf8_lossy(&output.stderr)
+        );
+        println!("round {round}:\n{stdout}");
+        let ratio = stdout
+            .lines()
+            .find_map(|line| line.strip_prefix("ratio window/offscreen: "))
+            .and_then(|rest| rest.rsplit("median ").next())
+            .and_then(|median| median.trim().parse::<f64>().ok())
+            .ok_or_else(|| anyhow::anyhow!("round {round}: no ratio line in its output"))?;
+        ratios.push(ratio);
+    }
+    let listed: Vec<String> = ratios.iter().map(|r| format!("{r:.3}")).collect();
+    let median = Times::of(ratios).median;
+    println!(
+        "median window/offscreen ratio over {count} rounds: {median:.3} (rounds: {})",
+        listed.join(", ")
+    );
     Ok(())
 }
 

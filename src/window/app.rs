@@ -256,8 +256,9 @@ impl App {
         };
         self.stats.redraws += 1;
         match presenter.draw_frame(&request) {
-            Ok(FrameOutcome::Presented { screenshot }) => {
+            Ok(FrameOutcome::Presented { screenshot, phases }) => {
                 self.presented();
+                self.stats.frame_phases.push(phases);
                 if let Err(error) = self.after_present(event_loop, last, screenshot) {
                     self.fail(event_loop, error);
                 }

@@ -45,6 +45,7 @@ use crate::vulkan::context::{ContextOptions, TeardownReport};
 use crate::vulkan::swapchain::PresentMode;
 use crate::window::resize::ResizeCounters;
 use crate::window::script::Script;
+pub use presenter::FramePhases;
 
 pub use controls::CONTROLS;
 
@@ -94,6 +95,8 @@ pub struct RunStats {
     pub startup_to_first_present: Option<Duration>,
     /// Intervals between consecutive presents, milliseconds.
     pub frame_intervals_ms: Vec<f64>,
+    /// Each presented frame's host-side steps, in order.
+    pub frame_phases: Vec<FramePhases>,
     /// Swapchain bookkeeping.
     pub resize: ResizeCounters,
     /// Screenshots written.

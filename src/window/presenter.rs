@@ -37,6 +37,22 @@ use crate::window::resize::{CapabilitySource, Plan, ResizeCounters, SwapchainSta
 
 mod frame;
 
+/// Host time of one window frame's steps, milliseconds: what [`Presenter::draw_frame`] spent
+/// waiting for its frame slot's fence, in `vkAcquireNextImageKHR`, recording and submitting,
+/// and in `vkQueuePresentKHR`. On lavapipe the present includes waiting for the frame to be
+/// rendered and copying it to the X server (see issue 3's note).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FramePhases {
+    /// `vkWaitForFences` on this slot's previous frame.
+    pub wait_ms: f64,
+    /// `vkAcquireNextImageKHR`.
+    pub acquire_ms: f64,
+    /// Uniforms, command recording, `vkQueueSubmit2`.
+    pub submit_ms: f64,
+    /// `vkQueuePresentKHR` (plus the screenshot's readback, on a screenshot frame).
+    pub present_ms: f64,
+}
+
 /// What one frame should show.
 pub struct FrameRequest<'a> {
     /// The scene.
@@ -53,6 +69,8 @@ pub enum FrameOutcome {
     Presented {
         /// The frame as the window shows it (RGBA), if requested.
         screenshot: Option<RgbaImage>,
+        /// Where the host spent the frame.
+        phases: FramePhases,
     },
     /// Nothing drawn: the window has no area.
     Skipped,

@@ -7,7 +7,7 @@ use ash::vk;
 use glam::{Mat3, Mat4, Vec3};
 use image::RgbaImage;
 
-use super::{FrameOutcome, FrameRequest, Parts};
+use super::{FrameOutcome, FramePhases, FrameRequest, Parts};
 use crate::error::{Error, Result};
 use crate::scene::{CullMode, Scene};
 use crate::shaders::Shading as FragmentShading;
@@ -32,17 +32,27 @@ impl Parts {
     /// Draws and presents one frame into the live swapchain.
     pub(super) fn draw(&mut self, request: &FrameRequest) -> Result<FrameOutcome> {
         let device = self.context.device.device.clone();
+        let mut clock = PhaseClock::start();
         // This slot's previous submission must be done before its command buffer, uniform
         // buffers and semaphore are used again.
         self.frames[self.frame_index].wait(&device)?;
+        let wait_ms = clock.lap();
         let Some(index) = self.acquire()? else {
             return Ok(FrameOutcome::Stale);
         };
+        let acquire_ms = clock.lap();
         let setup = self.prepare(&device, request.scene)?;
         let readback = self.create_readback(&device, request.screenshot)?;
-        let outcome = self
-            .record_and_submit(&device, index, &setup, request, readback.as_ref())
-            .and_then(|()| self.present_and_read_back(&device, index, readback.as_ref()));
+        let submitted = self.record_and_submit(&device, index, &setup, request, readback.as_ref());
+        let submit_ms = clock.lap();
+        let outcome =
+            submitted.and_then(|()| self.present_and_read_back(&device, index, readback.as_ref()));
+        let phases = FramePhases {
+            wait_ms,
+            acquire_ms,
+            submit_ms,
+            present_ms: clock.lap(),
+        };
         if let Some(readback) = readback {
             if outcome.is_err() {
                 // After a failed submit or present the copy may still be pending.
@@ -54,6 +64,7 @@ impl Parts {
         self.frame_index = (self.frame_index + 1) % MAX_FRAMES_IN_FLIGHT;
         Ok(FrameOutcome::Presented {
             screenshot: outcome?,
+            phases,
         })
     }
 
@@ -178,6 +189,23 @@ impl Parts {
         // The copy is done once this slot's fence is signalled.
         self.frames[self.frame_index].wait(device)?;
         readback.image().map(Some)
+    }
+}
+
+/// Milliseconds between successive [`PhaseClock::lap`]s.
+struct PhaseClock(std::time::Instant);
+
+impl PhaseClock {
+    fn start() -> Self {
+        Self(std::time::Instant::now())
+    }
+
+    /// Time since the previous lap (or the start), in milliseconds.
+    fn lap(&mut self) -> f64 {
+        let now = std::time::Instant::now();
+        let ms = (now - self.0).as_secs_f64() * 1e3;
+        self.0 = now;
+        ms
     }
 }
 
