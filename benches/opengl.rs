@@ -157,7 +157,10 @@ fn parse_list<T: Copy>(
                 .copied()
                 .ok_or_else(|| {
                     let known: Vec<_> = choices.iter().map(&name).collect();
-                    anyhow!("{variable}: unknown name {wanted:?} (known: {})", known.join(", "))
+                    anyhow!(
+                        "{variable}: unknown name {wanted:?} (known: {})",
+                        known.join(", ")
+                    )
                 })
         })
         .collect()
