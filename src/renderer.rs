@@ -391,8 +391,9 @@ impl Parts {
         };
         let cmd = self.slots[slot].commands.begin(device)?;
         if let Some(timestamps) = &self.timestamps {
-            timestamps.record_start(device, cmd, slot as u32);
+            timestamps.record_reset(device, cmd, slot as u32);
         }
+        let start = self.timestamps.as_ref().map(|t| t.start_query(slot as u32));
         let call = DrawCall {
             pipeline: pipeline.unwrap_or_default(),
             pipeline_layout: self.shading.layout.pipeline_layout,
@@ -402,8 +403,11 @@ impl Parts {
             clear_color: [b.x, b.y, b.z, 1.0],
         };
         match pipeline {
-            Some(_) => commands::record_draw(device, cmd, &target.draw_target(), &call),
-            None => commands::record_clear(device, cmd, &target.draw_target(), call.clear_color),
+            Some(_) => commands::record_draw(device, cmd, &target.draw_target(), &call, start),
+            None => {
+                let target = target.draw_target();
+                commands::record_clear(device, cmd, &target, call.clear_color, start);
+            }
         }
         if let Some(timestamps) = &self.timestamps {
             timestamps.record_end(device, cmd, slot as u32);

@@ -10,6 +10,7 @@ use ash::vk;
 use crate::error::{Result, VkContext};
 use crate::vulkan::memory::subresource_range;
 use crate::vulkan::mesh::GpuMesh;
+use crate::vulkan::timestamps::StartTimestamp;
 
 /// Where a frame is drawn: a colour image and a depth image of the same size.
 #[derive(Clone, Copy, Debug)]
@@ -52,8 +53,9 @@ pub fn record_draw(
     cmd: vk::CommandBuffer,
     target: &DrawTarget,
     draw: &DrawCall,
+    start: Option<StartTimestamp>,
 ) {
-    record_draws(device, cmd, target, std::slice::from_ref(draw));
+    record_draws(device, cmd, target, std::slice::from_ref(draw), start);
 }
 
 /// [`record_draw`] for several draws into the same target in one rendering pass (the window
@@ -67,11 +69,14 @@ pub fn record_draw(
 /// memory instead of from a freshly cleared, cache-hot 64×64 tile. Bound first, clear and draw
 /// share one scene (measured in issue 4: the depth-load stalls went from 32% of the fragment
 /// shader's samples to 1%, the 1080p fullscreen frame from 23 to 16 ms on one thread).
+///
+/// `start`, if given, is written after the layout barriers, just before the rendering.
 pub fn record_draws(
     device: &ash::Device,
     cmd: vk::CommandBuffer,
     target: &DrawTarget,
     draws: &[DrawCall],
+    start: Option<StartTimestamp>,
 ) {
     let clear_color = draws
         .first()
@@ -85,7 +90,7 @@ pub fn record_draws(
     if let Some(first) = draws.first() {
         bind_draw_state(device, cmd, first);
     }
-    begin_rendering(device, cmd, target, clear_color);
+    begin_rendering(device, cmd, target, clear_color, start);
     for (i, draw) in draws.iter().enumerate() {
         if i > 0 {
             bind_draw_state(device, cmd, draw);
@@ -130,18 +135,21 @@ pub fn record_clear(
     cmd: vk::CommandBuffer,
     target: &DrawTarget,
     clear_color: [f32; 4],
+    start: Option<StartTimestamp>,
 ) {
-    begin_rendering(device, cmd, target, clear_color);
+    begin_rendering(device, cmd, target, clear_color, start);
     // SAFETY: cmd is recording inside the rendering begun above.
     unsafe { device.cmd_end_rendering(cmd) };
 }
 
-/// Records the barriers into attachment layouts and `vkCmdBeginRendering` with clears.
+/// Records the barriers into attachment layouts, the start timestamp if any, and
+/// `vkCmdBeginRendering` with clears.
 fn begin_rendering(
     device: &ash::Device,
     cmd: vk::CommandBuffer,
     target: &DrawTarget,
     clear_color: [f32; 4],
+    start: Option<StartTimestamp>,
 ) {
     // The previous contents are not needed (we clear), so the old layout is UNDEFINED. The
     // colour barrier waits for earlier colour writes (the previous frame into the same image)
@@ -183,6 +191,9 @@ fn begin_rendering(
         ),
     ];
     pipeline_barrier(device, cmd, &barriers);
+    if let Some(start) = start {
+        start.record(device, cmd);
+    }
 
     let color_attachments = [vk::RenderingAttachmentInfo::default()
         .image_view(target.color_view)

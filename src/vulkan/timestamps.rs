@@ -12,6 +12,30 @@ use ash::vk;
 
 use crate::error::{Result, VkContext};
 
+/// Where a frame's start timestamp goes: a query of a TIMESTAMP pool, already reset.
+#[derive(Clone, Copy, Debug)]
+pub struct StartTimestamp {
+    /// The pool.
+    pub pool: vk::QueryPool,
+    /// The query's index in it.
+    pub query: u32,
+}
+
+impl StartTimestamp {
+    /// Records the timestamp at TOP_OF_PIPE: when the commands before it have started.
+    pub fn record(self, device: &ash::Device, cmd: vk::CommandBuffer) {
+        // SAFETY: cmd is recording; the query was reset earlier in the same command buffer.
+        unsafe {
+            device.cmd_write_timestamp2(
+                cmd,
+                vk::PipelineStageFlags2::TOP_OF_PIPE,
+                self.pool,
+                self.query,
+            );
+        }
+    }
+}
+
 /// A query pool for `slots` start/end pairs.
 pub struct Timestamps {
     pool: vk::QueryPool,
@@ -47,24 +71,27 @@ impl Timestamps {
         }))
     }
 
-    /// Records the reset of `slot`'s two queries and the start timestamp. Must come first in
-    /// the command buffer, outside any rendering.
-    pub fn record_start(&self, device: &ash::Device, cmd: vk::CommandBuffer, slot: u32) {
+    /// Records the reset of `slot`'s two queries. Must come first in the command buffer,
+    /// outside any rendering.
+    pub fn record_reset(&self, device: &ash::Device, cmd: vk::CommandBuffer, slot: u32) {
         // SAFETY: cmd is recording and outside rendering; the queries belong to this pool.
-        unsafe {
-            device.cmd_reset_query_pool(cmd, self.pool, 2 * slot, 2);
-            device.cmd_write_timestamp2(
-                cmd,
-                vk::PipelineStageFlags2::TOP_OF_PIPE,
-                self.pool,
-                2 * slot,
-            );
+        unsafe { device.cmd_reset_query_pool(cmd, self.pool, 2 * slot, 2) };
+    }
+
+    /// `slot`'s start query, for [`crate::vulkan::commands::record_draw`] to write (at
+    /// TOP_OF_PIPE) after its layout barriers. Written before them, on lavapipe it would land
+    /// in a binned scene of its own that the barrier flushes: ~0.3 ms more per frame, a quarter
+    /// of a clear-only frame (measured in issue 4).
+    pub fn start_query(&self, slot: u32) -> StartTimestamp {
+        StartTimestamp {
+            pool: self.pool,
+            query: 2 * slot,
         }
     }
 
     /// Records the end timestamp: when everything before it has completely finished.
     pub fn record_end(&self, device: &ash::Device, cmd: vk::CommandBuffer, slot: u32) {
-        // SAFETY: cmd is recording; the query was reset by record_start in the same buffer.
+        // SAFETY: cmd is recording; the query was reset by record_reset in the same buffer.
         unsafe {
             device.cmd_write_timestamp2(
                 cmd,

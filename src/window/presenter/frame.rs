@@ -158,7 +158,7 @@ impl Parts {
         };
         let frame = &self.frames[self.frame_index];
         let cmd = frame.begin(device)?;
-        commands::record_draws(device, cmd, &swapchain.draw_target(index), draws);
+        commands::record_draws(device, cmd, &swapchain.draw_target(index), draws, None);
         readback::record_present_barriers(
             device,
             cmd,
