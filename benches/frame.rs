@@ -14,6 +14,8 @@ use vkphong::shaders::Shading;
 use vkphong::{ContextOptions, Renderer};
 
 fn main() -> anyhow::Result<()> {
+    // As `vkphong bench` does: the same malloc settings, the same numbers.
+    vkphong::bench::keep_freed_heap_memory();
     // `cargo bench` passes `--bench`; `cargo test` runs benches only with `--benches`.
     let frames = std::env::var("VKPHONG_BENCH_FRAMES")
         .ok()

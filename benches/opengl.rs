@@ -431,6 +431,8 @@ fn progress(label: &str) {
 fn main() -> Result<()> {
     // `cargo bench` passes `--bench`; there are no other arguments, only the environment.
     let options = Options::from_env()?;
+    // As vkphong's binary does, so that both run with the same malloc settings.
+    vkphong::bench::keep_freed_heap_memory();
     let (egl, gl) = Egl::new()?;
     let device = identify(&gl, options.any_renderer)?;
     let programs = Programs::new(&gl)?;
