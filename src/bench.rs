@@ -31,8 +31,15 @@ use crate::shaders::Shading;
 /// large `mmap`ed blocks are freed).
 pub const MALLOC_TRIM_THRESHOLD: i32 = 64 << 20;
 
-/// Lets freed heap memory stay with the process ([`MALLOC_TRIM_THRESHOLD`]). Process-wide, so
-/// the binary and the benchmarks call it at start-up; the library never does on its own.
+/// From what size glibc's `malloc` maps a block of its own instead of taking it from a heap:
+/// 32 MiB, the largest it accepts. Setting the trim threshold switches off glibc's dynamic
+/// adjustment of this one, which would otherwise have raised it after the first large free;
+/// left at the default, every 8 MB frame image would be a fresh, page-faulting `mmap`.
+pub const MALLOC_MMAP_THRESHOLD: i32 = 32 << 20;
+
+/// Lets freed heap memory stay with the process ([`MALLOC_TRIM_THRESHOLD`],
+/// [`MALLOC_MMAP_THRESHOLD`]). Process-wide, so the binary and the benchmarks call it at
+/// start-up; the library never does on its own.
 ///
 /// Why: lavapipe replays command buffers on its own queue thread, and llvmpipe allocates the
 /// binned scene (and the draw module's vertex buffers) there, frees them when the frame is
@@ -45,8 +52,9 @@ pub const MALLOC_TRIM_THRESHOLD: i32 = 64 << 20;
 /// have the faults and did not change.
 pub fn keep_freed_heap_memory() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
-    // SAFETY: mallopt only changes a malloc parameter; it is safe to call at any time.
+    // SAFETY: mallopt only changes malloc parameters; it is safe to call at any time.
     unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, MALLOC_MMAP_THRESHOLD);
         libc::mallopt(libc::M_TRIM_THRESHOLD, MALLOC_TRIM_THRESHOLD);
     }
 }
