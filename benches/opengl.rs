@@ -69,7 +69,7 @@ use std::time::Instant;
 use anyhow::{anyhow, ensure, Context as _, Result};
 use glow::HasContext;
 
-use vkphong::bench::{self, BenchScene, OutputCosts, Report, Row};
+use vkphong::bench::{self, median, BenchScene, OutputCosts, Report, Row};
 use vkphong::compare::{compare, Tolerance};
 use vkphong::oracle::{self, BACKGROUND};
 use vkphong::renderer::FrameWork;
@@ -240,16 +240,6 @@ fn measure(
         cpu_ms_per_frame: cpu_ms / frames as f64,
         gpu_median_ms: None,
     })
-}
-
-fn median(values: &mut [f64]) -> f64 {
-    values.sort_by(f64::total_cmp);
-    let mid = values.len() / 2;
-    if values.len() % 2 == 1 {
-        values[mid]
-    } else {
-        (values[mid - 1] + values[mid]) / 2.0
-    }
 }
 
 /// Draws each scene at its [`check_size`] with both programs and compares it with the oracle;

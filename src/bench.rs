@@ -612,7 +612,8 @@ fn scratch_dir(name: &str) -> Result<std::path::PathBuf> {
     Ok(dir)
 }
 
-fn median(values: &mut [f64]) -> f64 {
+/// The median of `values` (sorted in place); NaN when there are none.
+pub fn median(values: &mut [f64]) -> f64 {
     if values.is_empty() {
         return f64::NAN;
     }
