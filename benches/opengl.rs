@@ -67,6 +67,7 @@ mod resources;
 use std::time::Instant;
 
 use anyhow::{anyhow, ensure, Context as _, Result};
+use clap::ValueEnum;
 use glow::HasContext;
 
 use vkphong::bench::{self, median, BenchScene, OutputCosts, Report, Row};
@@ -128,40 +129,26 @@ impl Options {
             frames,
             json: std::env::var_os("VKPHONG_BENCH_JSON").map(Into::into),
             any_renderer: std::env::var("VKPHONG_GL_ANY_RENDERER").is_ok_and(|v| v == "1"),
-            scenes: parse_list("VKPHONG_BENCH_SCENES", &BenchScene::ALL, |s| s.name())?,
-            shadings: parse_list(
-                "VKPHONG_BENCH_SHADING",
-                &[Shading::Phong, Shading::Flat],
-                |s| shading_name(*s),
-            )?,
+            scenes: parse_list("VKPHONG_BENCH_SCENES", &BenchScene::ALL)?,
+            shadings: parse_list("VKPHONG_BENCH_SHADING", Shading::value_variants())?,
         })
     }
 }
 
-/// The comma-separated names in `variable`, as in `vkphong bench --scene`/`--shading`; all
-/// of `choices` when it is unset.
-fn parse_list<T: Copy>(
-    variable: &str,
-    choices: &[T],
-    name: impl Fn(&T) -> &'static str,
-) -> Result<Vec<T>> {
+/// The comma-separated names in `variable`, parsed as `vkphong bench --scene`/`--shading`
+/// parses them (clap's `ValueEnum`); `all` when it is unset.
+fn parse_list<T: ValueEnum + Clone>(variable: &str, all: &[T]) -> Result<Vec<T>> {
     let Ok(list) = std::env::var(variable) else {
-        return Ok(choices.to_vec());
+        return Ok(all.to_vec());
     };
     list.split(',')
         .map(|wanted| {
-            let wanted = wanted.trim();
-            choices
-                .iter()
-                .find(|choice| name(choice) == wanted)
-                .copied()
-                .ok_or_else(|| {
-                    let known: Vec<_> = choices.iter().map(&name).collect();
-                    anyhow!(
-                        "{variable}: unknown name {wanted:?} (known: {})",
-                        known.join(", ")
-                    )
-                })
+            T::from_str(wanted.trim(), false).map_err(|e| {
+                let known: Vec<String> = (T::value_variants().iter())
+                    .filter_map(|v| Some(v.to_possible_value()?.get_name().to_string()))
+                    .collect();
+                anyhow!("{variable}: {e} (known: {})", known.join(", "))
+            })
         })
         .collect()
 }

@@ -390,10 +390,10 @@ impl Parts {
             FrameWork::Clear => None,
         };
         let cmd = self.slots[slot].commands.begin(device)?;
-        if let Some(timestamps) = &self.timestamps {
-            timestamps.record_reset(device, cmd, slot as u32);
-        }
-        let start = self.timestamps.as_ref().map(|t| t.start_query(slot as u32));
+        let start = self
+            .timestamps
+            .as_ref()
+            .map(|t| t.record_reset(device, cmd, slot as u32));
         let call = DrawCall {
             pipeline: pipeline.unwrap_or_default(),
             pipeline_layout: self.shading.layout.pipeline_layout,

@@ -71,18 +71,19 @@ impl Timestamps {
         }))
     }
 
-    /// Records the reset of `slot`'s two queries. Must come first in the command buffer,
-    /// outside any rendering.
-    pub fn record_reset(&self, device: &ash::Device, cmd: vk::CommandBuffer, slot: u32) {
+    /// Records the reset of `slot`'s two queries and returns the start query, for
+    /// [`crate::vulkan::commands::record_draw`] to write (at TOP_OF_PIPE) after its layout
+    /// barriers. Must come first in the command buffer, outside any rendering. Written before
+    /// the barriers, on lavapipe the timestamp would land in a binned scene of its own that the
+    /// barrier flushes: ~0.2 ms more per frame, a fifth of a clear-only frame (issue 4).
+    pub fn record_reset(
+        &self,
+        device: &ash::Device,
+        cmd: vk::CommandBuffer,
+        slot: u32,
+    ) -> StartTimestamp {
         // SAFETY: cmd is recording and outside rendering; the queries belong to this pool.
         unsafe { device.cmd_reset_query_pool(cmd, self.pool, 2 * slot, 2) };
-    }
-
-    /// `slot`'s start query, for [`crate::vulkan::commands::record_draw`] to write (at
-    /// TOP_OF_PIPE) after its layout barriers. Written before them, on lavapipe it would land
-    /// in a binned scene of its own that the barrier flushes: ~0.3 ms more per frame, a quarter
-    /// of a clear-only frame (measured in issue 4).
-    pub fn start_query(&self, slot: u32) -> StartTimestamp {
         StartTimestamp {
             pool: self.pool,
             query: 2 * slot,
