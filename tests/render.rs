@@ -199,7 +199,7 @@ fn two_renders_are_byte_identical() {
 
 #[test]
 fn real_obj_meshes_match_the_oracle() {
-    let models = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/models");
+    let models = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models");
     with_renderer(|renderer| {
         for (name, rotate) in [
             ("teapot", Vec3::new(20.0, -30.0, 0.0)),

@@ -282,11 +282,11 @@ mod tests {
     use crate::mesh::fit_to_unit;
     use crate::mesh::tests::{assert_unit_normals, bounds, position};
 
-    /// The shared test models (`VKPHONG_MODELS` overrides the folder).
+    /// The test models in `assets/models` (`VKPHONG_MODELS` overrides the folder).
     fn model(name: &str) -> PathBuf {
         std::env::var_os("VKPHONG_MODELS")
             .map(PathBuf::from)
-            .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/models"))
+            .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models"))
             .join(name)
     }
 
