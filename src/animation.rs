@@ -10,7 +10,7 @@ use std::sync::mpsc;
 use image::RgbaImage;
 
 use crate::error::{Error, Result};
-use crate::output::{PendingPng, PngCompression};
+use crate::output::{PendingImage, PngCompression};
 use crate::renderer::Renderer;
 use crate::scene::Scene;
 
@@ -42,7 +42,7 @@ pub fn render_serial(
 ) -> Result<()> {
     for (scene, path) in scenes.zip(paths) {
         let image = renderer.render(&scene, size.0, size.1)?;
-        PendingPng::create(path)?.finish(&image, compression)?;
+        PendingImage::create(path)?.finish(&image, compression)?;
     }
     Ok(())
 }
@@ -65,7 +65,7 @@ pub fn render_overlapped(
                 let path = paths
                     .get(index)
                     .ok_or_else(|| Error::InvalidInput(format!("no path for frame {index}")))?;
-                PendingPng::create(path)?.finish(&image, compression)?;
+                PendingImage::create(path)?.finish(&image, compression)?;
             }
             Ok(())
         });

@@ -1,7 +1,8 @@
-//! Writing PNGs without ever destroying what was there.
+//! Writing image files without ever destroying what was there.
 //!
-//! [`PendingPng::create`] opens a temporary file next to the destination *before* anything is
-//! rendered, so an unwritable path fails early. [`PendingPng::finish`] encodes into it and
+//! [`PendingImage::create`] checks the destination's extension ([`ImageFormat`]) and opens a
+//! temporary file next to it *before* anything is rendered, so an unwritable path or an
+//! unknown format fails early. [`PendingImage::finish`] encodes into it and
 //! renames it over the destination, which is atomic on one file system: a reader sees the old
 //! file or the new one, never half of one. If anything fails, the temporary file is removed
 //! and the destination is untouched.
@@ -11,8 +12,12 @@ use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 use clap::ValueEnum;
+use image::codecs::bmp::BmpEncoder;
+use image::codecs::jpeg::JpegEncoder;
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
-use image::{ImageEncoder, RgbaImage};
+use image::codecs::pnm::{PnmEncoder, PnmSubtype, SampleEncoding};
+use image::codecs::tga::TgaEncoder;
+use image::{DynamicImage, ImageEncoder, RgbaImage};
 
 use crate::error::{Error, Result};
 
@@ -29,16 +34,65 @@ pub enum PngCompression {
     Best,
 }
 
-/// A PNG that is being written to a temporary file beside its destination.
-pub struct PendingPng {
+/// The file formats `--out` can write, chosen by the file's extension (case-insensitive).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ImageFormat {
+    /// `.png`: lossless, RGBA (the default, and what the tests compare).
+    Png,
+    /// `.jpg` / `.jpeg`: lossy (quality 95), RGB: the alpha channel is dropped.
+    Jpeg,
+    /// `.bmp`: lossless, RGBA.
+    Bmp,
+    /// `.tga`: lossless, RGBA.
+    Tga,
+    /// `.ppm`: lossless, binary RGB (P6): the alpha channel is dropped.
+    Ppm,
+}
+
+/// The extensions [`ImageFormat::from_path`] knows, for error messages and `--help`.
+pub const EXTENSIONS: &str = ".png, .jpg/.jpeg, .bmp, .tga or .ppm";
+
+impl ImageFormat {
+    /// The format `path`'s extension names; an error (naming the path) for any other.
+    pub fn from_path(path: &Path) -> Result<Self> {
+        let extension = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase());
+        let format = match extension.as_deref() {
+            Some("png") => ImageFormat::Png,
+            Some("jpg" | "jpeg") => ImageFormat::Jpeg,
+            Some("bmp") => ImageFormat::Bmp,
+            Some("tga") => ImageFormat::Tga,
+            Some("ppm") => ImageFormat::Ppm,
+            Some(other) => {
+                return Err(Error::InvalidInput(format!(
+                    "{}: cannot write .{other} files; use {EXTENSIONS}",
+                    path.display()
+                )))
+            }
+            None => {
+                return Err(Error::InvalidInput(format!(
+                    "{}: no file extension to choose the format by; use {EXTENSIONS}",
+                    path.display()
+                )))
+            }
+        };
+        Ok(format)
+    }
+}
+
+/// An image file that is being written to a temporary file beside its destination.
+pub struct PendingImage {
     destination: PathBuf,
     temporary: PathBuf,
+    format: ImageFormat,
     file: Option<File>,
 }
 
-impl PendingPng {
-    /// Creates the temporary file; fails if the destination's directory is not writable or the
-    /// destination is a directory.
+impl PendingImage {
+    /// Creates the temporary file; fails if the extension names no format [`ImageFormat`]
+    /// knows, if the destination's directory is not writable, or if the destination is a
+    /// directory.
     pub fn create(destination: &Path) -> Result<Self> {
         let io = |source| Error::Io {
             path: destination.display().to_string(),
@@ -50,6 +104,7 @@ impl PendingPng {
         let name = destination
             .file_name()
             .ok_or_else(|| io(std::io::Error::other("not a file path")))?;
+        let format = ImageFormat::from_path(destination)?;
         let temporary = destination.with_file_name(format!(
             ".{}.{}.tmp",
             name.to_string_lossy(),
@@ -59,6 +114,7 @@ impl PendingPng {
         Ok(Self {
             destination: destination.to_path_buf(),
             temporary,
+            format,
             file: Some(file),
         })
     }
@@ -68,14 +124,20 @@ impl PendingPng {
         &self.destination
     }
 
+    /// The format the destination's extension chose.
+    pub fn format(&self) -> ImageFormat {
+        self.format
+    }
+
     /// Encodes `image` into the temporary file and renames it over the destination.
+    /// `compression` applies to PNG only.
     pub fn finish(mut self, image: &RgbaImage, compression: PngCompression) -> Result<()> {
         let file = self.file.take().ok_or_else(|| Error::Io {
             path: self.temporary.display().to_string(),
             source: std::io::Error::other("already written"),
         })?;
         let mut writer = BufWriter::new(file);
-        write_png(&mut writer, image, compression)?;
+        write_image(&mut writer, image, self.format, compression)?;
         let io = |path: &Path| {
             let path = path.display().to_string();
             move |source| Error::Io { path, source }
@@ -114,6 +176,35 @@ pub fn write_png<W: std::io::Write>(
     Ok(())
 }
 
+/// Encodes `image` in `format` into `writer` (`compression` applies to PNG only).
+pub fn write_image<W: std::io::Write>(
+    mut writer: W,
+    image: &RgbaImage,
+    format: ImageFormat,
+    compression: PngCompression,
+) -> Result<()> {
+    let (width, height) = image.dimensions();
+    let rgba = image::ExtendedColorType::Rgba8;
+    match format {
+        ImageFormat::Png => write_png(writer, image, compression)?,
+        ImageFormat::Bmp => BmpEncoder::new(&mut writer).write_image(image, width, height, rgba)?,
+        ImageFormat::Tga => TgaEncoder::new(writer).write_image(image, width, height, rgba)?,
+        ImageFormat::Jpeg | ImageFormat::Ppm => {
+            // Neither format has an alpha channel (ours is always opaque anyway).
+            let rgb = DynamicImage::ImageRgba8(image.clone()).into_rgb8();
+            let rgb8 = image::ExtendedColorType::Rgb8;
+            if format == ImageFormat::Jpeg {
+                JpegEncoder::new_with_quality(writer, 95).write_image(&rgb, width, height, rgb8)?;
+            } else {
+                PnmEncoder::new(writer)
+                    .with_subtype(PnmSubtype::Pixmap(SampleEncoding::Binary))
+                    .write_image(&rgb, width, height, rgb8)?;
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Encodes `image` as PNG in memory.
 pub fn encode_png(image: &RgbaImage, compression: PngCompression) -> Result<Vec<u8>> {
     let mut bytes = Vec::new();
@@ -121,7 +212,7 @@ pub fn encode_png(image: &RgbaImage, compression: PngCompression) -> Result<Vec<
     Ok(bytes)
 }
 
-impl Drop for PendingPng {
+impl Drop for PendingImage {
     fn drop(&mut self) {
         // Still there only if `finish` did not rename it: an error path. Best effort.
         let _ = std::fs::remove_file(&self.temporary);
@@ -145,7 +236,7 @@ mod tests {
         let path = dir.join("out.png");
         std::fs::write(&path, b"old").unwrap();
         let image = RgbaImage::from_pixel(3, 2, image::Rgba([1, 2, 3, 255]));
-        PendingPng::create(&path)
+        PendingImage::create(&path)
             .unwrap()
             .finish(&image, PngCompression::Fast)
             .unwrap();
@@ -159,15 +250,64 @@ mod tests {
         let dir = scratch("abandon");
         let path = dir.join("out.png");
         std::fs::write(&path, b"old").unwrap();
-        drop(PendingPng::create(&path).unwrap());
+        drop(PendingImage::create(&path).unwrap());
         assert_eq!(std::fs::read(&path).unwrap(), b"old");
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
         std::fs::remove_dir_all(dir).unwrap();
     }
 
     #[test]
+    fn every_extension_writes_its_own_format() {
+        let dir = scratch("formats");
+        let image = RgbaImage::from_fn(4, 3, |x, y| {
+            image::Rgba([x as u8 * 60, y as u8 * 80, 7, 255])
+        });
+        for (name, format) in [
+            ("a.png", image::ImageFormat::Png),
+            ("b.JPG", image::ImageFormat::Jpeg),
+            ("c.jpeg", image::ImageFormat::Jpeg),
+            ("d.bmp", image::ImageFormat::Bmp),
+            ("e.tga", image::ImageFormat::Tga),
+            ("f.ppm", image::ImageFormat::Pnm),
+        ] {
+            let path = dir.join(name);
+            PendingImage::create(&path)
+                .unwrap()
+                .finish(&image, PngCompression::Fast)
+                .unwrap();
+            let bytes = std::fs::read(&path).unwrap();
+            // TGA has no magic number to guess by: decode each file as the format it must be.
+            if format != image::ImageFormat::Tga {
+                assert_eq!(image::guess_format(&bytes).unwrap(), format, "{name}");
+            }
+            let read = image::load_from_memory_with_format(&bytes, format)
+                .unwrap()
+                .to_rgba8();
+            assert_eq!(read.dimensions(), (4, 3), "{name}");
+            if format != image::ImageFormat::Jpeg {
+                assert_eq!(read, image, "{name} is lossless");
+            }
+        }
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn unknown_extensions_fail_at_create_and_leave_nothing_behind() {
+        let dir = scratch("unknown");
+        for name in ["out.gif", "out", "out.png.txt"] {
+            let error = PendingImage::create(&dir.join(name))
+                .err()
+                .unwrap()
+                .to_string();
+            assert!(error.contains(EXTENSIONS), "{error}");
+        }
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
     fn unwritable_destinations_fail_at_create() {
-        assert!(PendingPng::create(Path::new("/nonexistent-dir/out.png")).is_err());
-        assert!(PendingPng::create(&std::env::temp_dir()).is_err());
+        assert!(PendingImage::create(Path::new("/nonexistent-dir/out.png")).is_err());
+        assert!(PendingImage::create(&std::env::temp_dir()).is_err());
     }
 }

@@ -22,11 +22,11 @@ use winit::event_loop::{ActiveEventLoop, ControlFlow};
 use winit::window::{Window, WindowId};
 
 use crate::error::{Error, Result};
-use crate::output::PendingPng;
+use crate::output::PendingImage;
 use crate::vulkan::context::TeardownReport;
 use crate::window::controls::{self, Action, Effect, ViewState};
 use crate::window::presenter::{FrameOutcome, FrameRequest, Presenter};
-use crate::window::reload::LiveReload;
+use crate::window::reload::{LiveReload, LiveShaders};
 use crate::window::script::Script;
 use crate::window::{RunReport, RunStats, WindowOptions, CONTROLS};
 
@@ -57,24 +57,27 @@ pub struct App {
     /// The mean frame time the title shows now.
     title_frame_ms: f64,
     next_screenshot_number: u32,
-    live_reload: LiveReload,
+    /// `None` when live reload is off ([`LiveShaders::Off`]).
+    live_reload: Option<LiveReload>,
     /// Test mode: when the current `wait:` step began waiting.
     wait_started: Option<Instant>,
     /// Test mode: frames drawn while `wait:` steps waited.
     waited_frames: u64,
 }
 
+/// What the window says when it has no shader sources to reload.
+const LIVE_RELOAD_OFF: &str = "vkphong: live shader reload is off: there is no ./shaders with the course shaders here; run from a checkout or pass --shaders DIR";
+
 impl App {
     /// Builds the scene; the window itself is created when winit says the app has resumed.
     pub fn new(options: WindowOptions) -> Result<Self> {
         let view = ViewState::new(&options.scene)?;
         let script = options.script.clone();
-        let shader_dir = options
-            .shader_dir
-            .clone()
-            .unwrap_or_else(crate::shader_compiler::source_dir);
         Ok(Self {
-            live_reload: LiveReload::new(shader_dir),
+            live_reload: options
+                .shaders
+                .dir()
+                .map(|dir| LiveReload::new(dir.to_path_buf())),
             wait_started: None,
             waited_frames: 0,
             title_frame_ms: 0.0,
@@ -116,8 +119,10 @@ impl App {
     }
 
     fn shut_down(&mut self) {
-        self.stats.shader_reloads = self.live_reload.reloads;
-        self.stats.shader_errors = self.live_reload.failures;
+        if let Some(live_reload) = &self.live_reload {
+            self.stats.shader_reloads = live_reload.reloads;
+            self.stats.shader_errors = live_reload.failures;
+        }
         if let Some(presenter) = self.presenter.take() {
             self.stats.resize = presenter.counters();
             self.teardown = Some(presenter.shutdown());
@@ -153,17 +158,20 @@ impl App {
         }
         presenter.set_mesh(&self.view.scene.mesh)?;
         eprintln!("{CONTROLS}");
-        eprintln!(
-            "vkphong: watching {} for shader changes ({})",
-            self.live_reload.dir().display(),
-            crate::shader_compiler::PROGRAM_SOURCES.join(", ")
-        );
+        match &self.live_reload {
+            Some(live_reload) => eprintln!(
+                "vkphong: watching {} for shader changes ({})",
+                live_reload.dir().display(),
+                crate::shader_compiler::PROGRAM_SOURCES.join(", ")
+            ),
+            None => eprintln!("{LIVE_RELOAD_OFF}"),
+        }
         window.request_redraw();
         self.window = Some(window);
         self.presenter = Some(presenter);
         // Shaders from a directory named on the command line are used from the start; by
         // default the window starts with those compiled into the binary.
-        if self.options.shader_dir.is_some() {
+        if matches!(self.options.shaders, LiveShaders::CompileAndWatch(_)) {
             self.reload_shaders();
         }
         Ok(())
@@ -172,19 +180,23 @@ impl App {
     /// Compiles the watched sources and swaps them in; on error the last good ones draw on.
     /// The title says which, at once.
     fn reload_shaders(&mut self) {
+        let Some(live_reload) = self.live_reload.as_mut() else {
+            eprintln!("{LIVE_RELOAD_OFF}");
+            return;
+        };
         let (Some(presenter), scene) = (self.presenter.as_mut(), &self.view.scene) else {
             return;
         };
-        self.live_reload
-            .reload(|program| presenter.set_program(program, scene));
+        live_reload.reload(|program| presenter.set_program(program, scene));
         self.show_title();
     }
 
     fn show_title(&self) {
         if let Some(window) = &self.window {
-            let title = self
-                .view
-                .title(self.title_frame_ms, self.live_reload.error());
+            let title = self.view.title(
+                self.title_frame_ms,
+                self.live_reload.as_ref().and_then(LiveReload::error),
+            );
             window.set_title(&title);
         }
     }
@@ -230,7 +242,7 @@ impl App {
     fn redraw(&mut self, event_loop: &ActiveEventLoop) {
         self.take_script_step(event_loop);
         // After the script's step, so a test's edit is drawn in the frame that follows it.
-        if self.live_reload.poll() {
+        if self.live_reload.as_mut().is_some_and(LiveReload::poll) {
             self.reload_shaders();
         }
         let last = self.is_final_frame();
@@ -329,7 +341,7 @@ impl App {
     }
 
     fn save(&mut self, path: &std::path::Path, image: &image::RgbaImage) -> Result<()> {
-        PendingPng::create(path)?.finish(image, self.options.png_compression)?;
+        PendingImage::create(path)?.finish(image, self.options.png_compression)?;
         eprintln!(
             "vkphong: saved {} ({}×{})",
             path.display(),
