@@ -10,6 +10,12 @@ use std::path::{Path, PathBuf};
 fn main() {
     let out_dir = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
     println!("cargo:rerun-if-changed=shaders");
+    // Which way this checkout builds glslang (`.ci/choose-shaderc` writes it into the
+    // git-ignored .cargo/config.toml): `vkphong info` prints it.
+    println!("cargo:rerun-if-env-changed=VKPHONG_SHADERC_BUILD");
+    let shaderc_build = std::env::var("VKPHONG_SHADERC_BUILD")
+        .unwrap_or_else(|_| "built from source by shaderc-sys".to_string());
+    println!("cargo:rustc-env=VKPHONG_SHADERC_BUILD={shaderc_build}");
     if let Err(message) = compile_all(Path::new("shaders"), &out_dir) {
         eprintln!("{message}");
         std::process::exit(1);

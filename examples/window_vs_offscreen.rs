@@ -64,7 +64,7 @@ fn main() -> anyhow::Result<()> {
         screenshot: None,
         screenshot_dir: ".".into(),
         script: Script::default(),
-        shader_dir: None,
+        shaders: vkphong::window::LiveShaders::Off,
         png_compression: PngCompression::Fast,
         inject_sync_hazard: false,
         started,

@@ -8,7 +8,7 @@ use std::time::Instant;
 use clap::{Parser, Subcommand};
 
 use vkphong::cli::SceneArgs;
-use vkphong::output::{PendingPng, PngCompression};
+use vkphong::output::{PendingImage, PngCompression};
 use vkphong::renderer::{timed, FrameWork};
 use vkphong::shaders::Shading;
 use vkphong::vulkan::swapchain::PresentMode;
@@ -111,8 +111,9 @@ struct RenderArgs {
     /// Image height in pixels.
     #[arg(long, default_value_t = 600)]
     height: u32,
-    /// Output PNG (written to a temporary file, then renamed: an existing file is only
-    /// replaced once the new one is complete).
+    /// Output image; its extension picks the format: .png, .jpg/.jpeg, .bmp, .tga or .ppm
+    /// (written to a temporary file, then renamed: an existing file is only replaced once
+    /// the new one is complete).
     #[arg(long, short, default_value = "vkphong.png")]
     out: PathBuf,
     /// PNG compression effort.
@@ -202,9 +203,10 @@ struct WindowArgs {
     png_compression: PngCompression,
     /// Live reload: compile the shaders (vertextransform.vert, phong.frag, lighting.glsl)
     /// from DIR at start, and again whenever one of them changes or R is pressed. Without
-    /// it: the checkout's shaders/, starting with those compiled into the binary.
-    #[arg(long, value_name = "DIR")]
-    shader_dir: Option<PathBuf>,
+    /// it: ./shaders if it holds them (a checkout), starting with the shaders compiled into
+    /// the binary; otherwise live reload is off.
+    #[arg(long, visible_alias = "shader-dir", value_name = "DIR")]
+    shaders: Option<PathBuf>,
     #[command(flatten)]
     device: DeviceArgs,
     #[command(flatten)]
@@ -257,13 +259,37 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
-            eprintln!("vkphong: error: {error:#}");
+            eprintln!("vkphong: error: {}", describe(&error));
             match error.downcast_ref::<vkphong::Error>() {
                 // No display: a distinct code, so scripts can fall back to `vkphong render`.
                 Some(vkphong::Error::NoDisplay(_)) => ExitCode::from(2),
                 _ => ExitCode::FAILURE,
             }
         }
+    }
+}
+
+/// The error and its causes, each named once. Many errors (ours, `image`'s, `std::io`'s
+/// wrappers) put their cause in their own message *and* return it as `source()`; printing
+/// the chain with `{:#}` would then say it twice ("No such file or directory (os error 2):
+/// No such file or directory (os error 2)"). A cause already in the message is left out.
+fn describe(error: &anyhow::Error) -> String {
+    let mut message = error.to_string();
+    for cause in error.chain().skip(1) {
+        let cause = cause.to_string();
+        if !message.contains(&cause) {
+            message = format!("{message}: {cause}");
+        }
+    }
+    message
+}
+
+/// `1 triangle`, `2 triangles`.
+fn count(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
     }
 }
 
@@ -287,7 +313,7 @@ fn window(args: WindowArgs, started: Instant) -> anyhow::Result<()> {
         screenshot: test.screenshot.clone(),
         screenshot_dir: args.screenshot_dir.clone(),
         script,
-        shader_dir: args.shader_dir.clone(),
+        shaders: vkphong::window::LiveShaders::choose(args.shaders.clone()),
         png_compression: args.png_compression,
         inject_sync_hazard: test.inject_sync_hazard,
         started,
@@ -296,19 +322,19 @@ fn window(args: WindowArgs, started: Instant) -> anyhow::Result<()> {
     let stats = &report.stats;
     if let Some(ms) = stats.mean_frame_ms() {
         eprintln!(
-            "vkphong: {} frames; {ms:.2} ms per frame ({:.0} fps) after {} warm-up frames",
-            stats.frames_presented,
+            "vkphong: {}; {ms:.2} ms per frame ({:.0} fps) after {}",
+            count(stats.frames_presented as usize, "frame"),
             1000.0 / ms,
-            vkphong::window::WARMUP_FRAMES
+            count(vkphong::window::WARMUP_FRAMES, "warm-up frame")
         );
     }
     eprintln!("vkphong: summary {}", stats.summary(&report.teardown));
     let teardown = &report.teardown;
     if teardown.validation_errors > 0 || teardown.leaked_allocations > 0 {
         anyhow::bail!(
-            "{} validation errors and {} leaked allocations (see above)",
-            teardown.validation_errors,
-            teardown.leaked_allocations
+            "{} and {} (see above)",
+            count(teardown.validation_errors, "validation error"),
+            count(teardown.leaked_allocations, "leaked allocation")
         );
     }
     Ok(())
@@ -331,7 +357,10 @@ struct RenderTimings {
 /// Fails the command when the validation layer reported an error during the run.
 fn check_teardown(report: &vkphong::TeardownReport) -> anyhow::Result<()> {
     if report.validation_errors > 0 {
-        anyhow::bail!("{} validation errors (see above)", report.validation_errors);
+        anyhow::bail!(
+            "{} (see above)",
+            count(report.validation_errors, "validation error")
+        );
     }
     Ok(())
 }
@@ -356,7 +385,7 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
         return render_animation(&args, &scene);
     }
     // Fail on an unwritable path before spending time on Vulkan.
-    let output = PendingPng::create(&args.out)?;
+    let output = PendingImage::create(&args.out)?;
     let mut timings = RenderTimings::default();
     let (renderer, new_ms) = timed(|| Renderer::new(&args.device.options()));
     let mut renderer = renderer?;
@@ -381,11 +410,11 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
     timings.teardown_ms = ms;
     timings.total_ms = start.elapsed().as_secs_f64() * 1e3;
     eprintln!(
-        "vkphong: wrote {} ({}×{}, {} triangles) in {:.0} ms",
+        "vkphong: wrote {} ({}×{}, {}) in {:.0} ms",
         args.out.display(),
         args.width,
         args.height,
-        scene.mesh.triangle_count(),
+        count(scene.mesh.triangle_count(), "triangle"),
         timings.total_ms
     );
     match args.timings {
@@ -402,7 +431,7 @@ fn render_animation(args: &RenderArgs, scene: &vkphong::Scene) -> anyhow::Result
         .map(|i| animation::numbered(&args.out, i))
         .collect();
     // Fail on an unwritable directory before rendering anything.
-    drop(PendingPng::create(&paths[0])?);
+    drop(PendingImage::create(&paths[0])?);
     let mut renderer = Renderer::new(&args.device.options())?;
     print_device(&renderer);
     let frames = args.frames;
@@ -500,7 +529,7 @@ fn figure(args: FigureArgs) -> anyhow::Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("docs/{}.png", args.figure.name())));
-    let output = PendingPng::create(&out)?;
+    let output = PendingImage::create(&out)?;
     let mut renderer = Renderer::new(&args.device.options())?;
     let image = vkphong::figures::render(&mut renderer, args.figure, args.width, args.height)?;
     output.finish(&image, PngCompression::Best)?;
@@ -517,6 +546,10 @@ fn info(args: DeviceArgs) -> anyhow::Result<()> {
         ..Default::default()
     })?;
     let result = (|| {
+        println!(
+            "shaders compiled at build time by shaderc (glslang): {}",
+            env!("VKPHONG_SHADERC_BUILD")
+        );
         println!(
             "Vulkan instance version: {}",
             instance::instance_version(&vulkan.entry)?

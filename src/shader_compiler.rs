@@ -37,8 +37,10 @@ pub const FRAGMENT_SHADER: &str = "phong.frag";
 /// for live reload watches (the two stages and the `lighting.glsl` both include).
 pub const PROGRAM_SOURCES: [&str; 3] = [VERTEX_SHADER, FRAGMENT_SHADER, "lighting.glsl"];
 
-/// The `shaders/` directory of the checkout this binary was built from: where live reload
-/// finds the course program when it runs from a source tree.
+/// The `shaders/` directory of the checkout this crate was built from, for the tests. The
+/// binary never uses it: an installed `vkphong` may run on a machine where that folder does
+/// not exist, so the window's live reload takes `--shaders DIR` or `./shaders`
+/// ([`crate::window::LiveShaders::choose`]).
 pub fn source_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders")
 }

@@ -43,6 +43,7 @@ use crate::error::{Error, Result};
 use crate::output::PngCompression;
 use crate::vulkan::context::{ContextOptions, TeardownReport};
 use crate::vulkan::swapchain::PresentMode;
+pub use crate::window::reload::LiveShaders;
 use crate::window::resize::ResizeCounters;
 use crate::window::script::Script;
 pub use presenter::FramePhases;
@@ -72,10 +73,9 @@ pub struct WindowOptions {
     pub screenshot_dir: PathBuf,
     /// Test mode: scripted input, one step per frame.
     pub script: Script,
-    /// Where live reload reads and watches the shader sources. `None`: the checkout's
-    /// `shaders/` ([`crate::shader_compiler::source_dir`]), starting with the shaders compiled
-    /// into the binary; a directory named here is compiled at start already.
-    pub shader_dir: Option<PathBuf>,
+    /// Where live reload reads and watches the shader sources, if anywhere
+    /// ([`LiveShaders::choose`] picks it the way the command line does).
+    pub shaders: LiveShaders,
     /// PNG effort for screenshots.
     pub png_compression: PngCompression,
     /// Leave out one barrier on purpose (see [`readback::record_present_barriers`]).

@@ -1,7 +1,7 @@
 //! Live shader reload: notice that a shader source changed, compile it, report how it went.
 //!
 //! Owns nothing Vulkan. [`LiveReload`] knows the directory the runtime compiler reads
-//! ([`crate::shader_compiler::source_dir`] unless `--shader-dir` says otherwise), the last
+//! (`--shaders DIR`, or `./shaders` when it holds the course shaders: [`LiveShaders`]), the last
 //! seen [`Stamp`] of each of its [`PROGRAM_SOURCES`], and whether the last compile failed.
 //! Swapping the program in is the caller's job (a closure, so this is testable without a
 //! device): the window's presenter waits for its frames in flight and calls
@@ -19,6 +19,46 @@ use std::time::SystemTime;
 use crate::error::Result;
 use crate::shader_compiler::{self, ShaderError, PROGRAM_SOURCES};
 use crate::shaders::ShaderProgram;
+
+/// Where the window's live reload gets its shaders.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum LiveShaders {
+    /// No live reload: the shaders compiled into the binary draw all the time.
+    Off,
+    /// Watch this directory, starting with the shaders compiled into the binary: what the
+    /// window does in a checkout, where `./shaders` holds the course shaders.
+    Watch(PathBuf),
+    /// Compile this directory at start (`--shaders DIR`), then watch it.
+    CompileAndWatch(PathBuf),
+}
+
+impl LiveShaders {
+    /// The command line's rule: `--shaders DIR` if given; else `./shaders` if it holds every
+    /// file of [`PROGRAM_SOURCES`] (the binary runs in a checkout); else off. An installed
+    /// binary run elsewhere thus never watches the folder it was built in.
+    pub fn choose(explicit: Option<PathBuf>) -> Self {
+        if let Some(dir) = explicit {
+            return LiveShaders::CompileAndWatch(dir);
+        }
+        let local = PathBuf::from("shaders");
+        if PROGRAM_SOURCES
+            .iter()
+            .all(|name| local.join(name).is_file())
+        {
+            LiveShaders::Watch(local)
+        } else {
+            LiveShaders::Off
+        }
+    }
+
+    /// The directory to watch, if any.
+    pub fn dir(&self) -> Option<&Path> {
+        match self {
+            LiveShaders::Off => None,
+            LiveShaders::Watch(dir) | LiveShaders::CompileAndWatch(dir) => Some(dir),
+        }
+    }
+}
 
 /// What the watch compares: a file's modification time and length (`None`: no such file).
 pub type Stamp = Option<(SystemTime, u64)>;

@@ -1,0 +1,232 @@
+//! What a newcomer meets first: `--out` writes the format its extension names, error messages
+//! name each cause once, counts read as English, the binary works from any folder, and
+//! nothing in the repository points outside it.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use image::RgbaImage;
+
+/// Runs `binary` with validation on, in `dir`.
+fn run_in(binary: &Path, dir: &Path, args: &[&str]) -> Output {
+    Command::new(binary)
+        .args(args)
+        .current_dir(dir)
+        .env("VKPHONG_VALIDATION", "1")
+        .output()
+        .expect("run vkphong")
+}
+
+fn vkphong(dir: &Path, args: &[&str]) -> Output {
+    run_in(Path::new(env!("CARGO_BIN_EXE_vkphong")), dir, args)
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("vkphong-usage-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+fn assert_success(output: &Output) {
+    assert!(output.status.success(), "failed: {}", stderr(output));
+}
+
+/// A failure that is an error message and exit code 1, not a panic.
+fn assert_clean_failure(output: &Output) -> String {
+    let message = stderr(output);
+    assert_eq!(output.status.code(), Some(1), "{message}");
+    assert!(!message.contains("panicked"), "{message}");
+    message
+}
+
+const SMALL: [&str; 7] = [
+    "render", "--scene", "sphere", "--width", "96", "--height", "72",
+];
+
+/// Catches: `--out x.jpg` writing PNG bytes into a file named `.jpg` (or any format mixed
+/// up), and a lossless format that changes pixels.
+#[test]
+fn the_extension_picks_the_format() {
+    let dir = scratch("formats");
+    let mut decoded: Vec<(&str, RgbaImage)> = Vec::new();
+    for (name, format) in [
+        ("out.png", image::ImageFormat::Png),
+        ("out.jpg", image::ImageFormat::Jpeg),
+        ("out.JPEG", image::ImageFormat::Jpeg),
+        ("out.bmp", image::ImageFormat::Bmp),
+        ("out.tga", image::ImageFormat::Tga),
+        ("out.ppm", image::ImageFormat::Pnm),
+    ] {
+        let output = vkphong(&dir, &[&SMALL[..], &["--out", name]].concat());
+        assert_success(&output);
+        let bytes = std::fs::read(dir.join(name)).unwrap();
+        // TGA has no magic number to guess by: decode each file as the format it must be.
+        if format != image::ImageFormat::Tga {
+            assert_eq!(image::guess_format(&bytes).unwrap(), format, "{name}");
+        }
+        let image = image::load_from_memory_with_format(&bytes, format).unwrap();
+        decoded.push((name, image.to_rgba8()));
+    }
+    let png = &decoded[0].1;
+    let lit = png.pixels().filter(|p| p.0[0] > 100).count();
+    assert!(lit > 500, "the sphere is missing: {lit} lit pixels");
+    for (name, image) in &decoded[1..] {
+        let max = png
+            .pixels()
+            .zip(image.pixels())
+            .flat_map(|(a, b)| (0..3).map(move |c| a.0[c].abs_diff(b.0[c])))
+            .max()
+            .unwrap();
+        // JPEG at quality 95 is lossy but close; every other format is exact.
+        let bound = if name.to_lowercase().contains("jp") {
+            40
+        } else {
+            0
+        };
+        assert!(max <= bound, "{name}: differs from the PNG by {max}");
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// Catches: an unknown extension discovered only after rendering, or the old file lost.
+#[test]
+fn an_unknown_extension_fails_before_rendering_and_keeps_the_old_file() {
+    let dir = scratch("unknown");
+    std::fs::write(dir.join("out.gif"), b"old").unwrap();
+    let output = vkphong(&dir, &[&SMALL[..], &["--out", "out.gif"]].concat());
+    let message = assert_clean_failure(&output);
+    assert!(message.contains("cannot write .gif"), "{message}");
+    assert!(
+        message.contains(".png, .jpg/.jpeg, .bmp, .tga or .ppm"),
+        "{message}"
+    );
+    assert!(
+        !message.contains("vkphong: device"),
+        "rendered first: {message}"
+    );
+    assert_eq!(std::fs::read(dir.join("out.gif")).unwrap(), b"old");
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        1,
+        "a temporary file was left"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// Catches: an error chain printed with each cause twice ("No such file or directory (os
+/// error 2): No such file or directory (os error 2)").
+#[test]
+fn error_messages_name_each_cause_once() {
+    let dir = scratch("messages");
+    for (out, cause) in [
+        (
+            "/nonexistent-vkphong-dir/x.png",
+            "No such file or directory",
+        ),
+        (dir.to_str().unwrap(), "is a directory"),
+    ] {
+        let message = assert_clean_failure(&vkphong(&dir, &["render", "--out", out]));
+        assert_eq!(message.matches(cause).count(), 1, "{message}");
+        assert!(message.contains(out), "names the path: {message}");
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// Catches: "1 triangles".
+#[test]
+fn counts_read_as_english() {
+    let dir = scratch("grammar");
+    for (scene, expected) in [("triangle", "1 triangle)"), ("cube", "12 triangles)")] {
+        let args = [
+            "render", "--scene", scene, "--width", "32", "--height", "24",
+        ];
+        let output = vkphong(&dir, &args);
+        assert_success(&output);
+        assert!(stderr(&output).contains(expected), "{}", stderr(&output));
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// Catches: a binary that needs its source tree at run time (shaders read from the build
+/// machine's checkout, figures or models found through `CARGO_MANIFEST_DIR`). The binary is
+/// copied into an empty folder, as `cargo install` would put it, and run from another one.
+#[test]
+fn the_binary_works_from_an_empty_folder() {
+    let dir = scratch("installed");
+    let bin = dir.join("bin");
+    let work = dir.join("work");
+    std::fs::create_dir_all(&bin).unwrap();
+    std::fs::create_dir_all(&work).unwrap();
+    let installed = bin.join("vkphong");
+    std::fs::copy(env!("CARGO_BIN_EXE_vkphong"), &installed).unwrap();
+
+    let args = [&SMALL[..], &["--out", "here.png"]].concat();
+    assert_success(&run_in(&installed, &work, &args));
+    let checkout = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let reference_dir = scratch("installed-reference");
+    let reference = [&SMALL[..], &["--out"]].concat();
+    let out = reference_dir.join("there.png");
+    assert_success(&run_in(
+        &installed,
+        checkout,
+        &[&reference[..], &[out.to_str().unwrap()]].concat(),
+    ));
+    let here = image::open(work.join("here.png")).unwrap().to_rgba8();
+    let there = image::open(&out).unwrap().to_rgba8();
+    assert!(here == there, "the render depends on the folder it runs in");
+
+    let figure = run_in(
+        &installed,
+        &work,
+        &["figure", "terms", "--out", "terms.png"],
+    );
+    assert_success(&figure);
+    assert!(work.join("terms.png").is_file());
+    std::fs::remove_dir_all(dir).unwrap();
+    std::fs::remove_dir_all(reference_dir).unwrap();
+}
+
+/// Catches: a test, script or README line that reads a folder beside the checkout (the
+/// team's shared folder) or a path on the machine it was written on. Users clone only the
+/// repository. Walks the source tree (not `target/` or `.git/`), text files only.
+#[test]
+fn no_project_file_points_outside_the_repository() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut offenders = Vec::new();
+    let mut stack = vec![root.to_path_buf()];
+    let mut files = 0;
+    while let Some(dir) = stack.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            let name = path.file_name().unwrap().to_string_lossy().into_owned();
+            if path.is_dir() {
+                if !matches!(name.as_str(), "target" | ".git" | "target-main") {
+                    stack.push(path);
+                }
+                continue;
+            }
+            let Ok(text) = std::fs::read_to_string(&path) else {
+                continue; // not UTF-8 text: a picture, a model's binary
+            };
+            files += 1;
+            // Spelled in two halves so that this file does not match itself.
+            let needles = [concat!("../", "shared"), concat!("/work", "/")];
+            for needle in needles {
+                if text.contains(needle) && name != "Cargo.lock" {
+                    offenders.push(format!("{} mentions {needle}", path.display()));
+                }
+            }
+        }
+    }
+    assert!(
+        files > 50,
+        "walked only {files} files from {}",
+        root.display()
+    );
+    assert!(offenders.is_empty(), "{offenders:#?}");
+}
