@@ -554,6 +554,14 @@ fn info(args: DeviceArgs) -> anyhow::Result<()> {
             "Vulkan instance version: {}",
             instance::instance_version(&vulkan.entry)?
         );
+        println!(
+            "portability enumeration: {}",
+            if vulkan.portability_enumeration() {
+                "on (VK_KHR_portability_enumeration: portability drivers such as MoltenVK are listed too)"
+            } else {
+                "off (the loader does not offer VK_KHR_portability_enumeration)"
+            }
+        );
         let devices = device::enumerate(&vulkan.instance)?;
         for (index, d) in devices.iter().enumerate() {
             println!("device {index}: {}", d.name);
@@ -566,6 +574,14 @@ fn info(args: DeviceArgs) -> anyhow::Result<()> {
             println!("  maxImageDimension2D:  {}", d.max_image_dimension_2d);
             println!("  maxPushConstantsSize: {}", d.max_push_constants_size);
             println!("  timestampPeriod:      {} ns", d.timestamp_period);
+            println!(
+                "  portability subset:   {}",
+                if d.portability_subset {
+                    "yes (enabled on the device)"
+                } else {
+                    "no"
+                }
+            );
             if let Some(reason) = &d.unsupported {
                 println!("  unsupported:          {reason}");
             }

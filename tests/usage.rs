@@ -230,3 +230,33 @@ fn no_project_file_points_outside_the_repository() {
     );
     assert!(offenders.is_empty(), "{offenders:#?}");
 }
+
+/// Catches: a loader that offers `VK_KHR_portability_enumeration` (as the Vulkan loader does
+/// since 1.3.216, and as MoltenVK needs) without the instance asking for it. `vulkaninfo`,
+/// an independent program, tells whether the loader offers it.
+#[test]
+fn portability_enumeration_is_asked_for_where_the_loader_offers_it() {
+    let Ok(vulkaninfo) = Command::new("vulkaninfo").output() else {
+        panic!("vulkaninfo is not installed (apt-get install vulkan-tools; make test does)");
+    };
+    let offered =
+        String::from_utf8_lossy(&vulkaninfo.stdout).contains("VK_KHR_portability_enumeration");
+    let dir = scratch("info");
+    let output = vkphong(&dir, &["info"]);
+    assert_success(&output);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let expected = if offered {
+        "portability enumeration: on"
+    } else {
+        "portability enumeration: off"
+    };
+    assert!(
+        stdout.contains(expected),
+        "vulkaninfo says offered={offered}; vkphong info says:\n{stdout}"
+    );
+    assert!(
+        stdout.contains("shaders compiled at build time by shaderc"),
+        "{stdout}"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}

@@ -35,6 +35,9 @@ pub struct DeviceInfo {
     pub timestamp_valid_bits: u32,
     /// `vendorID`, `deviceID` and `pipelineCacheUUID`: what a pipeline cache file must match.
     pub cache_identity: (u32, u32, [u8; vk::UUID_SIZE]),
+    /// Whether the device has `VK_KHR_portability_subset` (a portability driver such as
+    /// MoltenVK): the spec then requires enabling it on the device.
+    pub portability_subset: bool,
     /// Why the renderer cannot use this device, if it cannot.
     pub unsupported: Option<String>,
 }
@@ -134,8 +137,28 @@ fn describe(instance: &ash::Instance, physical_device: vk::PhysicalDevice) -> De
         max_push_constants_size: limits.max_push_constants_size,
         timestamp_period: limits.timestamp_period,
         graphics_queue_family,
+        portability_subset: has_device_extension(
+            instance,
+            physical_device,
+            khr::portability_subset::NAME,
+        ),
         unsupported,
     }
+}
+
+/// Whether `physical_device` offers the device extension `name` (false if it cannot say).
+fn has_device_extension(
+    instance: &ash::Instance,
+    physical_device: vk::PhysicalDevice,
+    name: &CStr,
+) -> bool {
+    // SAFETY: physical_device came from this instance, which is alive for the call.
+    let extensions = unsafe { instance.enumerate_device_extension_properties(physical_device) };
+    extensions.is_ok_and(|extensions| {
+        extensions
+            .iter()
+            .any(|extension| extension.extension_name_as_c_str() == Ok(name))
+    })
 }
 
 /// Picks the device to use: the one whose name contains `wanted` (case-insensitive), else the
@@ -196,11 +219,16 @@ impl Device {
         let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
             .dynamic_rendering(true)
             .synchronization2(true);
-        let extensions = if swapchain {
-            vec![khr::swapchain::NAME.as_ptr()]
-        } else {
-            Vec::new()
-        };
+        let mut extensions = Vec::new();
+        if swapchain {
+            extensions.push(khr::swapchain::NAME.as_ptr());
+        }
+        // A device that advertises VK_KHR_portability_subset must have it enabled (VUID-
+        // VkDeviceCreateInfo-pProperties-04451): it then reports what it cannot do, and the
+        // validation layer checks our use against that.
+        if info.portability_subset {
+            extensions.push(khr::portability_subset::NAME.as_ptr());
+        }
         let create_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_infos)
             .enabled_extension_names(&extensions)

@@ -11,7 +11,7 @@ use std::ffi::{c_void, CStr};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
-use ash::{ext, vk};
+use ash::{ext, khr, vk};
 
 use crate::error::{Error, Result, VkContext};
 
@@ -99,6 +99,7 @@ pub struct Instance {
     pub instance: ash::Instance,
     debug: Option<(ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
     log: Arc<ValidationLog>,
+    portability_enumeration: bool,
 }
 
 impl Instance {
@@ -121,6 +122,16 @@ impl Instance {
 
         let mut layers = Vec::new();
         let mut extensions = options.surface_extensions.clone();
+        // Portability drivers (MoltenVK on macOS, some layered drivers) implement only a
+        // subset of Vulkan and are listed only to an application that asks for them with
+        // VK_KHR_portability_enumeration and ENUMERATE_PORTABILITY_KHR: a loader rule
+        // (since loader 1.3.216), not a driver quirk. Where the loader offers the extension
+        // we ask; full drivers such as lavapipe are listed either way.
+        let portability_enumeration =
+            instance_extension_available(&entry, khr::portability_enumeration::NAME)?;
+        if portability_enumeration {
+            extensions.push(khr::portability_enumeration::NAME.as_ptr());
+        }
         if options.validation {
             layers.push(VALIDATION_LAYER.as_ptr());
             extensions.push(ext::debug_utils::NAME.as_ptr());
@@ -136,6 +147,9 @@ impl Instance {
             .application_info(&app_info)
             .enabled_layer_names(&layers)
             .enabled_extension_names(&extensions);
+        if portability_enumeration {
+            create_info = create_info.flags(vk::InstanceCreateFlags::ENUMERATE_PORTABILITY_KHR);
+        }
         if options.validation {
             create_info = create_info.push_next(&mut messenger_info);
             if options.synchronization_validation {
@@ -178,12 +192,19 @@ impl Instance {
             instance,
             debug,
             log,
+            portability_enumeration,
         })
     }
 
     /// What the validation layer has reported (all zero when validation is off).
     pub fn validation_log(&self) -> Arc<ValidationLog> {
         Arc::clone(&self.log)
+    }
+
+    /// Whether the instance was created with `VK_KHR_portability_enumeration` (the loader
+    /// offered it), so that portability drivers such as MoltenVK are listed too.
+    pub fn portability_enumeration(&self) -> bool {
+        self.portability_enumeration
     }
 
     /// Whether the debug messenger is installed.
@@ -219,6 +240,16 @@ fn messenger_create_info(
         )
         .pfn_user_callback(Some(debug_callback))
         .user_data(Arc::as_ptr(log) as *mut c_void)
+}
+
+/// Whether the loader (or an implicit layer) offers the instance extension `name`.
+fn instance_extension_available(entry: &ash::Entry, name: &CStr) -> Result<bool> {
+    // SAFETY: a global command; needs no instance.
+    let extensions = unsafe { entry.enumerate_instance_extension_properties(None) }
+        .vk("vkEnumerateInstanceExtensionProperties")?;
+    Ok(extensions
+        .iter()
+        .any(|extension| extension.extension_name_as_c_str() == Ok(name)))
 }
 
 fn layer_available(entry: &ash::Entry) -> Result<bool> {
