@@ -45,6 +45,34 @@ impl Figure {
         }
     }
 
+    /// The `vkphong render` options that build each panel's mesh (the panels' scenes hold
+    /// the mesh itself, not how it was made).
+    fn mesh_options(self) -> &'static str {
+        match self {
+            Figure::Shading => "--scene sphere --segments 16 --rings 12",
+            Figure::Terms | Figure::NormalMatrix | Figure::Views => "--scene sphere",
+        }
+    }
+
+    /// One `vkphong render` command per panel, left to right, that renders exactly that
+    /// panel (`vkphong figure NAME --print-commands`). A test runs them and compares.
+    pub fn commands(self, width: u32, height: u32) -> Result<Vec<String>> {
+        Ok(self
+            .panels()?
+            .iter()
+            .enumerate()
+            .map(|(index, scene)| {
+                format!(
+                    "vkphong render {} {} --width {width} --height {height} --out {}-{}.png",
+                    self.mesh_options(),
+                    scene_options(scene),
+                    self.name(),
+                    index + 1
+                )
+            })
+            .collect())
+    }
+
     /// The scenes of the panels, left to right.
     pub fn panels(self) -> Result<Vec<Scene>> {
         let with = |base: &Scene, change: &dyn Fn(&mut Scene)| {
@@ -118,6 +146,87 @@ pub fn squashed_sphere_scene() -> Result<Scene> {
     scene.light.position = Vec3::new(1.5, 2.5, 2.0);
     scene.camera.eye = Vec3::new(0.0, 0.0, 2.5);
     Ok(scene)
+}
+
+/// The command-line options that turn `vkphong render`'s defaults into `scene` (all but
+/// the mesh): every option whose value differs from the default of `Scene::new`, plus
+/// `--cull`, whose default depends on the mesh. Numbers print in Rust's shortest form that
+/// parses back to the same `f32`, so the command reproduces the scene bit for bit.
+pub fn scene_options(scene: &Scene) -> String {
+    let defaults = Scene::new(crate::mesh::Mesh::default());
+    let mut options = Vec::new();
+    let mut vector = |name: &str, value: Vec3, default: Vec3| {
+        if value != default {
+            options.push(format!("--{name} {},{},{}", value.x, value.y, value.z));
+        }
+    };
+    let (camera, default_camera) = (&scene.camera, &defaults.camera);
+    vector("eye", camera.eye, default_camera.eye);
+    vector("target", camera.target, default_camera.target);
+    vector("up", camera.up, default_camera.up);
+    vector("scale", scene.model.scale, defaults.model.scale);
+    vector(
+        "rotate",
+        scene.model.rotate_degrees,
+        defaults.model.rotate_degrees,
+    );
+    vector("translate", scene.model.translate, defaults.model.translate);
+    vector("light", scene.light.position, defaults.light.position);
+    vector("light-color", scene.light.color, defaults.light.color);
+    vector("ambient-light", scene.light.ambient, defaults.light.ambient);
+    vector("ambient", scene.material.ambient, defaults.material.ambient);
+    vector("diffuse", scene.material.diffuse, defaults.material.diffuse);
+    vector(
+        "specular",
+        scene.material.specular,
+        defaults.material.specular,
+    );
+    vector("background", scene.background, defaults.background);
+    let mut scalar = |name: &str, value: f32, default: f32| {
+        if value != default {
+            options.push(format!("--{name} {value}"));
+        }
+    };
+    scalar("fov", camera.fov_y_degrees, default_camera.fov_y_degrees);
+    scalar("near", camera.near, default_camera.near);
+    scalar("far", camera.far, default_camera.far);
+    scalar(
+        "shininess",
+        scene.material.shininess,
+        defaults.material.shininess,
+    );
+    if scene.terms != defaults.terms {
+        let Terms {
+            ambient,
+            diffuse,
+            specular,
+        } = scene.terms;
+        let names = [
+            (ambient, "ambient"),
+            (diffuse, "diffuse"),
+            (specular, "specular"),
+        ];
+        let on: Vec<&str> = names
+            .iter()
+            .filter(|(on, _)| *on)
+            .map(|(_, n)| *n)
+            .collect();
+        options.push(format!("--terms {}", on.join(",")));
+    }
+    if scene.shading_model != defaults.shading_model {
+        options.push(format!("--shading {}", scene.shading_model.name()));
+    }
+    if scene.view != defaults.view {
+        options.push(format!("--view {}", scene.view.name()));
+    }
+    if scene.normal_matrix_mode != defaults.normal_matrix_mode {
+        options.push("--normal-matrix model".to_string());
+    }
+    options.push(match scene.cull {
+        CullMode::None => "--cull none".to_string(),
+        CullMode::Back => "--cull back".to_string(),
+    });
+    options.join(" ")
 }
 
 /// Renders `figure` as panels of `width × height`, side by side.

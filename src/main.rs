@@ -65,6 +65,10 @@ struct FigureArgs {
     /// Output PNG (default: docs/NAME.png).
     #[arg(long, short)]
     out: Option<PathBuf>,
+    /// Render nothing; print, one line per panel, the `vkphong render` command that renders
+    /// exactly that panel.
+    #[arg(long)]
+    print_commands: bool,
     #[command(flatten)]
     device: DeviceArgs,
 }
@@ -525,6 +529,12 @@ fn run_bench(args: BenchArgs) -> anyhow::Result<()> {
 }
 
 fn figure(args: FigureArgs) -> anyhow::Result<()> {
+    if args.print_commands {
+        for command in args.figure.commands(args.width, args.height)? {
+            println!("{command}");
+        }
+        return Ok(());
+    }
     let out = args
         .out
         .clone()

@@ -260,3 +260,53 @@ fn portability_enumeration_is_asked_for_where_the_loader_offers_it() {
     );
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// Catches: a caption (or `--print-commands` line) that does not reproduce its picture —
+/// an option the figure sets by itself left out, a rounded number, a wrong default. Runs
+/// every printed `vkphong render` command and compares its image with that panel of
+/// `vkphong figure`, byte for byte.
+#[test]
+fn every_figure_panel_is_reproduced_by_its_printed_command() {
+    let dir = scratch("figure-commands");
+    let (width, height) = (96u32, 80u32);
+    let size = [
+        "--width".to_string(),
+        width.to_string(),
+        "--height".to_string(),
+        height.to_string(),
+    ];
+    for figure in ["terms", "shading", "normal-matrix", "views"] {
+        let out = dir.join(format!("{figure}.png"));
+        let mut args = vec!["figure", figure, "--out", out.to_str().unwrap()];
+        args.extend(size.iter().map(String::as_str));
+        assert_success(&vkphong(&dir, &args));
+        let row = image::open(&out).unwrap().to_rgba8();
+
+        let mut print = vec!["figure", figure, "--print-commands"];
+        print.extend(size.iter().map(String::as_str));
+        let printed = vkphong(&dir, &print);
+        assert_success(&printed);
+        let commands = String::from_utf8(printed.stdout).unwrap();
+        let commands: Vec<&str> = commands.lines().collect();
+        assert_eq!(
+            row.width(),
+            width * commands.len() as u32,
+            "{figure}: one command per panel"
+        );
+        for (index, command) in commands.iter().enumerate() {
+            let words: Vec<&str> = command.split_whitespace().collect();
+            assert_eq!(words[..2], ["vkphong", "render"], "{command}");
+            assert_success(&vkphong(&dir, &words[1..]));
+            let out = words[words.iter().position(|w| *w == "--out").unwrap() + 1];
+            let panel = image::open(dir.join(out)).unwrap().to_rgba8();
+            let x = width * index as u32;
+            let expected = image::imageops::crop_imm(&row, x, 0, width, height).to_image();
+            assert!(
+                panel == expected,
+                "{figure} panel {}: `{command}` draws something else",
+                index + 1
+            );
+        }
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
