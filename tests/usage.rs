@@ -310,3 +310,41 @@ fn every_figure_panel_is_reproduced_by_its_printed_command() {
     }
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// Catches: a caption in the docs that quotes a `vkphong render` command for a panel which
+/// is not the command that panel is made with (a hand-written caption gone stale). Every
+/// such quoted command must be one that `vkphong figure NAME --print-commands` prints
+/// (less its `--out`), and those are checked against the pictures above.
+#[test]
+fn captions_quote_the_printed_commands() {
+    let dir = scratch("captions");
+    let mut printed = Vec::new();
+    for figure in ["terms", "shading", "normal-matrix", "views"] {
+        let output = vkphong(&dir, &["figure", figure, "--print-commands"]);
+        assert_success(&output);
+        for line in String::from_utf8(output.stdout).unwrap().lines() {
+            let (command, _out) = line.rsplit_once(" --out ").unwrap();
+            printed.push(command.to_string());
+        }
+    }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut quoted = 0;
+    for doc in ["README.md", "docs/tour.md"] {
+        let text = std::fs::read_to_string(root.join(doc)).unwrap();
+        // Captions are italic paragraphs; join their lines, then take each `code` span.
+        for caption in text.split("\n\n").filter(|p| p.starts_with('*')) {
+            let caption = caption.split_whitespace().collect::<Vec<_>>().join(" ");
+            for span in caption.split('`').skip(1).step_by(2) {
+                if span.starts_with("vkphong render --scene") {
+                    quoted += 1;
+                    assert!(
+                        printed.iter().any(|p| p == span),
+                        "{doc}: `{span}` is no panel's command"
+                    );
+                }
+            }
+        }
+    }
+    assert!(quoted >= 2, "found only {quoted} quoted panel commands");
+    std::fs::remove_dir_all(dir).unwrap();
+}
