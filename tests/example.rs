@@ -1,39 +1,55 @@
-//! `examples/triangle.rs` — the one-file program a student reads first — runs, draws what the
-//! renderer and the oracle draw, and makes the validation layer say nothing.
+//! The two one-file programs a student reads first: `examples/triangle.rs` (offscreen) and
+//! `examples/window.rs` (a window) run, draw what the CPU oracle draws, and make the
+//! validation layer say nothing — and the window example's layer really is on: told to leave
+//! out a barrier, it reports the error and exits non-zero.
+//!
+//! The window tests need an X server (`make test` runs them under Xvfb); without one they
+//! print SKIPPED and return, or fail when `VKPHONG_REQUIRE_DISPLAY=1`.
 
 mod common;
 
-use std::path::PathBuf;
-use std::process::Command;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 
 use glam::Vec3;
-use vkphong::{mesh, Scene};
+use image::RgbaImage;
+use vkphong::{mesh, CullMode, Scene};
 
 /// The example binary, rebuilt first so the test never runs a stale one. `cargo test` builds
 /// examples too, but `cargo test --test example` does not.
-fn example_binary() -> PathBuf {
+fn example_binary(name: &str) -> PathBuf {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
     let mut build = Command::new(cargo);
     build
-        .args(["build", "--quiet", "--example", "triangle"])
+        .args(["build", "--quiet", "--example", name])
         .current_dir(env!("CARGO_MANIFEST_DIR"));
     if !cfg!(debug_assertions) {
         build.arg("--release");
     }
-    let status = build.status().expect("run cargo build --example triangle");
-    assert!(status.success(), "building the example failed");
+    let status = build.status().expect("run cargo build --example");
+    assert!(status.success(), "building the example {name} failed");
     // This test runs as target/<profile>/deps/example-<hash>; examples live beside deps.
     let exe = std::env::current_exe().unwrap();
     let profile_dir = exe.parent().unwrap().parent().unwrap();
-    profile_dir.join("examples").join("triangle")
+    profile_dir.join("examples").join(name)
+}
+
+/// A scratch directory for one test, under target/.
+fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("example-tests")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
 }
 
 #[test]
 fn the_triangle_example_writes_what_the_oracle_draws() {
-    let dir = std::env::temp_dir().join(format!("vkphong-example-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("triangle");
     let out = dir.join("triangle.png");
-    let output = Command::new(example_binary())
+    let output = Command::new(example_binary("triangle"))
         .arg(&out)
         .output()
         .expect("run the example");
@@ -50,5 +66,152 @@ fn the_triangle_example_writes_what_the_oracle_draws() {
     let mut scene = Scene::new(mesh::triangle());
     scene.light.position = Vec3::new(0.5, 1.0, 2.0);
     common::assert_image_matches_oracle("example-triangle", &image, &scene);
-    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// Whether an X server answers at `DISPLAY` (its Unix socket); prints why not.
+fn display_available() -> bool {
+    let display = std::env::var("DISPLAY").unwrap_or_default();
+    let number = display
+        .rsplit_once(':')
+        .filter(|(host, _)| host.is_empty() || *host == "unix")
+        .and_then(|(_, rest)| rest.split('.').next()?.parse::<u16>().ok());
+    let socket = number.map(|n| format!("/tmp/.X11-unix/X{n}"));
+    let reachable =
+        socket.is_some_and(|path| std::os::unix::net::UnixStream::connect(path).is_ok());
+    if !reachable {
+        let message = format!(
+            "SKIPPED: no local X server at DISPLAY={display:?}; run the tests under Xvfb (`make test` does)"
+        );
+        if std::env::var("VKPHONG_REQUIRE_DISPLAY").is_ok_and(|v| v == "1") {
+            panic!("{message}");
+        }
+        let _ = writeln!(std::io::stderr(), "{message}");
+    }
+    reachable
+}
+
+/// Runs `examples/window` with `args` to completion.
+fn window_example(args: &[&str]) -> Output {
+    Command::new(example_binary("window"))
+        .args(args)
+        .output()
+        .expect("run the window example")
+}
+
+/// The example's scene at frame `frame`, built here from the parameters its doc comment
+/// states (a 64 × 32 sphere, back faces culled, the light on a circle of radius 1.5 about
+/// the view axis at z = 2.5, 3° per frame), not with the example's code.
+fn window_scene(frame: u32) -> Scene {
+    let mut scene = Scene::new(mesh::uv_sphere(64, 32).unwrap());
+    scene.cull = CullMode::Back;
+    let angle = (3.0 * frame as f64).to_radians();
+    scene.light.position = Vec3::new((1.5 * angle.cos()) as f32, (1.5 * angle.sin()) as f32, 2.5);
+    scene
+}
+
+/// Runs the window example for `frames` frames with a screenshot; checks it ended cleanly
+/// with both validation kinds on and no message; returns the screenshot and stdout.
+fn screenshot(name: &str, frames: u32, extra: &[&str]) -> (RgbaImage, String) {
+    let path = scratch(name).join("last.png");
+    let frames_arg = frames.to_string();
+    let mut args = vec![
+        "--frames",
+        &frames_arg,
+        "--screenshot",
+        path.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let output = window_example(&args);
+    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("validation layer: on (standard + synchronization)"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains(&format!("frames: {frames}, validation errors: 0")),
+        "{stdout}"
+    );
+    assert!(!stderr.contains("validation"), "{stderr}");
+    (image::open(&path).unwrap().to_rgba8(), stdout)
+}
+
+/// Proof that the picture is lit, not just non-empty: a specular highlight. With the
+/// default material (ka 0.1, kd (0.8, 0.3, 0.2), ks 0.5, white light) ambient + diffuse give
+/// at most green 0.4 and blue 0.3 (102 and 77 of 255), the clear colour less; only the
+/// specular term lifts both above 150.
+fn assert_has_highlight(name: &str, image: &RgbaImage) {
+    let highlight = image
+        .pixels()
+        .filter(|p| p.0[1] > 150 && p.0[2] > 150)
+        .count();
+    assert!(
+        highlight >= 4,
+        "{name}: no specular highlight ({highlight} pixels)"
+    );
+}
+
+#[test]
+fn the_window_example_shows_the_phong_lit_sphere() {
+    if !display_available() {
+        return;
+    }
+    let (image, _) = screenshot("window", 30, &[]);
+    assert_eq!(image.dimensions(), (640, 480));
+    assert_has_highlight("example-window", &image);
+    // The last frame is frame 29: the light has turned 87° from the +x axis.
+    common::assert_image_matches_oracle("example-window", &image, &window_scene(29));
+}
+
+#[test]
+fn the_window_example_rebuilds_its_swapchain_on_resize() {
+    if !display_available() {
+        return;
+    }
+    let (image, stdout) = screenshot("window-resize", 40, &["--resize", "480x320"]);
+    assert!(stdout.contains("swapchain recreated: 480×320"), "{stdout}");
+    // A stale swapchain, depth buffer, viewport or aspect ratio would not match the oracle
+    // at the new size (3:2, where the window opened at 4:3, so a stale aspect shows).
+    assert_eq!(image.dimensions(), (480, 320));
+    assert_has_highlight("example-window-resize", &image);
+    common::assert_image_matches_oracle("example-window-resize", &image, &window_scene(39));
+}
+
+#[test]
+fn the_window_example_reports_a_missing_barrier() {
+    if !display_available() {
+        return;
+    }
+    let dir = scratch("window-provoke");
+    let shot = dir.join("hazard.png");
+    let cases = [
+        (
+            vec!["--frames", "3", "--provoke", "present-layout"],
+            "VUID-VkPresentInfoKHR-pImageIndices-01296",
+        ),
+        // Only synchronization validation sees this one.
+        (
+            vec![
+                "--frames",
+                "3",
+                "--screenshot",
+                shot.to_str().unwrap(),
+                "--provoke",
+                "hazard",
+            ],
+            "SYNC-HAZARD-WRITE-AFTER-READ",
+        ),
+    ];
+    for (args, expected) in cases {
+        let output = window_example(&args);
+        let stdout = String::from_utf8_lossy(&output.stdout);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(!output.status.success(), "{args:?} succeeded:\n{stdout}");
+        assert!(stderr.contains(expected), "{args:?}:\n{stderr}");
+        assert!(
+            stderr.contains("the validation layer reported"),
+            "{args:?}:\n{stderr}"
+        );
+    }
 }
