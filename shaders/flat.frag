@@ -1,20 +1,15 @@
-// flat.frag — a constant colour with the same interface as phong.frag.
+// flat.frag — a constant colour, with the same interface as phong.frag: the same inputs,
+// and the same PhongUniforms block, included from lighting.glsl rather than declared again,
+// so the two cannot drift apart (the std140 test in src/uniforms.rs checks every shader's
+// block against the Rust struct).
 //
 // Not part of the course program: the benchmark uses it to separate the cost of the Phong
 // equation from the cost of everything else (vertex work, rasterisation, memory traffic).
+// lighting() is included but never called: glslang leaves it out of the SPIR-V.
 #version 450
+#extension GL_GOOGLE_include_directive : require
 
-layout(set = 0, binding = 0, std140) uniform PhongUniforms {
-    vec3 AmbientLightColor;
-    vec3 LightPosition;
-    vec3 LightColor;
-    vec3 EyePosition;
-    vec3 AmbientColor;
-    vec3 DiffuseColor;
-    vec3 SpecularColor;
-    float Shininess;
-    uint TermMask;
-};
+#include "lighting.glsl"
 
 layout(location = 0) in vec3 WorldPosition;
 layout(location = 1) in vec3 WorldNormal;

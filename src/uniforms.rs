@@ -200,9 +200,10 @@ mod tests {
             .collect()
     }
 
+    /// Every shader that declares `PhongUniforms` (all three include it from lighting.glsl),
+    /// so that none can carry a stale copy of the block.
     #[test]
-    fn phong_uniforms_match_the_offsets_glslang_chose() {
-        let offsets = member_offsets(shaders::PHONG_FRAG);
+    fn phong_uniforms_match_the_offsets_glslang_chose_in_every_shader() {
         let expected = [
             (
                 "AmbientLightColor",
@@ -219,8 +220,17 @@ mod tests {
             ("NearPlane", offset_of!(PhongUniforms, near_plane)),
             ("FarPlane", offset_of!(PhongUniforms, far_plane)),
         ];
-        for (name, rust_offset) in expected {
-            assert_eq!(offsets.get(name), Some(&(rust_offset as u32)), "{name}");
+        let all_shaders = [
+            ("vertextransform.vert", shaders::VERTEXTRANSFORM_VERT),
+            ("phong.frag", shaders::PHONG_FRAG),
+            ("flat.frag", shaders::FLAT_FRAG),
+        ];
+        for (shader, spirv) in all_shaders {
+            let offsets = member_offsets(spirv);
+            for (name, rust_offset) in expected {
+                let offset = offsets.get(name);
+                assert_eq!(offset, Some(&(rust_offset as u32)), "{shader}: {name}");
+            }
         }
     }
 
