@@ -18,6 +18,9 @@
 //! prints what it finds to standard output. Errors go up with `?`, and the clean-up at the end
 //! runs only when everything worked: fine for an example (the process ends anyway), not for a
 //! library — `src/` cleans up on every path.
+//!
+//! Next: `examples/window.rs` draws with the same shaders into a window — surface,
+//! swapchain, frames in flight, semaphores — and `docs/tour.md` chapter 7 walks through it.
 
 use std::error::Error;
 use std::ffi::c_char;
@@ -49,7 +52,7 @@ fn main() -> Result<(), Box<dyn Error>> {
     let entry = unsafe { ash::Entry::load()? };
     let validation = c"VK_LAYER_KHRONOS_validation";
     let instance = {
-        // SAFETY: a plain query.
+        // SAFETY: a query of the loader; no handles are involved.
         let available = unsafe { entry.enumerate_instance_layer_properties()? };
         let has_validation = available
             .iter()
@@ -74,13 +77,14 @@ fn main() -> Result<(), Box<dyn Error>> {
         let info = vk::InstanceCreateInfo::default()
             .application_info(&app)
             .enabled_layer_names(&layers);
-        // SAFETY: the create-info points at locals that outlive the call.
+        // SAFETY: the create-info and the strings it points at are locals alive during the
+        // call; the layer name was just found among the installed ones.
         unsafe { entry.create_instance(&info, None)? }
     };
 
     // ## Physical device: the first one with a graphics queue and Vulkan 1.3 ------------------
     let (physical_device, queue_family) = {
-        // SAFETY: the instance is alive.
+        // SAFETY: the instance was created above and is not destroyed until the end.
         let devices = unsafe { instance.enumerate_physical_devices()? };
         let mut chosen = None;
         for device in devices {
@@ -120,9 +124,10 @@ fn main() -> Result<(), Box<dyn Error>> {
         let info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queues)
             .push_next(&mut features13);
-        // SAFETY: the physical device belongs to this instance.
+        // SAFETY: the physical device came from this instance; it reported Vulkan 1.3, whose
+        // core features are the ones enabled; the create-info points at locals.
         let device = unsafe { instance.create_device(physical_device, &info, None)? };
-        // SAFETY: family `queue_family`, index 0 was requested above.
+        // SAFETY: queue 0 of family `queue_family` was requested in the create-info.
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
         (device, queue)
     };
@@ -217,7 +222,7 @@ fn main() -> Result<(), Box<dyn Error>> {
                 .stage_flags(vk::ShaderStageFlags::VERTEX),
         ];
         let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
-        // SAFETY: a valid device and create-info.
+        // SAFETY: the create-info points at the local `bindings`, alive during the call.
         let set_layout = unsafe { device.create_descriptor_set_layout(&info, None)? };
         // CTM and Model: 128 bytes of push constants, written into the command buffer.
         let push_constants = [vk::PushConstantRange::default()
@@ -227,37 +232,32 @@ fn main() -> Result<(), Box<dyn Error>> {
         let info = vk::PipelineLayoutCreateInfo::default()
             .set_layouts(&set_layouts)
             .push_constant_ranges(&push_constants);
-        // SAFETY: the set layout is alive.
+        // SAFETY: `set_layout` was just created from this device; the arrays are locals.
         let pipeline_layout = unsafe { device.create_pipeline_layout(&info, None)? };
         (set_layout, pipeline_layout)
     };
 
-    // ## The graphics pipeline: both shaders and all fixed-function state in one object ------
-    // https://registry.khronos.org/vulkan/specs/latest/man/html/vkCreateGraphicsPipelines.html
-    // This is what an OpenGL "shader program" plus its glEnable/glCullFace/... state became.
-    let pipeline = {
+    // ## Shader modules: the SPIR-V that build.rs compiled from the two course shaders -------
+    // What glCreateShader + glCompileShader did, except that compiling happened at build
+    // time; a VkShaderModule only wraps the words until the pipeline is made from it.
+    let (vertex_shader, fragment_shader) = {
         let module = |spirv: &[u8]| -> Result<vk::ShaderModule, Box<dyn Error>> {
             let words = shaders::words(spirv)?;
             let info = vk::ShaderModuleCreateInfo::default().code(&words);
-            // SAFETY: SPIR-V that glslang produced at build time.
+            // SAFETY: `words` is SPIR-V that glslang produced at build time (read_spv checked
+            // its magic number and alignment); the create-info points at it during the call.
             Ok(unsafe { device.create_shader_module(&info, None)? })
         };
-        let vertex_shader = module(shaders::VERTEXTRANSFORM_VERT)?;
-        let fragment_shader = module(shaders::PHONG_FRAG)?;
-        // No VkSpecializationInfo: the shaders' specialization constants keep their defaults,
-        // which are Phong shading and the shaded view. (The renderer sets them per pipeline.)
-        let stages = [
-            vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::VERTEX)
-                .module(vertex_shader)
-                .name(c"main"),
-            vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::FRAGMENT)
-                .module(fragment_shader)
-                .name(c"main"),
-        ];
-        // One interleaved buffer: `Vertex` (location 0) and `Normal` (location 1), 24 bytes.
-        let vertex_bindings = [vk::VertexInputBindingDescription::default()
+        (
+            module(shaders::VERTEXTRANSFORM_VERT)?,
+            module(shaders::PHONG_FRAG)?,
+        )
+    };
+
+    // ## Vertex input: what glVertexAttribPointer described, now pipeline state --------------
+    // One interleaved buffer: `Vertex` (location 0) and `Normal` (location 1), 24 bytes.
+    let (vertex_bindings, vertex_attributes) = {
+        let bindings = [vk::VertexInputBindingDescription::default()
             .stride(std::mem::size_of::<vkphong::Vertex>() as u32)
             .input_rate(vk::VertexInputRate::VERTEX)];
         let attributes = [
@@ -270,13 +270,14 @@ fn main() -> Result<(), Box<dyn Error>> {
                 .format(vk::Format::R32G32B32_SFLOAT)
                 .offset(std::mem::offset_of!(vkphong::Vertex, normal) as u32),
         ];
-        let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
-            .vertex_binding_descriptions(&vertex_bindings)
-            .vertex_attribute_descriptions(&attributes);
-        let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
-            .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
-        // The viewport is negative-height: Vulkan's clip space has y down, the course text's
-        // (OpenGL's) y up. Flipping it keeps the matrices, and counter-clockwise front faces.
+        (bindings, attributes)
+    };
+
+    // ## Fixed-function state: what glViewport, glCullFace and friends set -------------------
+    let (viewports, rasterization, multisample, blend) = {
+        // The viewport is negative-height: Vulkan's framebuffer y points down, the course
+        // text's (OpenGL's) up. Flipping it (allowed since Vulkan 1.1) keeps the matrices, and
+        // counter-clockwise front faces. docs/viewport-flip.svg draws it.
         let viewports = [vk::Viewport {
             x: 0.0,
             y: HEIGHT as f32,
@@ -285,10 +286,7 @@ fn main() -> Result<(), Box<dyn Error>> {
             min_depth: 0.0,
             max_depth: 1.0,
         }];
-        let scissors = [vk::Rect2D::default().extent(extent)];
-        let viewport = vk::PipelineViewportStateCreateInfo::default()
-            .viewports(&viewports)
-            .scissors(&scissors);
+        // No culling: one triangle, seen from the front anyway.
         let rasterization = vk::PipelineRasterizationStateCreateInfo::default()
             .polygon_mode(vk::PolygonMode::FILL)
             .cull_mode(vk::CullModeFlags::NONE)
@@ -296,8 +294,37 @@ fn main() -> Result<(), Box<dyn Error>> {
             .line_width(1.0);
         let multisample = vk::PipelineMultisampleStateCreateInfo::default()
             .rasterization_samples(vk::SampleCountFlags::TYPE_1);
+        // No blending: the fragment's colour replaces the pixel's.
         let blend = [vk::PipelineColorBlendAttachmentState::default()
             .color_write_mask(vk::ColorComponentFlags::RGBA)];
+        (viewports, rasterization, multisample, blend)
+    };
+
+    // ## The graphics pipeline: both shaders and all fixed-function state in one object ------
+    // https://registry.khronos.org/vulkan/specs/latest/man/html/vkCreateGraphicsPipelines.html
+    // This is what an OpenGL "shader program" plus its glEnable/glCullFace/... state became.
+    let pipeline = {
+        // No VkSpecializationInfo: the shaders' specialization constants keep their defaults,
+        // which are Phong shading and the shaded view. (The renderer sets them per pipeline.)
+        let stages = [
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::VERTEX)
+                .module(vertex_shader)
+                .name(c"main"),
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::FRAGMENT)
+                .module(fragment_shader)
+                .name(c"main"),
+        ];
+        let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
+            .vertex_binding_descriptions(&vertex_bindings)
+            .vertex_attribute_descriptions(&vertex_attributes);
+        let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
+            .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        let scissors = [vk::Rect2D::default().extent(extent)];
+        let viewport = vk::PipelineViewportStateCreateInfo::default()
+            .viewports(&viewports)
+            .scissors(&scissors);
         let color_blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend);
         // With dynamic rendering the pipeline states the attachment formats instead of naming
         // a VkRenderPass. One triangle needs no depth buffer.
@@ -314,12 +341,12 @@ fn main() -> Result<(), Box<dyn Error>> {
             .color_blend_state(&color_blend)
             .layout(pipeline_layout)
             .push_next(&mut rendering);
-        // SAFETY: every handle is alive; the create-info points at locals.
+        // SAFETY: the modules and the layout were created above from this device; the
+        // create-info and every array it points at are locals alive during the call.
         let pipelines =
             unsafe { device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) }
                 .map_err(|(_, result)| result)?;
-        // The modules are only needed while the pipeline is created.
-        // SAFETY: the pipeline no longer needs them.
+        // SAFETY: a pipeline keeps what it needs of its modules; nothing else uses them.
         unsafe {
             device.destroy_shader_module(vertex_shader, None);
             device.destroy_shader_module(fragment_shader, None);
@@ -335,13 +362,13 @@ fn main() -> Result<(), Box<dyn Error>> {
         let info = vk::DescriptorPoolCreateInfo::default()
             .max_sets(1)
             .pool_sizes(&sizes);
-        // SAFETY: a valid device and create-info.
+        // SAFETY: the create-info points at the local `sizes`, alive during the call.
         let pool = unsafe { device.create_descriptor_pool(&info, None)? };
         let set_layouts = [set_layout];
         let info = vk::DescriptorSetAllocateInfo::default()
             .descriptor_pool(pool)
             .set_layouts(&set_layouts);
-        // SAFETY: the pool has room for one set of this layout.
+        // SAFETY: the pool was created for one set of two uniform buffers: this one.
         let set = unsafe { device.allocate_descriptor_sets(&info)? }[0];
         let whole = |buffer: &Buffer| {
             [vk::DescriptorBufferInfo::default()
@@ -361,7 +388,7 @@ fn main() -> Result<(), Box<dyn Error>> {
                 .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
                 .buffer_info(&normal_info),
         ];
-        // SAFETY: the set is not in use yet.
+        // SAFETY: no command buffer uses the set yet, and the buffers are alive.
         unsafe { device.update_descriptor_sets(&writes, &[]) };
         (pool, set)
     };
@@ -369,24 +396,23 @@ fn main() -> Result<(), Box<dyn Error>> {
     // ## Command pool, command buffer, fence --------------------------------------------------
     let (command_pool, cmd, fence) = {
         let info = vk::CommandPoolCreateInfo::default().queue_family_index(queue_family);
-        // SAFETY: a valid device and create-info.
+        // SAFETY: the queue family exists on this device (it was chosen above).
         let pool = unsafe { device.create_command_pool(&info, None)? };
         let info = vk::CommandBufferAllocateInfo::default()
             .command_pool(pool)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
-        // SAFETY: the pool is alive.
+        // SAFETY: the pool was just created, and only this thread uses it.
         let cmd = unsafe { device.allocate_command_buffers(&info)? }[0];
-        // SAFETY: a valid device.
+        // SAFETY: a default create-info (unsignalled); the device is alive.
         let fence = unsafe { device.create_fence(&vk::FenceCreateInfo::default(), None)? };
         (pool, cmd, fence)
     };
 
-    // ## Record one frame: what glClear + glDrawArrays + glReadPixels became ------------------
-    {
-        let begin = vk::CommandBufferBeginInfo::default()
-            .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
-        // Layout transitions: images have layouts, and barriers move them between uses.
+    // ## Barriers: images have layouts, and a barrier moves one between uses ---------------
+    // Each barrier also orders work: the *source* (stage, access) is what must be finished
+    // and made available, the *destination* what must wait for it and see it.
+    let (to_attachment, to_copy, to_host) = {
         let barrier =
             |from: (vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout),
              to: (vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout)| {
@@ -407,24 +433,37 @@ fn main() -> Result<(), Box<dyn Error>> {
             vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
             vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
         );
-        let to_attachment = [barrier(
-            (
-                vk::PipelineStageFlags2::TOP_OF_PIPE,
-                vk::AccessFlags2::NONE,
-                vk::ImageLayout::UNDEFINED, // the old contents are not needed: we clear
-            ),
-            attachment_write,
-        )];
-        let to_copy = [barrier(
-            attachment_write,
-            (
-                vk::PipelineStageFlags2::COPY,
-                vk::AccessFlags2::TRANSFER_READ,
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-            ),
-        )];
+        // Before the draw: nothing came before (a fresh image), and the old contents are
+        // not needed (we clear), so from TOP_OF_PIPE, no access, UNDEFINED.
+        let nothing_before = (
+            vk::PipelineStageFlags2::TOP_OF_PIPE,
+            vk::AccessFlags2::NONE,
+            vk::ImageLayout::UNDEFINED,
+        );
+        let to_attachment = [barrier(nothing_before, attachment_write)];
+        // After the draw: the colour writes, finished and visible before the copy reads.
+        let copy_read = (
+            vk::PipelineStageFlags2::COPY,
+            vk::AccessFlags2::TRANSFER_READ,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+        );
+        let to_copy = [barrier(attachment_write, copy_read)];
+        // After the copy: its writes, made visible to the CPU (once the fence has signalled).
+        let to_host = [vk::BufferMemoryBarrier2::default()
+            .src_stage_mask(vk::PipelineStageFlags2::COPY)
+            .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+            .dst_stage_mask(vk::PipelineStageFlags2::HOST)
+            .dst_access_mask(vk::AccessFlags2::HOST_READ)
+            .buffer(readback.buffer)
+            .size(vk::WHOLE_SIZE)];
+        (to_attachment, to_copy, to_host)
+    };
+
+    // ## Dynamic rendering: which image view is drawn into, and how it starts ---------------
+    // `loadOp = CLEAR` is glClear; `storeOp = STORE` keeps the result for the copy.
+    let color_attachments = {
         let b = scene.background;
-        let attachments = [vk::RenderingAttachmentInfo::default()
+        [vk::RenderingAttachmentInfo::default()
             .image_view(color.view)
             .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
             .load_op(vk::AttachmentLoadOp::CLEAR)
@@ -433,11 +472,18 @@ fn main() -> Result<(), Box<dyn Error>> {
                 color: vk::ClearColorValue {
                     float32: [b.x, b.y, b.z, 1.0],
                 },
-            })];
+            })]
+    };
+
+    // ## Record one frame: what glClear + glDrawArrays + glReadPixels became ------------------
+    {
+        let begin = vk::CommandBufferBeginInfo::default()
+            .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
         let rendering = vk::RenderingInfo::default()
             .render_area(vk::Rect2D::default().extent(extent))
             .layer_count(1)
-            .color_attachments(&attachments);
+            .color_attachments(&color_attachments);
+        // CTM and Model, 128 bytes, recorded into the command buffer (push constants).
         let per_draw = PerDraw::new(&scene, WIDTH as f32 / HEIGHT as f32);
         let copy = vk::BufferImageCopy::default()
             .image_subresource(
@@ -446,22 +492,16 @@ fn main() -> Result<(), Box<dyn Error>> {
                     .layer_count(1),
             )
             .image_extent(extent.into());
-        // After the copy, make the bytes visible to the CPU (once the fence has signalled).
-        let to_host = [vk::BufferMemoryBarrier2::default()
-            .src_stage_mask(vk::PipelineStageFlags2::COPY)
-            .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-            .dst_stage_mask(vk::PipelineStageFlags2::HOST)
-            .dst_access_mask(vk::AccessFlags2::HOST_READ)
-            .buffer(readback.buffer)
-            .size(vk::WHOLE_SIZE)];
-        // SAFETY: cmd is freshly allocated; every handle recorded stays alive until the fence
-        // wait below.
+        // The pipeline is bound here after vkCmdBeginRendering, the order most tutorials
+        // show. Any order is valid Vulkan: binding state is not a rendering command. The
+        // renderer (and examples/window.rs) bind *before* it, because on lavapipe that keeps
+        // the clear and the draw in one pass over each tile — a driver's speed, not a rule.
+        // SAFETY: cmd is freshly allocated and recorded by this thread only; every handle
+        // recorded stays alive until the fence wait below.
         unsafe {
             device.begin_command_buffer(cmd, &begin)?;
-            device.cmd_pipeline_barrier2(
-                cmd,
-                &vk::DependencyInfo::default().image_memory_barriers(&to_attachment),
-            );
+            let dependency = vk::DependencyInfo::default().image_memory_barriers(&to_attachment);
+            device.cmd_pipeline_barrier2(cmd, &dependency);
             device.cmd_begin_rendering(cmd, &rendering);
             device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline);
             device.cmd_bind_descriptor_sets(
@@ -483,21 +523,12 @@ fn main() -> Result<(), Box<dyn Error>> {
             device.cmd_bind_index_buffer(cmd, indices.buffer, 0, vk::IndexType::UINT32);
             device.cmd_draw_indexed(cmd, scene.mesh.indices.len() as u32, 1, 0, 0, 0);
             device.cmd_end_rendering(cmd);
-            device.cmd_pipeline_barrier2(
-                cmd,
-                &vk::DependencyInfo::default().image_memory_barriers(&to_copy),
-            );
-            device.cmd_copy_image_to_buffer(
-                cmd,
-                color.image,
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                readback.buffer,
-                &[copy],
-            );
-            device.cmd_pipeline_barrier2(
-                cmd,
-                &vk::DependencyInfo::default().buffer_memory_barriers(&to_host),
-            );
+            let dependency = vk::DependencyInfo::default().image_memory_barriers(&to_copy);
+            device.cmd_pipeline_barrier2(cmd, &dependency);
+            let layout = vk::ImageLayout::TRANSFER_SRC_OPTIMAL;
+            device.cmd_copy_image_to_buffer(cmd, color.image, layout, readback.buffer, &[copy]);
+            let dependency = vk::DependencyInfo::default().buffer_memory_barriers(&to_host);
+            device.cmd_pipeline_barrier2(cmd, &dependency);
             device.end_command_buffer(cmd)?;
         }
     }
@@ -506,7 +537,8 @@ fn main() -> Result<(), Box<dyn Error>> {
     {
         let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
         let submit = vk::SubmitInfo2::default().command_buffer_infos(&buffers);
-        // SAFETY: cmd is fully recorded; the fence is unsignalled.
+        // SAFETY: cmd is fully recorded; the fence is unsignalled and unused; only this
+        // thread uses the queue (Vulkan rule: a queue is externally synchronised).
         unsafe {
             device.queue_submit2(queue, &[submit], fence)?;
             device.wait_for_fences(&[fence], true, u64::MAX)?;
@@ -537,8 +569,10 @@ fn main() -> Result<(), Box<dyn Error>> {
         buffer.destroy(&device, &mut allocator);
     }
     color.destroy(&device, &mut allocator);
-    drop(allocator); // returns its VkDeviceMemory blocks: before the device goes
-                     // SAFETY: every object made from the device and the instance is destroyed.
+    // The allocator returns its VkDeviceMemory blocks: before the device goes.
+    drop(allocator);
+    // SAFETY: every object made from the device and the instance is destroyed above, and
+    // the device is idle (the fence wait).
     unsafe {
         device.destroy_device(None);
         instance.destroy_instance(None);
