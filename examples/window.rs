@@ -410,31 +410,8 @@ impl Vulkan {
         let (set_layout, pipeline_layout) = create_layouts(&device)?;
         let pipeline = create_pipeline(&device, pipeline_layout, format.format)?;
 
-        // ## Mesh and the constant uniform buffer -------------------------------------------
-        // As in triangle.rs: host-visible buffers written through their mapped pointers.
-        let mut host_buffer = |name, bytes: &[u8], usage| -> Result<Buffer> {
-            let size = bytes.len() as u64;
-            let location = MemoryLocation::CpuToGpu;
-            let mut buffer = Buffer::new(&device, &mut allocator, name, size, usage, location)?;
-            buffer.write(bytes)?;
-            Ok(buffer)
-        };
-        let vertices = host_buffer(
-            "vertices",
-            bytemuck::cast_slice(&scene.mesh.vertices),
-            vk::BufferUsageFlags::VERTEX_BUFFER,
-        )?;
-        let indices = host_buffer(
-            "indices",
-            bytemuck::cast_slice(&scene.mesh.indices),
-            vk::BufferUsageFlags::INDEX_BUFFER,
-        )?;
-        // The model does not move, so one NormalTransform serves both frames in flight.
-        let normal_transform = host_buffer(
-            "NormalTransform",
-            bytemuck::bytes_of(&NormalTransform::new(scene)),
-            vk::BufferUsageFlags::UNIFORM_BUFFER,
-        )?;
+        let (vertices, indices, normal_transform) =
+            create_mesh_buffers(&device, &mut allocator, scene)?;
         let descriptor_pool = create_descriptor_pool(&device)?;
         let mut frames = Vec::new();
         for _ in 0..MAX_FRAMES_IN_FLIGHT {
@@ -649,53 +626,16 @@ fn create_swapchain(
         (surface.loader)
             .get_physical_device_surface_capabilities(surface.physical_device, surface.surface)?
     };
-    // Vulkan rule: the extent must lie in [minImageExtent, maxImageExtent]; currentExtent is
-    // the window's size, or 0xFFFFFFFF when the window takes its size from the swapchain.
-    let extent = if caps.current_extent.width != u32::MAX {
-        caps.current_extent
-    } else {
-        vk::Extent2D {
-            width: (window_size.width)
-                .clamp(caps.min_image_extent.width, caps.max_image_extent.width),
-            height: (window_size.height)
-                .clamp(caps.min_image_extent.height, caps.max_image_extent.height),
-        }
-    };
-    // One more than the minimum, so that acquiring need not wait for the presentation
-    // engine to give one back (maxImageCount 0 means "no limit").
-    let mut image_count = caps.min_image_count + 1;
-    if caps.max_image_count > 0 {
-        image_count = image_count.min(caps.max_image_count);
-    }
-    // TRANSFER_SRC for the screenshot copy; the surface must support it.
-    let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
-    if !caps.supported_usage_flags.contains(usage) {
-        return Err(format!("the surface's images cannot be {usage:?}").into());
-    }
-    let info = vk::SwapchainCreateInfoKHR::default()
-        .surface(surface.surface)
-        .min_image_count(image_count)
-        .image_format(format.format)
-        .image_color_space(format.color_space)
-        .image_extent(extent)
-        .image_array_layers(1)
-        .image_usage(usage)
-        // One queue family draws and presents: no ownership transfers.
-        .image_sharing_mode(vk::SharingMode::EXCLUSIVE)
-        .pre_transform(caps.current_transform)
-        .composite_alpha(vk::CompositeAlphaFlagsKHR::OPAQUE)
-        // FIFO: wait for vertical blank. The only mode every implementation must offer.
-        .present_mode(vk::PresentModeKHR::FIFO)
-        .clipped(true)
-        // The swapchain being replaced (on a resize): its images may still be presented
-        // while the new one is made.
-        .old_swapchain(old);
-    // SAFETY: the surface is alive and not in use by another swapchain but `old`, which is
-    // named here as the Vulkan rule requires; the create-info points at locals.
+    // `old`: the swapchain being replaced on a resize (null the first time). Its images may
+    // still be queued for presentation while the new one is made.
+    let info = swapchain_info(&caps, surface.surface, format, window_size)?.old_swapchain(old);
+    // SAFETY: the surface is alive and used by no swapchain but `old`, which is named in
+    // the create-info as the Vulkan rule requires; the create-info points at locals.
     let handle = unsafe { loader.create_swapchain(&info, None)? };
     // SAFETY: the swapchain was just created from this device.
     let images = unsafe { loader.get_swapchain_images(handle)? };
     let mut views = Vec::new();
+    let mut render_finished = Vec::new();
     for &image in &images {
         let info = vk::ImageViewCreateInfo::default()
             .image(image)
@@ -704,18 +644,17 @@ fn create_swapchain(
             .subresource_range(subresource_range(vk::ImageAspectFlags::COLOR));
         // SAFETY: the image belongs to the swapchain just created; the format is its format.
         views.push(unsafe { device.create_image_view(&info, None)? });
-    }
-    // Why per image: vkQueuePresentKHR waits on this semaphore, and nothing tells the
-    // application when that wait is over. Only when the same image is acquired again is the
-    // presentation engine done with it, so only then may its semaphore be signalled again.
-    // One per frame in flight (vulkan-tutorial's choice) can re-signal a semaphore that a
-    // present still waits on; newer validation layers report it (Vulkan rule).
-    let mut render_finished = Vec::new();
-    for _ in &images {
+        // Why a semaphore per *image*: vkQueuePresentKHR waits on it, and nothing tells the
+        // application when that wait is over. Only when the same image is acquired again is
+        // the presentation engine done with it, so only then may its semaphore be signalled
+        // again (Vulkan rule: no signal while a wait is pending). One per frame in flight,
+        // vulkan-tutorial's choice, can re-signal one that a present still waits on. Newer
+        // validation layers report that; the 1.3.239 layer of Debian 12 does not (tried).
+        let info = vk::SemaphoreCreateInfo::default();
         // SAFETY: a default create-info; the device is alive.
-        render_finished
-            .push(unsafe { device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None)? });
+        render_finished.push(unsafe { device.create_semaphore(&info, None)? });
     }
+    let extent = info.image_extent;
     let depth = Image::new(
         device,
         allocator,
@@ -734,6 +673,61 @@ fn create_swapchain(
         render_finished,
         depth,
     })
+}
+
+/// The swapchain's settings, chosen from what the surface supports.
+fn swapchain_info(
+    caps: &vk::SurfaceCapabilitiesKHR,
+    surface: vk::SurfaceKHR,
+    format: vk::SurfaceFormatKHR,
+    window_size: PhysicalSize<u32>,
+) -> Result<vk::SwapchainCreateInfoKHR<'static>> {
+    // Vulkan rule: the extent must lie in [minImageExtent, maxImageExtent]; currentExtent is
+    // the window's size, or 0xFFFFFFFF when the window takes its size from the swapchain.
+    let (min, max) = (caps.min_image_extent, caps.max_image_extent);
+    let extent = if caps.current_extent.width != u32::MAX {
+        caps.current_extent
+    } else {
+        vk::Extent2D {
+            width: window_size.width.clamp(min.width, max.width),
+            height: window_size.height.clamp(min.height, max.height),
+        }
+    };
+    // One more than the minimum, so that acquiring need not wait for the presentation
+    // engine to give one back (maxImageCount 0 means "no limit").
+    let mut image_count = caps.min_image_count + 1;
+    if caps.max_image_count > 0 {
+        image_count = image_count.min(caps.max_image_count);
+    }
+    // TRANSFER_SRC for the screenshot copy; the surface must support it.
+    let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
+    if !caps.supported_usage_flags.contains(usage) {
+        return Err(format!("the surface's images cannot be {usage:?}").into());
+    }
+    // Opaque if the surface allows it (the alpha channel is then ignored), else whatever it
+    // supports: at least one bit is always set (Vulkan rule).
+    let alpha = caps.supported_composite_alpha;
+    let composite_alpha = if alpha.contains(vk::CompositeAlphaFlagsKHR::OPAQUE) {
+        vk::CompositeAlphaFlagsKHR::OPAQUE
+    } else {
+        vk::CompositeAlphaFlagsKHR::from_raw(alpha.as_raw() & alpha.as_raw().wrapping_neg())
+    };
+    Ok(vk::SwapchainCreateInfoKHR::default()
+        .surface(surface)
+        .min_image_count(image_count)
+        .image_format(format.format)
+        .image_color_space(format.color_space)
+        .image_extent(extent)
+        .image_array_layers(1)
+        .image_usage(usage)
+        // One queue family draws and presents: no ownership transfers.
+        .image_sharing_mode(vk::SharingMode::EXCLUSIVE)
+        .pre_transform(caps.current_transform)
+        .composite_alpha(composite_alpha)
+        // FIFO: wait for vertical blank. The only mode every implementation must offer.
+        .present_mode(vk::PresentModeKHR::FIFO)
+        // Pixels hidden by other windows need not be drawn.
+        .clipped(true))
 }
 
 impl Swapchain {
@@ -791,19 +785,26 @@ fn create_layouts(device: &ash::Device) -> Result<(vk::DescriptorSetLayout, vk::
     Ok((set_layout, pipeline_layout))
 }
 
-fn create_pipeline(
-    device: &ash::Device,
-    layout: vk::PipelineLayout,
-    color_format: vk::Format,
-) -> Result<vk::Pipeline> {
+/// The two course shaders, from the SPIR-V build.rs compiled (as in triangle.rs).
+fn create_shader_modules(device: &ash::Device) -> Result<(vk::ShaderModule, vk::ShaderModule)> {
     let module = |spirv: &[u8]| -> Result<vk::ShaderModule> {
         let words = shaders::words(spirv)?;
         let info = vk::ShaderModuleCreateInfo::default().code(&words);
         // SAFETY: SPIR-V that glslang produced at build time, checked by `words`.
         Ok(unsafe { device.create_shader_module(&info, None)? })
     };
-    let vertex_shader = module(shaders::VERTEXTRANSFORM_VERT)?;
-    let fragment_shader = module(shaders::PHONG_FRAG)?;
+    Ok((
+        module(shaders::VERTEXTRANSFORM_VERT)?,
+        module(shaders::PHONG_FRAG)?,
+    ))
+}
+
+fn create_pipeline(
+    device: &ash::Device,
+    layout: vk::PipelineLayout,
+    color_format: vk::Format,
+) -> Result<vk::Pipeline> {
+    let (vertex_shader, fragment_shader) = create_shader_modules(device)?;
     let stages = [
         vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::VERTEX)
@@ -883,6 +884,40 @@ fn create_pipeline(
     }
     let pipelines = created.map_err(|(_, result)| result)?;
     Ok(pipelines[0])
+}
+
+// ## Mesh and the constant uniform buffer ---------------------------------------------------
+
+/// As in triangle.rs: host-visible buffers written through their mapped pointers.
+fn create_mesh_buffers(
+    device: &ash::Device,
+    allocator: &mut Allocator,
+    scene: &Scene,
+) -> Result<(Buffer, Buffer, Buffer)> {
+    let mut host_buffer = |name, bytes: &[u8], usage| -> Result<Buffer> {
+        let size = bytes.len() as u64;
+        let location = MemoryLocation::CpuToGpu;
+        let mut buffer = Buffer::new(device, allocator, name, size, usage, location)?;
+        buffer.write(bytes)?;
+        Ok(buffer)
+    };
+    let vertices = host_buffer(
+        "vertices",
+        bytemuck::cast_slice(&scene.mesh.vertices),
+        vk::BufferUsageFlags::VERTEX_BUFFER,
+    )?;
+    let indices = host_buffer(
+        "indices",
+        bytemuck::cast_slice(&scene.mesh.indices),
+        vk::BufferUsageFlags::INDEX_BUFFER,
+    )?;
+    // The model does not move, so one NormalTransform serves both frames in flight.
+    let normal_transform = host_buffer(
+        "NormalTransform",
+        bytemuck::bytes_of(&NormalTransform::new(scene)),
+        vk::BufferUsageFlags::UNIFORM_BUFFER,
+    )?;
+    Ok((vertices, indices, normal_transform))
 }
 
 // ## Frames in flight: command buffer, fence, acquire semaphore, uniforms, descriptor set -----
