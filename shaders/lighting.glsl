@@ -4,7 +4,9 @@
 //
 //   I = Ia*ka + Ip*kd*(N.L) + Ip*ks*(R.V)^n,   R = 2N(N.L) - L
 //
-// A negative dot product contributes nothing. All vectors are in world space.
+// A light behind the surface (N.L <= 0) adds neither diffuse nor specular, even where R.V > 0:
+// only the ambient term remains. A negative R.V adds no specular. All vectors are in world
+// space; docs/phong-vectors.svg draws them.
 
 // Light, eye and material: one uniform buffer, std140 layout. Every vec3 starts on a 16-byte
 // boundary, so each is followed by 4 bytes of padding, except SpecularColor, whose padding
@@ -32,7 +34,8 @@ const uint SPECULAR = 4u;
 // an `if` on TermMask: lavapipe (Mesa's "inline uniforms") recompiles a shader whose branches
 // depend on a uniform-buffer value, with that value baked in, every time the buffer is bound —
 // every frame. A branch on a fragment's own value (N·L > 0) is not affected. Multiplying by
-// 1.0 is exact, so the image is the same.
+// 1.0 is exact, so the image is the same. A lavapipe workaround, not a Vulkan rule: an `if`
+// on a uniform is ordinary GLSL.
 float term(uint bit) {
     return (TermMask & bit) != 0u ? 1.0 : 0.0;
 }
@@ -57,8 +60,9 @@ const uint VIEW_DEPTH = 4u;
 // v scaled to length 1, as one reciprocal square root and three multiplies. GLSL's
 // `normalize` means the same, but lavapipe's SPIR-V path compiles it to a square root and three
 // divisions, and a division is several times the cost of a multiply on the CPU; OpenGL's
-// compiler on the same Mesa emits this form. Four normalisations per fragment: measured in
-// issue 4.
+// compiler on the same Mesa emits this form. With four normalisations per fragment the
+// difference shows in the frame time (`vkphong bench`). A lavapipe workaround, not a Vulkan
+// rule: GPU compilers usually emit this form for `normalize` themselves.
 vec3 unit(vec3 v) {
     return v * inversesqrt(dot(v, v));
 }

@@ -85,7 +85,7 @@ fn pictures_in_the_docs_exist() {
         for (at, _) in text.match_indices("](") {
             let target = &text[at + 2..];
             let target = &target[..target.find(')').unwrap_or(0)];
-            if target.ends_with(".png") {
+            if target.ends_with(".png") || target.ends_with(".svg") {
                 let path = root.join(dir).join(target);
                 assert!(path.exists(), "{doc}: {} is missing", path.display());
             }
