@@ -164,7 +164,7 @@ impl ApplicationHandler for App {
         }
         let (width, height) = self.args.size;
         let attributes = Window::default_attributes()
-            .with_title("vkphong: examples/window.rs")
+            .with_title("examples/window.rs")
             .with_inner_size(PhysicalSize::new(width, height));
         let created = event_loop
             .create_window(attributes)

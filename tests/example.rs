@@ -10,7 +10,9 @@ mod common;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Command, Output, Stdio};
+use std::sync::RwLock;
+use std::time::{Duration, Instant};
 
 use glam::Vec3;
 use image::RgbaImage;
@@ -90,8 +92,13 @@ fn display_available() -> bool {
     reachable
 }
 
+/// Keyboard input goes to the focused window: the test that types holds this for writing,
+/// every other window test for reading, so that no window opens meanwhile.
+static INPUT_FOCUS: RwLock<()> = RwLock::new(());
+
 /// Runs `examples/window` with `args` to completion.
 fn window_example(args: &[&str]) -> Output {
+    let _shared = INPUT_FOCUS.read();
     Command::new(example_binary("window"))
         .args(args)
         .output()
@@ -214,4 +221,66 @@ fn the_window_example_reports_a_missing_barrier() {
             "{args:?}:\n{stderr}"
         );
     }
+}
+
+#[test]
+fn the_window_example_quits_on_escape() {
+    if !display_available() {
+        return;
+    }
+    let binary = example_binary("window");
+    let _exclusive = INPUT_FOCUS.write();
+    // No --frames: only Escape (or closing the window) ends it.
+    let mut child = Command::new(binary)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start the window example");
+    let xdotool = |args: &[&str]| {
+        let output = Command::new("xdotool")
+            .args(args)
+            .output()
+            .expect("xdotool is installed (.ci/install-deps)");
+        String::from_utf8_lossy(&output.stdout).trim().to_string()
+    };
+    let deadline = Instant::now() + Duration::from_secs(20);
+    let window = loop {
+        let found = xdotool(&["search", "--name", "^examples/window.rs$"]);
+        if let Some(id) = found.lines().next() {
+            break id.to_string();
+        }
+        if child.try_wait().expect("poll the example").is_some() || Instant::now() > deadline {
+            let _ = child.kill();
+            let output = child.wait_with_output().expect("the example's output");
+            let stderr = String::from_utf8_lossy(&output.stderr);
+            panic!("the window never appeared ({}):\n{stderr}", output.status);
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    // The window may exist before winit listens for keys: press Escape once a second until
+    // the program ends, for at most 20 s.
+    let deadline = Instant::now() + Duration::from_secs(20);
+    'pressing: loop {
+        xdotool(&["windowfocus", "--sync", &window]);
+        xdotool(&["key", "--window", &window, "Escape"]);
+        for _ in 0..20 {
+            if child.try_wait().expect("poll the example").is_some() {
+                break 'pressing;
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            panic!("Escape did not end the window example");
+        }
+    }
+    let output = child.wait_with_output().expect("the example's output");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stdout}\n{stderr}");
+    assert!(stdout.contains(", validation errors: 0"), "{stdout}");
+    assert!(
+        !stdout.contains("frames: 0,"),
+        "no frame was drawn: {stdout}"
+    );
 }
