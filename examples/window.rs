@@ -101,7 +101,17 @@ fn light_position(frame: u64) -> glam::Vec3 {
     glam::Vec3::new(1.5 * angle.cos(), 1.5 * angle.sin(), 2.5)
 }
 
-fn main() -> Result<()> {
+fn main() -> std::process::ExitCode {
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("error: {error}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Result<()> {
     let args = Args::parse();
     if args.provoke == Some(Provoke::Hazard) && args.screenshot.is_none() {
         return Err("--provoke hazard needs --screenshot (the hazard is around its copy)".into());
@@ -1459,8 +1469,9 @@ impl Vulkan {
         let image = image::RgbaImage::from_raw(width, height, pixels).ok_or("short readback")?;
         // Written beside the target and renamed: a failed write leaves no half file.
         let partial = path.with_extension("partial.png");
-        image.save(&partial)?;
-        std::fs::rename(&partial, path)?;
+        let failed = |e: &dyn Error| format!("cannot write {}: {e}", path.display());
+        image.save(&partial).map_err(|e| failed(&e))?;
+        std::fs::rename(&partial, path).map_err(|e| failed(&e))?;
         Ok(())
     }
 }
