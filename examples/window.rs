@@ -658,8 +658,9 @@ fn create_swapchain(
         // application when that wait is over. Only when the same image is acquired again is
         // the presentation engine done with it, so only then may its semaphore be signalled
         // again (Vulkan rule: no signal while a wait is pending). One per frame in flight,
-        // vulkan-tutorial's choice, can re-signal one that a present still waits on. Newer
-        // validation layers report that; the 1.3.239 layer of Debian 12 does not (tried).
+        // vulkan-tutorial's choice, can re-signal one that a present still waits on. Layers
+        // since SDK 1.4.313 report that (VUID-vkQueueSubmit-pSignalSemaphores-00067); the
+        // 1.3.239 layer of Debian 12 does not (tried).
         let info = vk::SemaphoreCreateInfo::default();
         // SAFETY: a default create-info; the device is alive.
         render_finished.push(unsafe { device.create_semaphore(&info, None)? });
