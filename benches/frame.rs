@@ -8,14 +8,14 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use vkphong::bench::{self, BenchOptions, BenchScene};
 use vkphong::renderer::FrameWork;
 use vkphong::shaders::Shading;
+use vkphong::tools::bench::{self, BenchOptions, BenchScene};
 use vkphong::{ContextOptions, Renderer};
 
 fn main() -> anyhow::Result<()> {
     // As `vkphong bench` does: the same malloc settings, the same numbers.
-    vkphong::bench::keep_freed_heap_memory();
+    vkphong::tools::bench::keep_freed_heap_memory();
     // `cargo bench` passes `--bench`; `cargo test` runs benches only with `--benches`.
     let frames = std::env::var("VKPHONG_BENCH_FRAMES")
         .ok()

@@ -10,13 +10,13 @@
 //!
 //! Environment: `VKPHONG_BENCH_FRAMES` (timed frames, default 30), `VKPHONG_BENCH_SIZE=WxH`
 //! (default 1920x1080), `VKPHONG_BENCH_JSON=path` (also write the report as JSON: a
-//! `vkphong::bench::Report`, as under `"bench"` in `vkphong bench --json`), `VKPHONG_GL_ANY_RENDERER=1` (accept a GL renderer other than
+//! `vkphong::tools::bench::Report`, as under `"bench"` in `vkphong bench --json`), `VKPHONG_GL_ANY_RENDERER=1` (accept a GL renderer other than
 //! llvmpipe; by default anything else is an error, since the point is the same Mesa),
 //! `VKPHONG_BENCH_SCENES=fullscreen,sphere-20k` and `VKPHONG_BENCH_SHADING=phong` (measure
 //! only these rows, like `vkphong bench --scene`/`--shading`; the oracle check covers all).
 //! `LP_NUM_THREADS` sets llvmpipe's rasteriser threads, as it does lavapipe's.
 //!
-//! **Same scene.** The meshes, camera, light and material are `vkphong::bench::BenchScene`'s
+//! **Same scene.** The meshes, camera, light and material are `vkphong::tools::bench::BenchScene`'s
 //! own; the uniforms are `scene.ctm(aspect)`, `scene.model.matrix()`, `scene.normal_matrix()`
 //! and `vkphong::uniforms::PhongUniforms::new(&scene)`. One interleaved VBO in `Vertex`'s
 //! layout (position, normal: 24 bytes), a `u32` index buffer, `glDrawElements`; back faces
@@ -40,11 +40,11 @@
 //! covered pixel set to the diffuse colour. A mismatch exits non-zero, so when this bench
 //! prints numbers, it drew the picture vkphong draws.
 //!
-//! **Timed like `vkphong::bench::measure`.** Per row: 5 warm-up frames (the first includes
+//! **Timed like `vkphong::tools::bench::measure`.** Per row: 5 warm-up frames (the first includes
 //! llvmpipe's shader JIT), then N timed frames, each clear + draw + `glFinish`; wall median
 //! and min, and the process CPU time per frame (`getrusage`: llvmpipe's threads included). A
 //! clear-only row gives the floor. Then `glReadPixels` of the full RGBA8 frame (median, after a
-//! sphere-20k Phong frame). The table is `vkphong::bench::table`'s, so the two line up; GL has
+//! sphere-20k Phong frame). The table is `vkphong::tools::bench::table`'s, so the two line up; GL has
 //! no GPU-time column (`-`).
 //!
 //! Every GL call needs the context made current in [`Egl::new`] on this (the only) thread;
@@ -70,11 +70,11 @@ use anyhow::{anyhow, ensure, Context as _, Result};
 use clap::ValueEnum;
 use glow::HasContext;
 
-use vkphong::bench::{self, median, BenchScene, OutputCosts, Report, Row};
 use vkphong::compare::{compare, Tolerance};
 use vkphong::oracle::{self, BACKGROUND};
 use vkphong::renderer::FrameWork;
 use vkphong::shaders::Shading;
+use vkphong::tools::bench::{self, median, BenchScene, OutputCosts, Report, Row};
 use vkphong::Scene;
 
 use context::{identify, Egl};
@@ -192,7 +192,7 @@ fn prepare(
     unsafe { gl.bind_vertex_array(Some(mesh.vertex_array)) };
 }
 
-/// Times steady-state frames, as `vkphong::bench::measure` does for Vulkan.
+/// Times steady-state frames, as `vkphong::tools::bench::measure` does for Vulkan.
 fn measure(
     gl: &glow::Context,
     name: &str,
@@ -409,7 +409,7 @@ fn main() -> Result<()> {
     // `cargo bench` passes `--bench`; there are no other arguments, only the environment.
     let options = Options::from_env()?;
     // As vkphong's binary does, so that both run with the same malloc settings.
-    vkphong::bench::keep_freed_heap_memory();
+    vkphong::tools::bench::keep_freed_heap_memory();
     let (egl, gl) = Egl::new()?;
     let device = identify(&gl, options.any_renderer)?;
     let programs = Programs::new(&gl)?;

@@ -15,8 +15,8 @@
 use std::time::Instant;
 
 use clap::Parser;
-use vkphong::cli::SceneArgs;
 use vkphong::output::PngCompression;
+use vkphong::tools::cli::SceneArgs;
 use vkphong::vulkan::swapchain::PresentMode;
 use vkphong::window::script::Script;
 use vkphong::window::{WindowOptions, WARMUP_FRAMES};
@@ -48,7 +48,7 @@ struct Args {
 fn main() -> anyhow::Result<()> {
     let started = Instant::now();
     // As the vkphong binary does, for both paths measured here.
-    vkphong::bench::keep_freed_heap_memory();
+    vkphong::tools::bench::keep_freed_heap_memory();
     let args = Args::parse();
     if args.rounds > 1 {
         return rounds(args.rounds);

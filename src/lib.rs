@@ -138,12 +138,8 @@
 #![deny(unsafe_op_in_unsafe_fn)]
 #![warn(missing_docs)]
 
-pub mod animation;
-pub mod bench;
-pub mod cli;
 pub mod compare;
 pub mod error;
-pub mod figures;
 pub mod mesh;
 pub mod oracle;
 pub mod output;
@@ -151,6 +147,7 @@ pub mod renderer;
 pub mod scene;
 pub mod shader_compiler;
 pub mod shaders;
+pub mod tools;
 pub mod uniforms;
 pub mod vulkan;
 pub mod window;

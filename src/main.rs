@@ -7,15 +7,15 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand};
 
-use vkphong::cli::SceneArgs;
 use vkphong::output::{PendingPng, PngCompression};
 use vkphong::renderer::{timed, FrameWork};
 use vkphong::shaders::Shading;
+use vkphong::tools::cli::SceneArgs;
+use vkphong::tools::{animation, bench};
 use vkphong::vulkan::swapchain::PresentMode;
 use vkphong::vulkan::{device, instance};
 use vkphong::window::script::Script;
 use vkphong::window::{WindowOptions, CONTROLS};
-use vkphong::{animation, bench};
 use vkphong::{ContextOptions, Renderer};
 
 #[derive(Parser, Debug)]
@@ -55,7 +55,7 @@ enum Command {
 struct FigureArgs {
     /// Which figure.
     #[arg(value_enum, default_value = "terms")]
-    figure: vkphong::figures::Figure,
+    figure: vkphong::tools::figures::Figure,
     /// Width of one panel.
     #[arg(long, default_value_t = 240)]
     width: u32,
@@ -160,7 +160,7 @@ struct BenchArgs {
     shading: Vec<Shading>,
     /// Override back-face culling (an experiment; the benchmark as specified culls back faces).
     #[arg(long, value_enum)]
-    cull: Option<vkphong::cli::CullArg>,
+    cull: Option<vkphong::tools::cli::CullArg>,
     /// Skip the readback and PNG-encode measurements.
     #[arg(long)]
     no_output: bool,
@@ -244,7 +244,7 @@ fn main() -> ExitCode {
     let started = Instant::now();
     // Before any thread exists: glibc otherwise returns the driver's per-frame memory to the
     // kernel after every frame (see the function).
-    vkphong::bench::keep_freed_heap_memory();
+    vkphong::tools::bench::keep_freed_heap_memory();
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Window(args)) => window(*args, started),
@@ -502,7 +502,8 @@ fn figure(args: FigureArgs) -> anyhow::Result<()> {
         .unwrap_or_else(|| PathBuf::from(format!("docs/{}.png", args.figure.name())));
     let output = PendingPng::create(&out)?;
     let mut renderer = Renderer::new(&args.device.options())?;
-    let image = vkphong::figures::render(&mut renderer, args.figure, args.width, args.height)?;
+    let image =
+        vkphong::tools::figures::render(&mut renderer, args.figure, args.width, args.height)?;
     output.finish(&image, PngCompression::Best)?;
     let report = renderer.shutdown();
     check_teardown(&report)?;

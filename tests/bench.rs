@@ -5,11 +5,11 @@ mod common;
 
 use std::process::Command;
 
-use vkphong::animation::{numbered, render_overlapped, render_serial, turntable};
-use vkphong::bench::BenchScene;
 use vkphong::output::PngCompression;
 use vkphong::renderer::FrameWork;
 use vkphong::shaders::Shading;
+use vkphong::tools::animation::{numbered, render_overlapped, render_serial, turntable};
+use vkphong::tools::bench::BenchScene;
 
 #[test]
 fn steady_state_frame_then_readback_equals_a_render_and_the_oracle() {

@@ -253,8 +253,8 @@ fn figure_puts_the_four_term_panels_side_by_side() {
 #[test]
 fn shading_view_and_normal_matrix_flags_reach_the_renderer() {
     use clap::Parser;
-    use vkphong::cli::SceneArgs;
     use vkphong::compare::{self, Tolerance};
+    use vkphong::tools::cli::SceneArgs;
 
     #[derive(Parser)]
     struct Args {

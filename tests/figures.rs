@@ -7,7 +7,7 @@ mod common;
 use std::path::Path;
 
 use vkphong::compare;
-use vkphong::figures::{self, Figure};
+use vkphong::tools::figures::{self, Figure};
 
 /// `vkphong figure`'s default panel size.
 const PANEL: u32 = 240;

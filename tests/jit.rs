@@ -6,9 +6,9 @@
 
 mod common;
 
-use vkphong::bench::BenchScene;
 use vkphong::renderer::FrameWork;
 use vkphong::shaders::Shading;
+use vkphong::tools::bench::BenchScene;
 
 /// Bytes of executable memory the process has mapped without a file behind it: where a JIT
 /// (here llvmpipe's LLVM) puts the code it compiles. Bytes, not mappings: the kernel merges

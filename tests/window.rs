@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 
 use clap::Parser;
 use image::RgbaImage;
-use vkphong::cli::SceneArgs;
+use vkphong::tools::cli::SceneArgs;
 use vkphong::{ContextOptions, Renderer, Scene};
 
 /// Same tolerance as the offscreen tests: lavapipe against lavapipe should be exact, but the

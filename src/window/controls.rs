@@ -7,10 +7,10 @@
 use glam::{Quat, Vec3};
 use winit::keyboard::{Key, NamedKey};
 
-use crate::cli::{SceneArgs, SceneKind};
 use crate::error::Result;
 use crate::mesh::Mesh;
 use crate::scene::{CullMode, Scene, Terms};
+use crate::tools::cli::{SceneArgs, SceneKind};
 
 /// The controls, as printed at start and shown in `--help`.
 pub const CONTROLS: &str = "\

@@ -38,9 +38,9 @@ use std::time::{Duration, Instant};
 
 use winit::event_loop::EventLoop;
 
-use crate::cli::SceneArgs;
 use crate::error::{Error, Result};
 use crate::output::PngCompression;
+use crate::tools::cli::SceneArgs;
 use crate::vulkan::context::{ContextOptions, TeardownReport};
 use crate::vulkan::swapchain::PresentMode;
 use crate::window::resize::ResizeCounters;

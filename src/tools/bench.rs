@@ -534,7 +534,7 @@ pub struct AnimationRun {
 /// Renders a `frames`-frame turntable of the sphere-20k scene to PNG files twice, serial and
 /// overlapped, and compares the throughput.
 pub fn animation(frames: usize, width: u32, height: u32) -> Result<AnimationRun> {
-    use crate::animation::{numbered, render_overlapped, render_serial, turntable};
+    use crate::tools::animation::{numbered, render_overlapped, render_serial, turntable};
     if frames == 0 {
         return Err(Error::InvalidInput(
             "--animation must be at least 1".to_string(),

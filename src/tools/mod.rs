@@ -1,0 +1,16 @@
+//! The tools built on the renderer: what the `vkphong` command does besides drawing.
+//!
+//! | module | what |
+//! |---|---|
+//! | [`cli`] | the command line's scene options and how they become a [`crate::Scene`] |
+//! | [`bench`] | `vkphong bench`: fixed scenes, timed the same way every time |
+//! | [`animation`] | many frames to PNG files, serially or overlapped |
+//! | [`figures`] | the documentation's pictures (`vkphong figure`) |
+//!
+//! Arrows point down only: these modules use the renderer (`crate::renderer`,
+//! `crate::scene`, `crate::output`, …); nothing in the renderer imports them.
+
+pub mod animation;
+pub mod bench;
+pub mod cli;
+pub mod figures;
