@@ -15,7 +15,7 @@ use vkphong::{ContextOptions, Renderer};
 
 fn main() -> anyhow::Result<()> {
     // As `vkphong bench` does: the same malloc settings, the same numbers.
-    vkphong::tools::bench::keep_freed_heap_memory();
+    vkphong::tools::process::keep_freed_heap_memory();
     // `cargo bench` passes `--bench`; `cargo test` runs benches only with `--benches`.
     let frames = std::env::var("VKPHONG_BENCH_FRAMES")
         .ok()

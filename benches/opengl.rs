@@ -409,7 +409,7 @@ fn main() -> Result<()> {
     // `cargo bench` passes `--bench`; there are no other arguments, only the environment.
     let options = Options::from_env()?;
     // As vkphong's binary does, so that both run with the same malloc settings.
-    vkphong::tools::bench::keep_freed_heap_memory();
+    vkphong::tools::process::keep_freed_heap_memory();
     let (egl, gl) = Egl::new()?;
     let device = identify(&gl, options.any_renderer)?;
     let programs = Programs::new(&gl)?;

@@ -48,7 +48,7 @@ struct Args {
 fn main() -> anyhow::Result<()> {
     let started = Instant::now();
     // As the vkphong binary does, for both paths measured here.
-    vkphong::tools::bench::keep_freed_heap_memory();
+    vkphong::tools::process::keep_freed_heap_memory();
     let args = Args::parse();
     if args.rounds > 1 {
         return rounds(args.rounds);

@@ -6,6 +6,7 @@
 //! | [`bench`] | `vkphong bench`: fixed scenes, timed the same way every time |
 //! | [`animation`] | many frames to PNG files, serially or overlapped |
 //! | [`figures`] | the documentation's pictures (`vkphong figure`) |
+//! | [`process`] | process set-up: keeping the driver's freed memory in the heap |
 //!
 //! Arrows point down only: these modules use the renderer (`crate::renderer`,
 //! `crate::scene`, `crate::output`, …); nothing in the renderer imports them.
@@ -14,3 +15,4 @@ pub mod animation;
 pub mod bench;
 pub mod cli;
 pub mod figures;
+pub mod process;

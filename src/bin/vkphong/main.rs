@@ -27,7 +27,7 @@ fn main() -> ExitCode {
     let started = Instant::now();
     // Before any thread exists: glibc otherwise returns the driver's per-frame memory to the
     // kernel after every frame (see the function).
-    vkphong::tools::bench::keep_freed_heap_memory();
+    vkphong::tools::process::keep_freed_heap_memory();
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Window(args)) => window(*args, started),

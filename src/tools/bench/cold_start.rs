@@ -1,0 +1,65 @@
+//! `vkphong bench --cold-start`: whole `vkphong render` processes, timed from outside with
+//! cold and then warm shader caches.
+
+use std::time::Instant;
+
+use serde::Serialize;
+
+use super::scratch_dir;
+use crate::error::{Error, Result};
+
+/// One `vkphong render` process timed from outside.
+#[derive(Clone, Debug, Serialize)]
+pub struct ProcessRun {
+    /// "cold" (empty Mesa shader cache and pipeline cache) or "warm" (second run).
+    pub label: String,
+    /// Spawn → exit, ms.
+    pub process_wall_ms: f64,
+    /// The breakdown the process printed with `--timings json`.
+    pub timings: serde_json::Value,
+}
+
+/// Runs `exe render --scene sphere` at `width × height` twice with fresh, then warm, caches:
+/// Mesa's shader cache (`MESA_SHADER_CACHE_DIR`) and vkphong's pipeline cache
+/// (`VKPHONG_CACHE_DIR`), both in a temporary directory.
+pub fn cold_start(exe: &std::path::Path, width: u32, height: u32) -> Result<Vec<ProcessRun>> {
+    let dir = scratch_dir("cold")?;
+    let mut runs = Vec::new();
+    for label in ["cold", "warm", "warm"] {
+        let start = Instant::now();
+        let output = std::process::Command::new(exe)
+            .args(["render", "--scene", "sphere", "--timings", "json"])
+            .args([
+                "--width",
+                &width.to_string(),
+                "--height",
+                &height.to_string(),
+            ])
+            .arg("--out")
+            .arg(dir.join("cold.png"))
+            .env("MESA_SHADER_CACHE_DIR", dir.join("mesa"))
+            .env("VKPHONG_CACHE_DIR", dir.join("vkphong"))
+            .env_remove("VKPHONG_VALIDATION")
+            .env_remove("VKPHONG_SYNC_VALIDATION")
+            .output()
+            .map_err(|source| Error::Io {
+                path: exe.display().to_string(),
+                source,
+            })?;
+        let process_wall_ms = start.elapsed().as_secs_f64() * 1e3;
+        if !output.status.success() {
+            return Err(Error::InvalidInput(format!(
+                "cold-start run failed: {}",
+                String::from_utf8_lossy(&output.stderr)
+            )));
+        }
+        let timings = serde_json::from_slice(&output.stdout).unwrap_or(serde_json::Value::Null);
+        runs.push(ProcessRun {
+            label: label.to_string(),
+            process_wall_ms,
+            timings,
+        });
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(runs)
+}

@@ -1,0 +1,168 @@
+//! Timing steady-state frames, and the readback and PNG encoding that follow one.
+
+use std::time::Instant;
+
+use image::RgbaImage;
+use serde::Serialize;
+
+use super::{BenchOptions, BenchScene};
+use crate::error::Result;
+use crate::output::{encode_png, PngCompression};
+use crate::renderer::{FrameWork, Renderer};
+use crate::scene::Scene;
+use crate::shaders::Shading;
+
+/// One timed configuration.
+#[derive(Clone, Debug, Serialize)]
+pub struct Row {
+    /// Scene name, or "clear".
+    pub scene: String,
+    /// "phong", "flat" or "clear".
+    pub shading: String,
+    /// Triangles drawn (before culling).
+    pub triangles: usize,
+    /// Frames timed.
+    pub frames: usize,
+    /// Median wall time of a frame (record, submit, wait), ms.
+    pub wall_median_ms: f64,
+    /// Fastest frame, ms.
+    pub wall_min_ms: f64,
+    /// Process CPU time (user + system, all threads) per frame, ms.
+    pub cpu_ms_per_frame: f64,
+    /// Median GPU time from timestamps, ms (absent if the queue has no timestamps).
+    pub gpu_median_ms: Option<f64>,
+}
+
+/// Times steady-state frames of `scene` with `work`; `progress` is called after each frame.
+pub fn measure(
+    renderer: &mut Renderer,
+    name: &str,
+    scene: &Scene,
+    work: FrameWork,
+    options: &BenchOptions,
+    progress: &mut dyn FnMut(),
+) -> Result<Row> {
+    renderer.prepare(scene, options.width, options.height, work)?;
+    for _ in 0..options.warmup {
+        renderer.frame(scene, work)?;
+    }
+    let mut wall = Vec::with_capacity(options.frames);
+    let mut gpu = Vec::with_capacity(options.frames);
+    let cpu_start = process_cpu_ms();
+    for _ in 0..options.frames.max(1) {
+        let start = Instant::now();
+        let gpu_ms = renderer.frame(scene, work)?;
+        wall.push(start.elapsed().as_secs_f64() * 1e3);
+        gpu.extend(gpu_ms);
+        progress();
+    }
+    let cpu_ms = process_cpu_ms() - cpu_start;
+    Ok(Row {
+        scene: name.to_string(),
+        shading: match work {
+            FrameWork::Clear => "clear".to_string(),
+            FrameWork::Draw(Shading::Phong) => "phong".to_string(),
+            FrameWork::Draw(Shading::Flat) => "flat".to_string(),
+        },
+        triangles: if work == FrameWork::Clear {
+            0
+        } else {
+            scene.mesh.triangle_count()
+        },
+        frames: wall.len(),
+        wall_median_ms: median(&mut wall.clone()),
+        wall_min_ms: wall.iter().copied().fold(f64::INFINITY, f64::min),
+        cpu_ms_per_frame: cpu_ms / wall.len() as f64,
+        gpu_median_ms: (!gpu.is_empty()).then(|| median(&mut gpu)),
+    })
+}
+
+/// Readback and PNG-encode costs at the benchmark size.
+#[derive(Clone, Debug, Serialize)]
+pub struct OutputCosts {
+    /// Median of copy-to-buffer + wait + copy out of the mapped buffer, ms.
+    pub readback_ms: f64,
+    /// Median PNG encode time per compression setting, ms, with the file size in bytes.
+    pub png_encode: Vec<(String, f64, usize)>,
+    /// Median wall time of the frame that was read back (sphere-20k, Phong), for the ratio.
+    pub frame_ms: f64,
+}
+
+/// Measures readback and PNG encoding of the sphere-20k Phong frame.
+pub fn measure_output(renderer: &mut Renderer, options: &BenchOptions) -> Result<OutputCosts> {
+    let scene = BenchScene::Sphere20k.build(options.width as f32 / options.height as f32)?;
+    let work = FrameWork::Draw(Shading::Phong);
+    renderer.prepare(&scene, options.width, options.height, work)?;
+    renderer.frame(&scene, work)?;
+    let mut frames = Vec::new();
+    let mut readbacks = Vec::new();
+    let mut image = RgbaImage::new(1, 1);
+    for _ in 0..options.frames.clamp(3, 15) {
+        let start = Instant::now();
+        renderer.frame(&scene, work)?;
+        frames.push(start.elapsed().as_secs_f64() * 1e3);
+        let start = Instant::now();
+        image = renderer.read_back()?;
+        readbacks.push(start.elapsed().as_secs_f64() * 1e3);
+    }
+    let mut png_encode = Vec::new();
+    for (name, compression, runs) in [
+        ("fast", PngCompression::Fast, 9),
+        ("default", PngCompression::Default, 3),
+        ("best", PngCompression::Best, 3),
+    ] {
+        let mut times = Vec::new();
+        let mut size = 0;
+        for _ in 0..runs {
+            let start = Instant::now();
+            let bytes = encode_png(&image, compression)?;
+            times.push(start.elapsed().as_secs_f64() * 1e3);
+            size = bytes.len();
+        }
+        png_encode.push((name.to_string(), median(&mut times), size));
+    }
+    Ok(OutputCosts {
+        readback_ms: median(&mut readbacks),
+        png_encode,
+        frame_ms: median(&mut frames),
+    })
+}
+
+/// The median of `values` (sorted in place); NaN when there are none.
+pub fn median(values: &mut [f64]) -> f64 {
+    if values.is_empty() {
+        return f64::NAN;
+    }
+    values.sort_by(f64::total_cmp);
+    let mid = values.len() / 2;
+    if values.len() % 2 == 1 {
+        values[mid]
+    } else {
+        (values[mid - 1] + values[mid]) / 2.0
+    }
+}
+
+/// User + system CPU time of the whole process (every thread, the driver's too), ms.
+pub fn process_cpu_ms() -> f64 {
+    let mut usage = std::mem::MaybeUninit::<libc::rusage>::zeroed();
+    // SAFETY: getrusage writes a rusage into the pointer we pass; RUSAGE_SELF is valid.
+    let ok = unsafe { libc::getrusage(libc::RUSAGE_SELF, usage.as_mut_ptr()) } == 0;
+    if !ok {
+        return f64::NAN;
+    }
+    // SAFETY: getrusage succeeded, so the struct is initialised.
+    let usage = unsafe { usage.assume_init() };
+    let ms = |t: libc::timeval| t.tv_sec as f64 * 1e3 + t.tv_usec as f64 / 1e3;
+    ms(usage.ru_utime) + ms(usage.ru_stime)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn median_of_odd_and_even() {
+        assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&mut [4.0, 1.0, 2.0, 3.0]), 2.5);
+    }
+}

@@ -1,0 +1,36 @@
+//! Process set-up for programs that render many frames: how glibc's `malloc` should treat
+//! the memory the driver frees after every frame. The binary, the benchmarks and the
+//! examples call [`keep_freed_heap_memory`] first thing in `main`; the library never does.
+
+/// How much freed memory glibc's `malloc` may keep at the top of a heap before it hands it
+/// back to the kernel: 64 MiB instead of the default 128 KiB (which glibc raises only after
+/// large `mmap`ed blocks are freed).
+pub const MALLOC_TRIM_THRESHOLD: i32 = 64 << 20;
+
+/// From what size glibc's `malloc` maps a block of its own instead of taking it from a heap:
+/// 32 MiB, the largest it accepts. Setting the trim threshold switches off glibc's dynamic
+/// adjustment of this one, which would otherwise have raised it after the first large free;
+/// left at the default, every 8 MB frame image would be a fresh, page-faulting `mmap`.
+pub const MALLOC_MMAP_THRESHOLD: i32 = 32 << 20;
+
+/// Lets freed heap memory stay with the process ([`MALLOC_TRIM_THRESHOLD`],
+/// [`MALLOC_MMAP_THRESHOLD`]). Process-wide, so the binary and the benchmarks call it at
+/// start-up; the library never does on its own.
+///
+/// Why: lavapipe replays command buffers on its own queue thread, and llvmpipe allocates the
+/// binned scene (and the draw module's vertex buffers) there, frees them when the frame is
+/// done, and allocates them again for the next. With the default threshold glibc trimmed that
+/// thread's heap after every frame, and the next frame page-faulted the memory back in:
+/// ~2,400 page faults per sphere-200k frame (`perf stat -e page-faults`: 263,068 over 100
+/// frames, 22,253 with this), on the single thread that does vertex shading and binning.
+/// Median over three alternating runs: sphere-200k Phong 0.76×, flat 0.89×, sphere-2m 0.84× /
+/// 0.86× the frame time. The OpenGL reference, whose draws run on the main thread, did not
+/// have the faults and did not change.
+pub fn keep_freed_heap_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only changes malloc parameters; it is safe to call at any time.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, MALLOC_MMAP_THRESHOLD);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, MALLOC_TRIM_THRESHOLD);
+    }
+}
