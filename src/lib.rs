@@ -45,7 +45,7 @@
 //!          │  └─ VkShaderModule ×2 (only while creating it), from the current
 //!          │     ShaderProgram: build-time SPIR-V, or glslc's at run time (live reload)
 //!          ├─ VkDescriptorPool → VkDescriptorSet                vulkan::shading
-//!          └─ VkCommandPool → VkCommandBuffer, VkFence          vulkan::commands
+//!          └─ VkCommandPool → VkCommandBuffer, VkFence          vulkan::one_time
 //! ```
 //!
 //! ## The path of one frame ([`Renderer::render`])
@@ -58,7 +58,7 @@
 //!    specialization constants `SHADING_MODEL` and `DEBUG_VIEW` fixed in it.
 //! 3. The uniform buffers get [`uniforms::PhongUniforms`] and [`uniforms::NormalTransform`]
 //!    with one memcpy each (they are persistently mapped).
-//! 4. [`vulkan::commands::record_draw`] records: barriers that move the colour and depth
+//! 4. [`vulkan::draw::record_draw`] records: barriers that move the colour and depth
 //!    images into attachment layouts, `vkCmdBeginRendering` (dynamic rendering: no render
 //!    pass object) with clears, bind pipeline, viewport (flipped: y up), descriptor set, push
 //!    constants (`CTM`, `Model`), vertex and index buffers, `vkCmdDrawIndexed`.

@@ -20,16 +20,18 @@ use crate::mesh::Mesh;
 use crate::scene::Scene;
 use crate::shaders::{ShaderProgram, Shading as FragmentShading};
 use crate::uniforms::PerDraw;
-use crate::vulkan::commands::{self, DrawCall, OneTimeCommands};
 use crate::vulkan::context::{Context, ContextOptions, StartupTimings, TeardownReport};
 use crate::vulkan::device::DeviceInfo;
+use crate::vulkan::draw::{self, DrawCall};
 use crate::vulkan::instance::ValidationLog;
 use crate::vulkan::mesh::GpuMesh;
+use crate::vulkan::one_time::OneTimeCommands;
 use crate::vulkan::pipeline::PipelineKey;
 use crate::vulkan::pipeline_cache::{self, PipelineCache};
 use crate::vulkan::shading::Shading;
 use crate::vulkan::target::{OffscreenTarget, OFFSCREEN_FORMAT};
 use crate::vulkan::timestamps::Timestamps;
+use crate::vulkan::{barriers, readback};
 
 /// Frame slots: two, so one frame can be drawn while the previous one is read back.
 pub const SLOTS: usize = 2;
@@ -403,10 +405,10 @@ impl Parts {
             clear_color: [b.x, b.y, b.z, 1.0],
         };
         match pipeline {
-            Some(_) => commands::record_draw(device, cmd, &target.draw_target(), &call, start),
+            Some(_) => draw::record_draw(device, cmd, &target.draw_target(), &call, start),
             None => {
                 let target = target.draw_target();
-                commands::record_clear(device, cmd, &target, call.clear_color, start);
+                draw::record_clear(device, cmd, &target, call.clear_color, start);
             }
         }
         if let Some(timestamps) = &self.timestamps {
@@ -491,7 +493,7 @@ impl Parts {
 
 /// Records: colour attachment → transfer source, then the copy into the readback buffer.
 fn record_copy(device: &ash::Device, cmd: vk::CommandBuffer, target: &OffscreenTarget) {
-    let to_transfer = commands::image_barrier(
+    let to_transfer = barriers::image_barrier(
         target.color.image,
         vk::ImageAspectFlags::COLOR,
         (
@@ -507,8 +509,8 @@ fn record_copy(device: &ash::Device, cmd: vk::CommandBuffer, target: &OffscreenT
             vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
         ),
     );
-    commands::pipeline_barrier(device, cmd, &[to_transfer]);
-    commands::record_readback(
+    barriers::pipeline_barrier(device, cmd, &[to_transfer]);
+    readback::record_readback(
         device,
         cmd,
         target.color.image,

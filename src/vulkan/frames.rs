@@ -14,7 +14,7 @@
 use ash::vk;
 
 use crate::error::{Error, Result, VkContext};
-use crate::vulkan::commands::FENCE_TIMEOUT_NS;
+use crate::vulkan::FENCE_TIMEOUT_NS;
 
 /// How many frames the CPU may run ahead of the GPU. Two: while the GPU draws one, the CPU
 /// records the next; more only adds latency.

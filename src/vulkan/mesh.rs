@@ -9,8 +9,8 @@ use gpu_allocator::MemoryLocation;
 
 use crate::error::Result;
 use crate::mesh::Mesh;
-use crate::vulkan::commands::OneTimeCommands;
 use crate::vulkan::memory::Buffer;
+use crate::vulkan::one_time::OneTimeCommands;
 
 /// Vertex and index buffers of one mesh.
 pub struct GpuMesh {

@@ -10,24 +10,34 @@
 //! | [`pipeline`] | shader modules, `VkDescriptorSetLayout`, `VkPipelineLayout`, `VkPipeline` |
 //! | [`shading`] | pipelines by key, uniform buffers, `VkDescriptorPool`, `VkDescriptorSet` |
 //! | [`target`] | offscreen colour + depth images, readback buffer |
-//! | [`commands`] | `VkCommandPool`, `VkCommandBuffer`, `VkFence`; recording the draw |
+//! | [`barriers`] | nothing: image barriers and `vkCmdPipelineBarrier2` |
+//! | [`draw`] | nothing: recording the Phong draw (layouts, clears, bindings, draws) |
+//! | [`readback`] | nothing: recording the copy of a colour image into a readback buffer |
+//! | [`one_time`] | `VkCommandPool`, `VkCommandBuffer`, `VkFence`: record, submit, wait |
 //! | [`timestamps`] | `VkQueryPool` of GPU timestamps |
 //! | [`pipeline_cache`] | `VkPipelineCache` and its file |
 //! | [`surface`] | `VkSurfaceKHR` (the window's) |
 //! | [`swapchain`] | `VkSwapchainKHR`, its image views and render-finished semaphores, depth image |
 //! | [`frames`] | per frame in flight: `VkCommandPool` + buffer, `VkFence`, image-available `VkSemaphore` |
 
-pub mod commands;
+pub mod barriers;
 pub mod context;
 pub mod device;
+pub mod draw;
 pub mod frames;
 pub mod instance;
 pub mod memory;
 pub mod mesh;
+pub mod one_time;
 pub mod pipeline;
 pub mod pipeline_cache;
+pub mod readback;
 pub mod shading;
 pub mod surface;
 pub mod swapchain;
 pub mod target;
 pub mod timestamps;
+
+/// How long to wait for the GPU before giving up with `VK_TIMEOUT`: a hung driver becomes an
+/// error message instead of a hang. Generous: the slowest frame we draw takes well under 1 s.
+pub const FENCE_TIMEOUT_NS: u64 = 60_000_000_000;

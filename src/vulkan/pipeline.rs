@@ -244,8 +244,8 @@ fn create_pipeline(
             CullMode::None => vk::CullModeFlags::NONE,
             CullMode::Back => vk::CullModeFlags::BACK,
         })
-        // With the negative-height viewport (see `commands::set_viewport`), counter-clockwise
-        // means what it means in OpenGL and in the course text.
+        // With the negative-height viewport (see `vulkan::draw::flipped_viewport`),
+        // counter-clockwise means what it means in OpenGL and in the course text.
         .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
         .line_width(1.0);
     let multisample = vk::PipelineMultisampleStateCreateInfo::default()

@@ -22,10 +22,11 @@ use ash::{khr, vk};
 use gpu_allocator::vulkan::Allocator;
 
 use crate::error::{Error, Result, VkContext};
-use crate::vulkan::commands::{DrawTarget, FENCE_TIMEOUT_NS};
+use crate::vulkan::draw::DrawTarget;
 use crate::vulkan::memory::{subresource_range, Image};
 use crate::vulkan::pipeline::DEPTH_FORMAT;
 use crate::vulkan::surface::SurfaceSupport;
+use crate::vulkan::FENCE_TIMEOUT_NS;
 
 /// Formats whose 8-bit values are stored unconverted, as in the offscreen target: a window
 /// screenshot then holds the same bytes as `vkphong render`. (An `_SRGB` format would encode
@@ -218,7 +219,7 @@ pub struct Swapchain {
     pub views: Vec<vk::ImageView>,
     /// Signalled by the submission that draws image `i`, waited on by its presentation.
     pub render_finished: Vec<vk::Semaphore>,
-    /// The depth attachment, shared by every image (see `commands::record_draw`'s barrier).
+    /// The depth attachment, shared by every image (see `draw::record_draw`'s barrier).
     pub depth: Image,
     /// Size of every image.
     pub extent: vk::Extent2D,

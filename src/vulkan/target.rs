@@ -7,7 +7,7 @@ use gpu_allocator::vulkan::Allocator;
 use gpu_allocator::MemoryLocation;
 
 use crate::error::Result;
-use crate::vulkan::commands::DrawTarget;
+use crate::vulkan::draw::DrawTarget;
 use crate::vulkan::memory::{Buffer, Image};
 use crate::vulkan::pipeline::DEPTH_FORMAT;
 

@@ -72,7 +72,7 @@ impl Timestamps {
     }
 
     /// Records the reset of `slot`'s two queries and returns the start query, for
-    /// [`crate::vulkan::commands::record_draw`] to write (at TOP_OF_PIPE) after its layout
+    /// [`crate::vulkan::draw::record_draw`] to write (at TOP_OF_PIPE) after its layout
     /// barriers. Must come first in the command buffer, outside any rendering. Written before
     /// the barriers, on lavapipe the timestamp would land in a binned scene of its own that the
     /// barrier flushes: ~0.2 ms more per frame, a fifth of a clear-only frame (issue 4).

@@ -11,7 +11,7 @@
 //! One frame, in [`Presenter::draw_frame`]: plan (draw / rebuild / skip, see
 //! [`SwapchainState`]), then the steps in `presenter/frame.rs`: wait for this frame slot's
 //! fence → acquire an image → record the same draw as the offscreen renderer
-//! ([`crate::vulkan::commands::record_draws`]) plus the barrier to `PRESENT_SRC_KHR` (or a
+//! ([`crate::vulkan::draw::record_draws`]) plus the barrier to `PRESENT_SRC_KHR` (or a
 //! copy into a readback buffer first, for a screenshot) → submit → present.
 
 use ash::{khr, vk};
@@ -23,11 +23,11 @@ use crate::error::{Error, Result, VkContext};
 use crate::mesh::Mesh;
 use crate::scene::Scene;
 use crate::shaders::ShaderProgram;
-use crate::vulkan::commands::OneTimeCommands;
 use crate::vulkan::context::{Context, ContextOptions, TeardownReport};
 use crate::vulkan::device::DeviceInfo;
 use crate::vulkan::frames::{FrameInFlight, MAX_FRAMES_IN_FLIGHT};
 use crate::vulkan::mesh::GpuMesh;
+use crate::vulkan::one_time::OneTimeCommands;
 use crate::vulkan::shading::Shading;
 use crate::vulkan::surface::Surface;
 use crate::vulkan::swapchain::{PresentMode, Swapchain, SwapchainConfig};

@@ -15,8 +15,9 @@ use gpu_allocator::MemoryLocation;
 use image::RgbaImage;
 
 use crate::error::{Error, Result};
-use crate::vulkan::commands::{self, image_barrier};
+use crate::vulkan::barriers::{self, image_barrier};
 use crate::vulkan::memory::Buffer;
+use crate::vulkan::readback;
 
 /// Whether screenshots of images of `format` can be turned into an RGBA PNG: 8 bits per
 /// channel, in RGBA or BGRA order.
@@ -84,7 +85,7 @@ impl Readback {
     }
 }
 
-/// After `commands::record_draws`: moves the swapchain image from `COLOR_ATTACHMENT_OPTIMAL`
+/// After `draw::record_draws`: moves the swapchain image from `COLOR_ATTACHMENT_OPTIMAL`
 /// to `PRESENT_SRC_KHR`, copying it into `readback` on the way when a screenshot is wanted.
 ///
 /// `inject_sync_hazard` records the screenshot's last barrier without its source stage: the
@@ -119,7 +120,7 @@ pub fn record_present_barriers(
                 vk::ImageLayout::PRESENT_SRC_KHR,
             ),
         );
-        commands::pipeline_barrier(device, cmd, &[to_present]);
+        barriers::pipeline_barrier(device, cmd, &[to_present]);
         return;
     };
     let to_copy = image_barrier(
@@ -135,8 +136,8 @@ pub fn record_present_barriers(
             vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
         ),
     );
-    commands::pipeline_barrier(device, cmd, &[to_copy]);
-    commands::record_readback(device, cmd, image, extent, readback.buffer.buffer);
+    barriers::pipeline_barrier(device, cmd, &[to_copy]);
+    readback::record_readback(device, cmd, image, extent, readback.buffer.buffer);
     // The copy only reads the image: the layout transition after it needs an execution
     // dependency (write-after-read), no memory dependency.
     let copy_done = if inject_sync_hazard {
@@ -154,5 +155,5 @@ pub fn record_present_barriers(
             vk::ImageLayout::PRESENT_SRC_KHR,
         ),
     );
-    commands::pipeline_barrier(device, cmd, &[to_present]);
+    barriers::pipeline_barrier(device, cmd, &[to_present]);
 }

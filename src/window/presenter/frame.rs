@@ -12,7 +12,7 @@ use crate::error::{Error, Result};
 use crate::scene::{CullMode, Scene};
 use crate::shaders::Shading as FragmentShading;
 use crate::uniforms::{NormalTransform, PerDraw, PhongUniforms};
-use crate::vulkan::commands::{self, DrawCall};
+use crate::vulkan::draw::{self, DrawCall};
 use crate::vulkan::frames::MAX_FRAMES_IN_FLIGHT;
 use crate::vulkan::pipeline::PipelineKey;
 use crate::vulkan::shading::Shading;
@@ -158,7 +158,7 @@ impl Parts {
         };
         let frame = &self.frames[self.frame_index];
         let cmd = frame.begin(device)?;
-        commands::record_draws(device, cmd, &swapchain.draw_target(index), draws, None);
+        draw::record_draws(device, cmd, &swapchain.draw_target(index), draws, None);
         readback::record_present_barriers(
             device,
             cmd,

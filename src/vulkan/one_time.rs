@@ -1,0 +1,117 @@
+//! One-off submissions: a command pool, one command buffer and a fence; record, submit, wait.
+//!
+//! Owns: the `VkCommandPool` (which owns the `VkCommandBuffer`) and the `VkFence` of a
+//! [`OneTimeCommands`]. Destroyed by [`OneTimeCommands::destroy`]: the fence, then the pool.
+
+use ash::vk;
+
+use crate::error::{Result, VkContext};
+use crate::vulkan::FENCE_TIMEOUT_NS;
+
+/// A command pool with one primary command buffer and a fence: record, submit, wait.
+pub struct OneTimeCommands {
+    /// The pool (RESET_COMMAND_BUFFER, so the buffer can be re-recorded).
+    pub pool: vk::CommandPool,
+    /// The command buffer.
+    pub cmd: vk::CommandBuffer,
+    /// Signalled when the last submission finished.
+    pub fence: vk::Fence,
+}
+
+impl OneTimeCommands {
+    /// Creates the pool, allocates the buffer, and creates the fence.
+    pub fn new(device: &ash::Device, queue_family: u32) -> Result<Self> {
+        let info = vk::CommandPoolCreateInfo::default()
+            // Lets us reset the one command buffer and record it again for every render.
+            .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER)
+            .queue_family_index(queue_family);
+        // SAFETY: a valid device and create-info.
+        let pool = unsafe { device.create_command_pool(&info, None) }.vk("vkCreateCommandPool")?;
+        let allocate = vk::CommandBufferAllocateInfo::default()
+            .command_pool(pool)
+            .level(vk::CommandBufferLevel::PRIMARY)
+            .command_buffer_count(1);
+        // SAFETY: the pool is alive.
+        let cmd = match unsafe { device.allocate_command_buffers(&allocate) } {
+            Ok(buffers) => buffers[0],
+            Err(result) => {
+                // SAFETY: nothing was allocated from it.
+                unsafe { device.destroy_command_pool(pool, None) };
+                return Err(crate::Error::Vulkan {
+                    call: "vkAllocateCommandBuffers",
+                    result,
+                });
+            }
+        };
+        // SAFETY: a valid device.
+        let fence = match unsafe { device.create_fence(&vk::FenceCreateInfo::default(), None) } {
+            Ok(fence) => fence,
+            Err(result) => {
+                // SAFETY: the buffer was never submitted.
+                unsafe { device.destroy_command_pool(pool, None) };
+                return Err(crate::Error::Vulkan {
+                    call: "vkCreateFence",
+                    result,
+                });
+            }
+        };
+        Ok(Self { pool, cmd, fence })
+    }
+
+    /// Resets the command buffer and begins recording it for a single submission.
+    pub fn begin(&self, device: &ash::Device) -> Result<vk::CommandBuffer> {
+        let info = vk::CommandBufferBeginInfo::default()
+            .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+        // SAFETY: the previous submission (if any) finished: `submit_and_wait` waited for it.
+        unsafe {
+            device
+                .reset_command_buffer(self.cmd, vk::CommandBufferResetFlags::empty())
+                .vk("vkResetCommandBuffer")?;
+            device
+                .begin_command_buffer(self.cmd, &info)
+                .vk("vkBeginCommandBuffer")?;
+        }
+        Ok(self.cmd)
+    }
+
+    /// Ends recording, submits to `queue`, and blocks until the GPU has finished.
+    pub fn submit_and_wait(&self, device: &ash::Device, queue: vk::Queue) -> Result<()> {
+        self.submit(device, queue)?;
+        self.wait(device)
+    }
+
+    /// Ends recording and submits to `queue`; the fence signals when the GPU is done.
+    pub fn submit(&self, device: &ash::Device, queue: vk::Queue) -> Result<()> {
+        let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(self.cmd)];
+        let submit = vk::SubmitInfo2::default().command_buffer_infos(&buffers);
+        // SAFETY: cmd is recording; the fence is unsignalled (reset after every wait).
+        unsafe {
+            device
+                .end_command_buffer(self.cmd)
+                .vk("vkEndCommandBuffer")?;
+            device
+                .queue_submit2(queue, &[submit], self.fence)
+                .vk("vkQueueSubmit2")
+        }
+    }
+
+    /// Blocks until the last submission finished, then resets the fence for the next one.
+    pub fn wait(&self, device: &ash::Device) -> Result<()> {
+        // SAFETY: the fence belongs to this device and was submitted with `submit`.
+        unsafe {
+            device
+                .wait_for_fences(&[self.fence], true, FENCE_TIMEOUT_NS)
+                .vk("vkWaitForFences")?;
+            device.reset_fences(&[self.fence]).vk("vkResetFences")
+        }
+    }
+
+    /// Destroys the fence and the pool (which frees its command buffer).
+    pub fn destroy(self, device: &ash::Device) {
+        // SAFETY: no submission is pending (every submit was waited for).
+        unsafe {
+            device.destroy_fence(self.fence, None);
+            device.destroy_command_pool(self.pool, None);
+        }
+    }
+}

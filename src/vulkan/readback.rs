@@ -1,0 +1,48 @@
+//! Recording the copy of a rendered colour image into a host-visible buffer: the one
+//! copy-to-readback sequence, used by the offscreen renderer and by the window's screenshots.
+//!
+//! Owns nothing; the buffer belongs to the caller ([`crate::vulkan::target::OffscreenTarget`]
+//! or [`crate::window::readback::Readback`]).
+
+use ash::vk;
+
+/// Records a copy of a whole colour image (in `TRANSFER_SRC_OPTIMAL`) into a tightly packed
+/// buffer, and the barrier that makes the bytes visible to the host after the fence.
+pub fn record_readback(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    image: vk::Image,
+    extent: vk::Extent2D,
+    buffer: vk::Buffer,
+) {
+    let region = vk::BufferImageCopy::default()
+        // Row length and image height 0: rows are packed with no padding.
+        .image_subresource(
+            vk::ImageSubresourceLayers::default()
+                .aspect_mask(vk::ImageAspectFlags::COLOR)
+                .layer_count(1),
+        )
+        .image_extent(extent.into());
+    let to_host = vk::BufferMemoryBarrier2::default()
+        .src_stage_mask(vk::PipelineStageFlags2::COPY)
+        .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+        .dst_stage_mask(vk::PipelineStageFlags2::HOST)
+        .dst_access_mask(vk::AccessFlags2::HOST_READ)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .buffer(buffer)
+        .size(vk::WHOLE_SIZE);
+    let barriers = [to_host];
+    let dependency = vk::DependencyInfo::default().buffer_memory_barriers(&barriers);
+    // SAFETY: cmd is recording; image and buffer are alive and large enough.
+    unsafe {
+        device.cmd_copy_image_to_buffer(
+            cmd,
+            image,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            buffer,
+            &[region],
+        );
+        device.cmd_pipeline_barrier2(cmd, &dependency);
+    }
+}
