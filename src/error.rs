@@ -65,7 +65,7 @@ pub enum Error {
     },
     /// A shader could not be compiled at run time, or is not SPIR-V.
     #[error(transparent)]
-    Shader(#[from] crate::shader_compiler::ShaderError),
+    Shader(#[from] crate::shaders::ShaderError),
     /// PNG encoding failed.
     #[error("PNG encoding failed: {0}")]
     Image(#[from] image::ImageError),

@@ -23,11 +23,10 @@
 //! }
 //! ```
 
-use std::fmt;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use crate::shaders::{ShaderProgram, SPIRV_MAGIC};
+use crate::shaders::{self, Diagnostic, ShaderError, ShaderProgram, ShaderStage};
 
 /// The course program's vertex shader, relative to a shader directory.
 pub const VERTEX_SHADER: &str = "vertextransform.vert";
@@ -41,87 +40,6 @@ pub const PROGRAM_SOURCES: [&str; 3] = [VERTEX_SHADER, FRAGMENT_SHADER, "lightin
 /// finds the course program when it runs from a source tree.
 pub fn source_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders")
-}
-
-/// One message of the compiler about one place in a file.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Diagnostic {
-    /// The file, as the compiler names it (an included file by its resolved path).
-    pub file: String,
-    /// 1-based line, when the compiler gave one.
-    pub line: Option<u32>,
-    /// The rest: `error: 'foo' : undeclared identifier`.
-    pub message: String,
-}
-
-impl fmt::Display for Diagnostic {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.line {
-            Some(line) => write!(f, "{}:{line}: {}", self.file, self.message),
-            None => write!(f, "{}: {}", self.file, self.message),
-        }
-    }
-}
-
-/// Why a shader could not be compiled. Nothing here is fatal: live reload prints it and
-/// keeps drawing with the last good pipeline.
-#[derive(Debug, thiserror::Error)]
-pub enum ShaderError {
-    /// The compiler binary could not be started.
-    #[error("cannot run the GLSL compiler {compiler:?} ({source}); install it, e.g. `apt-get install glslc`, or set VKPHONG_GLSLC")]
-    CompilerMissing {
-        /// What was run.
-        compiler: String,
-        /// Why it did not start.
-        source: std::io::Error,
-    },
-    /// The file name does not say which stage it is.
-    #[error("{path}: unknown shader stage; use .vert or .frag")]
-    UnknownStage {
-        /// The file.
-        path: String,
-    },
-    /// glslang rejected the source. Displays one `file:line: message` per line.
-    #[error("{}", display_lines(.diagnostics))]
-    Compile {
-        /// The file that was compiled.
-        path: String,
-        /// What the compiler said, in order.
-        diagnostics: Vec<Diagnostic>,
-    },
-    /// Words that are not a SPIR-V module.
-    #[error("{stage} shader is not SPIR-V: {reason}")]
-    InvalidSpirv {
-        /// `vertex` or `fragment`.
-        stage: &'static str,
-        /// What is wrong.
-        reason: String,
-    },
-}
-
-impl ShaderError {
-    /// The first line of the message, e.g. `shaders/phong.frag:41: error: …`: short enough
-    /// for a window title.
-    pub fn summary(&self) -> String {
-        self.to_string()
-            .lines()
-            .next()
-            .unwrap_or_default()
-            .to_string()
-    }
-
-    /// The compiler's diagnostics (empty unless this is [`ShaderError::Compile`]).
-    pub fn diagnostics(&self) -> &[Diagnostic] {
-        match self {
-            ShaderError::Compile { diagnostics, .. } => diagnostics,
-            _ => &[],
-        }
-    }
-}
-
-fn display_lines(diagnostics: &[Diagnostic]) -> String {
-    let lines: Vec<String> = diagnostics.iter().map(ToString::to_string).collect();
-    lines.join("\n")
 }
 
 /// The compiler to run: `$VKPHONG_GLSLC`, or `glslc` from `PATH`.
@@ -142,13 +60,11 @@ pub fn compile_glsl(path: &Path) -> Result<Vec<u32>, ShaderError> {
 /// [`compile_glsl`] with a chosen `glslc` binary.
 pub fn compile_glsl_with(compiler: &Path, path: &Path) -> Result<Vec<u32>, ShaderError> {
     let shown = path.display().to_string();
-    let stage = match path.extension().and_then(|e| e.to_str()) {
-        Some("vert") => "vert",
-        Some("frag") => "frag",
-        _ => return Err(ShaderError::UnknownStage { path: shown }),
+    let Some(stage) = ShaderStage::from_path(path) else {
+        return Err(ShaderError::UnknownStage { path: shown });
     };
     let output = Command::new(compiler)
-        .arg(format!("-fshader-stage={stage}"))
+        .arg(format!("-fshader-stage={}", stage.glslc_name()))
         // The same target and strictness as build.rs.
         .arg("--target-env=vulkan1.1")
         .arg("-Werror")
@@ -184,29 +100,13 @@ pub fn compile_program(dir: &Path) -> Result<ShaderProgram, ShaderError> {
     ShaderProgram::new(vertex, fragment)
 }
 
-fn spirv_words(bytes: &[u8], stage: &'static str) -> Result<Vec<u32>, ShaderError> {
-    let stage = if stage == "vert" {
-        "vertex"
-    } else {
-        "fragment"
-    };
-    if bytes.len() % 4 != 0 {
-        return Err(ShaderError::InvalidSpirv {
-            stage,
-            reason: format!("{} bytes is not a whole number of words", bytes.len()),
-        });
-    }
-    let words: Vec<u32> = bytes
-        .chunks_exact(4)
-        .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-        .collect();
-    if words.first() != Some(&SPIRV_MAGIC) {
-        return Err(ShaderError::InvalidSpirv {
-            stage,
-            reason: "the compiler's output does not start with the SPIR-V magic number".to_string(),
-        });
-    }
-    Ok(words)
+/// The compiler's output as SPIR-V words ([`shaders::words`]: whole words, magic number
+/// first).
+fn spirv_words(bytes: &[u8], stage: ShaderStage) -> Result<Vec<u32>, ShaderError> {
+    shaders::words(bytes).map_err(|error| ShaderError::InvalidSpirv {
+        stage,
+        reason: format!("the compiler's output ({} bytes): {error}", bytes.len()),
+    })
 }
 
 /// Reads glslang's messages (`FILE:LINE: error: …`) from compiler output. Lines without a
@@ -247,6 +147,7 @@ fn located(line: &str) -> Option<Diagnostic> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::shaders::SPIRV_MAGIC;
 
     #[test]
     fn glslang_messages_become_file_line_diagnostics() {
@@ -281,9 +182,12 @@ mod tests {
 
     #[test]
     fn non_spirv_output_is_rejected() {
-        assert!(spirv_words(&[1, 2, 3], "vert").is_err());
-        assert!(spirv_words(&[0; 8], "frag").is_err());
+        assert!(spirv_words(&[1, 2, 3], ShaderStage::Vertex).is_err());
+        assert!(spirv_words(&[0; 8], ShaderStage::Fragment).is_err());
         let magic = SPIRV_MAGIC.to_le_bytes();
-        assert_eq!(spirv_words(&magic, "frag").unwrap(), vec![SPIRV_MAGIC]);
+        assert_eq!(
+            spirv_words(&magic, ShaderStage::Fragment).unwrap(),
+            vec![SPIRV_MAGIC]
+        );
     }
 }

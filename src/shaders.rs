@@ -1,10 +1,11 @@
 //! The SPIR-V that `build.rs` compiled from `shaders/`, embedded in the binary, and the
-//! [`ShaderProgram`] a pipeline is built from.
+//! [`ShaderProgram`] a pipeline is built from, and what can be wrong with a shader
+//! ([`ShaderError`]).
 //!
 //! SPIR-V is a stream of 32-bit words; `include_bytes!` only promises byte alignment, so the
 //! words are copied out with [`ash::util::read_spv`], which also checks the magic number.
 
-use crate::shader_compiler::ShaderError;
+use std::fmt;
 
 /// `shaders/vertextransform.vert` (with `shaders/lighting.glsl` included).
 pub const VERTEXTRANSFORM_VERT: &[u8] =
@@ -72,7 +73,10 @@ impl ShaderProgram {
     /// A program from SPIR-V words, checked for the magic number (anything more is the
     /// validation layer's job when the pipeline is created).
     pub fn new(vertex: Vec<u32>, fragment: Vec<u32>) -> Result<Self, ShaderError> {
-        for (stage, code) in [("vertex", &vertex), ("fragment", &fragment)] {
+        for (stage, code) in [
+            (ShaderStage::Vertex, &vertex),
+            (ShaderStage::Fragment, &fragment),
+        ] {
             if code.len() < 5 || code[0] != SPIRV_MAGIC {
                 return Err(ShaderError::InvalidSpirv {
                     stage,
@@ -102,4 +106,123 @@ impl Default for ShaderProgram {
     fn default() -> Self {
         Self::embedded()
     }
+}
+
+/// The two stages of the course program.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ShaderStage {
+    /// `*.vert`.
+    Vertex,
+    /// `*.frag`.
+    Fragment,
+}
+
+impl ShaderStage {
+    /// The stage a file's extension names (`.vert`, `.frag`), the convention of glslang and
+    /// of `build.rs`.
+    pub fn from_path(path: &std::path::Path) -> Option<Self> {
+        match path.extension()?.to_str()? {
+            "vert" => Some(Self::Vertex),
+            "frag" => Some(Self::Fragment),
+            _ => None,
+        }
+    }
+
+    /// The short name glslc's `-fshader-stage=` takes.
+    pub fn glslc_name(self) -> &'static str {
+        match self {
+            Self::Vertex => "vert",
+            Self::Fragment => "frag",
+        }
+    }
+}
+
+impl fmt::Display for ShaderStage {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Vertex => "vertex",
+            Self::Fragment => "fragment",
+        })
+    }
+}
+
+/// One message of the compiler about one place in a file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Diagnostic {
+    /// The file, as the compiler names it (an included file by its resolved path).
+    pub file: String,
+    /// 1-based line, when the compiler gave one.
+    pub line: Option<u32>,
+    /// The rest: `error: 'foo' : undeclared identifier`.
+    pub message: String,
+}
+
+impl fmt::Display for Diagnostic {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.line {
+            Some(line) => write!(f, "{}:{line}: {}", self.file, self.message),
+            None => write!(f, "{}: {}", self.file, self.message),
+        }
+    }
+}
+
+/// Why a shader could not be compiled. Nothing here is fatal: live reload prints it and
+/// keeps drawing with the last good pipeline.
+#[derive(Debug, thiserror::Error)]
+pub enum ShaderError {
+    /// The compiler binary could not be started.
+    #[error("cannot run the GLSL compiler {compiler:?} ({source}); install it, e.g. `apt-get install glslc`, or set VKPHONG_GLSLC")]
+    CompilerMissing {
+        /// What was run.
+        compiler: String,
+        /// Why it did not start.
+        source: std::io::Error,
+    },
+    /// The file name does not say which stage it is.
+    #[error("{path}: unknown shader stage; use .vert or .frag")]
+    UnknownStage {
+        /// The file.
+        path: String,
+    },
+    /// glslang rejected the source. Displays one `file:line: message` per line.
+    #[error("{}", display_lines(.diagnostics))]
+    Compile {
+        /// The file that was compiled.
+        path: String,
+        /// What the compiler said, in order.
+        diagnostics: Vec<Diagnostic>,
+    },
+    /// Words that are not a SPIR-V module.
+    #[error("{stage} shader is not SPIR-V: {reason}")]
+    InvalidSpirv {
+        /// Which stage.
+        stage: ShaderStage,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+impl ShaderError {
+    /// The first line of the message, e.g. `shaders/phong.frag:41: error: …`: short enough
+    /// for a window title.
+    pub fn summary(&self) -> String {
+        self.to_string()
+            .lines()
+            .next()
+            .unwrap_or_default()
+            .to_string()
+    }
+
+    /// The compiler's diagnostics (empty unless this is [`ShaderError::Compile`]).
+    pub fn diagnostics(&self) -> &[Diagnostic] {
+        match self {
+            ShaderError::Compile { diagnostics, .. } => diagnostics,
+            _ => &[],
+        }
+    }
+}
+
+fn display_lines(diagnostics: &[Diagnostic]) -> String {
+    let lines: Vec<String> = diagnostics.iter().map(ToString::to_string).collect();
+    lines.join("\n")
 }

@@ -12,8 +12,8 @@ use std::path::{Path, PathBuf};
 use common::with_renderer;
 use glam::Vec3;
 use image::RgbaImage;
-use vkphong::shader_compiler::{self, ShaderError};
-use vkphong::shaders::ShaderProgram;
+use vkphong::shader_compiler;
+use vkphong::shaders::{ShaderError, ShaderProgram};
 use vkphong::{mesh, CullMode, Scene, ShadingModel};
 
 fn scratch_shaders(name: &str) -> PathBuf {

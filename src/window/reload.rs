@@ -17,7 +17,8 @@ use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
 use crate::error::Result;
-use crate::shader_compiler::{self, ShaderError, PROGRAM_SOURCES};
+use crate::shader_compiler::{self, PROGRAM_SOURCES};
+use crate::shaders::ShaderError;
 use crate::shaders::ShaderProgram;
 
 /// What the watch compares: a file's modification time and length (`None`: no such file).
