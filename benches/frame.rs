@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use vkphong::renderer::FrameWork;
-use vkphong::shaders::Shading;
+use vkphong::shaders::FragmentShader;
 use vkphong::tools::bench::{self, BenchOptions, BenchScene};
 use vkphong::{ContextOptions, Renderer};
 
@@ -41,7 +41,7 @@ fn main() -> anyhow::Result<()> {
     let aspect = options.width as f32 / options.height as f32;
     for kind in [BenchScene::Sphere20k, BenchScene::Fullscreen] {
         let scene = kind.build(aspect)?;
-        let work = FrameWork::Draw(Shading::Phong);
+        let work = FrameWork::Draw(FragmentShader::Phong);
         let row = bench::measure(
             &mut renderer,
             kind.name(),

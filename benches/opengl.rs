@@ -73,7 +73,7 @@ use glow::HasContext;
 use vkphong::compare::{compare, Tolerance};
 use vkphong::oracle::{self, BACKGROUND};
 use vkphong::renderer::FrameWork;
-use vkphong::shaders::Shading;
+use vkphong::shaders::FragmentShader;
 use vkphong::tools::bench::{self, median, BenchScene, OutputCosts, Report, Row};
 use vkphong::Scene;
 
@@ -105,7 +105,7 @@ struct Options {
     json: Option<std::path::PathBuf>,
     any_renderer: bool,
     scenes: Vec<BenchScene>,
-    shadings: Vec<Shading>,
+    shadings: Vec<FragmentShader>,
 }
 
 impl Options {
@@ -130,7 +130,7 @@ impl Options {
             json: std::env::var_os("VKPHONG_BENCH_JSON").map(Into::into),
             any_renderer: std::env::var("VKPHONG_GL_ANY_RENDERER").is_ok_and(|v| v == "1"),
             scenes: parse_list("VKPHONG_BENCH_SCENES", &BenchScene::ALL)?,
-            shadings: parse_list("VKPHONG_BENCH_SHADING", Shading::value_variants())?,
+            shadings: parse_list("VKPHONG_BENCH_SHADING", FragmentShader::value_variants())?,
         })
     }
 }
@@ -184,7 +184,7 @@ fn prepare(
 ) {
     let shading = match work {
         FrameWork::Draw(shading) => shading,
-        FrameWork::Clear => Shading::Flat,
+        FrameWork::Clear => FragmentShader::Flat,
     };
     set_pipeline_state(gl, scene);
     set_uniforms(gl, programs.get(shading), scene, aspect);
@@ -242,8 +242,8 @@ fn check_images(gl: &glow::Context, programs: &Programs) -> Result<()> {
         let phong_reference = oracle::render_reference(&scene, width, height);
         let flat_reference = constant_colour(&phong_reference, &scene);
         for (shading, reference) in [
-            (Shading::Phong, &phong_reference),
-            (Shading::Flat, &flat_reference),
+            (FragmentShader::Phong, &phong_reference),
+            (FragmentShader::Flat, &flat_reference),
         ] {
             let work = FrameWork::Draw(shading);
             prepare(gl, programs, &scene, &mesh, work, aspect);
@@ -269,10 +269,10 @@ fn check_images(gl: &glow::Context, programs: &Programs) -> Result<()> {
     Ok(())
 }
 
-fn shading_name(shading: Shading) -> &'static str {
+fn shading_name(shading: FragmentShader) -> &'static str {
     match shading {
-        Shading::Phong => "phong",
-        Shading::Flat => "flat",
+        FragmentShader::Phong => "phong",
+        FragmentShader::Flat => "flat",
     }
 }
 
@@ -300,7 +300,7 @@ fn measure_read_back(
     let aspect = target.width as f32 / target.height as f32;
     let scene = BenchScene::Sphere20k.build(aspect)?;
     let mesh = GpuMesh::upload(gl, &scene.mesh)?;
-    let work = FrameWork::Draw(Shading::Phong);
+    let work = FrameWork::Draw(FragmentShader::Phong);
     prepare(gl, programs, &scene, &mesh, work, aspect);
     frame(gl, work, &mesh);
     let (mut frame_ms, mut read_back_ms) = (Vec::new(), Vec::new());

@@ -112,10 +112,10 @@
 //! [`Renderer::set_program`] swaps them in, keeping the last good pipeline on error: what the
 //! window's live reload uses. The window uses the same pieces directly: `G` and `V` cycle
 //! [`ShadingModel::next`] / [`DebugView::next`] on its scene, each frame asks
-//! [`vulkan::shading::Shading::pipeline`] for [`vulkan::pipeline::PipelineKey::new`], and
+//! [`vulkan::shading::ShadingResources::pipeline`] for [`vulkan::pipeline::PipelineKey::new`], and
 //! [`window::reload::LiveReload`] polls the shader sources once per frame (or `R` asks) and
 //! hands the new program to [`window::presenter::Presenter::set_program`], which waits for
-//! the frames in flight and calls [`vulkan::shading::Shading::set_program`].
+//! the frames in flight and calls [`vulkan::shading::ShadingResources::set_program`].
 //!
 //! ## Testing
 //!

@@ -1,6 +1,6 @@
 //! The offscreen renderer: a [`Scene`] in, an [`image::RgbaImage`] out.
 //!
-//! Owns a [`Context`] (instance, device, allocator), the [`Shading`] objects, a pipeline
+//! Owns a [`Context`] (instance, device, allocator), the [`ShadingResources`] objects, a pipeline
 //! cache, a timestamp query pool, the uploaded mesh, and [`SLOTS`] frame slots (a command
 //! buffer with its fence and an offscreen target each). Everything is created once and
 //! reused across renders; a target is re-created only when the size changes, the mesh only
@@ -18,7 +18,7 @@ use image::RgbaImage;
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
 use crate::scene::Scene;
-use crate::shaders::{ShaderProgram, Shading as FragmentShading};
+use crate::shaders::{FragmentShader, ShaderProgram};
 use crate::uniforms::PerDraw;
 use crate::vulkan::context::{Context, ContextOptions, StartupTimings, TeardownReport};
 use crate::vulkan::device::DeviceInfo;
@@ -28,7 +28,7 @@ use crate::vulkan::mesh::GpuMesh;
 use crate::vulkan::one_time::OneTimeCommands;
 use crate::vulkan::pipeline::PipelineKey;
 use crate::vulkan::pipeline_cache::{self, PipelineCache};
-use crate::vulkan::shading::Shading;
+use crate::vulkan::shading::ShadingResources;
 use crate::vulkan::target::{OffscreenTarget, OFFSCREEN_FORMAT};
 use crate::vulkan::timestamps::Timestamps;
 use crate::vulkan::{barriers, readback};
@@ -42,7 +42,7 @@ pub enum FrameWork {
     /// Only the clear: the floor of any frame on this driver.
     Clear,
     /// Clear and draw the mesh with this fragment shader.
-    Draw(FragmentShading),
+    Draw(FragmentShader),
 }
 
 /// Renders scenes offscreen. Create one and reuse it: creating a device is the slow part.
@@ -70,7 +70,7 @@ struct Parts {
     slots: Vec<Slot>,
     mesh: Option<(Mesh, GpuMesh)>,
     timestamps: Option<Timestamps>,
-    shading: Shading,
+    shading: ShadingResources,
     pipeline_cache: PipelineCache,
     /// The pipeline of the last render: the one live reload builds first.
     last_key: Option<PipelineKey>,
@@ -122,7 +122,7 @@ impl Renderer {
     /// Renders `scene` into a `width × height` image with the course program, specialised for
     /// the scene's [`crate::ShadingModel`] and [`crate::DebugView`].
     pub fn render(&mut self, scene: &Scene, width: u32, height: u32) -> Result<RgbaImage> {
-        self.render_with(scene, width, height, FragmentShading::Phong)
+        self.render_with(scene, width, height, FragmentShader::Phong)
     }
 
     /// Renders with a chosen fragment shader (the course program, or the constant-colour one
@@ -132,9 +132,9 @@ impl Renderer {
         scene: &Scene,
         width: u32,
         height: u32,
-        shading: FragmentShading,
+        fragment_shader: FragmentShader,
     ) -> Result<RgbaImage> {
-        let work = FrameWork::Draw(shading);
+        let work = FrameWork::Draw(fragment_shader);
         self.prepare(scene, width, height, work)?;
         let parts = self.parts();
         parts.submit(0, scene, work, true)?;
@@ -193,7 +193,7 @@ impl Renderer {
         I: IntoIterator<Item = Scene>,
         F: FnMut(usize, RgbaImage) -> Result<()>,
     {
-        let work = FrameWork::Draw(FragmentShading::Phong);
+        let work = FrameWork::Draw(FragmentShader::Phong);
         let mut scenes = scenes.into_iter().enumerate().peekable();
         let Some((_, first)) = scenes.peek() else {
             return Ok(());
@@ -235,7 +235,7 @@ impl Renderer {
     pub fn set_program(&mut self, program: ShaderProgram) -> Result<()> {
         let parts = self.parts();
         let key = parts.last_key.unwrap_or(PipelineKey {
-            shading: FragmentShading::Phong,
+            fragment_shader: FragmentShader::Phong,
             model: Default::default(),
             view: Default::default(),
             cull: Default::default(),
@@ -293,7 +293,7 @@ impl Parts {
                 return Err(error);
             }
         };
-        let mut shading = match Shading::new(&device, &mut context.allocator, SLOTS) {
+        let mut shading = match ShadingResources::new(&device, &mut context.allocator, SLOTS) {
             Ok(shading) => shading,
             Err(error) => {
                 pipeline_cache.destroy(&device);

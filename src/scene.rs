@@ -207,7 +207,7 @@ pub enum NormalMatrixMode {
 ///
 /// Each model is a specialization of the same two shaders (`SHADING_MODEL`, constant id 0 in
 /// `shaders/lighting.glsl`), so each has its own pipeline and no fragment branches on it at
-/// run time. Not to be confused with [`crate::shaders::Shading::Flat`], the benchmark's
+/// run time. Not to be confused with [`crate::shaders::FragmentShader::Flat`], the benchmark's
 /// constant-colour fragment shader, which evaluates no lighting at all.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum)]
 pub enum ShadingModel {

@@ -20,7 +20,7 @@ pub const FLAT_FRAG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/flat.frag
 /// `Flat` is the benchmark's constant colour, not flat *shading*: flat shading is
 /// [`crate::ShadingModel::Flat`], a specialization of the course program.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum)]
-pub enum Shading {
+pub enum FragmentShader {
     /// `phong.frag`: the course program, specialised by [`crate::ShadingModel`] and
     /// [`crate::DebugView`].
     #[default]
@@ -30,13 +30,13 @@ pub enum Shading {
     Flat,
 }
 
-impl Shading {
-    /// The fragment shader's build-time SPIR-V. For [`Shading::Phong`] a pipeline uses the
+impl FragmentShader {
+    /// The fragment shader's build-time SPIR-V. For [`FragmentShader::Phong`] a pipeline uses the
     /// renderer's current [`ShaderProgram`] instead, which starts out as these bytes.
     pub fn fragment_spirv(self) -> &'static [u8] {
         match self {
-            Shading::Phong => PHONG_FRAG,
-            Shading::Flat => FLAT_FRAG,
+            FragmentShader::Phong => PHONG_FRAG,
+            FragmentShader::Flat => FLAT_FRAG,
         }
     }
 }

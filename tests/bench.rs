@@ -7,7 +7,7 @@ use std::process::Command;
 
 use vkphong::output::PngCompression;
 use vkphong::renderer::FrameWork;
-use vkphong::shaders::Shading;
+use vkphong::shaders::FragmentShader;
 use vkphong::tools::animation::{numbered, render_overlapped, render_serial, turntable};
 use vkphong::tools::bench::BenchScene;
 
@@ -15,7 +15,7 @@ use vkphong::tools::bench::BenchScene;
 fn steady_state_frame_then_readback_equals_a_render_and_the_oracle() {
     let scene = BenchScene::Sphere20k.build(160.0 / 90.0).unwrap();
     common::with_renderer(|renderer| {
-        let work = FrameWork::Draw(Shading::Phong);
+        let work = FrameWork::Draw(FragmentShader::Phong);
         renderer.prepare(&scene, 160, 90, work).unwrap();
         let gpu_ms = renderer.frame(&scene, work).unwrap();
         assert!(gpu_ms.is_some_and(|ms| ms > 0.0), "no GPU time: {gpu_ms:?}");
@@ -45,7 +45,9 @@ fn fullscreen_scene_matches_the_oracle_in_both_pipelines() {
         common::assert_matches_oracle("bench-fullscreen", renderer, &scene, 96, 54);
         // The constant-colour pipeline paints every pixel the diffuse colour (0.3 · 255 =
         // 76.5 sits on a rounding tie, hence one step of slack).
-        let flat = renderer.render_with(&scene, 96, 54, Shading::Flat).unwrap();
+        let flat = renderer
+            .render_with(&scene, 96, 54, FragmentShader::Flat)
+            .unwrap();
         let diffuse = vkphong::oracle::to_unorm8(scene.material.diffuse);
         for pixel in flat.pixels() {
             let off = (0..3)

@@ -7,7 +7,7 @@
 mod common;
 
 use vkphong::renderer::FrameWork;
-use vkphong::shaders::Shading;
+use vkphong::shaders::FragmentShader;
 use vkphong::tools::bench::BenchScene;
 
 /// Bytes of executable memory the process has mapped without a file behind it: where a JIT
@@ -43,7 +43,7 @@ fn steady_state_frames_compile_no_new_shader_code() {
     common::with_renderer(|renderer| {
         for terms in [Terms::ALL, Terms::AMBIENT] {
             scene.terms = terms;
-            let work = FrameWork::Draw(Shading::Phong);
+            let work = FrameWork::Draw(FragmentShader::Phong);
             renderer.prepare(&scene, 64, 32, work).unwrap();
             for _ in 0..5 {
                 renderer.frame(&scene, work).unwrap();

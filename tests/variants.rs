@@ -152,7 +152,7 @@ fn every_debug_view_of_every_shading_model_matches_its_oracle() {
         }
         // The benchmark's constant-colour shader shares the vertex stage.
         renderer
-            .render_with(&base, W, H, vkphong::shaders::Shading::Flat)
+            .render_with(&base, W, H, vkphong::shaders::FragmentShader::Flat)
             .unwrap();
         // Not even a warning: every pipeline's stages match (no unconsumed outputs).
         let log = renderer.validation_log();

@@ -5,7 +5,7 @@
 use anyhow::{anyhow, ensure, Context as _, Result};
 use glow::HasContext;
 
-use vkphong::shaders::Shading;
+use vkphong::shaders::FragmentShader;
 use vkphong::uniforms::PhongUniforms;
 use vkphong::Scene;
 
@@ -112,10 +112,10 @@ impl Programs {
         })
     }
 
-    pub fn get(&self, shading: Shading) -> glow::Program {
+    pub fn get(&self, shading: FragmentShader) -> glow::Program {
         match shading {
-            Shading::Phong => self.phong,
-            Shading::Flat => self.flat,
+            FragmentShader::Phong => self.phong,
+            FragmentShader::Flat => self.flat,
         }
     }
 

@@ -15,7 +15,7 @@ use ash::vk;
 use crate::error::{Result, VkContext};
 use crate::mesh::Vertex;
 use crate::scene::{CullMode, DebugView, Scene, ShadingModel};
-use crate::shaders::{self, ShaderProgram, Shading};
+use crate::shaders::{self, FragmentShader, ShaderProgram};
 use crate::uniforms::PerDraw;
 
 /// Depth format of every target: 32-bit float, universally supported for depth attachments.
@@ -94,7 +94,7 @@ impl PhongLayout {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct PipelineKey {
     /// Which fragment shader: the course program's, or the benchmark's constant colour.
-    pub shading: Shading,
+    pub fragment_shader: FragmentShader,
     /// The `SHADING_MODEL` specialization constant.
     pub model: ShadingModel,
     /// The `DEBUG_VIEW` specialization constant.
@@ -106,12 +106,12 @@ pub struct PipelineKey {
 }
 
 impl PipelineKey {
-    /// The pipeline that draws `scene` with fragment shader `shading` into `color_format`:
+    /// The pipeline that draws `scene` with `fragment_shader` into `color_format`:
     /// shading model, debug view and culling come from the scene. The window and the
     /// offscreen renderer both ask for pipelines this way.
-    pub fn new(scene: &Scene, shading: Shading, color_format: vk::Format) -> Self {
+    pub fn new(scene: &Scene, fragment_shader: FragmentShader, color_format: vk::Format) -> Self {
         Self {
-            shading,
+            fragment_shader,
             model: scene.shading_model,
             view: scene.view,
             cull: scene.cull,
@@ -138,9 +138,9 @@ impl Pipeline {
         cache: vk::PipelineCache,
     ) -> Result<Self> {
         let flat_words;
-        let fragment_words = match key.shading {
-            Shading::Phong => program.fragment(),
-            Shading::Flat => {
+        let fragment_words = match key.fragment_shader {
+            FragmentShader::Phong => program.fragment(),
+            FragmentShader::Flat => {
                 flat_words =
                     shaders::words(shaders::FLAT_FRAG).map_err(|source| crate::Error::Io {
                         path: "embedded flat.frag SPIR-V".to_string(),

@@ -2,7 +2,7 @@
 //!
 //! Owns: a [`PhongLayout`], the current [`ShaderProgram`], the [`Pipeline`]s made from it so
 //! far (one per [`PipelineKey`], created on first use), a `VkDescriptorPool` and, per frame in flight, two uniform [`Buffer`]s and the
-//! `VkDescriptorSet` that points at them. Destroyed by [`Shading::destroy`]: pipelines, then the
+//! `VkDescriptorSet` that points at them. Destroyed by [`ShadingResources::destroy`]: pipelines, then the
 //! layout, then the pool (which frees its sets), then the buffers.
 
 use std::collections::HashMap;
@@ -32,7 +32,7 @@ pub struct FrameUniforms {
 }
 
 /// Layout, pipelines and uniform buffers for the Phong draw.
-pub struct Shading {
+pub struct ShadingResources {
     /// The pipeline layout shared by every pipeline.
     pub layout: PhongLayout,
     program: ShaderProgram,
@@ -43,7 +43,7 @@ pub struct Shading {
     pub frames: Vec<FrameUniforms>,
 }
 
-impl Shading {
+impl ShadingResources {
     /// Creates the layout, a descriptor pool, and `frame_count` uniform buffers with sets.
     pub fn new(
         device: &ash::Device,

@@ -1,7 +1,7 @@
 //! The Vulkan side of the window: everything between a [`Scene`] and a presented image.
 //!
 //! Owns, in creation order: a [`Context`] (instance with the surface extensions, device with
-//! `VK_KHR_swapchain`, allocator), the [`Surface`], the [`Shading`] objects (uniforms and
+//! `VK_KHR_swapchain`, allocator), the [`Surface`], the [`ShadingResources`] objects (uniforms and
 //! descriptor sets for every frame in flight, for the scene and for the light marker), a
 //! [`OneTimeCommands`] for uploads, the light marker's and the scene's [`GpuMesh`]es, the
 //! [`MAX_FRAMES_IN_FLIGHT`] [`FrameInFlight`]s, and the current [`Swapchain`] (with its depth
@@ -28,7 +28,7 @@ use crate::vulkan::device::DeviceInfo;
 use crate::vulkan::frames::{FrameInFlight, MAX_FRAMES_IN_FLIGHT};
 use crate::vulkan::mesh::GpuMesh;
 use crate::vulkan::one_time::OneTimeCommands;
-use crate::vulkan::shading::Shading;
+use crate::vulkan::shading::ShadingResources;
 use crate::vulkan::surface::Surface;
 use crate::vulkan::swapchain::{PresentMode, Swapchain, SwapchainConfig};
 use crate::window::marker;
@@ -92,7 +92,7 @@ struct Parts {
     scene_mesh: Option<GpuMesh>,
     marker_mesh: GpuMesh,
     upload: OneTimeCommands,
-    shading: Shading,
+    shading: ShadingResources,
     loader: khr::swapchain::Device,
     inject_sync_hazard: bool,
     surface: Surface,
@@ -239,7 +239,7 @@ impl Presenter {
     /// Swaps in a new shader program (live reload) and builds from it the pipelines the next
     /// frame of `scene` needs. On error the old program and pipelines stay and draw on.
     ///
-    /// Waits for the device first: [`Shading::set_program`] destroys every old pipeline, and
+    /// Waits for the device first: [`ShadingResources::set_program`] destroys every old pipeline, and
     /// the frames in flight may still be using them.
     pub fn set_program(&mut self, program: ShaderProgram, scene: &Scene) -> Result<()> {
         let parts = self.parts()?;
@@ -294,7 +294,7 @@ impl Drop for Presenter {
 
 /// The device objects that do not depend on the surface's size.
 struct Resources {
-    shading: Shading,
+    shading: ShadingResources,
     upload: OneTimeCommands,
     marker_mesh: GpuMesh,
     frames: Vec<FrameInFlight>,
@@ -312,7 +312,7 @@ impl Resources {
         let device = context.device.device.clone();
         let allocator = &mut context.allocator;
         // Two descriptor sets per frame in flight: the scene's and the light marker's.
-        let shading = Shading::new(&device, allocator, 2 * MAX_FRAMES_IN_FLIGHT)?;
+        let shading = ShadingResources::new(&device, allocator, 2 * MAX_FRAMES_IN_FLIGHT)?;
         let upload = match OneTimeCommands::new(&device, family) {
             Ok(upload) => upload,
             Err(error) => {

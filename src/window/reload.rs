@@ -5,7 +5,7 @@
 //! seen [`Stamp`] of each of its [`PROGRAM_SOURCES`], and whether the last compile failed.
 //! Swapping the program in is the caller's job (a closure, so this is testable without a
 //! device): the window's presenter waits for its frames in flight and calls
-//! [`crate::vulkan::shading::Shading::set_program`], which keeps the old pipelines on error.
+//! [`crate::vulkan::shading::ShadingResources::set_program`], which keeps the old pipelines on error.
 //!
 //! The watch is a poll, once per frame, of three files' modification time and length: a few
 //! microseconds, no extra thread or crate. Per frame rather than every few hundred

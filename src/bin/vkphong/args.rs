@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use clap::{Parser, Subcommand};
 
 use vkphong::output::PngCompression;
-use vkphong::shaders::Shading;
+use vkphong::shaders::FragmentShader;
 use vkphong::tools::bench;
 use vkphong::tools::cli::SceneArgs;
 use vkphong::vulkan::swapchain::PresentMode;
@@ -153,7 +153,7 @@ pub struct BenchArgs {
     pub scene: Vec<bench::BenchScene>,
     /// Pipelines to run (default: phong,flat), comma-separated.
     #[arg(long, value_enum, value_delimiter = ',')]
-    pub shading: Vec<Shading>,
+    pub shading: Vec<FragmentShader>,
     /// Override back-face culling (an experiment; the benchmark as specified culls back faces).
     #[arg(long, value_enum)]
     pub cull: Option<vkphong::tools::cli::CullArg>,

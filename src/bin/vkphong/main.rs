@@ -11,7 +11,7 @@ use clap::Parser;
 
 use vkphong::output::{PendingPng, PngCompression};
 use vkphong::renderer::{timed, FrameWork};
-use vkphong::shaders::Shading;
+use vkphong::shaders::FragmentShader;
 use vkphong::tools::{animation, bench};
 use vkphong::vulkan::{device, instance};
 use vkphong::window::script::Script;
@@ -147,7 +147,7 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
     (timings.instance_ms, timings.device_ms) = (startup.instance_ms, startup.device_ms);
     timings.renderer_setup_ms = new_ms - startup.instance_ms - startup.device_ms;
     print_device(&renderer);
-    let work = FrameWork::Draw(Shading::Phong);
+    let work = FrameWork::Draw(FragmentShader::Phong);
     let (prepared, ms) = timed(|| renderer.prepare(&scene, args.width, args.height, work));
     prepared?;
     timings.prepare_ms = ms;

@@ -10,7 +10,7 @@ use crate::error::Result;
 use crate::output::{encode_png, PngCompression};
 use crate::renderer::{FrameWork, Renderer};
 use crate::scene::Scene;
-use crate::shaders::Shading;
+use crate::shaders::FragmentShader;
 
 /// One timed configuration.
 #[derive(Clone, Debug, Serialize)]
@@ -61,8 +61,8 @@ pub fn measure(
         scene: name.to_string(),
         shading: match work {
             FrameWork::Clear => "clear".to_string(),
-            FrameWork::Draw(Shading::Phong) => "phong".to_string(),
-            FrameWork::Draw(Shading::Flat) => "flat".to_string(),
+            FrameWork::Draw(FragmentShader::Phong) => "phong".to_string(),
+            FrameWork::Draw(FragmentShader::Flat) => "flat".to_string(),
         },
         triangles: if work == FrameWork::Clear {
             0
@@ -91,7 +91,7 @@ pub struct OutputCosts {
 /// Measures readback and PNG encoding of the sphere-20k Phong frame.
 pub fn measure_output(renderer: &mut Renderer, options: &BenchOptions) -> Result<OutputCosts> {
     let scene = BenchScene::Sphere20k.build(options.width as f32 / options.height as f32)?;
-    let work = FrameWork::Draw(Shading::Phong);
+    let work = FrameWork::Draw(FragmentShader::Phong);
     renderer.prepare(&scene, options.width, options.height, work)?;
     renderer.frame(&scene, work)?;
     let mut frames = Vec::new();

@@ -38,7 +38,7 @@ pub use tables::{animation_table, cold_start_table, table};
 use crate::error::{Error, Result};
 use crate::renderer::{FrameWork, Renderer};
 use crate::scene::CullMode;
-use crate::shaders::Shading;
+use crate::shaders::FragmentShader;
 
 /// How to run the benchmark.
 #[derive(Clone, Debug)]
@@ -54,7 +54,7 @@ pub struct BenchOptions {
     /// Scenes to run.
     pub scenes: Vec<BenchScene>,
     /// Pipelines to run each scene with.
-    pub shadings: Vec<Shading>,
+    pub shadings: Vec<FragmentShader>,
     /// Override the scenes' back-face culling (an experiment: the spec'd bench culls).
     pub cull: Option<CullMode>,
 }
@@ -67,7 +67,7 @@ impl Default for BenchOptions {
             warmup: 5,
             frames: 30,
             scenes: BenchScene::ALL.to_vec(),
-            shadings: vec![Shading::Phong, Shading::Flat],
+            shadings: vec![FragmentShader::Phong, FragmentShader::Flat],
             cull: None,
         }
     }

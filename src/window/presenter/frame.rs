@@ -10,12 +10,12 @@ use image::RgbaImage;
 use super::{FrameOutcome, FramePhases, FrameRequest, Parts};
 use crate::error::{Error, Result};
 use crate::scene::{CullMode, Scene};
-use crate::shaders::Shading as FragmentShading;
+use crate::shaders::FragmentShader;
 use crate::uniforms::{NormalTransform, PerDraw, PhongUniforms};
 use crate::vulkan::draw::{self, DrawCall};
 use crate::vulkan::frames::MAX_FRAMES_IN_FLIGHT;
 use crate::vulkan::pipeline::PipelineKey;
-use crate::vulkan::shading::Shading;
+use crate::vulkan::shading::ShadingResources;
 use crate::vulkan::swapchain::{Acquired, Presented};
 use crate::window::marker;
 use crate::window::readback::{self, Readback};
@@ -212,14 +212,14 @@ impl PhaseClock {
 /// The scene's pipeline: the course program, specialised for the scene's shading model and
 /// debug view.
 pub(super) fn scene_key(scene: &Scene, color_format: vk::Format) -> PipelineKey {
-    PipelineKey::new(scene, FragmentShading::Phong, color_format)
+    PipelineKey::new(scene, FragmentShader::Phong, color_format)
 }
 
 /// The light marker's pipeline: constant colour, seen from any side, whatever the scene's
 /// shading.
 pub(super) fn marker_key(color_format: vk::Format) -> PipelineKey {
     PipelineKey {
-        shading: FragmentShading::Flat,
+        fragment_shader: FragmentShader::Flat,
         model: Default::default(),
         view: Default::default(),
         cull: CullMode::None,
@@ -237,7 +237,7 @@ fn marker_set(frame: usize) -> usize {
 }
 
 /// The marker's uniforms: the flat shader paints it in the light's colour.
-fn write_marker_uniforms(shading: &mut Shading, set: usize, scene: &Scene) -> Result<()> {
+fn write_marker_uniforms(shading: &mut ShadingResources, set: usize, scene: &Scene) -> Result<()> {
     let mut uniforms = PhongUniforms::new(scene);
     // Bright enough to see even for a dim light.
     let color = scene.light.color.clamp(Vec3::splat(0.2), Vec3::ONE);
