@@ -30,15 +30,11 @@ pub enum FragmentShader {
     Flat,
 }
 
-impl FragmentShader {
-    /// The fragment shader's build-time SPIR-V. For [`FragmentShader::Phong`] a pipeline uses the
-    /// renderer's current [`ShaderProgram`] instead, which starts out as these bytes.
-    pub fn fragment_spirv(self) -> &'static [u8] {
-        match self {
-            FragmentShader::Phong => PHONG_FRAG,
-            FragmentShader::Flat => FLAT_FRAG,
-        }
-    }
+/// `flat.frag` as SPIR-V words, decoded from [`FLAT_FRAG`] the first time a pipeline
+/// asks for it and kept for the life of the process.
+pub fn flat_fragment() -> &'static [u32] {
+    static WORDS: std::sync::OnceLock<Vec<u32>> = std::sync::OnceLock::new();
+    WORDS.get_or_init(|| words(FLAT_FRAG).expect("build.rs wrote valid SPIR-V"))
 }
 
 /// Decodes embedded SPIR-V bytes into words.

@@ -137,17 +137,9 @@ impl Pipeline {
         program: &ShaderProgram,
         cache: vk::PipelineCache,
     ) -> Result<Self> {
-        let flat_words;
         let fragment_words = match key.fragment_shader {
             FragmentShader::Phong => program.fragment(),
-            FragmentShader::Flat => {
-                flat_words =
-                    shaders::words(shaders::FLAT_FRAG).map_err(|source| crate::Error::Io {
-                        path: "embedded flat.frag SPIR-V".to_string(),
-                        source,
-                    })?;
-                &flat_words
-            }
+            FragmentShader::Flat => shaders::flat_fragment(),
         };
         let vertex = ShaderModule::new(device, program.vertex())?;
         let fragment = match ShaderModule::new(device, fragment_words) {
