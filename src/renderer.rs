@@ -28,10 +28,10 @@ use crate::vulkan::mesh::GpuMesh;
 use crate::vulkan::one_time::OneTimeCommands;
 use crate::vulkan::pipeline::PipelineKey;
 use crate::vulkan::pipeline_cache::{self, PipelineCache};
+use crate::vulkan::readback::record_copy_to_readback;
 use crate::vulkan::shading::ShadingResources;
 use crate::vulkan::target::{OffscreenTarget, OFFSCREEN_FORMAT};
 use crate::vulkan::timestamps::Timestamps;
-use crate::vulkan::{barriers, readback};
 
 /// Frame slots: two, so one frame can be drawn while the previous one is read back.
 pub const SLOTS: usize = 2;
@@ -415,7 +415,13 @@ impl Parts {
             timestamps.record_end(device, cmd, slot as u32);
         }
         if readback {
-            record_copy(device, cmd, target);
+            record_copy_to_readback(
+                device,
+                cmd,
+                target.color.image,
+                target.extent(),
+                target.readback.buffer,
+            );
         }
         self.slots[slot]
             .commands
@@ -431,7 +437,13 @@ impl Parts {
             ));
         };
         let cmd = self.slots[slot].commands.begin(device)?;
-        record_copy(device, cmd, target);
+        record_copy_to_readback(
+            device,
+            cmd,
+            target.color.image,
+            target.extent(),
+            target.readback.buffer,
+        );
         self.slots[slot]
             .commands
             .submit(device, self.context.device.queue)
@@ -489,34 +501,6 @@ impl Parts {
         self.pipeline_cache.destroy(&device);
         self.context.destroy()
     }
-}
-
-/// Records: colour attachment → transfer source, then the copy into the readback buffer.
-fn record_copy(device: &ash::Device, cmd: vk::CommandBuffer, target: &OffscreenTarget) {
-    let to_transfer = barriers::image_barrier(
-        target.color.image,
-        vk::ImageAspectFlags::COLOR,
-        (
-            vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
-            vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
-        ),
-        (
-            vk::PipelineStageFlags2::COPY,
-            vk::AccessFlags2::TRANSFER_READ,
-        ),
-        (
-            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-        ),
-    );
-    barriers::pipeline_barrier(device, cmd, &[to_transfer]);
-    readback::record_readback(
-        device,
-        cmd,
-        target.color.image,
-        target.extent(),
-        target.readback.buffer,
-    );
 }
 
 /// Wall time of `f` in milliseconds, with its result.

@@ -6,15 +6,36 @@
 
 use ash::vk;
 
-/// Records a copy of a whole colour image (in `TRANSFER_SRC_OPTIMAL`) into a tightly packed
-/// buffer, and the barrier that makes the bytes visible to the host after the fence.
-pub fn record_readback(
+use crate::vulkan::barriers::{image_barrier, pipeline_barrier};
+
+/// Records the copy of a whole colour image, just drawn (in `COLOR_ATTACHMENT_OPTIMAL`), into
+/// a tightly packed buffer: the barrier that makes the colour writes available to the copy
+/// and moves the image to `TRANSFER_SRC_OPTIMAL`, the copy, and the barrier that makes the
+/// bytes visible to the host after the fence. The image is left in `TRANSFER_SRC_OPTIMAL`.
+pub fn record_copy_to_readback(
     device: &ash::Device,
     cmd: vk::CommandBuffer,
     image: vk::Image,
     extent: vk::Extent2D,
     buffer: vk::Buffer,
 ) {
+    let to_copy = image_barrier(
+        image,
+        vk::ImageAspectFlags::COLOR,
+        (
+            vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+            vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+        ),
+        (
+            vk::PipelineStageFlags2::COPY,
+            vk::AccessFlags2::TRANSFER_READ,
+        ),
+        (
+            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+        ),
+    );
+    pipeline_barrier(device, cmd, &[to_copy]);
     let region = vk::BufferImageCopy::default()
         // Row length and image height 0: rows are packed with no padding.
         .image_subresource(

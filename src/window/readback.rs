@@ -123,21 +123,7 @@ pub fn record_present_barriers(
         barriers::pipeline_barrier(device, cmd, &[to_present]);
         return;
     };
-    let to_copy = image_barrier(
-        image,
-        color,
-        color_written,
-        (
-            vk::PipelineStageFlags2::COPY,
-            vk::AccessFlags2::TRANSFER_READ,
-        ),
-        (
-            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-        ),
-    );
-    barriers::pipeline_barrier(device, cmd, &[to_copy]);
-    readback::record_readback(device, cmd, image, extent, readback.buffer.buffer);
+    readback::record_copy_to_readback(device, cmd, image, extent, readback.buffer.buffer);
     // The copy only reads the image: the layout transition after it needs an execution
     // dependency (write-after-read), no memory dependency.
     let copy_done = if inject_sync_hazard {
