@@ -1,0 +1,49 @@
+//! The camera: where the eye is, where it looks, and the view and projection matrices.
+
+use glam::{Mat4, Vec3};
+
+/// A perspective camera (vertical field of view), looking from `eye` at `target`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// Eye position in world space (`EyePosition` in `phong.frag`).
+    pub eye: Vec3,
+    /// The point the camera looks at.
+    pub target: Vec3,
+    /// Which way is up on screen.
+    pub up: Vec3,
+    /// Vertical field of view, degrees.
+    pub fov_y_degrees: f32,
+    /// Near clipping distance (> 0).
+    pub near: f32,
+    /// Far clipping distance (> near).
+    pub far: f32,
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        Self {
+            eye: Vec3::new(0.0, 0.0, 3.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_y_degrees: 60.0,
+            near: 0.1,
+            far: 10.0,
+        }
+    }
+}
+
+impl Camera {
+    /// World → eye space (right-handed, looking down −Z).
+    pub fn view(&self) -> Mat4 {
+        Mat4::look_at_rh(self.eye, self.target, self.up)
+    }
+
+    /// Eye → clip space, with Vulkan's depth range 0..1 and OpenGL's y-up NDC.
+    ///
+    /// The renderer flips y with a negative viewport height (core since Vulkan 1.1), so the
+    /// same matrix works for the GPU and for the CPU oracle, and counter-clockwise triangles
+    /// are front faces as in OpenGL.
+    pub fn projection(&self, aspect: f32) -> Mat4 {
+        Mat4::perspective_rh(self.fov_y_degrees.to_radians(), aspect, self.near, self.far)
+    }
+}

@@ -1,0 +1,161 @@
+//! What is drawn: mesh, camera, model transform, light, material and which Phong terms.
+//!
+//! Plain data, no Vulkan. The GPU renderer and the CPU oracle both read a [`Scene`]; the
+//! renderer's matrices come from [`Scene::ctm`] and [`Scene::normal_matrix`].
+//!
+//! | module | what |
+//! |---|---|
+//! | [`camera`] | [`Camera`]: eye, target, up, field of view, near and far; view and projection |
+//! | [`transform`] | [`Transform`]: the model matrix `T · Rz · Ry · Rx · S` |
+//! | [`material`] | [`Light`], [`Material`], [`Terms`] |
+//! | [`modes`] | [`CullMode`], [`NormalMatrixMode`], [`ShadingModel`], [`DebugView`] |
+
+pub mod camera;
+pub mod material;
+pub mod modes;
+pub mod transform;
+
+use glam::{Mat3, Mat4, Vec3};
+
+pub use camera::Camera;
+pub use material::{Light, Material, Terms};
+pub use modes::{CullMode, DebugView, NormalMatrixMode, ShadingModel};
+pub use transform::Transform;
+
+use crate::error::{Error, Result};
+use crate::mesh::Mesh;
+
+/// Everything needed to draw one image.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The triangles.
+    pub mesh: Mesh,
+    /// The camera.
+    pub camera: Camera,
+    /// The model transform.
+    pub model: Transform,
+    /// The light.
+    pub light: Light,
+    /// The material.
+    pub material: Material,
+    /// Which Phong terms are summed.
+    pub terms: Terms,
+    /// Face culling.
+    pub cull: CullMode,
+    /// Clear colour, linear 0..1 (stored unconverted in the UNORM target).
+    pub background: Vec3,
+    /// Which normal matrix to use.
+    pub normal_matrix_mode: NormalMatrixMode,
+    /// Where the lighting equation is evaluated, and with which normal.
+    pub shading_model: ShadingModel,
+    /// The shaded colour or one quantity of the equation.
+    pub view: DebugView,
+}
+
+impl Scene {
+    /// A scene with default camera, light and material around `mesh`.
+    pub fn new(mesh: Mesh) -> Self {
+        Self {
+            mesh,
+            camera: Camera::default(),
+            model: Transform::default(),
+            light: Light::default(),
+            material: Material::default(),
+            terms: Terms::ALL,
+            cull: CullMode::None,
+            background: Vec3::new(0.05, 0.05, 0.08),
+            normal_matrix_mode: NormalMatrixMode::InverseTranspose,
+            shading_model: ShadingModel::Phong,
+            view: DebugView::Shaded,
+        }
+    }
+
+    /// The current transformation matrix, `CTM = projection · view · model`.
+    pub fn ctm(&self, aspect: f32) -> Mat4 {
+        self.camera.projection(aspect) * self.camera.view() * self.model.matrix()
+    }
+
+    /// The matrix that carries normals to world space: (M⁻¹)ᵀ of the model's upper 3×3 (or
+    /// `mat3(model)` when [`NormalMatrixMode::Model`] is chosen on purpose).
+    pub fn normal_matrix(&self) -> Mat3 {
+        let upper = Mat3::from_mat4(self.model.matrix());
+        match self.normal_matrix_mode {
+            NormalMatrixMode::InverseTranspose => upper.inverse().transpose(),
+            NormalMatrixMode::Model => upper,
+        }
+    }
+
+    /// Checks every number for range and finiteness, so bad input becomes an error message
+    /// here instead of a NaN image or a driver crash later.
+    pub fn validate(&self) -> Result<()> {
+        let vectors = [
+            ("eye", self.camera.eye),
+            ("target", self.camera.target),
+            ("up", self.camera.up),
+            ("scale", self.model.scale),
+            ("rotate", self.model.rotate_degrees),
+            ("translate", self.model.translate),
+            ("light", self.light.position),
+            ("light-color", self.light.color),
+            ("ambient-light", self.light.ambient),
+            ("ambient", self.material.ambient),
+            ("diffuse", self.material.diffuse),
+            ("specular", self.material.specular),
+            ("background", self.background),
+        ];
+        for (name, v) in vectors {
+            if !v.is_finite() {
+                return Err(invalid(format!("--{name} must be finite, got {v}")));
+            }
+        }
+        for (name, x) in [
+            ("fov", self.camera.fov_y_degrees),
+            ("near", self.camera.near),
+            ("far", self.camera.far),
+            ("shininess", self.material.shininess),
+        ] {
+            if !x.is_finite() {
+                return Err(invalid(format!("--{name} must be finite, got {x}")));
+            }
+        }
+        let c = &self.camera;
+        if !(c.fov_y_degrees > 0.0 && c.fov_y_degrees < 180.0) {
+            return Err(invalid(format!(
+                "--fov must be between 0 and 180 degrees, got {}",
+                c.fov_y_degrees
+            )));
+        }
+        if !(c.near > 0.0 && c.far > c.near) {
+            return Err(invalid(format!(
+                "need 0 < near < far, got near {} far {}",
+                c.near, c.far
+            )));
+        }
+        if (c.target - c.eye).length_squared() == 0.0 {
+            return Err(invalid("--eye and --target must differ".to_string()));
+        }
+        if (c.target - c.eye).cross(c.up).length_squared() == 0.0 {
+            return Err(invalid(
+                "--up must not be parallel to the view direction (eye → target)".to_string(),
+            ));
+        }
+        if self.material.shininess < 0.0 {
+            return Err(invalid(format!(
+                "--shininess must be >= 0, got {}",
+                self.material.shininess
+            )));
+        }
+        let determinant = Mat3::from_mat4(self.model.matrix()).determinant();
+        if determinant == 0.0 || !determinant.is_finite() {
+            return Err(invalid(format!(
+                "the model matrix is singular (scale {}); every scale component must be non-zero",
+                self.model.scale
+            )));
+        }
+        self.mesh.validate()
+    }
+}
+
+fn invalid(message: String) -> Error {
+    Error::InvalidInput(message)
+}
