@@ -54,7 +54,9 @@ fn main() -> anyhow::Result<()> {
         return rounds(args.rounds);
     }
     let options = WindowOptions {
-        scene: args.scene.clone(),
+        scene: args.scene.build()?,
+        mesh_source: args.scene.mesh_source(),
+        sphere: args.scene.sphere(),
         width: args.width,
         height: args.height,
         present_mode: args.present_mode,

@@ -8,8 +8,10 @@
 //! | [`camera`] | [`Camera`]: eye, target, up, field of view, near and far; view and projection |
 //! | [`transform`] | [`Transform`]: the model matrix `T · Rz · Ry · Rx · S` |
 //! | [`material`] | [`Light`], [`Material`], [`Terms`] |
+//! | [`builtin`] | [`SceneKind`]: the built-in scenes' meshes and culling; [`MeshSource`] |
 //! | [`modes`] | [`CullMode`], [`NormalMatrixMode`], [`ShadingModel`], [`DebugView`] |
 
+pub mod builtin;
 pub mod camera;
 pub mod material;
 pub mod modes;
@@ -17,6 +19,7 @@ pub mod transform;
 
 use glam::{Mat3, Mat4, Vec3};
 
+pub use builtin::{MeshSource, SceneKind, SphereDetail};
 pub use camera::Camera;
 pub use material::{Light, Material, Terms};
 pub use modes::{CullMode, DebugView, NormalMatrixMode, ShadingModel};

@@ -1,12 +1,13 @@
 //! The scene's switches: face culling, the normal matrix, the shading model and the debug view.
 
-/// Which triangles are discarded before shading. Front faces are counter-clockwise.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+/// Which triangles are discarded before shading (`--cull`). Front faces are
+/// counter-clockwise.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum)]
 pub enum CullMode {
-    /// Draw both sides.
+    /// Draw both faces.
     #[default]
     None,
-    /// Discard triangles that face away from the camera.
+    /// Discard back faces, those that face away from the camera (counter-clockwise = front).
     Back,
 }
 

@@ -1,48 +1,22 @@
 //! Command-line options shared by `vkphong render` and `vkphong window`, and how they become
-//! a [`Scene`].
+//! a [`Scene`] (with [`SceneArgs::build`]) and the window's [`MeshSource`].
+//!
+//! The library side of the command line: the binary, the example and the tests parse scenes
+//! with it. The renderer (`scene`, `window`, `vulkan`) never sees these types; its enums
+//! derive `clap::ValueEnum` themselves, so their doc comments are the `--help` text and no
+//! mirror enum has to be kept in step.
 
 use std::path::PathBuf;
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 use glam::Vec3;
 
 use crate::error::Result;
 use crate::mesh;
 use crate::scene::{
-    Camera, CullMode, DebugView, Light, Material, NormalMatrixMode, Scene, ShadingModel, Terms,
-    Transform,
+    Camera, CullMode, DebugView, Light, Material, MeshSource, NormalMatrixMode, Scene, SceneKind,
+    ShadingModel, SphereDetail, Terms, Transform,
 };
-
-/// The built-in scenes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum SceneKind {
-    /// One triangle facing the camera ("Phong shading in the middle of a triangle").
-    Triangle,
-    /// Several differently oriented triangles.
-    Triangles,
-    /// A UV sphere of radius 1.5 with analytic normals (`--segments`, `--rings`).
-    Sphere,
-    /// A flat-faced cube.
-    Cube,
-}
-
-/// `--cull`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum CullArg {
-    /// Draw both faces.
-    None,
-    /// Discard back faces (counter-clockwise = front).
-    Back,
-}
-
-impl From<CullArg> for CullMode {
-    fn from(cull: CullArg) -> Self {
-        match cull {
-            CullArg::None => CullMode::None,
-            CullArg::Back => CullMode::Back,
-        }
-    }
-}
 
 /// Scene, camera, model, light and material options.
 #[derive(Args, Clone, Debug)]
@@ -121,7 +95,7 @@ pub struct SceneArgs {
     pub terms: Terms,
     /// Face culling (default: none for the triangle scenes, back for closed meshes).
     #[arg(long, value_enum)]
-    pub cull: Option<CullArg>,
+    pub cull: Option<CullMode>,
 
     /// Shading model: Phong per fragment, Gouraud per vertex, Blinn-Phong half-vector
     /// specular, or flat (one normal per triangle).
@@ -138,22 +112,33 @@ pub struct SceneArgs {
 }
 
 impl SceneArgs {
+    /// Where the mesh comes from: `--mesh`, or the built-in `--scene`.
+    pub fn mesh_source(&self) -> MeshSource {
+        match &self.mesh {
+            Some(path) => MeshSource::File(path.clone()),
+            None => MeshSource::Builtin(self.scene),
+        }
+    }
+
+    /// `--segments` and `--rings`.
+    pub fn sphere(&self) -> SphereDetail {
+        SphereDetail {
+            segments: self.segments,
+            rings: self.rings,
+        }
+    }
+
     /// Builds (and loads, for `--mesh`) the scene these options describe.
     pub fn build(&self) -> Result<Scene> {
-        let (mesh, default_cull) = match &self.mesh {
-            Some(path) => {
-                let mut mesh = mesh::load_obj(path)?;
+        let (mesh, default_cull) = match self.mesh_source() {
+            MeshSource::File(path) => {
+                let mut mesh = mesh::load_obj(&path)?;
                 if !self.no_fit {
                     mesh::fit_to_unit(&mut mesh);
                 }
                 (mesh, CullMode::Back)
             }
-            None => match self.scene {
-                SceneKind::Triangle => (mesh::triangle(), CullMode::None),
-                SceneKind::Triangles => (mesh::triangles(), CullMode::None),
-                SceneKind::Sphere => (mesh::uv_sphere(self.segments, self.rings)?, CullMode::Back),
-                SceneKind::Cube => (mesh::cube(), CullMode::Back),
-            },
+            MeshSource::Builtin(kind) => kind.build(self.sphere())?,
         };
         let scene = Scene {
             mesh,
@@ -182,7 +167,7 @@ impl SceneArgs {
                 shininess: self.shininess,
             },
             terms: self.terms,
-            cull: self.cull.map_or(default_cull, CullMode::from),
+            cull: self.cull.unwrap_or(default_cull),
             background: self.background,
             normal_matrix_mode: self.normal_matrix,
             shading_model: self.shading,

@@ -67,7 +67,11 @@ pub struct App {
 impl App {
     /// Builds the scene; the window itself is created when winit says the app has resumed.
     pub fn new(options: WindowOptions) -> Result<Self> {
-        let view = ViewState::new(&options.scene)?;
+        let view = ViewState::new(
+            options.scene.clone(),
+            options.mesh_source.clone(),
+            options.sphere,
+        );
         let script = options.script.clone();
         let shader_dir = options
             .shader_dir

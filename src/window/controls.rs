@@ -8,9 +8,7 @@ use glam::{Quat, Vec3};
 use winit::keyboard::{Key, NamedKey};
 
 use crate::error::Result;
-use crate::mesh::Mesh;
-use crate::scene::{CullMode, Scene, Terms};
-use crate::tools::cli::{SceneArgs, SceneKind};
+use crate::scene::{CullMode, MeshSource, Scene, SphereDetail, Terms};
 
 /// The controls, as printed at start and shown in `--help`.
 pub const CONTROLS: &str = "\
@@ -128,35 +126,20 @@ pub struct ViewState {
     pub scene: Scene,
     /// The name shown in the title.
     pub scene_name: String,
-    args: SceneArgs,
-    kind_index: Option<usize>,
+    source: MeshSource,
+    sphere: SphereDetail,
 }
 
-/// The order `N` cycles through.
-const SCENE_CYCLE: [SceneKind; 4] = [
-    SceneKind::Triangle,
-    SceneKind::Triangles,
-    SceneKind::Sphere,
-    SceneKind::Cube,
-];
-
 impl ViewState {
-    /// The scene of the command-line options.
-    pub fn new(args: &SceneArgs) -> Result<Self> {
-        let scene = args.build()?;
-        let (kind_index, scene_name) = match &args.mesh {
-            Some(path) => (None, path.display().to_string()),
-            None => (
-                SCENE_CYCLE.iter().position(|&k| k == args.scene),
-                format!("{:?}", args.scene).to_lowercase(),
-            ),
-        };
-        Ok(Self {
+    /// Shows `scene`, whose mesh came from `source`; `N` builds the sphere with `sphere`'s
+    /// detail.
+    pub fn new(scene: Scene, source: MeshSource, sphere: SphereDetail) -> Self {
+        Self {
             scene,
-            scene_name,
-            args: args.clone(),
-            kind_index,
-        })
+            scene_name: source.name(),
+            source,
+            sphere,
+        }
     }
 
     /// Changes the scene as `action` asks. Screenshot, shader reload and Quit are the
@@ -202,20 +185,12 @@ impl ViewState {
 
     /// Replaces mesh and culling with the next built-in scene's; everything else stays.
     fn next_scene(&mut self) -> Result<()> {
-        let index = self.kind_index.map_or(0, |i| (i + 1) % SCENE_CYCLE.len());
-        let kind = SCENE_CYCLE[index];
-        let mut args = self.args.clone();
-        args.scene = kind;
-        args.mesh = None;
-        args.cull = None;
-        let (mesh, cull): (Mesh, CullMode) = {
-            let built = args.build()?;
-            (built.mesh, built.cull)
-        };
+        let kind = self.source.next_builtin();
+        let (mesh, cull) = kind.build(self.sphere)?;
         self.scene.mesh = mesh;
         self.scene.cull = cull;
-        self.kind_index = Some(index);
-        self.scene_name = format!("{kind:?}").to_lowercase();
+        self.source = MeshSource::Builtin(kind);
+        self.scene_name = self.source.name();
         Ok(())
     }
 

@@ -40,7 +40,7 @@ use winit::event_loop::EventLoop;
 
 use crate::error::{Error, Result};
 use crate::output::PngCompression;
-use crate::tools::cli::SceneArgs;
+use crate::scene::{MeshSource, Scene, SphereDetail};
 use crate::vulkan::context::{ContextOptions, TeardownReport};
 use crate::vulkan::swapchain::PresentMode;
 use crate::window::resize::ResizeCounters;
@@ -53,7 +53,11 @@ pub use controls::CONTROLS;
 #[derive(Clone, Debug)]
 pub struct WindowOptions {
     /// Scene, camera, light and material, as for `vkphong render`.
-    pub scene: SceneArgs,
+    pub scene: Scene,
+    /// Where the scene's mesh came from (the title's name; where `N` continues).
+    pub mesh_source: MeshSource,
+    /// How finely `N` divides the built-in sphere.
+    pub sphere: SphereDetail,
     /// Initial inner (drawable) width in pixels.
     pub width: u32,
     /// Initial inner height in pixels.

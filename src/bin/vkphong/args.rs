@@ -156,7 +156,7 @@ pub struct BenchArgs {
     pub shading: Vec<FragmentShader>,
     /// Override back-face culling (an experiment; the benchmark as specified culls back faces).
     #[arg(long, value_enum)]
-    pub cull: Option<vkphong::tools::cli::CullArg>,
+    pub cull: Option<vkphong::CullMode>,
     /// Skip the readback and PNG-encode measurements.
     #[arg(long)]
     pub no_output: bool,

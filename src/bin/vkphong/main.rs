@@ -60,7 +60,9 @@ fn window(args: WindowArgs, started: Instant) -> anyhow::Result<()> {
         script.add_resize_storm(count, test.seed, (args.width, args.height));
     }
     let options = WindowOptions {
-        scene: args.scene.clone(),
+        scene: args.scene.build()?,
+        mesh_source: args.scene.mesh_source(),
+        sphere: args.scene.sphere(),
         width: args.width,
         height: args.height,
         present_mode: args.present_mode,
@@ -217,7 +219,7 @@ fn run_bench(args: BenchArgs) -> anyhow::Result<()> {
         height: args.height,
         warmup: args.warmup,
         frames: args.frames,
-        cull: args.cull.map(vkphong::CullMode::from),
+        cull: args.cull,
         ..bench::BenchOptions::default()
     };
     if !args.scene.is_empty() {

@@ -2,6 +2,7 @@
 
 use super::*;
 use crate::scene::{DebugView, ShadingModel};
+use crate::tools::cli::SceneArgs;
 use clap::Parser;
 use winit::keyboard::SmolStr;
 
@@ -13,7 +14,11 @@ struct Args {
 
 fn view(args: &[&str]) -> ViewState {
     let args = Args::parse_from(std::iter::once("test").chain(args.iter().copied()));
-    ViewState::new(&args.scene).unwrap()
+    ViewState::new(
+        args.scene.build().unwrap(),
+        args.scene.mesh_source(),
+        args.scene.sphere(),
+    )
 }
 
 fn key(text: &str) -> Key {
