@@ -998,7 +998,7 @@ pub(crate) mod tests {
         // A floor whose far corners are 9 units ahead and whose near corner is behind the eye.
         let floor = [[-3.0, -0.5, -6.0], [3.0, -0.5, -6.0], [0.0, -0.5, 6.0]];
         let mut scene = triangles_scene(&[floor]);
-        for v in &mut scene.mesh.vertices {
+        for v in &mut std::sync::Arc::make_mut(&mut scene.mesh).vertices {
             v.normal = [0.0, 1.0, 0.0];
         }
         let reference = render_reference(&scene, 64, 64);

@@ -10,6 +10,7 @@
 //! Two slots let [`Renderer::render_sequence`] draw frame i + 1 while frame i is read back
 //! and encoded; single renders use slot 0.
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use ash::vk;
@@ -68,7 +69,9 @@ struct Slot {
 
 struct Parts {
     slots: Vec<Slot>,
-    mesh: Option<(Mesh, GpuMesh)>,
+    /// The mesh uploaded last, shared with the scene it came from (not a second copy), and
+    /// its buffers.
+    mesh: Option<(Arc<Mesh>, GpuMesh)>,
     timestamps: Option<Timestamps>,
     shading: ShadingResources,
     pipeline_cache: PipelineCache,
@@ -144,8 +147,12 @@ impl Renderer {
 
     /// Gets everything ready to draw `scene` at this size: validates it, checks the size
     /// against `maxImageDimension2D` before allocating, creates the targets, uploads the mesh
-    /// (when it differs from the one uploaded) and creates the pipeline (the driver compiles
+    /// (when it is not the one uploaded) and creates the pipeline (the driver compiles
     /// shaders here; lavapipe compiles the fragment shader again at the first draw).
+    ///
+    /// The mesh is validated and uploaded only when it is new: the scene's `Arc<Mesh>` is not
+    /// the uploaded one and its contents differ. Drawing the same mesh again does no
+    /// mesh-sized work.
     pub fn prepare(
         &mut self,
         scene: &Scene,
@@ -153,7 +160,7 @@ impl Renderer {
         height: u32,
         work: FrameWork,
     ) -> Result<()> {
-        scene.validate()?;
+        scene.validate_parameters()?;
         check_size(width, height, self.device_info().max_image_dimension_2d)?;
         self.parts()
             .prepare(scene, vk::Extent2D { width, height }, work)
@@ -203,12 +210,13 @@ impl Renderer {
         let mesh = first.mesh;
         let mut in_flight: Option<(usize, usize)> = None; // (frame index, slot)
         for (index, scene) in scenes {
-            if scene.mesh != mesh {
+            // Clones of one scene share the mesh: the comparison is a pointer's.
+            if !Arc::ptr_eq(&scene.mesh, &mesh) && *scene.mesh != *mesh {
                 return Err(Error::InvalidInput(
                     "every frame of a sequence must use the same mesh".to_string(),
                 ));
             }
-            scene.validate()?;
+            scene.validate_parameters()?;
             let slot = index % SLOTS;
             self.parts().submit(slot, &scene, work, true)?;
             if let Some((previous, previous_slot)) = in_flight.replace((index, slot)) {
@@ -348,14 +356,20 @@ impl Parts {
                 slot.target = Some(OffscreenTarget::new(&device, allocator, extent)?);
             }
         }
-        if self.mesh.as_ref().map(|(m, _)| m) != Some(&scene.mesh) {
-            if let Some((_, old)) = self.mesh.take() {
-                old.destroy(&device, allocator);
+        match &mut self.mesh {
+            Some((uploaded, _)) if Arc::ptr_eq(uploaded, &scene.mesh) => {}
+            // An equal mesh in another allocation: keep the buffers, remember this one.
+            Some((uploaded, _)) if **uploaded == *scene.mesh => *uploaded = scene.mesh.clone(),
+            _ => {
+                scene.mesh.validate()?;
+                if let Some((_, old)) = self.mesh.take() {
+                    old.destroy(&device, allocator);
+                }
+                let queue = self.context.device.queue;
+                let commands = &self.slots[0].commands;
+                let gpu = GpuMesh::upload(&device, allocator, commands, queue, &scene.mesh)?;
+                self.mesh = Some((scene.mesh.clone(), gpu));
             }
-            let queue = self.context.device.queue;
-            let commands = &self.slots[0].commands;
-            let gpu = GpuMesh::upload(&device, allocator, commands, queue, &scene.mesh)?;
-            self.mesh = Some((scene.mesh.clone(), gpu));
         }
         if let FrameWork::Draw(shading) = work {
             let key = PipelineKey::new(scene, shading, OFFSCREEN_FORMAT);
@@ -374,20 +388,23 @@ impl Parts {
         readback: bool,
     ) -> Result<()> {
         let device = &self.context.device.device;
-        let (Some(target), Some((_, mesh))) = (&self.slots[slot].target, &self.mesh) else {
+        let Some(target) = &self.slots[slot].target else {
             return Err(Error::InvalidInput(
                 "render target not prepared".to_string(),
             ));
         };
-        let extent = target.extent();
-        self.shading.write_uniforms(slot, scene)?;
-        let per_draw = PerDraw::new(scene, extent.width as f32 / extent.height as f32);
-        let b = scene.background;
-        let pipeline = match work {
-            FrameWork::Draw(shading) => {
-                let key = PipelineKey::new(scene, shading, OFFSCREEN_FORMAT);
+        // Everything that can fail happens before recording starts: an error leaves no
+        // half-recorded command buffer.
+        let drawing = match work {
+            FrameWork::Draw(fragment_shader) => {
+                let Some((_, mesh)) = &self.mesh else {
+                    return Err(Error::InvalidInput("mesh not prepared".to_string()));
+                };
+                let key = PipelineKey::new(scene, fragment_shader, OFFSCREEN_FORMAT);
                 self.last_key = Some(key);
-                Some(self.shading.pipeline(device, key)?)
+                let pipeline = self.shading.pipeline(device, key)?;
+                self.shading.write_uniforms(slot, scene)?;
+                Some((pipeline, mesh))
             }
             FrameWork::Clear => None,
         };
@@ -396,19 +413,23 @@ impl Parts {
             .timestamps
             .as_ref()
             .map(|t| t.record_reset(device, cmd, slot as u32));
-        let call = DrawCall {
-            pipeline: pipeline.unwrap_or_default(),
-            pipeline_layout: self.shading.layout.pipeline_layout,
-            descriptor_set: self.shading.frames[slot].descriptor_set,
-            push_constants: bytemuck::bytes_of(&per_draw),
-            mesh,
-            clear_color: [b.x, b.y, b.z, 1.0],
-        };
-        match pipeline {
-            Some(_) => draw::record_draw(device, cmd, &target.draw_target(), &call, start),
-            None => {
-                let target = target.draw_target();
-                draw::record_clear(device, cmd, &target, call.clear_color, start);
+        let b = scene.background;
+        let clear_color = [b.x, b.y, b.z, 1.0];
+        let draw_target = target.draw_target();
+        match drawing {
+            None => draw::record_clear(device, cmd, &draw_target, clear_color, start),
+            Some((pipeline, mesh)) => {
+                let aspect = draw_target.extent.width as f32 / draw_target.extent.height as f32;
+                let per_draw = PerDraw::new(scene, aspect);
+                let call = DrawCall {
+                    pipeline,
+                    pipeline_layout: self.shading.layout.pipeline_layout,
+                    descriptor_set: self.shading.frames[slot].descriptor_set,
+                    push_constants: bytemuck::bytes_of(&per_draw),
+                    mesh,
+                    clear_color,
+                };
+                draw::record_draw(device, cmd, &draw_target, &call, start);
             }
         }
         if let Some(timestamps) = &self.timestamps {

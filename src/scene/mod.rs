@@ -17,6 +17,8 @@ pub mod material;
 pub mod modes;
 pub mod transform;
 
+use std::sync::Arc;
+
 use glam::{Mat3, Mat4, Vec3};
 
 pub use builtin::{MeshSource, SceneKind, SphereDetail};
@@ -31,8 +33,10 @@ use crate::mesh::Mesh;
 /// Everything needed to draw one image.
 #[derive(Clone, Debug)]
 pub struct Scene {
-    /// The triangles.
-    pub mesh: Mesh,
+    /// The triangles, shared: cloning a scene (an animation does, per frame) copies a
+    /// pointer, and the renderer recognises the mesh it uploaded by identity
+    /// ([`Arc::ptr_eq`]) instead of comparing every vertex.
+    pub mesh: Arc<Mesh>,
     /// The camera.
     pub camera: Camera,
     /// The model transform.
@@ -59,7 +63,7 @@ impl Scene {
     /// A scene with default camera, light and material around `mesh`.
     pub fn new(mesh: Mesh) -> Self {
         Self {
-            mesh,
+            mesh: Arc::new(mesh),
             camera: Camera::default(),
             model: Transform::default(),
             light: Light::default(),
@@ -88,9 +92,16 @@ impl Scene {
         }
     }
 
-    /// Checks every number for range and finiteness, so bad input becomes an error message
-    /// here instead of a NaN image or a driver crash later.
+    /// Checks every number for range and finiteness, and the mesh, so bad input becomes an
+    /// error message here instead of a NaN image or a driver crash later.
     pub fn validate(&self) -> Result<()> {
+        self.validate_parameters()?;
+        self.mesh.validate()
+    }
+
+    /// [`Scene::validate`] without the mesh: what is checked per frame, when only the
+    /// camera, light, material or switches can have changed.
+    pub fn validate_parameters(&self) -> Result<()> {
         let vectors = [
             ("eye", self.camera.eye),
             ("target", self.camera.target),
@@ -155,7 +166,7 @@ impl Scene {
                 self.model.scale
             )));
         }
-        self.mesh.validate()
+        Ok(())
     }
 }
 

@@ -7,6 +7,7 @@
 //! mirror enum has to be kept in step.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use clap::Args;
 use glam::Vec3;
@@ -141,7 +142,7 @@ impl SceneArgs {
             MeshSource::Builtin(kind) => kind.build(self.sphere())?,
         };
         let scene = Scene {
-            mesh,
+            mesh: Arc::new(mesh),
             camera: Camera {
                 eye: self.eye,
                 target: self.target,

@@ -104,7 +104,7 @@ pub fn terms_scene() -> Result<Scene> {
 /// equation is evaluated shows — Gouraud's highlight follows the mesh, flat shows the facets.
 pub fn coarse_sphere_scene() -> Result<Scene> {
     Ok(Scene {
-        mesh: mesh::uv_sphere(16, 12)?,
+        mesh: std::sync::Arc::new(mesh::uv_sphere(16, 12)?),
         ..terms_scene()?
     })
 }

@@ -4,6 +4,8 @@
 //! [`Action`] through [`action_for_key`], and [`ViewState::apply`] is the one place an action
 //! changes the scene, so a test that scripts keys exercises the same code a person does.
 
+use std::sync::Arc;
+
 use glam::{Quat, Vec3};
 use winit::keyboard::{Key, NamedKey};
 
@@ -187,7 +189,7 @@ impl ViewState {
     fn next_scene(&mut self) -> Result<()> {
         let kind = self.source.next_builtin();
         let (mesh, cull) = kind.build(self.sphere)?;
-        self.scene.mesh = mesh;
+        self.scene.mesh = Arc::new(mesh);
         self.scene.cull = cull;
         self.source = MeshSource::Builtin(kind);
         self.scene_name = self.source.name();
