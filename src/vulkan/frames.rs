@@ -64,10 +64,12 @@ impl FrameInFlight {
         // SAFETY: the pool is alive.
         let buffers =
             unsafe { device.allocate_command_buffers(&allocate) }.vk("vkAllocateCommandBuffers")?;
-        self.cmd = buffers.first().copied().ok_or(Error::Vulkan {
-            call: "vkAllocateCommandBuffers",
-            result: vk::Result::ERROR_UNKNOWN,
-        })?;
+        // Vulkan returns exactly command_buffer_count buffers on success; a driver that did
+        // not gets an error, not a panic.
+        self.cmd = buffers
+            .first()
+            .copied()
+            .ok_or_else(|| Error::from_vk("vkAllocateCommandBuffers", vk::Result::ERROR_UNKNOWN))?;
         // Created signalled, so the first wait on this slot returns at once.
         let fence_info = vk::FenceCreateInfo::default().flags(vk::FenceCreateFlags::SIGNALED);
         // SAFETY: a valid device and create-info.

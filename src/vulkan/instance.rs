@@ -147,10 +147,7 @@ impl Instance {
             unsafe { entry.create_instance(&create_info, None) }.map_err(
                 |result| match result {
                     vk::Result::ERROR_INCOMPATIBLE_DRIVER => Error::NoDevice,
-                    result => Error::Vulkan {
-                        call: "vkCreateInstance",
-                        result,
-                    },
+                    result => Error::from_vk("vkCreateInstance", result),
                 },
             )?;
 
@@ -159,15 +156,13 @@ impl Instance {
             let info = messenger_create_info(&log);
             // SAFETY: the instance was created with VK_EXT_debug_utils enabled.
             let messenger = unsafe { loader.create_debug_utils_messenger(&info, None) };
-            match messenger {
+            match messenger.vk("vkCreateDebugUtilsMessengerEXT") {
                 Ok(messenger) => Some((loader, messenger)),
-                Err(result) => {
-                    // SAFETY: nothing else was created from this instance yet.
+                Err(error) => {
+                    // SAFETY: nothing else was created from this instance yet, and no other
+                    // thread has it.
                     unsafe { instance.destroy_instance(None) };
-                    return Err(Error::Vulkan {
-                        call: "vkCreateDebugUtilsMessengerEXT",
-                        result,
-                    });
+                    return Err(error);
                 }
             }
         } else {

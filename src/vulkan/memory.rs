@@ -65,12 +65,9 @@ impl Buffer {
             allocation,
             size,
         };
-        if let Err(result) = bound {
+        if let Err(error) = bound.vk("vkBindBufferMemory") {
             buffer.destroy(device, allocator);
-            return Err(Error::Vulkan {
-                call: "vkBindBufferMemory",
-                result,
-            });
+            return Err(error);
         }
         Ok(buffer)
     }
@@ -165,7 +162,7 @@ impl Image {
             if let Err(error) = allocator.free(allocation) {
                 log::error!("freeing image memory failed: {error}");
             }
-            Error::Vulkan { call, result }
+            Error::from_vk(call, result)
         };
         // SAFETY: memory and offset come from an allocation made for these requirements.
         let bound =

@@ -5,7 +5,7 @@
 
 use ash::vk;
 
-use crate::error::{Result, VkContext};
+use crate::error::{Error, Result, VkContext};
 use crate::vulkan::FENCE_TIMEOUT_NS;
 
 /// A command pool with one primary command buffer and a fence: record, submit, wait.
@@ -25,37 +25,41 @@ impl OneTimeCommands {
             // Lets us reset the one command buffer and record it again for every render.
             .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER)
             .queue_family_index(queue_family);
-        // SAFETY: a valid device and create-info.
+        // SAFETY: `device` is a live VkDevice and `queue_family` one of its queue families;
+        // the create-info is a local with no pointers.
         let pool = unsafe { device.create_command_pool(&info, None) }.vk("vkCreateCommandPool")?;
+        // The frames.rs pattern: start from null handles, fill them in with `?`, and on error
+        // let `destroy` (which skips nulls) clean up what exists.
+        let mut commands = Self {
+            pool,
+            cmd: vk::CommandBuffer::null(),
+            fence: vk::Fence::null(),
+        };
+        if let Err(error) = commands.create_rest(device) {
+            commands.destroy(device);
+            return Err(error);
+        }
+        Ok(commands)
+    }
+
+    fn create_rest(&mut self, device: &ash::Device) -> Result<()> {
         let allocate = vk::CommandBufferAllocateInfo::default()
-            .command_pool(pool)
+            .command_pool(self.pool)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
-        // SAFETY: the pool is alive.
-        let cmd = match unsafe { device.allocate_command_buffers(&allocate) } {
-            Ok(buffers) => buffers[0],
-            Err(result) => {
-                // SAFETY: nothing was allocated from it.
-                unsafe { device.destroy_command_pool(pool, None) };
-                return Err(crate::Error::Vulkan {
-                    call: "vkAllocateCommandBuffers",
-                    result,
-                });
-            }
-        };
-        // SAFETY: a valid device.
-        let fence = match unsafe { device.create_fence(&vk::FenceCreateInfo::default(), None) } {
-            Ok(fence) => fence,
-            Err(result) => {
-                // SAFETY: the buffer was never submitted.
-                unsafe { device.destroy_command_pool(pool, None) };
-                return Err(crate::Error::Vulkan {
-                    call: "vkCreateFence",
-                    result,
-                });
-            }
-        };
-        Ok(Self { pool, cmd, fence })
+        // SAFETY: the pool was just created from `device` and is used by no other thread.
+        let buffers =
+            unsafe { device.allocate_command_buffers(&allocate) }.vk("vkAllocateCommandBuffers")?;
+        // Vulkan returns exactly command_buffer_count buffers on success; a driver that did
+        // not gets an error, not a panic.
+        self.cmd = buffers
+            .first()
+            .copied()
+            .ok_or_else(|| Error::from_vk("vkAllocateCommandBuffers", vk::Result::ERROR_UNKNOWN))?;
+        // SAFETY: `device` is a live VkDevice; the create-info is a local with no pointers.
+        self.fence = unsafe { device.create_fence(&vk::FenceCreateInfo::default(), None) }
+            .vk("vkCreateFence")?;
+        Ok(())
     }
 
     /// Resets the command buffer and begins recording it for a single submission.
@@ -106,9 +110,11 @@ impl OneTimeCommands {
         }
     }
 
-    /// Destroys the fence and the pool (which frees its command buffer).
+    /// Destroys the fence and the pool (which frees its command buffer). Null handles (from
+    /// a failed [`OneTimeCommands::new`]) are skipped by the `vkDestroy*` calls.
     pub fn destroy(self, device: &ash::Device) {
-        // SAFETY: no submission is pending (every submit was waited for).
+        // SAFETY: no submission is pending (every submit was waited for); vkDestroyFence and
+        // vkDestroyCommandPool ignore VK_NULL_HANDLE.
         unsafe {
             device.destroy_fence(self.fence, None);
             device.destroy_command_pool(self.pool, None);

@@ -50,39 +50,44 @@ impl PhongLayout {
                 .stage_flags(vk::ShaderStageFlags::VERTEX),
         ];
         let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
-        // SAFETY: a valid device and create-info.
+        // SAFETY: `device` is a live VkDevice; `info` points at `bindings`, a local that
+        // outlives the call.
         let descriptor_set_layout = unsafe { device.create_descriptor_set_layout(&info, None) }
             .vk("vkCreateDescriptorSetLayout")?;
+        let mut layout = Self {
+            descriptor_set_layout,
+            pipeline_layout: vk::PipelineLayout::null(),
+        };
+        match layout.create_pipeline_layout(device) {
+            Ok(()) => Ok(layout),
+            Err(error) => {
+                layout.destroy(device);
+                Err(error)
+            }
+        }
+    }
 
+    fn create_pipeline_layout(&mut self, device: &ash::Device) -> Result<()> {
         let push_constant_ranges = [vk::PushConstantRange::default()
             .stage_flags(vk::ShaderStageFlags::VERTEX)
             .offset(0)
             .size(size_of::<PerDraw>() as u32)];
-        let set_layouts = [descriptor_set_layout];
+        let set_layouts = [self.descriptor_set_layout];
         let info = vk::PipelineLayoutCreateInfo::default()
             .set_layouts(&set_layouts)
             .push_constant_ranges(&push_constant_ranges);
-        // SAFETY: the descriptor set layout is alive.
-        let pipeline_layout = match unsafe { device.create_pipeline_layout(&info, None) } {
-            Ok(layout) => layout,
-            Err(result) => {
-                // SAFETY: not used by anything yet.
-                unsafe { device.destroy_descriptor_set_layout(descriptor_set_layout, None) };
-                return Err(crate::Error::Vulkan {
-                    call: "vkCreatePipelineLayout",
-                    result,
-                });
-            }
-        };
-        Ok(Self {
-            descriptor_set_layout,
-            pipeline_layout,
-        })
+        // SAFETY: the descriptor set layout is alive; `info` points at locals that outlive
+        // the call.
+        self.pipeline_layout =
+            unsafe { device.create_pipeline_layout(&info, None) }.vk("vkCreatePipelineLayout")?;
+        Ok(())
     }
 
-    /// Destroys the pipeline layout and the descriptor set layout.
+    /// Destroys the pipeline layout and the descriptor set layout (a null one, from a failed
+    /// [`PhongLayout::new`], is skipped).
     pub fn destroy(self, device: &ash::Device) {
-        // SAFETY: every pipeline made with this layout has been destroyed.
+        // SAFETY: every pipeline made with this layout has been destroyed; the vkDestroy*
+        // calls ignore VK_NULL_HANDLE.
         unsafe {
             device.destroy_pipeline_layout(self.pipeline_layout, None);
             device.destroy_descriptor_set_layout(self.descriptor_set_layout, None);
@@ -273,14 +278,10 @@ fn create_pipeline(
         .layout(layout.pipeline_layout)
         .push_next(&mut rendering);
     // SAFETY: all referenced objects are alive; the create-info points at locals.
-    let pipelines = unsafe { device.create_graphics_pipelines(cache, &[info], None) };
-    match pipelines {
-        Ok(pipelines) => Ok(pipelines[0]),
-        Err((_, result)) => Err(crate::Error::Vulkan {
-            call: "vkCreateGraphicsPipelines",
-            result,
-        }),
-    }
+    let pipelines = unsafe { device.create_graphics_pipelines(cache, &[info], None) }
+        .map_err(|(_, result)| result)
+        .vk("vkCreateGraphicsPipelines")?;
+    Ok(pipelines[0])
 }
 
 /// A `VkShaderModule`: SPIR-V handed to the driver.

@@ -11,7 +11,7 @@ use ash::vk;
 use gpu_allocator::vulkan::Allocator;
 use gpu_allocator::MemoryLocation;
 
-use crate::error::Result;
+use crate::error::{Result, VkContext};
 use std::mem::size_of;
 
 use crate::scene::Scene;
@@ -51,41 +51,56 @@ impl ShadingResources {
         frame_count: usize,
     ) -> Result<Self> {
         let layout = PhongLayout::new(device)?;
+        // Start from a null pool and no frames; on error `destroy` cleans up what exists.
+        let mut shading = Self {
+            layout,
+            program: ShaderProgram::embedded(),
+            pipelines: HashMap::new(),
+            pipeline_cache: vk::PipelineCache::null(),
+            descriptor_pool: vk::DescriptorPool::null(),
+            frames: Vec::with_capacity(frame_count),
+        };
+        if let Err(error) = shading.create_rest(device, allocator, frame_count) {
+            shading.destroy(device, allocator);
+            return Err(error);
+        }
+        Ok(shading)
+    }
+
+    fn create_rest(
+        &mut self,
+        device: &ash::Device,
+        allocator: &mut Allocator,
+        frame_count: usize,
+    ) -> Result<()> {
         let pool_sizes = [vk::DescriptorPoolSize::default()
             .ty(vk::DescriptorType::UNIFORM_BUFFER)
             .descriptor_count(2 * frame_count as u32)];
         let info = vk::DescriptorPoolCreateInfo::default()
             .max_sets(frame_count as u32)
             .pool_sizes(&pool_sizes);
-        // SAFETY: a valid device and create-info.
-        let descriptor_pool = match unsafe { device.create_descriptor_pool(&info, None) } {
-            Ok(pool) => pool,
-            Err(result) => {
-                layout.destroy(device);
-                return Err(crate::Error::Vulkan {
-                    call: "vkCreateDescriptorPool",
-                    result,
-                });
-            }
-        };
-        let mut shading = Self {
-            layout,
-            program: ShaderProgram::embedded(),
-            pipelines: HashMap::new(),
-            pipeline_cache: vk::PipelineCache::null(),
-            descriptor_pool,
-            frames: Vec::with_capacity(frame_count),
-        };
+        // SAFETY: `device` is a live VkDevice; `info` points at `pool_sizes`, a local that
+        // outlives the call.
+        self.descriptor_pool =
+            unsafe { device.create_descriptor_pool(&info, None) }.vk("vkCreateDescriptorPool")?;
         for _ in 0..frame_count {
-            if let Err(error) = shading.add_frame(device, allocator) {
-                shading.destroy(device, allocator);
-                return Err(error);
-            }
+            self.add_frame(device, allocator)?;
         }
-        Ok(shading)
+        Ok(())
     }
 
     fn add_frame(&mut self, device: &ash::Device, allocator: &mut Allocator) -> Result<()> {
+        // The set first: it needs no clean-up of its own (destroying the pool frees it).
+        let set_layouts = [self.layout.descriptor_set_layout];
+        let info = vk::DescriptorSetAllocateInfo::default()
+            .descriptor_pool(self.descriptor_pool)
+            .set_layouts(&set_layouts);
+        // SAFETY: the pool was sized for one set per frame and is used by no other thread.
+        let sets =
+            unsafe { device.allocate_descriptor_sets(&info) }.vk("vkAllocateDescriptorSets")?;
+        let descriptor_set = sets.first().copied().ok_or_else(|| {
+            crate::Error::from_vk("vkAllocateDescriptorSets", vk::Result::ERROR_UNKNOWN)
+        })?;
         let uniform_buffer = |allocator: &mut Allocator, name, size: usize| {
             Buffer::new(
                 device,
@@ -105,22 +120,6 @@ impl ShadingResources {
                     return Err(error);
                 }
             };
-        let set_layouts = [self.layout.descriptor_set_layout];
-        let info = vk::DescriptorSetAllocateInfo::default()
-            .descriptor_pool(self.descriptor_pool)
-            .set_layouts(&set_layouts);
-        // SAFETY: the pool was sized for one set per frame.
-        let descriptor_set = match unsafe { device.allocate_descriptor_sets(&info) } {
-            Ok(sets) => sets[0],
-            Err(result) => {
-                phong.destroy(device, allocator);
-                normal_transform.destroy(device, allocator);
-                return Err(crate::Error::Vulkan {
-                    call: "vkAllocateDescriptorSets",
-                    result,
-                });
-            }
-        };
         let phong_info = [vk::DescriptorBufferInfo::default()
             .buffer(phong.buffer)
             .range(vk::WHOLE_SIZE)];
@@ -219,7 +218,8 @@ impl ShadingResources {
             pipeline.destroy(device);
         }
         self.layout.destroy(device);
-        // SAFETY: no pending command buffer uses the sets; destroying the pool frees them.
+        // SAFETY: no pending command buffer uses the sets; destroying the pool frees them
+        // (a null pool, from a failed `new`, is ignored).
         unsafe { device.destroy_descriptor_pool(self.descriptor_pool, None) };
         for frame in self.frames {
             frame.phong.destroy(device, allocator);
