@@ -1,6 +1,6 @@
-//! The OpenGL reference of issue 4: vkphong's bench scenes drawn by an OpenGL 3.3 core program
-//! on llvmpipe (the same Mesa as lavapipe), timed the way `vkphong bench` times Vulkan, so the
-//! two can be measured side by side in one session on one machine.
+//! The OpenGL reference of the benchmark: vkphong's bench scenes drawn by an OpenGL 3.3 core
+//! program on llvmpipe (the same Mesa as lavapipe), timed the way `vkphong bench` times
+//! Vulkan, so the two can be measured side by side in one session on one machine.
 //!
 //! ```text
 //! cargo bench --bench opengl                 # 1920×1080, 30 timed frames per row

@@ -50,21 +50,25 @@
 //!
 //! ## The path of one frame ([`Renderer::render`])
 //!
-//! 1. [`Scene::validate`] rejects bad numbers; the size is checked against
+//! 1. [`Scene::validate_parameters`] rejects bad numbers; the size is checked against
 //!    `maxImageDimension2D` before anything is allocated.
-//! 2. The target and the mesh buffers are (re)created only if the size or the mesh changed;
-//!    the pipeline for this scene's [`vulkan::pipeline::PipelineKey`] — its
+//! 2. The target is (re)created only if the size changed, the mesh buffers only if the
+//!    scene holds another mesh (compared by `Arc` identity; a new mesh is validated when it
+//!    is uploaded); the pipeline for this scene's [`vulkan::pipeline::PipelineKey`] — its
 //!    [`ShadingModel`], [`DebugView`] and culling — is created on first use, with the
 //!    specialization constants `SHADING_MODEL` and `DEBUG_VIEW` fixed in it.
 //! 3. The uniform buffers get [`uniforms::PhongUniforms`] and [`uniforms::NormalTransform`]
 //!    with one memcpy each (they are persistently mapped).
-//! 4. [`vulkan::draw::record_draw`] records: barriers that move the colour and depth
-//!    images into attachment layouts, `vkCmdBeginRendering` (dynamic rendering: no render
-//!    pass object) with clears, bind pipeline, viewport (flipped: y up), descriptor set, push
-//!    constants (`CTM`, `Model`), vertex and index buffers, `vkCmdDrawIndexed`.
-//! 5. A barrier makes the colour writes available to a copy; `vkCmdCopyImageToBuffer`
-//!    writes the pixels into the readback buffer; a last barrier makes them visible to the
-//!    host.
+//! 4. [`vulkan::draw::record_draw`] records, in this order: viewport (flipped: y up) and
+//!    scissor; the draw's state — pipeline, descriptor set, push constants (`CTM`, `Model`),
+//!    vertex and index buffers (bound before the rendering begins: on lavapipe that keeps
+//!    the clear and the draw in one binned scene); the barriers that move the colour and
+//!    depth images into attachment layouts; the start timestamp; `vkCmdBeginRendering`
+//!    (dynamic rendering: no render pass object) with clears; `vkCmdDrawIndexed`;
+//!    `vkCmdEndRendering`.
+//! 5. [`vulkan::readback::record_copy_to_readback`]: a barrier makes the colour writes
+//!    available to a copy, `vkCmdCopyImageToBuffer` writes the pixels into the readback
+//!    buffer, a last barrier makes them visible to the host.
 //! 6. `vkQueueSubmit2`, then `vkWaitForFences`; the mapped readback bytes become an
 //!    [`image::RgbaImage`].
 //!

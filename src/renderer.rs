@@ -503,7 +503,8 @@ impl Parts {
 
     fn destroy(mut self) -> TeardownReport {
         let device = self.context.device.device.clone();
-        // SAFETY: waiting is always allowed; after it nothing is pending.
+        // SAFETY: vkDeviceWaitIdle needs every queue of the device externally synchronised:
+        // `destroy` consumes the parts, which own the only queue. After it nothing is pending.
         let _ = unsafe { device.device_wait_idle() };
         let allocator = &mut self.context.allocator;
         for slot in self.slots.drain(..) {

@@ -40,7 +40,8 @@ impl FrameInFlight {
         let pool_info = vk::CommandPoolCreateInfo::default()
             .flags(vk::CommandPoolCreateFlags::TRANSIENT)
             .queue_family_index(queue_family);
-        // SAFETY: a valid device and create-info.
+        // SAFETY: `device` is a live VkDevice and `queue_family` one of its queue families;
+        // the create-info is a local with no pointers.
         let pool =
             unsafe { device.create_command_pool(&pool_info, None) }.vk("vkCreateCommandPool")?;
         let mut frame = Self {
@@ -72,9 +73,9 @@ impl FrameInFlight {
             .ok_or_else(|| Error::from_vk("vkAllocateCommandBuffers", vk::Result::ERROR_UNKNOWN))?;
         // Created signalled, so the first wait on this slot returns at once.
         let fence_info = vk::FenceCreateInfo::default().flags(vk::FenceCreateFlags::SIGNALED);
-        // SAFETY: a valid device and create-info.
+        // SAFETY: `device` is a live VkDevice; the create-info is a local with no pointers.
         self.in_flight = unsafe { device.create_fence(&fence_info, None) }.vk("vkCreateFence")?;
-        // SAFETY: as above.
+        // SAFETY: `device` is a live VkDevice; the create-info is a local with no pointers.
         self.image_available =
             unsafe { device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
                 .vk("vkCreateSemaphore")?;

@@ -38,7 +38,8 @@ impl Buffer {
             .usage(usage)
             // Only the graphics queue family touches it, so no ownership transfers are needed.
             .sharing_mode(vk::SharingMode::EXCLUSIVE);
-        // SAFETY: a valid device and create-info.
+        // SAFETY: `device` is a live VkDevice; `info` is a local with no pointers (exclusive
+        // sharing: no queue family list).
         let buffer = unsafe { device.create_buffer(&info, None) }.vk("vkCreateBuffer")?;
         // SAFETY: the buffer was just created from this device.
         let requirements = unsafe { device.get_buffer_memory_requirements(buffer) };
@@ -138,7 +139,8 @@ impl Image {
             .usage(usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
             .initial_layout(vk::ImageLayout::UNDEFINED);
-        // SAFETY: a valid device and create-info.
+        // SAFETY: `device` is a live VkDevice; `info` is a local with no pointers (exclusive
+        // sharing: no queue family list).
         let image = unsafe { device.create_image(&info, None) }.vk("vkCreateImage")?;
         // SAFETY: the image was just created from this device.
         let requirements = unsafe { device.get_image_memory_requirements(image) };

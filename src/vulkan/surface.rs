@@ -98,13 +98,15 @@ impl Surface {
     /// Capabilities, formats and present modes.
     pub fn support(&self, physical_device: vk::PhysicalDevice) -> Result<SurfaceSupport> {
         let capabilities = self.capabilities(physical_device)?;
-        // SAFETY: as above.
+        // SAFETY: the physical device and the surface belong to the same instance, and the
+        // surface is alive (owned by `self`).
         let formats = unsafe {
             self.loader
                 .get_physical_device_surface_formats(physical_device, self.surface)
         }
         .vk("vkGetPhysicalDeviceSurfaceFormatsKHR")?;
-        // SAFETY: as above.
+        // SAFETY: the physical device and the surface belong to the same instance, and the
+        // surface is alive (owned by `self`).
         let present_modes = unsafe {
             self.loader
                 .get_physical_device_surface_present_modes(physical_device, self.surface)

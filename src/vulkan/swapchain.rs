@@ -322,7 +322,7 @@ impl Swapchain {
             let view =
                 unsafe { device.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
             self.views.push(view);
-            // SAFETY: a valid device and create-info.
+            // SAFETY: `device` is a live VkDevice; the create-info is a local with no pointers.
             let semaphore =
                 unsafe { device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
                     .vk("vkCreateSemaphore")?;
@@ -406,7 +406,8 @@ impl Swapchain {
             }
         }
         self.depth.destroy(device, allocator);
-        // SAFETY: as above; the images go with the swapchain.
+        // SAFETY: the device is idle (the caller waited), so no submission or presentation
+        // uses the swapchain; its images go with it.
         unsafe { loader.destroy_swapchain(self.swapchain, None) };
     }
 }

@@ -57,7 +57,7 @@ impl Timestamps {
         let info = vk::QueryPoolCreateInfo::default()
             .query_type(vk::QueryType::TIMESTAMP)
             .query_count(2 * slots);
-        // SAFETY: a valid device and create-info.
+        // SAFETY: `device` is a live VkDevice; the create-info is a local with no pointers.
         let pool = unsafe { device.create_query_pool(&info, None) }.vk("vkCreateQueryPool")?;
         let mask = if valid_bits >= 64 {
             u64::MAX
@@ -75,7 +75,8 @@ impl Timestamps {
     /// [`crate::vulkan::draw::record_draw`] to write (at TOP_OF_PIPE) after its layout
     /// barriers. Must come first in the command buffer, outside any rendering. Written before
     /// the barriers, on lavapipe the timestamp would land in a binned scene of its own that the
-    /// barrier flushes: ~0.2 ms more per frame, a fifth of a clear-only frame (issue 4).
+    /// barrier flushes: ~0.2 ms more per frame, a fifth of a clear-only frame
+    /// (measured on lavapipe).
     pub fn record_reset(
         &self,
         device: &ash::Device,

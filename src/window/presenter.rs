@@ -40,7 +40,8 @@ mod frame;
 /// Host time of one window frame's steps, milliseconds: what [`Presenter::draw_frame`] spent
 /// waiting for its frame slot's fence, in `vkAcquireNextImageKHR`, recording and submitting,
 /// and in `vkQueuePresentKHR`. On lavapipe the present includes waiting for the frame to be
-/// rendered and copying it to the X server (see issue 3's note).
+/// rendered and copying it to the X server: its software presentation does both inside
+/// that call.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FramePhases {
     /// `vkWaitForFences` on this slot's previous frame.
@@ -219,7 +220,9 @@ impl Presenter {
     pub fn set_mesh(&mut self, mesh: &Mesh) -> Result<()> {
         let parts = self.parts()?;
         let device = parts.context.device.device.clone();
-        // SAFETY: waiting is always allowed; afterwards no submission uses the old mesh.
+        // SAFETY: vkDeviceWaitIdle needs every queue of the device externally synchronised:
+        // the presenter owns the only queue and `&mut self` means none of its calls is
+        // submitting or presenting meanwhile. Afterwards no submission uses the old mesh.
         unsafe { device.device_wait_idle() }.vk("vkDeviceWaitIdle")?;
         if let Some(old) = parts.scene_mesh.take() {
             old.destroy(&device, &mut parts.context.allocator);
@@ -244,7 +247,9 @@ impl Presenter {
     pub fn set_program(&mut self, program: ShaderProgram, scene: &Scene) -> Result<()> {
         let parts = self.parts()?;
         let device = parts.context.device.device.clone();
-        // SAFETY: waiting is always allowed; afterwards no submission uses an old pipeline.
+        // SAFETY: vkDeviceWaitIdle needs every queue of the device externally synchronised:
+        // the presenter owns the only queue and `&mut self` means none of its calls is
+        // submitting or presenting meanwhile. Afterwards no submission uses an old pipeline.
         unsafe { device.device_wait_idle() }.vk("vkDeviceWaitIdle")?;
         // The swapchain's format, known before the first swapchain exists.
         let format = parts.config.format.format;
@@ -414,7 +419,9 @@ impl Parts {
         capabilities: &vk::SurfaceCapabilitiesKHR,
     ) -> Result<()> {
         let device = &self.context.device.device;
-        // SAFETY: waiting is always allowed.
+        // SAFETY: vkDeviceWaitIdle needs every queue of the device externally synchronised:
+        // the presenter owns the only queue and `&mut self` means none of its calls is
+        // submitting or presenting meanwhile. Afterwards the old swapchain's images are free.
         unsafe { device.device_wait_idle() }.vk("vkDeviceWaitIdle")?;
         let old = self.swapchain.take();
         let created = Swapchain::new(
@@ -441,7 +448,9 @@ impl Parts {
     fn destroy(self) -> TeardownReport {
         let mut context = self.context;
         let device = context.device.device.clone();
-        // SAFETY: waiting is always allowed; afterwards nothing is pending.
+        // SAFETY: vkDeviceWaitIdle needs every queue of the device externally synchronised:
+        // `destroy` consumes the presenter, which owns the only queue. Afterwards nothing is
+        // pending.
         let _ = unsafe { device.device_wait_idle() };
         if let Some(swapchain) = self.swapchain {
             swapchain.destroy(&device, &self.loader, &mut context.allocator);

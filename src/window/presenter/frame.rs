@@ -56,7 +56,9 @@ impl Parts {
         if let Some(readback) = readback {
             if outcome.is_err() {
                 // After a failed submit or present the copy may still be pending.
-                // SAFETY: waiting is always allowed.
+                // SAFETY: vkDeviceWaitIdle needs the device's queues externally
+                // synchronised: the frame is drawn under `&mut self`, which owns the only
+                // queue.
                 let _ = unsafe { device.device_wait_idle() };
             }
             readback.destroy(&device, &mut self.context.allocator);
