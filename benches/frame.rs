@@ -8,14 +8,14 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use vkphong::bench::{self, BenchOptions, BenchScene};
 use vkphong::renderer::FrameWork;
-use vkphong::shaders::Shading;
+use vkphong::shaders::FragmentShader;
+use vkphong::tools::bench::{self, BenchOptions, BenchScene};
 use vkphong::{ContextOptions, Renderer};
 
 fn main() -> anyhow::Result<()> {
     // As `vkphong bench` does: the same malloc settings, the same numbers.
-    vkphong::bench::keep_freed_heap_memory();
+    vkphong::tools::process::keep_freed_heap_memory();
     // `cargo bench` passes `--bench`; `cargo test` runs benches only with `--benches`.
     let frames = std::env::var("VKPHONG_BENCH_FRAMES")
         .ok()
@@ -41,7 +41,7 @@ fn main() -> anyhow::Result<()> {
     let aspect = options.width as f32 / options.height as f32;
     for kind in [BenchScene::Sphere20k, BenchScene::Fullscreen] {
         let scene = kind.build(aspect)?;
-        let work = FrameWork::Draw(Shading::Phong);
+        let work = FrameWork::Draw(FragmentShader::Phong);
         let row = bench::measure(
             &mut renderer,
             kind.name(),

@@ -1,6 +1,6 @@
-//! The OpenGL reference of issue 4: vkphong's bench scenes drawn by an OpenGL 3.3 core program
-//! on llvmpipe (the same Mesa as lavapipe), timed the way `vkphong bench` times Vulkan, so the
-//! two can be measured side by side in one session on one machine.
+//! The OpenGL reference of the benchmark: vkphong's bench scenes drawn by an OpenGL 3.3 core
+//! program on llvmpipe (the same Mesa as lavapipe), timed the way `vkphong bench` times
+//! Vulkan, so the two can be measured side by side in one session on one machine.
 //!
 //! ```text
 //! cargo bench --bench opengl                 # 1920×1080, 30 timed frames per row
@@ -10,13 +10,13 @@
 //!
 //! Environment: `VKPHONG_BENCH_FRAMES` (timed frames, default 30), `VKPHONG_BENCH_SIZE=WxH`
 //! (default 1920x1080), `VKPHONG_BENCH_JSON=path` (also write the report as JSON: a
-//! `vkphong::bench::Report`, as under `"bench"` in `vkphong bench --json`), `VKPHONG_GL_ANY_RENDERER=1` (accept a GL renderer other than
+//! `vkphong::tools::bench::Report`, as under `"bench"` in `vkphong bench --json`), `VKPHONG_GL_ANY_RENDERER=1` (accept a GL renderer other than
 //! llvmpipe; by default anything else is an error, since the point is the same Mesa),
 //! `VKPHONG_BENCH_SCENES=fullscreen,sphere-20k` and `VKPHONG_BENCH_SHADING=phong` (measure
 //! only these rows, like `vkphong bench --scene`/`--shading`; the oracle check covers all).
 //! `LP_NUM_THREADS` sets llvmpipe's rasteriser threads, as it does lavapipe's.
 //!
-//! **Same scene.** The meshes, camera, light and material are `vkphong::bench::BenchScene`'s
+//! **Same scene.** The meshes, camera, light and material are `vkphong::tools::bench::BenchScene`'s
 //! own; the uniforms are `scene.ctm(aspect)`, `scene.model.matrix()`, `scene.normal_matrix()`
 //! and `vkphong::uniforms::PhongUniforms::new(&scene)`. One interleaved VBO in `Vertex`'s
 //! layout (position, normal: 24 bytes), a `u32` index buffer, `glDrawElements`; back faces
@@ -40,11 +40,11 @@
 //! covered pixel set to the diffuse colour. A mismatch exits non-zero, so when this bench
 //! prints numbers, it drew the picture vkphong draws.
 //!
-//! **Timed like `vkphong::bench::measure`.** Per row: 5 warm-up frames (the first includes
+//! **Timed like `vkphong::tools::bench::measure`.** Per row: 5 warm-up frames (the first includes
 //! llvmpipe's shader JIT), then N timed frames, each clear + draw + `glFinish`; wall median
 //! and min, and the process CPU time per frame (`getrusage`: llvmpipe's threads included). A
 //! clear-only row gives the floor. Then `glReadPixels` of the full RGBA8 frame (median, after a
-//! sphere-20k Phong frame). The table is `vkphong::bench::table`'s, so the two line up; GL has
+//! sphere-20k Phong frame). The table is `vkphong::tools::bench::table`'s, so the two line up; GL has
 //! no GPU-time column (`-`).
 //!
 //! Every GL call needs the context made current in [`Egl::new`] on this (the only) thread;
@@ -70,11 +70,11 @@ use anyhow::{anyhow, ensure, Context as _, Result};
 use clap::ValueEnum;
 use glow::HasContext;
 
-use vkphong::bench::{self, median, BenchScene, OutputCosts, Report, Row};
 use vkphong::compare::{compare, Tolerance};
 use vkphong::oracle::{self, BACKGROUND};
 use vkphong::renderer::FrameWork;
-use vkphong::shaders::Shading;
+use vkphong::shaders::FragmentShader;
+use vkphong::tools::bench::{self, median, BenchScene, OutputCosts, Report, Row};
 use vkphong::Scene;
 
 use context::{identify, Egl};
@@ -105,7 +105,7 @@ struct Options {
     json: Option<std::path::PathBuf>,
     any_renderer: bool,
     scenes: Vec<BenchScene>,
-    shadings: Vec<Shading>,
+    shadings: Vec<FragmentShader>,
 }
 
 impl Options {
@@ -130,7 +130,7 @@ impl Options {
             json: std::env::var_os("VKPHONG_BENCH_JSON").map(Into::into),
             any_renderer: std::env::var("VKPHONG_GL_ANY_RENDERER").is_ok_and(|v| v == "1"),
             scenes: parse_list("VKPHONG_BENCH_SCENES", &BenchScene::ALL)?,
-            shadings: parse_list("VKPHONG_BENCH_SHADING", Shading::value_variants())?,
+            shadings: parse_list("VKPHONG_BENCH_SHADING", FragmentShader::value_variants())?,
         })
     }
 }
@@ -184,7 +184,7 @@ fn prepare(
 ) {
     let shading = match work {
         FrameWork::Draw(shading) => shading,
-        FrameWork::Clear => Shading::Flat,
+        FrameWork::Clear => FragmentShader::Flat,
     };
     set_pipeline_state(gl, scene);
     set_uniforms(gl, programs.get(shading), scene, aspect);
@@ -192,7 +192,7 @@ fn prepare(
     unsafe { gl.bind_vertex_array(Some(mesh.vertex_array)) };
 }
 
-/// Times steady-state frames, as `vkphong::bench::measure` does for Vulkan.
+/// Times steady-state frames, as `vkphong::tools::bench::measure` does for Vulkan.
 fn measure(
     gl: &glow::Context,
     name: &str,
@@ -242,8 +242,8 @@ fn check_images(gl: &glow::Context, programs: &Programs) -> Result<()> {
         let phong_reference = oracle::render_reference(&scene, width, height);
         let flat_reference = constant_colour(&phong_reference, &scene);
         for (shading, reference) in [
-            (Shading::Phong, &phong_reference),
-            (Shading::Flat, &flat_reference),
+            (FragmentShader::Phong, &phong_reference),
+            (FragmentShader::Flat, &flat_reference),
         ] {
             let work = FrameWork::Draw(shading);
             prepare(gl, programs, &scene, &mesh, work, aspect);
@@ -269,10 +269,10 @@ fn check_images(gl: &glow::Context, programs: &Programs) -> Result<()> {
     Ok(())
 }
 
-fn shading_name(shading: Shading) -> &'static str {
+fn shading_name(shading: FragmentShader) -> &'static str {
     match shading {
-        Shading::Phong => "phong",
-        Shading::Flat => "flat",
+        FragmentShader::Phong => "phong",
+        FragmentShader::Flat => "flat",
     }
 }
 
@@ -300,7 +300,7 @@ fn measure_read_back(
     let aspect = target.width as f32 / target.height as f32;
     let scene = BenchScene::Sphere20k.build(aspect)?;
     let mesh = GpuMesh::upload(gl, &scene.mesh)?;
-    let work = FrameWork::Draw(Shading::Phong);
+    let work = FrameWork::Draw(FragmentShader::Phong);
     prepare(gl, programs, &scene, &mesh, work, aspect);
     frame(gl, work, &mesh);
     let (mut frame_ms, mut read_back_ms) = (Vec::new(), Vec::new());
@@ -409,7 +409,7 @@ fn main() -> Result<()> {
     // `cargo bench` passes `--bench`; there are no other arguments, only the environment.
     let options = Options::from_env()?;
     // As vkphong's binary does, so that both run with the same malloc settings.
-    vkphong::bench::keep_freed_heap_memory();
+    vkphong::tools::process::keep_freed_heap_memory();
     let (egl, gl) = Egl::new()?;
     let device = identify(&gl, options.any_renderer)?;
     let programs = Programs::new(&gl)?;

@@ -15,8 +15,8 @@
 use std::time::Instant;
 
 use clap::Parser;
-use vkphong::cli::SceneArgs;
 use vkphong::output::PngCompression;
+use vkphong::tools::cli::SceneArgs;
 use vkphong::vulkan::swapchain::PresentMode;
 use vkphong::window::script::Script;
 use vkphong::window::{WindowOptions, WARMUP_FRAMES};
@@ -48,13 +48,15 @@ struct Args {
 fn main() -> anyhow::Result<()> {
     let started = Instant::now();
     // As the vkphong binary does, for both paths measured here.
-    vkphong::bench::keep_freed_heap_memory();
+    vkphong::tools::process::keep_freed_heap_memory();
     let args = Args::parse();
     if args.rounds > 1 {
         return rounds(args.rounds);
     }
     let options = WindowOptions {
-        scene: args.scene.clone(),
+        scene: args.scene.build()?,
+        mesh_source: args.scene.mesh_source(),
+        sphere: args.scene.sphere(),
         width: args.width,
         height: args.height,
         present_mode: args.present_mode,

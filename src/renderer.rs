@@ -1,6 +1,6 @@
 //! The offscreen renderer: a [`Scene`] in, an [`image::RgbaImage`] out.
 //!
-//! Owns a [`Context`] (instance, device, allocator), the [`Shading`] objects, a pipeline
+//! Owns a [`Context`] (instance, device, allocator), the [`ShadingResources`] objects, a pipeline
 //! cache, a timestamp query pool, the uploaded mesh, and [`SLOTS`] frame slots (a command
 //! buffer with its fence and an offscreen target each). Everything is created once and
 //! reused across renders; a target is re-created only when the size changes, the mesh only
@@ -10,6 +10,7 @@
 //! Two slots let [`Renderer::render_sequence`] draw frame i + 1 while frame i is read back
 //! and encoded; single renders use slot 0.
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use ash::vk;
@@ -18,16 +19,18 @@ use image::RgbaImage;
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
 use crate::scene::Scene;
-use crate::shaders::{ShaderProgram, Shading as FragmentShading};
+use crate::shaders::{FragmentShader, ShaderProgram};
 use crate::uniforms::PerDraw;
-use crate::vulkan::commands::{self, DrawCall, OneTimeCommands};
 use crate::vulkan::context::{Context, ContextOptions, StartupTimings, TeardownReport};
 use crate::vulkan::device::DeviceInfo;
+use crate::vulkan::draw::{self, DrawCall};
 use crate::vulkan::instance::ValidationLog;
 use crate::vulkan::mesh::GpuMesh;
+use crate::vulkan::one_time::OneTimeCommands;
 use crate::vulkan::pipeline::PipelineKey;
 use crate::vulkan::pipeline_cache::{self, PipelineCache};
-use crate::vulkan::shading::Shading;
+use crate::vulkan::readback::record_copy_to_readback;
+use crate::vulkan::shading::ShadingResources;
 use crate::vulkan::target::{OffscreenTarget, OFFSCREEN_FORMAT};
 use crate::vulkan::timestamps::Timestamps;
 
@@ -40,7 +43,7 @@ pub enum FrameWork {
     /// Only the clear: the floor of any frame on this driver.
     Clear,
     /// Clear and draw the mesh with this fragment shader.
-    Draw(FragmentShading),
+    Draw(FragmentShader),
 }
 
 /// Renders scenes offscreen. Create one and reuse it: creating a device is the slow part.
@@ -66,9 +69,11 @@ struct Slot {
 
 struct Parts {
     slots: Vec<Slot>,
-    mesh: Option<(Mesh, GpuMesh)>,
+    /// The mesh uploaded last, shared with the scene it came from (not a second copy), and
+    /// its buffers.
+    mesh: Option<(Arc<Mesh>, GpuMesh)>,
     timestamps: Option<Timestamps>,
-    shading: Shading,
+    shading: ShadingResources,
     pipeline_cache: PipelineCache,
     /// The pipeline of the last render: the one live reload builds first.
     last_key: Option<PipelineKey>,
@@ -120,7 +125,7 @@ impl Renderer {
     /// Renders `scene` into a `width × height` image with the course program, specialised for
     /// the scene's [`crate::ShadingModel`] and [`crate::DebugView`].
     pub fn render(&mut self, scene: &Scene, width: u32, height: u32) -> Result<RgbaImage> {
-        self.render_with(scene, width, height, FragmentShading::Phong)
+        self.render_with(scene, width, height, FragmentShader::Phong)
     }
 
     /// Renders with a chosen fragment shader (the course program, or the constant-colour one
@@ -130,9 +135,9 @@ impl Renderer {
         scene: &Scene,
         width: u32,
         height: u32,
-        shading: FragmentShading,
+        fragment_shader: FragmentShader,
     ) -> Result<RgbaImage> {
-        let work = FrameWork::Draw(shading);
+        let work = FrameWork::Draw(fragment_shader);
         self.prepare(scene, width, height, work)?;
         let parts = self.parts();
         parts.submit(0, scene, work, true)?;
@@ -142,8 +147,12 @@ impl Renderer {
 
     /// Gets everything ready to draw `scene` at this size: validates it, checks the size
     /// against `maxImageDimension2D` before allocating, creates the targets, uploads the mesh
-    /// (when it differs from the one uploaded) and creates the pipeline (the driver compiles
+    /// (when it is not the one uploaded) and creates the pipeline (the driver compiles
     /// shaders here; lavapipe compiles the fragment shader again at the first draw).
+    ///
+    /// The mesh is validated and uploaded only when it is new: the scene's `Arc<Mesh>` is not
+    /// the uploaded one and its contents differ. Drawing the same mesh again does no
+    /// mesh-sized work.
     pub fn prepare(
         &mut self,
         scene: &Scene,
@@ -151,7 +160,7 @@ impl Renderer {
         height: u32,
         work: FrameWork,
     ) -> Result<()> {
-        scene.validate()?;
+        scene.validate_parameters()?;
         check_size(width, height, self.device_info().max_image_dimension_2d)?;
         self.parts()
             .prepare(scene, vk::Extent2D { width, height }, work)
@@ -191,7 +200,7 @@ impl Renderer {
         I: IntoIterator<Item = Scene>,
         F: FnMut(usize, RgbaImage) -> Result<()>,
     {
-        let work = FrameWork::Draw(FragmentShading::Phong);
+        let work = FrameWork::Draw(FragmentShader::Phong);
         let mut scenes = scenes.into_iter().enumerate().peekable();
         let Some((_, first)) = scenes.peek() else {
             return Ok(());
@@ -201,12 +210,13 @@ impl Renderer {
         let mesh = first.mesh;
         let mut in_flight: Option<(usize, usize)> = None; // (frame index, slot)
         for (index, scene) in scenes {
-            if scene.mesh != mesh {
+            // Clones of one scene share the mesh: the comparison is a pointer's.
+            if !Arc::ptr_eq(&scene.mesh, &mesh) && *scene.mesh != *mesh {
                 return Err(Error::InvalidInput(
                     "every frame of a sequence must use the same mesh".to_string(),
                 ));
             }
-            scene.validate()?;
+            scene.validate_parameters()?;
             let slot = index % SLOTS;
             self.parts().submit(slot, &scene, work, true)?;
             if let Some((previous, previous_slot)) = in_flight.replace((index, slot)) {
@@ -233,7 +243,7 @@ impl Renderer {
     pub fn set_program(&mut self, program: ShaderProgram) -> Result<()> {
         let parts = self.parts();
         let key = parts.last_key.unwrap_or(PipelineKey {
-            shading: FragmentShading::Phong,
+            fragment_shader: FragmentShader::Phong,
             model: Default::default(),
             view: Default::default(),
             cull: Default::default(),
@@ -291,7 +301,7 @@ impl Parts {
                 return Err(error);
             }
         };
-        let mut shading = match Shading::new(&device, &mut context.allocator, SLOTS) {
+        let mut shading = match ShadingResources::new(&device, &mut context.allocator, SLOTS) {
             Ok(shading) => shading,
             Err(error) => {
                 pipeline_cache.destroy(&device);
@@ -346,14 +356,20 @@ impl Parts {
                 slot.target = Some(OffscreenTarget::new(&device, allocator, extent)?);
             }
         }
-        if self.mesh.as_ref().map(|(m, _)| m) != Some(&scene.mesh) {
-            if let Some((_, old)) = self.mesh.take() {
-                old.destroy(&device, allocator);
+        match &mut self.mesh {
+            Some((uploaded, _)) if Arc::ptr_eq(uploaded, &scene.mesh) => {}
+            // An equal mesh in another allocation: keep the buffers, remember this one.
+            Some((uploaded, _)) if **uploaded == *scene.mesh => *uploaded = scene.mesh.clone(),
+            _ => {
+                scene.mesh.validate()?;
+                if let Some((_, old)) = self.mesh.take() {
+                    old.destroy(&device, allocator);
+                }
+                let queue = self.context.device.queue;
+                let commands = &self.slots[0].commands;
+                let gpu = GpuMesh::upload(&device, allocator, commands, queue, &scene.mesh)?;
+                self.mesh = Some((scene.mesh.clone(), gpu));
             }
-            let queue = self.context.device.queue;
-            let commands = &self.slots[0].commands;
-            let gpu = GpuMesh::upload(&device, allocator, commands, queue, &scene.mesh)?;
-            self.mesh = Some((scene.mesh.clone(), gpu));
         }
         if let FrameWork::Draw(shading) = work {
             let key = PipelineKey::new(scene, shading, OFFSCREEN_FORMAT);
@@ -372,20 +388,23 @@ impl Parts {
         readback: bool,
     ) -> Result<()> {
         let device = &self.context.device.device;
-        let (Some(target), Some((_, mesh))) = (&self.slots[slot].target, &self.mesh) else {
+        let Some(target) = &self.slots[slot].target else {
             return Err(Error::InvalidInput(
                 "render target not prepared".to_string(),
             ));
         };
-        let extent = target.extent();
-        self.shading.write_uniforms(slot, scene)?;
-        let per_draw = PerDraw::new(scene, extent.width as f32 / extent.height as f32);
-        let b = scene.background;
-        let pipeline = match work {
-            FrameWork::Draw(shading) => {
-                let key = PipelineKey::new(scene, shading, OFFSCREEN_FORMAT);
+        // Everything that can fail happens before recording starts: an error leaves no
+        // half-recorded command buffer.
+        let drawing = match work {
+            FrameWork::Draw(fragment_shader) => {
+                let Some((_, mesh)) = &self.mesh else {
+                    return Err(Error::InvalidInput("mesh not prepared".to_string()));
+                };
+                let key = PipelineKey::new(scene, fragment_shader, OFFSCREEN_FORMAT);
                 self.last_key = Some(key);
-                Some(self.shading.pipeline(device, key)?)
+                let pipeline = self.shading.pipeline(device, key)?;
+                self.shading.write_uniforms(slot, scene)?;
+                Some((pipeline, mesh))
             }
             FrameWork::Clear => None,
         };
@@ -394,26 +413,36 @@ impl Parts {
             .timestamps
             .as_ref()
             .map(|t| t.record_reset(device, cmd, slot as u32));
-        let call = DrawCall {
-            pipeline: pipeline.unwrap_or_default(),
-            pipeline_layout: self.shading.layout.pipeline_layout,
-            descriptor_set: self.shading.frames[slot].descriptor_set,
-            push_constants: bytemuck::bytes_of(&per_draw),
-            mesh,
-            clear_color: [b.x, b.y, b.z, 1.0],
-        };
-        match pipeline {
-            Some(_) => commands::record_draw(device, cmd, &target.draw_target(), &call, start),
-            None => {
-                let target = target.draw_target();
-                commands::record_clear(device, cmd, &target, call.clear_color, start);
+        let b = scene.background;
+        let clear_color = [b.x, b.y, b.z, 1.0];
+        let draw_target = target.draw_target();
+        match drawing {
+            None => draw::record_clear(device, cmd, &draw_target, clear_color, start),
+            Some((pipeline, mesh)) => {
+                let aspect = draw_target.extent.width as f32 / draw_target.extent.height as f32;
+                let per_draw = PerDraw::new(scene, aspect);
+                let call = DrawCall {
+                    pipeline,
+                    pipeline_layout: self.shading.layout.pipeline_layout,
+                    descriptor_set: self.shading.frames[slot].descriptor_set,
+                    push_constants: bytemuck::bytes_of(&per_draw),
+                    mesh,
+                    clear_color,
+                };
+                draw::record_draw(device, cmd, &draw_target, &call, start);
             }
         }
         if let Some(timestamps) = &self.timestamps {
             timestamps.record_end(device, cmd, slot as u32);
         }
         if readback {
-            record_copy(device, cmd, target);
+            record_copy_to_readback(
+                device,
+                cmd,
+                target.color.image,
+                target.extent(),
+                target.readback.buffer,
+            );
         }
         self.slots[slot]
             .commands
@@ -429,7 +458,13 @@ impl Parts {
             ));
         };
         let cmd = self.slots[slot].commands.begin(device)?;
-        record_copy(device, cmd, target);
+        record_copy_to_readback(
+            device,
+            cmd,
+            target.color.image,
+            target.extent(),
+            target.readback.buffer,
+        );
         self.slots[slot]
             .commands
             .submit(device, self.context.device.queue)
@@ -468,7 +503,8 @@ impl Parts {
 
     fn destroy(mut self) -> TeardownReport {
         let device = self.context.device.device.clone();
-        // SAFETY: waiting is always allowed; after it nothing is pending.
+        // SAFETY: vkDeviceWaitIdle needs every queue of the device externally synchronised:
+        // `destroy` consumes the parts, which own the only queue. After it nothing is pending.
         let _ = unsafe { device.device_wait_idle() };
         let allocator = &mut self.context.allocator;
         for slot in self.slots.drain(..) {
@@ -487,34 +523,6 @@ impl Parts {
         self.pipeline_cache.destroy(&device);
         self.context.destroy()
     }
-}
-
-/// Records: colour attachment → transfer source, then the copy into the readback buffer.
-fn record_copy(device: &ash::Device, cmd: vk::CommandBuffer, target: &OffscreenTarget) {
-    let to_transfer = commands::image_barrier(
-        target.color.image,
-        vk::ImageAspectFlags::COLOR,
-        (
-            vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
-            vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
-        ),
-        (
-            vk::PipelineStageFlags2::COPY,
-            vk::AccessFlags2::TRANSFER_READ,
-        ),
-        (
-            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-        ),
-    );
-    commands::pipeline_barrier(device, cmd, &[to_transfer]);
-    commands::record_readback(
-        device,
-        cmd,
-        target.color.image,
-        target.extent(),
-        target.readback.buffer,
-    );
 }
 
 /// Wall time of `f` in milliseconds, with its result.

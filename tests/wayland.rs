@@ -19,7 +19,7 @@ use std::time::{Duration, Instant};
 
 use clap::Parser;
 use image::RgbaImage;
-use vkphong::cli::SceneArgs;
+use vkphong::tools::cli::SceneArgs;
 use vkphong::Scene;
 
 /// Same tolerance as the X11 window tests: lavapipe against lavapipe.

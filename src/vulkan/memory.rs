@@ -38,7 +38,8 @@ impl Buffer {
             .usage(usage)
             // Only the graphics queue family touches it, so no ownership transfers are needed.
             .sharing_mode(vk::SharingMode::EXCLUSIVE);
-        // SAFETY: a valid device and create-info.
+        // SAFETY: `device` is a live VkDevice; `info` is a local with no pointers (exclusive
+        // sharing: no queue family list).
         let buffer = unsafe { device.create_buffer(&info, None) }.vk("vkCreateBuffer")?;
         // SAFETY: the buffer was just created from this device.
         let requirements = unsafe { device.get_buffer_memory_requirements(buffer) };
@@ -65,12 +66,9 @@ impl Buffer {
             allocation,
             size,
         };
-        if let Err(result) = bound {
+        if let Err(error) = bound.vk("vkBindBufferMemory") {
             buffer.destroy(device, allocator);
-            return Err(Error::Vulkan {
-                call: "vkBindBufferMemory",
-                result,
-            });
+            return Err(error);
         }
         Ok(buffer)
     }
@@ -141,7 +139,8 @@ impl Image {
             .usage(usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
             .initial_layout(vk::ImageLayout::UNDEFINED);
-        // SAFETY: a valid device and create-info.
+        // SAFETY: `device` is a live VkDevice; `info` is a local with no pointers (exclusive
+        // sharing: no queue family list).
         let image = unsafe { device.create_image(&info, None) }.vk("vkCreateImage")?;
         // SAFETY: the image was just created from this device.
         let requirements = unsafe { device.get_image_memory_requirements(image) };
@@ -165,7 +164,7 @@ impl Image {
             if let Err(error) = allocator.free(allocation) {
                 log::error!("freeing image memory failed: {error}");
             }
-            Error::Vulkan { call, result }
+            Error::from_vk(call, result)
         };
         // SAFETY: memory and offset come from an allocation made for these requirements.
         let bound =

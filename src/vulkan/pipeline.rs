@@ -15,7 +15,7 @@ use ash::vk;
 use crate::error::{Result, VkContext};
 use crate::mesh::Vertex;
 use crate::scene::{CullMode, DebugView, Scene, ShadingModel};
-use crate::shaders::{self, ShaderProgram, Shading};
+use crate::shaders::{self, FragmentShader, ShaderProgram};
 use crate::uniforms::PerDraw;
 
 /// Depth format of every target: 32-bit float, universally supported for depth attachments.
@@ -50,39 +50,44 @@ impl PhongLayout {
                 .stage_flags(vk::ShaderStageFlags::VERTEX),
         ];
         let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
-        // SAFETY: a valid device and create-info.
+        // SAFETY: `device` is a live VkDevice; `info` points at `bindings`, a local that
+        // outlives the call.
         let descriptor_set_layout = unsafe { device.create_descriptor_set_layout(&info, None) }
             .vk("vkCreateDescriptorSetLayout")?;
+        let mut layout = Self {
+            descriptor_set_layout,
+            pipeline_layout: vk::PipelineLayout::null(),
+        };
+        match layout.create_pipeline_layout(device) {
+            Ok(()) => Ok(layout),
+            Err(error) => {
+                layout.destroy(device);
+                Err(error)
+            }
+        }
+    }
 
+    fn create_pipeline_layout(&mut self, device: &ash::Device) -> Result<()> {
         let push_constant_ranges = [vk::PushConstantRange::default()
             .stage_flags(vk::ShaderStageFlags::VERTEX)
             .offset(0)
             .size(size_of::<PerDraw>() as u32)];
-        let set_layouts = [descriptor_set_layout];
+        let set_layouts = [self.descriptor_set_layout];
         let info = vk::PipelineLayoutCreateInfo::default()
             .set_layouts(&set_layouts)
             .push_constant_ranges(&push_constant_ranges);
-        // SAFETY: the descriptor set layout is alive.
-        let pipeline_layout = match unsafe { device.create_pipeline_layout(&info, None) } {
-            Ok(layout) => layout,
-            Err(result) => {
-                // SAFETY: not used by anything yet.
-                unsafe { device.destroy_descriptor_set_layout(descriptor_set_layout, None) };
-                return Err(crate::Error::Vulkan {
-                    call: "vkCreatePipelineLayout",
-                    result,
-                });
-            }
-        };
-        Ok(Self {
-            descriptor_set_layout,
-            pipeline_layout,
-        })
+        // SAFETY: the descriptor set layout is alive; `info` points at locals that outlive
+        // the call.
+        self.pipeline_layout =
+            unsafe { device.create_pipeline_layout(&info, None) }.vk("vkCreatePipelineLayout")?;
+        Ok(())
     }
 
-    /// Destroys the pipeline layout and the descriptor set layout.
+    /// Destroys the pipeline layout and the descriptor set layout (a null one, from a failed
+    /// [`PhongLayout::new`], is skipped).
     pub fn destroy(self, device: &ash::Device) {
-        // SAFETY: every pipeline made with this layout has been destroyed.
+        // SAFETY: every pipeline made with this layout has been destroyed; the vkDestroy*
+        // calls ignore VK_NULL_HANDLE.
         unsafe {
             device.destroy_pipeline_layout(self.pipeline_layout, None);
             device.destroy_descriptor_set_layout(self.descriptor_set_layout, None);
@@ -94,7 +99,7 @@ impl PhongLayout {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct PipelineKey {
     /// Which fragment shader: the course program's, or the benchmark's constant colour.
-    pub shading: Shading,
+    pub fragment_shader: FragmentShader,
     /// The `SHADING_MODEL` specialization constant.
     pub model: ShadingModel,
     /// The `DEBUG_VIEW` specialization constant.
@@ -106,12 +111,12 @@ pub struct PipelineKey {
 }
 
 impl PipelineKey {
-    /// The pipeline that draws `scene` with fragment shader `shading` into `color_format`:
+    /// The pipeline that draws `scene` with `fragment_shader` into `color_format`:
     /// shading model, debug view and culling come from the scene. The window and the
     /// offscreen renderer both ask for pipelines this way.
-    pub fn new(scene: &Scene, shading: Shading, color_format: vk::Format) -> Self {
+    pub fn new(scene: &Scene, fragment_shader: FragmentShader, color_format: vk::Format) -> Self {
         Self {
-            shading,
+            fragment_shader,
             model: scene.shading_model,
             view: scene.view,
             cull: scene.cull,
@@ -137,17 +142,9 @@ impl Pipeline {
         program: &ShaderProgram,
         cache: vk::PipelineCache,
     ) -> Result<Self> {
-        let flat_words;
-        let fragment_words = match key.shading {
-            Shading::Phong => program.fragment(),
-            Shading::Flat => {
-                flat_words =
-                    shaders::words(shaders::FLAT_FRAG).map_err(|source| crate::Error::Io {
-                        path: "embedded flat.frag SPIR-V".to_string(),
-                        source,
-                    })?;
-                &flat_words
-            }
+        let fragment_words = match key.fragment_shader {
+            FragmentShader::Phong => program.fragment(),
+            FragmentShader::Flat => shaders::flat_fragment(),
         };
         let vertex = ShaderModule::new(device, program.vertex())?;
         let fragment = match ShaderModule::new(device, fragment_words) {
@@ -244,8 +241,8 @@ fn create_pipeline(
             CullMode::None => vk::CullModeFlags::NONE,
             CullMode::Back => vk::CullModeFlags::BACK,
         })
-        // With the negative-height viewport (see `commands::set_viewport`), counter-clockwise
-        // means what it means in OpenGL and in the course text.
+        // With the negative-height viewport (see `vulkan::draw::flipped_viewport`),
+        // counter-clockwise means what it means in OpenGL and in the course text.
         .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
         .line_width(1.0);
     let multisample = vk::PipelineMultisampleStateCreateInfo::default()
@@ -281,14 +278,10 @@ fn create_pipeline(
         .layout(layout.pipeline_layout)
         .push_next(&mut rendering);
     // SAFETY: all referenced objects are alive; the create-info points at locals.
-    let pipelines = unsafe { device.create_graphics_pipelines(cache, &[info], None) };
-    match pipelines {
-        Ok(pipelines) => Ok(pipelines[0]),
-        Err((_, result)) => Err(crate::Error::Vulkan {
-            call: "vkCreateGraphicsPipelines",
-            result,
-        }),
-    }
+    let pipelines = unsafe { device.create_graphics_pipelines(cache, &[info], None) }
+        .map_err(|(_, result)| result)
+        .vk("vkCreateGraphicsPipelines")?;
+    Ok(pipelines[0])
 }
 
 /// A `VkShaderModule`: SPIR-V handed to the driver.

@@ -71,7 +71,11 @@ const LIVE_RELOAD_OFF: &str = "vkphong: live shader reload is off: there is no .
 impl App {
     /// Builds the scene; the window itself is created when winit says the app has resumed.
     pub fn new(options: WindowOptions) -> Result<Self> {
-        let view = ViewState::new(&options.scene)?;
+        let view = ViewState::new(
+            options.scene.clone(),
+            options.mesh_source.clone(),
+            options.sphere,
+        );
         let script = options.script.clone();
         Ok(Self {
             live_reload: options

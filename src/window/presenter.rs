@@ -1,7 +1,7 @@
 //! The Vulkan side of the window: everything between a [`Scene`] and a presented image.
 //!
 //! Owns, in creation order: a [`Context`] (instance with the surface extensions, device with
-//! `VK_KHR_swapchain`, allocator), the [`Surface`], the [`Shading`] objects (uniforms and
+//! `VK_KHR_swapchain`, allocator), the [`Surface`], the [`ShadingResources`] objects (uniforms and
 //! descriptor sets for every frame in flight, for the scene and for the light marker), a
 //! [`OneTimeCommands`] for uploads, the light marker's and the scene's [`GpuMesh`]es, the
 //! [`MAX_FRAMES_IN_FLIGHT`] [`FrameInFlight`]s, and the current [`Swapchain`] (with its depth
@@ -11,7 +11,7 @@
 //! One frame, in [`Presenter::draw_frame`]: plan (draw / rebuild / skip, see
 //! [`SwapchainState`]), then the steps in `presenter/frame.rs`: wait for this frame slot's
 //! fence → acquire an image → record the same draw as the offscreen renderer
-//! ([`crate::vulkan::commands::record_draws`]) plus the barrier to `PRESENT_SRC_KHR` (or a
+//! ([`crate::vulkan::draw::record_draws`]) plus the barrier to `PRESENT_SRC_KHR` (or a
 //! copy into a readback buffer first, for a screenshot) → submit → present.
 
 use ash::{khr, vk};
@@ -23,12 +23,12 @@ use crate::error::{Error, Result, VkContext};
 use crate::mesh::Mesh;
 use crate::scene::Scene;
 use crate::shaders::ShaderProgram;
-use crate::vulkan::commands::OneTimeCommands;
 use crate::vulkan::context::{Context, ContextOptions, TeardownReport};
 use crate::vulkan::device::DeviceInfo;
 use crate::vulkan::frames::{FrameInFlight, MAX_FRAMES_IN_FLIGHT};
 use crate::vulkan::mesh::GpuMesh;
-use crate::vulkan::shading::Shading;
+use crate::vulkan::one_time::OneTimeCommands;
+use crate::vulkan::shading::ShadingResources;
 use crate::vulkan::surface::Surface;
 use crate::vulkan::swapchain::{PresentMode, Swapchain, SwapchainConfig};
 use crate::window::marker;
@@ -40,7 +40,8 @@ mod frame;
 /// Host time of one window frame's steps, milliseconds: what [`Presenter::draw_frame`] spent
 /// waiting for its frame slot's fence, in `vkAcquireNextImageKHR`, recording and submitting,
 /// and in `vkQueuePresentKHR`. On lavapipe the present includes waiting for the frame to be
-/// rendered and copying it to the X server (see issue 3's note).
+/// rendered and copying it to the X server: its software presentation does both inside
+/// that call.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FramePhases {
     /// `vkWaitForFences` on this slot's previous frame.
@@ -92,7 +93,7 @@ struct Parts {
     scene_mesh: Option<GpuMesh>,
     marker_mesh: GpuMesh,
     upload: OneTimeCommands,
-    shading: Shading,
+    shading: ShadingResources,
     loader: khr::swapchain::Device,
     inject_sync_hazard: bool,
     surface: Surface,
@@ -219,7 +220,9 @@ impl Presenter {
     pub fn set_mesh(&mut self, mesh: &Mesh) -> Result<()> {
         let parts = self.parts()?;
         let device = parts.context.device.device.clone();
-        // SAFETY: waiting is always allowed; afterwards no submission uses the old mesh.
+        // SAFETY: vkDeviceWaitIdle needs every queue of the device externally synchronised:
+        // the presenter owns the only queue and `&mut self` means none of its calls is
+        // submitting or presenting meanwhile. Afterwards no submission uses the old mesh.
         unsafe { device.device_wait_idle() }.vk("vkDeviceWaitIdle")?;
         if let Some(old) = parts.scene_mesh.take() {
             old.destroy(&device, &mut parts.context.allocator);
@@ -239,12 +242,14 @@ impl Presenter {
     /// Swaps in a new shader program (live reload) and builds from it the pipelines the next
     /// frame of `scene` needs. On error the old program and pipelines stay and draw on.
     ///
-    /// Waits for the device first: [`Shading::set_program`] destroys every old pipeline, and
+    /// Waits for the device first: [`ShadingResources::set_program`] destroys every old pipeline, and
     /// the frames in flight may still be using them.
     pub fn set_program(&mut self, program: ShaderProgram, scene: &Scene) -> Result<()> {
         let parts = self.parts()?;
         let device = parts.context.device.device.clone();
-        // SAFETY: waiting is always allowed; afterwards no submission uses an old pipeline.
+        // SAFETY: vkDeviceWaitIdle needs every queue of the device externally synchronised:
+        // the presenter owns the only queue and `&mut self` means none of its calls is
+        // submitting or presenting meanwhile. Afterwards no submission uses an old pipeline.
         unsafe { device.device_wait_idle() }.vk("vkDeviceWaitIdle")?;
         // The swapchain's format, known before the first swapchain exists.
         let format = parts.config.format.format;
@@ -294,7 +299,7 @@ impl Drop for Presenter {
 
 /// The device objects that do not depend on the surface's size.
 struct Resources {
-    shading: Shading,
+    shading: ShadingResources,
     upload: OneTimeCommands,
     marker_mesh: GpuMesh,
     frames: Vec<FrameInFlight>,
@@ -312,7 +317,7 @@ impl Resources {
         let device = context.device.device.clone();
         let allocator = &mut context.allocator;
         // Two descriptor sets per frame in flight: the scene's and the light marker's.
-        let shading = Shading::new(&device, allocator, 2 * MAX_FRAMES_IN_FLIGHT)?;
+        let shading = ShadingResources::new(&device, allocator, 2 * MAX_FRAMES_IN_FLIGHT)?;
         let upload = match OneTimeCommands::new(&device, family) {
             Ok(upload) => upload,
             Err(error) => {
@@ -414,7 +419,9 @@ impl Parts {
         capabilities: &vk::SurfaceCapabilitiesKHR,
     ) -> Result<()> {
         let device = &self.context.device.device;
-        // SAFETY: waiting is always allowed.
+        // SAFETY: vkDeviceWaitIdle needs every queue of the device externally synchronised:
+        // the presenter owns the only queue and `&mut self` means none of its calls is
+        // submitting or presenting meanwhile. Afterwards the old swapchain's images are free.
         unsafe { device.device_wait_idle() }.vk("vkDeviceWaitIdle")?;
         let old = self.swapchain.take();
         let created = Swapchain::new(
@@ -441,7 +448,9 @@ impl Parts {
     fn destroy(self) -> TeardownReport {
         let mut context = self.context;
         let device = context.device.device.clone();
-        // SAFETY: waiting is always allowed; afterwards nothing is pending.
+        // SAFETY: vkDeviceWaitIdle needs every queue of the device externally synchronised:
+        // `destroy` consumes the presenter, which owns the only queue. Afterwards nothing is
+        // pending.
         let _ = unsafe { device.device_wait_idle() };
         if let Some(swapchain) = self.swapchain {
             swapchain.destroy(&device, &self.loader, &mut context.allocator);

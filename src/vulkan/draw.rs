@@ -1,14 +1,13 @@
-//! Command recording: the Phong draw, the barriers around it, and one-off submissions.
+//! Recording the Phong draw: the barriers into attachment layouts, `vkCmdBeginRendering`
+//! with clears, the bound state and the indexed draws.
 //!
-//! Owns nothing long-lived except what [`OneTimeCommands`] creates and destroys within one
-//! call. [`record_draws`] (and its one-draw form [`record_draw`]) is the single place the
-//! Phong draw is recorded; the offscreen renderer and the window both call it with their own
-//! target.
+//! Owns nothing. [`record_draws`] (and its one-draw form [`record_draw`]) is the single place
+//! the Phong draw is recorded; the offscreen renderer and the window both call it with their
+//! own [`DrawTarget`].
 
 use ash::vk;
 
-use crate::error::{Result, VkContext};
-use crate::vulkan::memory::subresource_range;
+use crate::vulkan::barriers::{image_barrier, pipeline_barrier};
 use crate::vulkan::mesh::GpuMesh;
 use crate::vulkan::timestamps::StartTimestamp;
 
@@ -67,7 +66,7 @@ pub fn record_draw(
 /// after the attachments' clear was queued makes llvmpipe close its binned scene, so the clear
 /// runs over the whole framebuffer first and the draw then reads the depth buffer back from
 /// memory instead of from a freshly cleared, cache-hot 64×64 tile. Bound first, clear and draw
-/// share one scene (measured in issue 4: the depth-load stalls went from 32% of the fragment
+/// share one scene (measured on lavapipe with `perf record`: the depth-load stalls went from 32% of the fragment
 /// shader's samples to 1%, the 1080p fullscreen frame from 23 to 16 ms on one thread).
 ///
 /// `start`, if given, is written after the layout barriers, just before the rendering.
@@ -243,188 +242,3 @@ pub fn flipped_viewport(extent: vk::Extent2D) -> vk::Viewport {
         max_depth: 1.0,
     }
 }
-
-/// One image memory barrier: (stage, access) before → (stage, access) after, old → new layout.
-pub fn image_barrier(
-    image: vk::Image,
-    aspect: vk::ImageAspectFlags,
-    src: (vk::PipelineStageFlags2, vk::AccessFlags2),
-    dst: (vk::PipelineStageFlags2, vk::AccessFlags2),
-    layouts: (vk::ImageLayout, vk::ImageLayout),
-) -> vk::ImageMemoryBarrier2<'static> {
-    vk::ImageMemoryBarrier2::default()
-        .src_stage_mask(src.0)
-        .src_access_mask(src.1)
-        .dst_stage_mask(dst.0)
-        .dst_access_mask(dst.1)
-        .old_layout(layouts.0)
-        .new_layout(layouts.1)
-        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .image(image)
-        .subresource_range(subresource_range(aspect))
-}
-
-/// Records `vkCmdPipelineBarrier2` with image barriers only.
-pub fn pipeline_barrier(
-    device: &ash::Device,
-    cmd: vk::CommandBuffer,
-    barriers: &[vk::ImageMemoryBarrier2],
-) {
-    let dependency = vk::DependencyInfo::default().image_memory_barriers(barriers);
-    // SAFETY: cmd is recording; the images are alive.
-    unsafe { device.cmd_pipeline_barrier2(cmd, &dependency) };
-}
-
-/// Records a copy of a whole colour image (in `TRANSFER_SRC_OPTIMAL`) into a tightly packed
-/// buffer, and the barrier that makes the bytes visible to the host after the fence.
-pub fn record_readback(
-    device: &ash::Device,
-    cmd: vk::CommandBuffer,
-    image: vk::Image,
-    extent: vk::Extent2D,
-    buffer: vk::Buffer,
-) {
-    let region = vk::BufferImageCopy::default()
-        // Row length and image height 0: rows are packed with no padding.
-        .image_subresource(
-            vk::ImageSubresourceLayers::default()
-                .aspect_mask(vk::ImageAspectFlags::COLOR)
-                .layer_count(1),
-        )
-        .image_extent(extent.into());
-    let to_host = vk::BufferMemoryBarrier2::default()
-        .src_stage_mask(vk::PipelineStageFlags2::COPY)
-        .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-        .dst_stage_mask(vk::PipelineStageFlags2::HOST)
-        .dst_access_mask(vk::AccessFlags2::HOST_READ)
-        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .buffer(buffer)
-        .size(vk::WHOLE_SIZE);
-    let barriers = [to_host];
-    let dependency = vk::DependencyInfo::default().buffer_memory_barriers(&barriers);
-    // SAFETY: cmd is recording; image and buffer are alive and large enough.
-    unsafe {
-        device.cmd_copy_image_to_buffer(
-            cmd,
-            image,
-            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-            buffer,
-            &[region],
-        );
-        device.cmd_pipeline_barrier2(cmd, &dependency);
-    }
-}
-
-/// A command pool with one primary command buffer and a fence: record, submit, wait.
-pub struct OneTimeCommands {
-    /// The pool (RESET_COMMAND_BUFFER, so the buffer can be re-recorded).
-    pub pool: vk::CommandPool,
-    /// The command buffer.
-    pub cmd: vk::CommandBuffer,
-    /// Signalled when the last submission finished.
-    pub fence: vk::Fence,
-}
-
-impl OneTimeCommands {
-    /// Creates the pool, allocates the buffer, and creates the fence.
-    pub fn new(device: &ash::Device, queue_family: u32) -> Result<Self> {
-        let info = vk::CommandPoolCreateInfo::default()
-            // Lets us reset the one command buffer and record it again for every render.
-            .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER)
-            .queue_family_index(queue_family);
-        // SAFETY: a valid device and create-info.
-        let pool = unsafe { device.create_command_pool(&info, None) }.vk("vkCreateCommandPool")?;
-        let allocate = vk::CommandBufferAllocateInfo::default()
-            .command_pool(pool)
-            .level(vk::CommandBufferLevel::PRIMARY)
-            .command_buffer_count(1);
-        // SAFETY: the pool is alive.
-        let cmd = match unsafe { device.allocate_command_buffers(&allocate) } {
-            Ok(buffers) => buffers[0],
-            Err(result) => {
-                // SAFETY: nothing was allocated from it.
-                unsafe { device.destroy_command_pool(pool, None) };
-                return Err(crate::Error::Vulkan {
-                    call: "vkAllocateCommandBuffers",
-                    result,
-                });
-            }
-        };
-        // SAFETY: a valid device.
-        let fence = match unsafe { device.create_fence(&vk::FenceCreateInfo::default(), None) } {
-            Ok(fence) => fence,
-            Err(result) => {
-                // SAFETY: the buffer was never submitted.
-                unsafe { device.destroy_command_pool(pool, None) };
-                return Err(crate::Error::Vulkan {
-                    call: "vkCreateFence",
-                    result,
-                });
-            }
-        };
-        Ok(Self { pool, cmd, fence })
-    }
-
-    /// Resets the command buffer and begins recording it for a single submission.
-    pub fn begin(&self, device: &ash::Device) -> Result<vk::CommandBuffer> {
-        let info = vk::CommandBufferBeginInfo::default()
-            .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
-        // SAFETY: the previous submission (if any) finished: `submit_and_wait` waited for it.
-        unsafe {
-            device
-                .reset_command_buffer(self.cmd, vk::CommandBufferResetFlags::empty())
-                .vk("vkResetCommandBuffer")?;
-            device
-                .begin_command_buffer(self.cmd, &info)
-                .vk("vkBeginCommandBuffer")?;
-        }
-        Ok(self.cmd)
-    }
-
-    /// Ends recording, submits to `queue`, and blocks until the GPU has finished.
-    pub fn submit_and_wait(&self, device: &ash::Device, queue: vk::Queue) -> Result<()> {
-        self.submit(device, queue)?;
-        self.wait(device)
-    }
-
-    /// Ends recording and submits to `queue`; the fence signals when the GPU is done.
-    pub fn submit(&self, device: &ash::Device, queue: vk::Queue) -> Result<()> {
-        let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(self.cmd)];
-        let submit = vk::SubmitInfo2::default().command_buffer_infos(&buffers);
-        // SAFETY: cmd is recording; the fence is unsignalled (reset after every wait).
-        unsafe {
-            device
-                .end_command_buffer(self.cmd)
-                .vk("vkEndCommandBuffer")?;
-            device
-                .queue_submit2(queue, &[submit], self.fence)
-                .vk("vkQueueSubmit2")
-        }
-    }
-
-    /// Blocks until the last submission finished, then resets the fence for the next one.
-    pub fn wait(&self, device: &ash::Device) -> Result<()> {
-        // SAFETY: the fence belongs to this device and was submitted with `submit`.
-        unsafe {
-            device
-                .wait_for_fences(&[self.fence], true, FENCE_TIMEOUT_NS)
-                .vk("vkWaitForFences")?;
-            device.reset_fences(&[self.fence]).vk("vkResetFences")
-        }
-    }
-
-    /// Destroys the fence and the pool (which frees its command buffer).
-    pub fn destroy(self, device: &ash::Device) {
-        // SAFETY: no submission is pending (every submit was waited for).
-        unsafe {
-            device.destroy_fence(self.fence, None);
-            device.destroy_command_pool(self.pool, None);
-        }
-    }
-}
-
-/// How long to wait for the GPU before giving up with `VK_TIMEOUT`: a hung driver becomes an
-/// error message instead of a hang. Generous: the slowest frame we draw takes well under 1 s.
-pub const FENCE_TIMEOUT_NS: u64 = 60_000_000_000;
