@@ -341,6 +341,10 @@ fn info(args: DeviceArgs) -> anyhow::Result<()> {
             instance::instance_version(&vulkan.entry)?
         );
         println!(
+            "shaders compiled at build time by shaderc (glslang): {}",
+            env!("VKPHONG_SHADERC_BUILD")
+        );
+        println!(
             "portability enumeration: {}",
             if vulkan.portability_enumeration() {
                 "on (VK_KHR_portability_enumeration: portability drivers such as MoltenVK are listed too)"
