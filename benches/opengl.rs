@@ -35,7 +35,7 @@
 //!
 //! **Same image.** Before timing, each scene is drawn small (160×90; the finer spheres at
 //! 640×360 and 1280×720, see [`check_size`]), read back (glReadPixels
-//! returns rows bottom-up; they are flipped) and compared with `vkphong::oracle`'s CPU
+//! returns rows bottom-up; they are flipped) and compared with `vkphong::check::oracle`'s CPU
 //! reference at `Tolerance::STRICT`; the flat pipeline against the same reference with every
 //! covered pixel set to the diffuse colour. A mismatch exits non-zero, so when this bench
 //! prints numbers, it drew the picture vkphong draws.
@@ -71,8 +71,8 @@ use clap::ValueEnum;
 use glow::HasContext;
 
 use vkphong::bench::{self, median, BenchScene, OutputCosts, Report, Row};
-use vkphong::compare::{compare, Tolerance};
-use vkphong::oracle::{self, BACKGROUND};
+use vkphong::check::compare::{compare, Tolerance};
+use vkphong::check::oracle::{self, BACKGROUND};
 use vkphong::renderer::FrameWork;
 use vkphong::shaders::Shading;
 use vkphong::Scene;

@@ -664,11 +664,11 @@ mod tests {
     fn fullscreen_quad_covers_every_pixel() {
         let aspect = 16.0 / 9.0;
         let scene = BenchScene::Fullscreen.build(aspect).unwrap();
-        let reference = crate::oracle::render_reference(&scene, 64, 36);
+        let reference = crate::check::oracle::render_reference(&scene, 64, 36);
         assert!(reference
             .triangle_ids
             .iter()
-            .all(|&id| id != crate::oracle::BACKGROUND));
+            .all(|&id| id != crate::check::oracle::BACKGROUND));
     }
 
     #[test]

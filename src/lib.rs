@@ -107,7 +107,7 @@
 //! [`Scene::shading_model`] picks Phong, Gouraud (per vertex), Blinn-Phong (half vector) or
 //! flat (one normal per face); [`Scene::view`] shows the shaded colour or the normal, N·L,
 //! R·V or depth. Both are specialization constants, so each combination is its own pipeline,
-//! not a branch per pixel. [`oracle`] evaluates every combination where the GPU does.
+//! not a branch per pixel. [`check::oracle`] evaluates every combination where the GPU does.
 //! [`shader_compiler::compile_program`] compiles the shaders at run time and
 //! [`Renderer::set_program`] swaps them in, keeping the last good pipeline on error: what the
 //! window's live reload uses. The window uses the same pieces directly: `G` and `V` cycle
@@ -119,12 +119,13 @@
 //!
 //! ## Testing
 //!
-//! [`oracle`] renders the same [`Scene`] on the CPU — an independent evaluation of the same
-//! equations — and [`compare`] judges a GPU image against it.
+//! [`check::oracle`] renders the same [`Scene`] on the CPU — an independent evaluation of the same
+//! equations — and [`check::compare`] judges a GPU image against it.
 //!
 //! ```no_run
-//! use vkphong::compare::{self, Tolerance};
-//! use vkphong::{mesh, oracle, ContextOptions, Renderer, Scene};
+//! use vkphong::check::compare::{self, Tolerance};
+//! use vkphong::check::oracle;
+//! use vkphong::{mesh, ContextOptions, Renderer, Scene};
 //!
 //! let mut renderer = Renderer::new(&ContextOptions { validation: true, ..Default::default() })?;
 //! let scene = Scene::new(mesh::triangle());
@@ -140,12 +141,11 @@
 
 pub mod animation;
 pub mod bench;
+pub mod check;
 pub mod cli;
-pub mod compare;
 pub mod error;
 pub mod figures;
 pub mod mesh;
-pub mod oracle;
 pub mod output;
 pub mod renderer;
 pub mod scene;

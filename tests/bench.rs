@@ -33,7 +33,7 @@ fn clear_only_frame_is_the_background_everywhere() {
         renderer.prepare(&scene, 64, 32, FrameWork::Clear).unwrap();
         renderer.frame(&scene, FrameWork::Clear).unwrap();
         let image = renderer.read_back().unwrap();
-        let background = vkphong::oracle::to_unorm8(scene.background);
+        let background = vkphong::check::oracle::to_unorm8(scene.background);
         assert!(image.pixels().all(|p| p.0[..3] == background));
     });
 }
@@ -46,7 +46,7 @@ fn fullscreen_scene_matches_the_oracle_in_both_pipelines() {
         // The constant-colour pipeline paints every pixel the diffuse colour (0.3 · 255 =
         // 76.5 sits on a rounding tie, hence one step of slack).
         let flat = renderer.render_with(&scene, 96, 54, Shading::Flat).unwrap();
-        let diffuse = vkphong::oracle::to_unorm8(scene.material.diffuse);
+        let diffuse = vkphong::check::oracle::to_unorm8(scene.material.diffuse);
         for pixel in flat.pixels() {
             let off = (0..3)
                 .map(|c| pixel.0[c].abs_diff(diffuse[c]))

@@ -253,8 +253,8 @@ fn figure_puts_the_four_term_panels_side_by_side() {
 #[test]
 fn shading_view_and_normal_matrix_flags_reach_the_renderer() {
     use clap::Parser;
+    use vkphong::check::compare::{self, Tolerance};
     use vkphong::cli::SceneArgs;
-    use vkphong::compare::{self, Tolerance};
 
     #[derive(Parser)]
     struct Args {
@@ -270,7 +270,7 @@ fn shading_view_and_normal_matrix_flags_reach_the_renderer() {
     // within the comparator's bound on the edge fraction.
     let size = ["--width", "128", "--height", "96"];
     let coarse = ["--segments", "24", "--rings", "16"];
-    let default_reference = vkphong::oracle::render_reference(&scene_of(&coarse), 128, 96);
+    let default_reference = vkphong::check::oracle::render_reference(&scene_of(&coarse), 128, 96);
     for flags in [
         &["--shading", "gouraud"][..],
         &["--shading", "blinn-phong"],
@@ -290,7 +290,7 @@ fn shading_view_and_normal_matrix_flags_reach_the_renderer() {
             String::from_utf8_lossy(&output.stderr)
         );
         let image = image::open(&out).unwrap().to_rgba8();
-        let reference = vkphong::oracle::render_reference(&scene_of(&args), 128, 96);
+        let reference = vkphong::check::oracle::render_reference(&scene_of(&args), 128, 96);
         let comparison = compare::compare(&image, &reference, Tolerance::STRICT);
         assert!(
             comparison.passed(Tolerance::STRICT),

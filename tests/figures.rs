@@ -6,7 +6,7 @@ mod common;
 
 use std::path::Path;
 
-use vkphong::compare;
+use vkphong::check::compare;
 use vkphong::figures::{self, Figure};
 
 /// `vkphong figure`'s default panel size.

@@ -79,7 +79,7 @@ fn the_checked_in_shaders_compile_at_run_time_to_the_same_image() {
             let built = renderer.render(&scene, 96, 72).unwrap();
             renderer.set_program(program.clone()).unwrap();
             let reloaded = renderer.render(&scene, 96, 72).unwrap();
-            let difference = vkphong::compare::max_difference(&built, &reloaded);
+            let difference = vkphong::check::compare::max_difference(&built, &reloaded);
             assert!(difference <= Some(1), "{model:?}: {difference:?}");
         }
     });
@@ -90,7 +90,7 @@ fn the_checked_in_shaders_compile_at_run_time_to_the_same_image() {
 fn a_broken_shader_keeps_the_last_good_pipeline_and_a_fixed_one_changes_the_image() {
     let dir = scratch_shaders("edit");
     let scene = scene();
-    let background = vkphong::oracle::to_unorm8(scene.background);
+    let background = vkphong::check::oracle::to_unorm8(scene.background);
     with_renderer(|renderer| {
         let before = renderer.render(&scene, 96, 72).unwrap();
         common::assert_not_blank("before", &before, &scene);

@@ -9,8 +9,9 @@ mod common;
 
 use common::{assert_image_matches_oracle, assert_matches_oracle, with_renderer};
 use glam::Vec3;
-use vkphong::compare::{self, Tolerance};
-use vkphong::{mesh, oracle, CullMode, NormalMatrixMode, Scene, ShadingModel, Terms};
+use vkphong::check::compare::{self, Tolerance};
+use vkphong::check::oracle;
+use vkphong::{mesh, CullMode, NormalMatrixMode, Scene, ShadingModel, Terms};
 
 const W: u32 = 160;
 const H: u32 = 120;

@@ -10,8 +10,9 @@ mod common;
 use common::{assert_image_matches_oracle, with_renderer};
 use glam::Vec3;
 use image::RgbaImage;
-use vkphong::compare::{self, Tolerance};
-use vkphong::{mesh, oracle, CullMode, DebugView, Renderer, Scene, ShadingModel, Terms};
+use vkphong::check::compare::{self, Tolerance};
+use vkphong::check::oracle;
+use vkphong::{mesh, CullMode, DebugView, Renderer, Scene, ShadingModel, Terms};
 
 const W: u32 = 160;
 const H: u32 = 120;

@@ -177,7 +177,7 @@ fn assert_clean(output: &Output) -> HashMap<String, f64> {
 }
 
 /// The largest per-channel difference of two images of the same size.
-/// (`vkphong::compare::max_difference` will replace this once the comparison module lands.)
+/// (`vkphong::check::compare::max_difference` will replace this once the comparison module lands.)
 fn max_difference(a: &RgbaImage, b: &RgbaImage) -> u8 {
     assert_eq!(a.dimensions(), b.dimensions(), "image sizes differ");
     a.as_raw()
@@ -750,12 +750,13 @@ fn the_window_matches_the_cpu_oracle() {
             shot.to_str().unwrap(),
         ]);
         assert_clean(&output);
-        let reference = vkphong::oracle::render_reference(&scene(&["--scene", name]), 320, 240);
-        let checked = vkphong::compare::check(
+        let reference =
+            vkphong::check::oracle::render_reference(&scene(&["--scene", name]), 320, 240);
+        let checked = vkphong::check::compare::check(
             &format!("window-{name}"),
             &load(&shot),
             &reference,
-            vkphong::compare::Tolerance::STRICT,
+            vkphong::check::compare::Tolerance::STRICT,
         );
         if let Err(message) = checked {
             panic!("{name}: the window differs from the CPU oracle: {message}");

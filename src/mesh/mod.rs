@@ -357,11 +357,15 @@ pub(crate) mod tests {
     }
 
     /// Where the default camera puts a point, in normalised device coordinates (y up), on a
-    /// square image.
+    /// square image. The oracle's own matrices, so a mistake in the renderer's cannot hide a
+    /// wrong winding here.
     fn to_ndc(point: Vec3) -> Vec2 {
+        use crate::check::oracle::matrices;
         let camera = Camera::default();
-        let clip = camera.projection(1.0) * camera.view() * point.extend(1.0);
-        Vec2::new(clip.x, clip.y) / clip.w
+        let clip = matrices::projection(&camera, 1, 1)
+            * matrices::view(&camera)
+            * point.as_dvec3().extend(1.0);
+        (Vec2::new(clip.x as f32, clip.y as f32)) / clip.w as f32
     }
 
     /// Twice the signed area of a triangle on screen: positive when counter-clockwise.

@@ -2,8 +2,8 @@
 #![allow(dead_code)]
 
 use image::RgbaImage;
-use vkphong::compare::{self, Comparison, Tolerance};
-use vkphong::oracle;
+use vkphong::check::compare::{self, Comparison, Tolerance};
+use vkphong::check::oracle;
 use vkphong::{ContextOptions, Renderer, Scene};
 
 /// Validation is always on in tests, and any error fails the test. Tests keep no pipeline

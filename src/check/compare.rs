@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 use image::{Rgba, RgbaImage};
 
-use crate::oracle::{PixelClass, Reference};
+use crate::check::oracle::{PixelClass, Reference};
 
 /// How far an image may be from its reference.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -276,8 +276,8 @@ pub fn max_difference(a: &RgbaImage, b: &RgbaImage) -> Option<u8> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::oracle::render_reference;
-    use crate::oracle::tests::{triangles_scene, uv_sphere, BIG_TRIANGLE};
+    use crate::check::oracle::render_reference;
+    use crate::check::oracle::tests::{triangles_scene, uv_sphere, BIG_TRIANGLE};
     use crate::scene::{Scene, Terms};
 
     fn triangle_reference() -> Reference {

@@ -1,0 +1,141 @@
+//! The oracle's depth buffer and the classification of every pixel: which triangle wins,
+//! which triangles are connected, and where a sub-pixel difference could change the colour.
+
+use std::collections::HashSet;
+
+use glam::DVec3;
+
+use super::raster::{pixel_centre, Screen, ScreenTriangle};
+use super::{PixelClass, BACKGROUND, COVERAGE_TIE_PX, DEPTH_TIE};
+
+/// `NO_WINNER` in `Visibility::winner`: the clear value.
+pub(super) const NO_WINNER: u32 = u32::MAX;
+
+/// The depth buffer and, per pixel, the index into the screen triangles that won.
+pub(super) struct Visibility {
+    pub(super) depth: Vec<f64>,
+    pub(super) winner: Vec<u32>,
+}
+
+pub(super) fn resolve_visibility(triangles: &[ScreenTriangle], screen: Screen) -> Visibility {
+    let mut visibility = Visibility {
+        depth: vec![1.0; screen.pixel_count()],
+        winner: vec![NO_WINNER; screen.pixel_count()],
+    };
+    for (s, triangle) in triangles.iter().enumerate() {
+        for (x, y) in triangle.pixels(0.0, screen) {
+            let b = triangle.barycentrics(pixel_centre(x, y));
+            if b.iter().any(|&bi| bi < 0.0) {
+                continue;
+            }
+            let depth = triangle.depth_at(b);
+            let i = screen.index(x, y);
+            if (0.0..=1.0).contains(&depth) && depth < visibility.depth[i] {
+                visibility.depth[i] = depth;
+                visibility.winner[i] = s as u32;
+            }
+        }
+    }
+    visibility
+}
+
+/// Which mesh triangles are connected (see [`PixelClass`]): their attributes join up.
+pub(super) struct Connectivity<'a> {
+    pub(super) indices: &'a [u32],
+    pub(super) edges: HashSet<(u32, u32)>,
+    /// Per triangle, its face normal when colour only joins up between coplanar triangles.
+    pub(super) facets: Option<Vec<DVec3>>,
+}
+
+impl<'a> Connectivity<'a> {
+    pub(super) fn new(indices: &'a [u32], facets: Option<Vec<DVec3>>) -> Self {
+        let edges = (indices.chunks_exact(3))
+            .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+            .map(|(a, b)| (a.min(b), a.max(b)))
+            .collect();
+        Self {
+            indices,
+            edges,
+            facets,
+        }
+    }
+
+    fn coplanar(&self, a: u32, b: u32) -> bool {
+        self.facets.as_ref().map_or(true, |facets| {
+            let (na, nb) = (facets[a as usize], facets[b as usize]);
+            na.dot(nb) > 1.0 - 1e-9
+        })
+    }
+
+    fn corners(&self, triangle: u32) -> &[u32] {
+        &self.indices[3 * triangle as usize..3 * triangle as usize + 3]
+    }
+
+    fn connected(&self, a: u32, b: u32) -> bool {
+        self.coplanar(a, b)
+            && (self.corners(a).iter()).any(|&u| {
+                (self.corners(b).iter())
+                    .any(|&v| u == v || self.edges.contains(&(u.min(v), u.max(v))))
+            })
+    }
+
+    /// Whether the colour may jump between pixels showing `a` and `b` (ids or
+    /// [`BACKGROUND`]).
+    pub(super) fn discontinuous(&self, a: u32, b: u32) -> bool {
+        a != b && (a == BACKGROUND || b == BACKGROUND || !self.connected(a, b))
+    }
+}
+
+/// Second rasterization pass: marks pixels where a triangle unrelated to the winner covers, or
+/// almost covers, the centre at almost the winning depth or nearer.
+pub(super) fn find_near_ties(
+    triangles: &[ScreenTriangle],
+    visibility: &Visibility,
+    triangle_ids: &[u32],
+    connectivity: &Connectivity,
+    screen: Screen,
+) -> Vec<bool> {
+    let mut tie = vec![false; screen.pixel_count()];
+    for triangle in triangles {
+        for (x, y) in triangle.pixels(COVERAGE_TIE_PX, screen) {
+            let i = screen.index(x, y);
+            if tie[i] || !connectivity.discontinuous(triangle.id, triangle_ids[i]) {
+                continue;
+            }
+            let b = triangle.barycentrics(pixel_centre(x, y));
+            if triangle.inside_distance(b) >= -COVERAGE_TIE_PX
+                && triangle.depth_at(b) < visibility.depth[i] + DEPTH_TIE
+            {
+                tie[i] = true;
+            }
+        }
+    }
+    tie
+}
+
+pub(super) fn classify(
+    triangle_ids: &[u32],
+    ties: &[bool],
+    connectivity: &Connectivity,
+    screen: Screen,
+) -> Vec<PixelClass> {
+    let mut classes = Vec::with_capacity(screen.pixel_count());
+    for y in 0..screen.height {
+        for x in 0..screen.width {
+            let id = triangle_ids[screen.index(x, y)];
+            let mut neighbours = (y.saturating_sub(1)..(y + 2).min(screen.height)).flat_map(|ny| {
+                (x.saturating_sub(1)..(x + 2).min(screen.width)).map(move |nx| (nx, ny))
+            });
+            let edge = ties[screen.index(x, y)]
+                || neighbours.any(|(nx, ny)| {
+                    connectivity.discontinuous(id, triangle_ids[screen.index(nx, ny)])
+                });
+            classes.push(if edge {
+                PixelClass::Edge
+            } else {
+                PixelClass::Interior
+            });
+        }
+    }
+    classes
+}
