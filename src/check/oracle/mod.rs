@@ -31,8 +31,9 @@
 //!
 //! A GPU and this rasterizer may legitimately disagree about a pixel whose centre lies within
 //! a fraction of a pixel of a triangle edge (coverage rules, the top-left rule, fixed-point
-//! vertex snapping) or where two depths almost tie. Those pixels are [`PixelClass::Edge`];
-//! [`crate::check::compare`] judges them leniently and every other pixel strictly.
+//! vertex snapping) or where two depths almost tie. Those pixels are [`PixelClass::Tie`];
+//! [`crate::check::compare`] judges them leniently and every other pixel, silhouettes
+//! included, strictly.
 
 use glam::{DVec3, Vec3};
 use image::{Rgba, RgbaImage};
@@ -94,35 +95,48 @@ pub fn to_unorm8(c: Vec3) -> [u8; 3] {
         .map(|x| (x.clamp(0.0, 1.0) * 255.0).round() as u8)
 }
 
-/// How strictly a pixel of the reference image can be compared.
+/// How a pixel of the reference image is compared.
 ///
-/// A pixel is [`Edge`](PixelClass::Edge) when a rasterization difference of less than a pixel
-/// (coverage rules, the top-left rule, precision) could change its colour discontinuously:
+/// A pixel is at an [`Edge`](PixelClass::Edge) when its colour may jump between it and a
+/// neighbour:
 ///
 /// - one of its 8 neighbours (those inside the image) differs in coverage: one is background,
 ///   the other geometry;
 /// - or a neighbour is covered by a different triangle that is not *connected* to this
-///   pixel's triangle;
-/// - or a triangle not connected to the winner covers the centre, or misses it by less than
-///   [`COVERAGE_TIE_PX`], at a depth less than [`DEPTH_TIE`] behind the winner's (a near-tie;
-///   for a background pixel, the winner's depth is the clear depth 1.0).
+///   pixel's triangle.
 ///
-/// Two triangles are connected when a vertex index of one equals, or is joined by a mesh edge
-/// to, a vertex index of the other (and, for flat shading, they are coplanar). Attributes are continuous across vertex indices that
-/// triangles share, so where connected triangles meet it does not matter which one wins.
-/// (Sharing a vertex alone is too narrow: where a mesh is about a pixel fine, the triangles
-/// seen at two diagonal neighbours of a smooth surface are often one triangle apart.)
-/// Triangles that only share positions, through duplicated vertices as at a flat-shaded
-/// crease, are not connected: their normals jump there.
+/// Which surface an Edge pixel shows is still decided by its centre, on the GPU as here, so
+/// it is compared as strictly as an Interior pixel: a silhouette one pixel off fails. Only a
+/// [`Tie`](PixelClass::Tie) pixel, where a rasterization difference of a tiny fraction of a
+/// pixel (the top-left rule, fixed-point vertex snapping, f32 depth) could change the surface
+/// seen, is judged leniently:
+///
+/// - a triangle not connected to the winner covers the centre, or misses it by less than
+///   [`COVERAGE_TIE_PX`], at a depth less than [`DEPTH_TIE`] behind the winner's (for a
+///   background pixel, the winner's depth is the clear depth 1.0);
+/// - or the pixel is at an Edge and the winner covers its centre by less than
+///   [`COVERAGE_TIE_PX`], so what lies beyond that edge could show instead.
+///
+/// Two triangles are connected when a vertex index of one equals, or is joined by a mesh
+/// edge to, a vertex index of the other (and, for flat shading, they are coplanar).
+/// Attributes are continuous across vertex indices that triangles share, so where connected
+/// triangles meet it does not matter which one wins. (Sharing a vertex alone is too narrow:
+/// where a mesh is about a pixel fine, the triangles seen at two diagonal neighbours of a
+/// smooth surface are often one triangle apart.) Triangles that only share positions,
+/// through duplicated vertices as at a flat-shaded crease, are not connected: their normals
+/// jump there.
 ///
 /// Everything else is [`Interior`](PixelClass::Interior), background far from geometry
 /// included.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PixelClass {
-    /// Compared strictly.
+    /// Compared strictly; no discontinuity nearby.
     Interior,
-    /// Near an edge or a depth tie; compared leniently.
+    /// Next to a discontinuity, but the surface seen is decided; compared strictly.
     Edge,
+    /// A sub-pixel tie decides the surface seen; compared leniently (see
+    /// [`crate::check::compare`]).
+    Tie,
 }
 
 /// The oracle's picture of a scene, with what the comparator needs to judge each pixel.
@@ -134,6 +148,8 @@ pub struct Reference {
     pub classes: Vec<PixelClass>,
     /// Per pixel, the index (in the mesh) of the triangle seen there, or [`BACKGROUND`].
     pub triangle_ids: Vec<u32>,
+    /// The clear colour as the attachment stores it.
+    pub background: Rgba<u8>,
 }
 
 impl Reference {
@@ -147,11 +163,25 @@ impl Reference {
         Some(self.triangle_ids[self.index(x, y)]).filter(|&id| id != BACKGROUND)
     }
 
-    /// How many pixels are [`PixelClass::Edge`].
+    /// How many pixels are of class `class`.
+    pub fn count(&self, class: PixelClass) -> usize {
+        self.classes.iter().filter(|&&c| c == class).count()
+    }
+
+    /// How many pixels are [`PixelClass::Edge`] or [`PixelClass::Tie`]: next to a
+    /// discontinuity.
     pub fn edge_count(&self) -> usize {
         self.classes
             .iter()
-            .filter(|&&c| c == PixelClass::Edge)
+            .filter(|&&c| c != PixelClass::Interior)
+            .count()
+    }
+
+    /// How many pixels some triangle covers.
+    pub fn covered_count(&self) -> usize {
+        self.triangle_ids
+            .iter()
+            .filter(|&&id| id != BACKGROUND)
             .count()
     }
 
@@ -189,10 +219,12 @@ pub fn render_reference(scene: &Scene, width: u32, height: u32) -> Reference {
     );
     let classes = classify(&triangle_ids, &ties, &connectivity, screen);
     let image = shade(scene, &triangles, &visibility, screen);
+    let [r, g, b] = to_unorm8(scene.background);
     Reference {
         image,
         classes,
         triangle_ids,
+        background: Rgba([r, g, b, 255]),
     }
 }
 

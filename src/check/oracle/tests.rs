@@ -275,7 +275,7 @@ fn assert_matches_ray_cast(scene: &Scene, reference: &Reference, normal: Vec3, p
     let (width, height) = reference.image.dimensions();
     let mut checked = 0;
     for (x, y, pixel) in reference.image.enumerate_pixels() {
-        if reference.triangle_id(x, y).is_none() || reference.class(x, y) == PixelClass::Edge {
+        if reference.triangle_id(x, y).is_none() || reference.class(x, y) != PixelClass::Interior {
             continue;
         }
         let world = ray_hit(scene, width, height, x, y, point, normal.as_dvec3());
@@ -390,7 +390,7 @@ fn nearer_triangle_wins_in_either_order() {
 fn almost_coplanar_overlap_is_a_near_tie() {
     // Behind by 1e-4 world units the second triangle is ~1e-6 deeper in NDC, within
     // DEPTH_TIE; behind by 0.01 it is ~1e-4 deeper and clearly hidden.
-    for (behind, class) in [(1e-4, PixelClass::Edge), (0.01, PixelClass::Interior)] {
+    for (behind, class) in [(1e-4, PixelClass::Tie), (0.01, PixelClass::Interior)] {
         let moved = BIG_TRIANGLE.map(|[x, y, z]| [x + 0.3, y, z - behind]);
         let reference = render_reference(&triangles_scene(&[BIG_TRIANGLE, moved]), 64, 64);
         assert_eq!(reference.triangle_id(34, 32), Some(0), "behind by {behind}");
@@ -431,7 +431,7 @@ fn sphere_silhouette_is_edge_and_its_face_interior() {
     let first = (0..size)
         .find(|&x| reference.triangle_id(x, centre).is_some())
         .unwrap();
-    assert_eq!(reference.class(first, centre), PixelClass::Edge);
+    assert_ne!(reference.class(first, centre), PixelClass::Interior);
     let fraction = reference.edge_count() as f64 / f64::from(size * size);
     assert!(
         fraction > 0.01 && fraction < 0.06,

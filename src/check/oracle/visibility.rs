@@ -86,54 +86,76 @@ impl<'a> Connectivity<'a> {
     }
 }
 
-/// Second rasterization pass: marks pixels where a triangle unrelated to the winner covers, or
-/// almost covers, the centre at almost the winning depth or nearer.
+/// Where a sub-pixel difference in rasterization could change which surface a pixel shows.
+pub(super) struct Ties {
+    /// A triangle unrelated to the winner covers, or almost covers, the centre at almost the
+    /// winning depth or nearer.
+    near: Vec<bool>,
+    /// The winner covers the centre by less than [`COVERAGE_TIE_PX`]: whatever lies beyond
+    /// that edge could win instead (it matters only where the pixel is at a discontinuity).
+    barely_covered: Vec<bool>,
+}
+
+/// Second rasterization pass: finds the [`Ties`].
 pub(super) fn find_near_ties(
     triangles: &[ScreenTriangle],
     visibility: &Visibility,
     triangle_ids: &[u32],
     connectivity: &Connectivity,
     screen: Screen,
-) -> Vec<bool> {
-    let mut tie = vec![false; screen.pixel_count()];
+) -> Ties {
+    let mut near = vec![false; screen.pixel_count()];
     for triangle in triangles {
         for (x, y) in triangle.pixels(COVERAGE_TIE_PX, screen) {
             let i = screen.index(x, y);
-            if tie[i] || !connectivity.discontinuous(triangle.id, triangle_ids[i]) {
+            if near[i] || !connectivity.discontinuous(triangle.id, triangle_ids[i]) {
                 continue;
             }
             let b = triangle.barycentrics(pixel_centre(x, y));
             if triangle.inside_distance(b) >= -COVERAGE_TIE_PX
                 && triangle.depth_at(b) < visibility.depth[i] + DEPTH_TIE
             {
-                tie[i] = true;
+                near[i] = true;
             }
         }
     }
-    tie
+    let barely_covered = (0..screen.pixel_count())
+        .map(|i| {
+            let winner = triangles.get(visibility.winner[i] as usize);
+            winner.is_some_and(|triangle| {
+                let (x, y) = (i as u32 % screen.width, i as u32 / screen.width);
+                triangle.inside_distance(triangle.barycentrics(pixel_centre(x, y)))
+                    < COVERAGE_TIE_PX
+            })
+        })
+        .collect();
+    Ties {
+        near,
+        barely_covered,
+    }
 }
 
+/// [`PixelClass`] of every pixel, row-major.
 pub(super) fn classify(
     triangle_ids: &[u32],
-    ties: &[bool],
+    ties: &Ties,
     connectivity: &Connectivity,
     screen: Screen,
 ) -> Vec<PixelClass> {
     let mut classes = Vec::with_capacity(screen.pixel_count());
     for y in 0..screen.height {
         for x in 0..screen.width {
-            let id = triangle_ids[screen.index(x, y)];
+            let i = screen.index(x, y);
+            let id = triangle_ids[i];
             let mut neighbours = (y.saturating_sub(1)..(y + 2).min(screen.height)).flat_map(|ny| {
                 (x.saturating_sub(1)..(x + 2).min(screen.width)).map(move |nx| (nx, ny))
             });
-            let edge = ties[screen.index(x, y)]
-                || neighbours.any(|(nx, ny)| {
-                    connectivity.discontinuous(id, triangle_ids[screen.index(nx, ny)])
-                });
-            classes.push(if edge {
-                PixelClass::Edge
-            } else {
-                PixelClass::Interior
+            let edge = neighbours
+                .any(|(nx, ny)| connectivity.discontinuous(id, triangle_ids[screen.index(nx, ny)]));
+            classes.push(match () {
+                _ if ties.near[i] || (edge && ties.barely_covered[i]) => PixelClass::Tie,
+                _ if edge => PixelClass::Edge,
+                _ => PixelClass::Interior,
             });
         }
     }
