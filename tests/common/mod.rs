@@ -52,6 +52,9 @@ pub fn assert_matches_oracle(
 pub fn assert_image_matches_oracle(name: &str, actual: &RgbaImage, scene: &Scene) -> Comparison {
     let reference = oracle::render_reference(scene, actual.width(), actual.height());
     assert_not_blank(name, &reference.image, scene);
+    if std::env::var_os("VKPHONG_SAVE_IMAGES").is_some() {
+        save_for_viewing(name, actual);
+    }
     match compare::check(name, actual, &reference, Tolerance::STRICT) {
         Ok(comparison) => {
             eprintln!("{name}: {comparison}");
@@ -75,4 +78,18 @@ pub fn assert_not_blank(name: &str, image: &RgbaImage, scene: &Scene) {
         lit * 200 >= pixels && lit >= 1,
         "{name}: only {lit} pixels differ from the background — the test scene shows nothing"
     );
+}
+
+/// With `VKPHONG_SAVE_IMAGES=1`, every compared GPU image is also written to
+/// `target/image-tests/{name}-gpu.png`, to look at.
+fn save_for_viewing(name: &str, image: &RgbaImage) {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/image-tests");
+    let saved = std::fs::create_dir_all(&dir)
+        .map_err(|e| e.to_string())
+        .and_then(|()| {
+            (image.save(dir.join(format!("{name}-gpu.png")))).map_err(|e| e.to_string())
+        });
+    if let Err(error) = saved {
+        eprintln!("{name}: could not save the image: {error}");
+    }
 }

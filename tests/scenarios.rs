@@ -1,0 +1,232 @@
+//! The GPU against the oracle where only the oracle used to go: overlapping triangles (the
+//! depth test), meshes cut by the near and the far plane (clipping), back faces without
+//! culling (from outside and from inside a closed mesh, and a triangle seen from behind,
+//! where flat shading flips its normal with `gl_FrontFacing`), and sums of two terms.
+//!
+//! Each scenario first checks, on the oracle alone, that it really exercises what it is
+//! named for (the overlap is there, the plane does cut, the inside does show), so a test
+//! cannot pass on a scene that never reaches the stage it is meant to check.
+
+mod common;
+
+use common::{assert_matches_oracle, with_renderer};
+use glam::Vec3;
+use vkphong::check::compare;
+use vkphong::check::oracle;
+use vkphong::{mesh, CullMode, Mesh, Scene, ShadingModel, Terms, Vertex};
+
+const W: u32 = 160;
+const H: u32 = 120;
+
+/// Separate triangles, each with its own normal.
+fn triangles_mesh(triangles: &[([[f32; 3]; 3], [f32; 3])]) -> Mesh {
+    let vertices = (triangles.iter())
+        .flat_map(|&(corners, normal)| corners.map(|position| Vertex { position, normal }))
+        .collect();
+    let indices = (0..3 * triangles.len() as u32).collect();
+    Mesh { vertices, indices }
+}
+
+/// Pixels where the two references see different mesh triangles.
+fn different_triangles(a: &oracle::Reference, b: &oracle::Reference) -> usize {
+    (a.triangle_ids.iter().zip(&b.triangle_ids))
+        .filter(|(p, q)| p != q)
+        .count()
+}
+
+/// Two overlapping triangles at different depths, with different normals so they differ in
+/// colour, drawn near-first and far-first. With a depth test that is not LESS (ALWAYS, or a
+/// missing depth attachment) the second draw order shows the far triangle over the near one.
+#[test]
+fn overlapping_triangles_in_both_draw_orders() {
+    let near = (
+        [[-1.0, -0.8, 0.5], [0.8, -0.8, 0.5], [-0.1, 0.9, 0.5]],
+        [0.3, 0.2, 1.0],
+    );
+    let far = (
+        [[-0.6, -1.0, -0.5], [1.2, -1.0, -0.5], [0.3, 0.8, -0.5]],
+        [-0.4, 0.1, 1.0],
+    );
+    let normalized =
+        |(corners, n): ([[f32; 3]; 3], [f32; 3])| (corners, Vec3::from(n).normalize().to_array());
+    let (near, far) = (normalized(near), normalized(far));
+    with_renderer(|renderer| {
+        let mut references = Vec::new();
+        for (label, order) in [("near-first", [near, far]), ("far-first", [far, near])] {
+            let mut scene = Scene::new(triangles_mesh(&order));
+            scene.light.position = Vec3::new(0.5, 1.0, 3.0);
+            let reference = oracle::render_reference(&scene, W, H);
+            let near_index = if label == "near-first" { 0 } else { 1 };
+            // The overlap exists and the nearer triangle is seen there.
+            let overlap = (reference.triangle_ids.iter())
+                .filter(|&&id| id == near_index)
+                .count();
+            assert!(
+                overlap > 2000,
+                "{label}: near triangle covers only {overlap}"
+            );
+            assert_matches_oracle(&format!("overlap-{label}"), renderer, &scene, W, H);
+            references.push(reference.image);
+        }
+        assert_eq!(
+            compare::max_difference(&references[0], &references[1]),
+            Some(0),
+            "the draw order must not matter"
+        );
+    });
+}
+
+fn sphere(stacks: u32) -> Scene {
+    Scene::new(mesh::uv_sphere(stacks, 2 * stacks).expect("sphere"))
+}
+
+/// The near plane cuts the front of the sphere (radius 1.5; the eye is 0.15 from its surface,
+/// the near plane at 0.3), so the inside shows through the hole; the far plane (1.8 from the
+/// eye, the sphere spans 1.5 to 4.5) cuts away the rim of its front half, leaving a disc.
+#[test]
+fn meshes_crossing_the_near_and_the_far_plane() {
+    let mut near_cut = sphere(48);
+    near_cut.camera.eye = Vec3::new(0.0, 0.0, 1.65);
+    near_cut.camera.near = 0.3;
+    near_cut.light.position = Vec3::new(0.0, 0.5, -3.0);
+
+    let mut far_cut = sphere(48);
+    far_cut.camera.eye = Vec3::new(0.0, 0.0, 3.0);
+    far_cut.camera.far = 1.8;
+    far_cut.model.rotate_degrees = Vec3::new(0.0, 30.0, 0.0);
+
+    with_renderer(|renderer| {
+        for (label, scene, unclipped) in [
+            ("near-plane", &near_cut, 0.01),
+            ("far-plane", &far_cut, 100.0),
+        ] {
+            let mut without = scene.clone();
+            if label == "near-plane" {
+                without.camera.near = unclipped;
+            } else {
+                without.camera.far = unclipped;
+            }
+            let clipped = oracle::render_reference(scene, W, H);
+            let whole = oracle::render_reference(&without, W, H);
+            let changed = different_triangles(&clipped, &whole);
+            assert!(
+                changed > 1000,
+                "{label}: the plane changes only {changed} pixels ({} and {} covered)",
+                clipped.covered_count(),
+                whole.covered_count()
+            );
+            assert_matches_oracle(label, renderer, scene, W, H);
+        }
+    });
+}
+
+/// `--cull none`, the sphere and the teapot, from outside and from inside. From inside only
+/// back faces are seen; the light is outside, behind the far wall, so that wall is lit.
+#[test]
+fn closed_meshes_without_culling_from_outside_and_inside() {
+    let models = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models");
+    let mut teapot = mesh::load_obj(&models.join("teapot.obj")).expect("teapot");
+    mesh::fit_to_unit(&mut teapot);
+    with_renderer(|renderer| {
+        for (name, mesh, inside_eye) in [
+            ("sphere", sphere(32).mesh, Vec3::new(0.1, 0.1, 0.2)),
+            ("teapot", teapot, Vec3::new(0.0, 0.0, 0.0)),
+        ] {
+            let mut outside = Scene::new(mesh);
+            outside.cull = CullMode::None;
+            outside.model.rotate_degrees = Vec3::new(20.0, -30.0, 0.0);
+            outside.camera.eye = Vec3::new(0.0, 0.3, 2.2);
+            let mut inside = outside.clone();
+            inside.camera.eye = inside_eye;
+            inside.camera.target = inside_eye - Vec3::Z;
+            inside.camera.near = 0.01;
+            inside.light.position = Vec3::new(0.3, 0.4, -4.0);
+
+            // From inside the mesh fills the view and back faces are what is seen.
+            let reference = oracle::render_reference(&inside, W, H);
+            assert!(
+                reference.covered_count() > (W * H) as usize * 9 / 10,
+                "{name}: the eye is not inside"
+            );
+            let mut culled = inside.clone();
+            culled.cull = CullMode::Back;
+            let culled = oracle::render_reference(&culled, W, H);
+            assert!(
+                culled.covered_count() * 2 < reference.covered_count(),
+                "{name}: from inside, most of what is seen should be back faces"
+            );
+            assert_matches_oracle(&format!("{name}-no-cull-outside"), renderer, &outside, W, H);
+            assert_matches_oracle(&format!("{name}-no-cull-inside"), renderer, &inside, W, H);
+        }
+    });
+}
+
+/// The triangle seen from behind (no culling), lit from behind. Both models shade the
+/// counter-clockwise side, whose normal is +z, away from the eye and the light: ambient only.
+/// Phong takes it from the vertex normals; flat from the screen-space derivatives, which give
+/// the side facing the viewer, flipped back with `gl_FrontFacing` — without the flip the flat
+/// image would be lit. The same triangle wound the other way (normals −z) is lit, so the scene
+/// tells the two sides apart.
+#[test]
+fn phong_and_flat_seen_from_behind() {
+    let mut base = Scene::new(mesh::triangle());
+    base.camera.eye = Vec3::new(0.3, 0.2, -3.0);
+    base.light.position = Vec3::new(-0.5, 1.0, -2.0);
+    let mut reversed = base.clone();
+    reversed.mesh.indices.reverse();
+    for vertex in &mut reversed.mesh.vertices {
+        vertex.normal = [0.0, 0.0, -1.0];
+    }
+    with_renderer(|renderer| {
+        for model in [ShadingModel::Phong, ShadingModel::Flat] {
+            let [mut scene, mut other_side] = [base.clone(), reversed.clone()];
+            scene.shading_model = model;
+            other_side.shading_model = model;
+            let reference = oracle::render_reference(&scene, W, H);
+            let lit = oracle::render_reference(&other_side, W, H);
+            assert!(
+                reference.covered_count() > 1000,
+                "{}: not in view",
+                model.name()
+            );
+            let difference = compare::max_difference(&reference.image, &lit.image).unwrap();
+            assert!(
+                difference > 50,
+                "{}: the two sides differ by {difference}",
+                model.name()
+            );
+            assert_matches_oracle(&format!("behind-{}", model.name()), renderer, &scene, W, H);
+            let name = format!("behind-other-side-{}", model.name());
+            assert_matches_oracle(&name, renderer, &other_side, W, H);
+        }
+    });
+}
+
+/// The sums of two terms, on the sphere and on the tilted triangles: a term mask that is
+/// right for one term and for all three can still be wrong for a pair.
+#[test]
+fn pairs_of_terms_match_the_oracle() {
+    let pairs = [
+        ("ambient+diffuse", true, true, false),
+        ("ambient+specular", true, false, true),
+        ("diffuse+specular", false, true, true),
+    ];
+    let mut sphere = sphere(48);
+    sphere.cull = CullMode::Back;
+    let mut triangles = Scene::new(mesh::triangles());
+    triangles.light.position = Vec3::new(0.5, 1.0, 2.0);
+    triangles.material.shininess = 4.0;
+    with_renderer(|renderer| {
+        for (name, base) in [("sphere", &sphere), ("triangles", &triangles)] {
+            for (label, ambient, diffuse, specular) in pairs {
+                let mut scene = base.clone();
+                scene.terms = Terms {
+                    ambient,
+                    diffuse,
+                    specular,
+                };
+                assert_matches_oracle(&format!("{name}-{label}"), renderer, &scene, W, H);
+            }
+        }
+    });
+}
