@@ -1,0 +1,21 @@
+//! The interactive window, tested in a real window (Xvfb under `make test`) on lavapipe.
+//!
+//! Every window here runs with synchronization validation on and must end with zero
+//! validation errors and zero leaked allocations (the binary's summary line says so). The
+//! screenshots come from the swapchain image (`--screenshot`, or the `P` key) and are compared
+//! with the offscreen renderer's image of the same scene and size, within 2/255 per channel.
+//!
+//! The tests that open a window are `#[ignore]`d, so a plain `cargo test` lists them as
+//! ignored instead of passing them unrun; `make test` runs them (`-- --include-ignored`)
+//! under Xvfb. Run without a display they fail and say so. The display (X11 or Wayland) is
+//! chosen in one place, `harness::Display::find`.
+//!
+//! Files: `exact.rs` (the window's image), `input.rs` (scripted and real input),
+//! `reload.rs` (live reload); the harness is `tests/common/window.rs`.
+
+#[path = "../common/window.rs"]
+mod harness;
+
+mod exact;
+mod input;
+mod reload;
