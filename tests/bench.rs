@@ -118,7 +118,7 @@ fn run_ok(command: &mut Command) -> std::process::Output {
 
 #[test]
 fn bench_json_has_every_row_with_positive_times() {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_vkphong"));
+    let mut command = common::vkphong_command();
     command
         .args([
             "bench", "--width", "64", "--height", "36", "--frames", "3", "--warmup", "1",
@@ -149,7 +149,7 @@ fn bench_json_has_every_row_with_positive_times() {
 fn render_timings_json_breaks_the_run_down() {
     let dir = std::env::temp_dir().join(format!("vkphong-timings-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let mut command = Command::new(env!("CARGO_BIN_EXE_vkphong"));
+    let mut command = common::vkphong_command();
     command
         .args([
             "render",
@@ -185,7 +185,7 @@ fn render_timings_json_breaks_the_run_down() {
 fn render_frames_writes_numbered_files() {
     let dir = std::env::temp_dir().join(format!("vkphong-frames-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let mut command = Command::new(env!("CARGO_BIN_EXE_vkphong"));
+    let mut command = common::vkphong_command();
     command
         .args([
             "render", "--width", "32", "--height", "24", "--frames", "3", "--out",

@@ -1,11 +1,13 @@
 //! The `vkphong` binary as a user runs it: good runs write correct PNGs, bad input gets a
 //! one-line error and a non-zero exit (never a panic), and nothing the user had is lost.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 fn vkphong(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vkphong"))
+    common::vkphong_command()
         .args(args)
         .env("VKPHONG_VALIDATION", "1")
         .output()
@@ -54,7 +56,7 @@ fn render_to(dir: &Path, extra: &[&str]) -> (Output, PathBuf) {
 fn default_render_writes_a_lit_png() {
     let dir = scratch("default");
     let out = dir.join("vkphong.png");
-    let output = Command::new(env!("CARGO_BIN_EXE_vkphong"))
+    let output = common::vkphong_command()
         .args(["render", "--width", "200", "--height", "150"])
         .current_dir(&dir)
         .env("VKPHONG_VALIDATION", "1")
@@ -174,7 +176,7 @@ fn a_failed_render_leaves_the_existing_file_untouched() {
 
 #[test]
 fn missing_driver_and_missing_layer_are_explained() {
-    let no_driver = Command::new(env!("CARGO_BIN_EXE_vkphong"))
+    let no_driver = common::vkphong_command()
         .args(["info"])
         .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
         .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
@@ -183,7 +185,7 @@ fn missing_driver_and_missing_layer_are_explained() {
     assert_clean_failure(&no_driver, "mesa-vulkan-drivers");
 
     let dir = scratch("no-layer");
-    let no_layer = Command::new(env!("CARGO_BIN_EXE_vkphong"))
+    let no_layer = common::vkphong_command()
         .args([
             "render",
             "--validate",

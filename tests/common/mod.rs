@@ -1,17 +1,46 @@
 //! Shared test helpers: a validated renderer per test, oracle comparison, teardown checks.
 #![allow(dead_code)]
 
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
 use image::RgbaImage;
 use vkphong::check::compare::{self, Comparison, Tolerance};
 use vkphong::check::oracle;
 use vkphong::{ContextOptions, Renderer, Scene};
 
+/// The device the tests run on: lavapipe (`llvmpipe`), whose limits and JIT they assume,
+/// unless `VKPHONG_DEVICE` names another on purpose. Device selection by itself prefers a
+/// discrete GPU, so the tests pin it.
+pub fn test_device() -> String {
+    std::env::var("VKPHONG_DEVICE")
+        .ok()
+        .filter(|name| !name.is_empty())
+        .unwrap_or_else(|| "llvmpipe".to_string())
+}
+
+/// The tests' own cache folder (under `target/`), never the user's `~/.cache/vkphong`.
+pub fn test_cache_dir() -> PathBuf {
+    Path::new(env!("CARGO_TARGET_TMPDIR")).join("vkphong-cache")
+}
+
+/// The `vkphong` binary, on the test device, with the test cache folder.
+pub fn vkphong_command() -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_vkphong"));
+    command
+        .env("VKPHONG_DEVICE", test_device())
+        .env("VKPHONG_CACHE_DIR", test_cache_dir());
+    command
+}
+
 /// Validation is always on in tests, and any error fails the test. Tests keep no pipeline
-/// cache file, so they leave nothing behind in the user's cache directory.
+/// cache file, so they leave nothing behind in the user's cache directory. The device is
+/// [`test_device`].
 pub fn options() -> ContextOptions {
     ContextOptions {
         validation: true,
         pipeline_cache_dir: None,
+        device: Some(test_device()),
         ..ContextOptions::from_env()
     }
 }

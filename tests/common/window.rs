@@ -12,7 +12,7 @@ use clap::Parser;
 use image::RgbaImage;
 use vkphong::check::compare;
 use vkphong::cli::SceneArgs;
-use vkphong::{ContextOptions, Renderer, Scene};
+use vkphong::{Renderer, Scene};
 
 /// Same tolerance as the offscreen tests: lavapipe against lavapipe should be exact, but the
 /// window and the offscreen target may differ in rounding of the UNORM conversion.
@@ -36,10 +36,7 @@ pub fn scene(args: &[&str]) -> Scene {
 
 /// The offscreen renderer's image of the scene, with validation on.
 pub fn offscreen(args: &[&str], width: u32, height: u32) -> RgbaImage {
-    let options = ContextOptions {
-        validation: true,
-        ..Default::default()
-    };
+    let options = crate::common::options();
     let mut renderer = Renderer::new(&options).expect("offscreen renderer");
     let image = renderer
         .render(&scene(args), width, height)
@@ -51,10 +48,7 @@ pub fn offscreen(args: &[&str], width: u32, height: u32) -> RgbaImage {
 
 /// The offscreen renderer's images of several scenes, from one renderer.
 pub fn offscreen_each(scenes: &[&[&str]], width: u32, height: u32) -> Vec<RgbaImage> {
-    let options = ContextOptions {
-        validation: true,
-        ..Default::default()
-    };
+    let options = crate::common::options();
     let mut renderer = Renderer::new(&options).expect("offscreen renderer");
     let images = scenes
         .iter()
@@ -169,10 +163,9 @@ pub fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+/// The binary on the test device with the test cache folder (`common::vkphong_command`).
 pub fn vkphong() -> Command {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_vkphong"));
-    command.env_remove("VKPHONG_DEVICE");
-    command
+    crate::common::vkphong_command()
 }
 
 /// Runs `vkphong window ARGS` with synchronization validation to completion.

@@ -13,6 +13,8 @@
 //! Files: `exact.rs` (the window's image), `input.rs` (scripted and real input),
 //! `reload.rs` (live reload); the harness is `tests/common/window.rs`.
 
+#[path = "../common/mod.rs"]
+mod common;
 #[path = "../common/window.rs"]
 mod harness;
 
