@@ -116,8 +116,43 @@ fn run_ok(command: &mut Command) -> std::process::Output {
     output
 }
 
+/// Every leaf of a JSON value as `path: type`, arrays by their first element (`[]`) and
+/// their length (`#`), sorted.
+fn schema(value: &serde_json::Value) -> Vec<String> {
+    fn walk(value: &serde_json::Value, path: String, out: &mut Vec<String>) {
+        use serde_json::Value;
+        let kind = match value {
+            Value::Object(map) => {
+                for (key, child) in map {
+                    walk(child, format!("{path}.{key}"), out);
+                }
+                return;
+            }
+            Value::Array(items) => {
+                out.push(format!("{path}#: {}", items.len()));
+                if let Some(first) = items.first() {
+                    walk(first, format!("{path}[]"), out);
+                }
+                return;
+            }
+            Value::Null => "null",
+            Value::Bool(_) => "bool",
+            Value::Number(n) if n.is_u64() => "integer",
+            Value::Number(_) => "number",
+            Value::String(_) => "string",
+        };
+        out.push(format!("{path}: {kind}"));
+    }
+    let mut out = Vec::new();
+    walk(value, String::new(), &mut out);
+    out.sort();
+    out
+}
+
+/// The bench JSON's schema, names and types, as a snapshot (what scripts reading it rely
+/// on); and every time in it positive.
 #[test]
-fn bench_json_has_every_row_with_positive_times() {
+fn bench_json_has_the_documented_schema_and_positive_times() {
     let mut command = common::vkphong_command();
     command
         .args([
@@ -125,12 +160,53 @@ fn bench_json_has_every_row_with_positive_times() {
         ])
         .args(["--scene", "sphere-20k,fullscreen", "--json"])
         .env("VKPHONG_VALIDATION", "1")
-        .env("VKPHONG_PIPELINE_CACHE", "0");
+        .env("VKPHONG_PIPELINE_CACHE", "0")
+        .env_remove("LP_NUM_THREADS");
     let output = run_ok(&mut command);
     let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
-    let rows = json["bench"]["rows"].as_array().unwrap();
-    assert_eq!(rows.len(), 4, "2 scenes × phong, flat: {rows:?}");
-    for row in rows.iter().chain([&json["bench"]["clear"]]) {
+    let row = |prefix: &str| {
+        [
+            "cpu_ms_per_frame: number",
+            "frames: integer",
+            "gpu_median_ms: number",
+            "scene: string",
+            "shading: string",
+            "triangles: integer",
+            "wall_median_ms: number",
+            "wall_min_ms: number",
+        ]
+        .map(|field| format!("{prefix}.{field}"))
+    };
+    let mut expected: Vec<String> = [
+        // Null without --animation, --cold-start, LP_NUM_THREADS.
+        ".animation: null",
+        ".cold_start: null",
+        ".bench.lp_num_threads: null",
+        ".bench.device: string",
+        ".bench.driver: string",
+        ".bench.width: integer",
+        ".bench.height: integer",
+        ".bench.output.frame_ms: number",
+        ".bench.output.readback_ms: number",
+        ".bench.output.png_encode#: 3",
+        ".bench.output.png_encode[]#: 3",
+        ".bench.output.png_encode[][]: string",
+        ".bench.rows#: 4",
+    ]
+    .map(String::from)
+    .into_iter()
+    .chain(row(".bench.clear"))
+    .chain(row(".bench.rows[]"))
+    .collect();
+    expected.sort();
+    assert_eq!(schema(&json), expected, "{json:#}");
+
+    for row in json["bench"]["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .chain([&json["bench"]["clear"]])
+    {
         for key in [
             "wall_median_ms",
             "wall_min_ms",
@@ -141,8 +217,14 @@ fn bench_json_has_every_row_with_positive_times() {
             assert!(value > 0.0, "{key} = {value} in {row}");
         }
     }
-    let png = json["bench"]["output"]["png_encode"].as_array().unwrap();
-    assert_eq!(png.len(), 3);
+    // Each PNG setting: name, milliseconds, bytes.
+    for setting in json["bench"]["output"]["png_encode"].as_array().unwrap() {
+        assert!(setting[1].as_f64().is_some_and(|ms| ms > 0.0), "{setting}");
+        assert!(
+            setting[2].as_u64().is_some_and(|bytes| bytes > 0),
+            "{setting}"
+        );
+    }
 }
 
 #[test]
@@ -188,7 +270,8 @@ fn render_frames_writes_numbered_files() {
     let mut command = common::vkphong_command();
     command
         .args([
-            "render", "--width", "32", "--height", "24", "--frames", "3", "--out",
+            "render", "--width", "64", "--height", "48", "--frames", "3", "--scene", "cube",
+            "--out",
         ])
         .arg(dir.join("anim.png"))
         .env("VKPHONG_VALIDATION", "1")
@@ -200,18 +283,47 @@ fn render_frames_writes_numbered_files() {
         .collect();
     names.sort();
     assert_eq!(names, ["anim-0000.png", "anim-0001.png", "anim-0002.png"]);
+    // Frame i is the scene with the model turned 360°·i/3 about Y (set here by hand, not by
+    // the animation code), against the oracle.
+    let base = common::scene_from_args(&["--scene", "cube"]);
+    for (i, name) in names.iter().enumerate() {
+        let frame = image::open(dir.join(name)).unwrap().to_rgba8();
+        let mut scene = base.clone();
+        scene.model.rotate_degrees.y += 120.0 * i as f32;
+        common::assert_image_matches_oracle(&format!("turntable-{i}"), &frame, &scene);
+        if i > 0 {
+            let unturned = vkphong::check::oracle::render_reference(&base, 64, 48);
+            let tolerance = vkphong::check::compare::Tolerance::STRICT;
+            let comparison = vkphong::check::compare::compare(&frame, &unturned, tolerance);
+            assert!(
+                !comparison.passed(tolerance),
+                "frame {i} is not turned: {comparison}"
+            );
+        }
+    }
     std::fs::remove_dir_all(dir).unwrap();
 }
 
+/// The file's inode: a save replaces the file (temporary file, then rename), so an
+/// unchanged inode means the run did not write it.
+fn inode(path: &std::path::Path) -> u64 {
+    use std::os::unix::fs::MetadataExt;
+    std::fs::metadata(path).expect("cache file").ino()
+}
+
+/// The first run writes the cache file; the second loads it and, its data unchanged, leaves
+/// the file alone (a run that did not load it would find its data new and rewrite it); a
+/// foreign file is not loaded but replaced by this device's.
 #[test]
 fn the_pipeline_cache_file_is_written_and_reused() {
     let dir = std::env::temp_dir().join(format!("vkphong-pcache-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
     let options = vkphong::ContextOptions {
         pipeline_cache_dir: Some(dir.clone()),
         ..common::options()
     };
     let scene = vkphong::Scene::new(vkphong::mesh::triangle());
-    for _ in 0..2 {
+    let run = || {
         let mut renderer = vkphong::Renderer::new(&options).unwrap();
         renderer.render(&scene, 16, 16).unwrap();
         let info = renderer.device_info().clone();
@@ -222,6 +334,24 @@ fn the_pipeline_cache_file_is_written_and_reused() {
         assert!(vkphong::vulkan::pipeline_cache::header_matches(
             &data, &info
         ));
-    }
+        file
+    };
+    let file = run();
+    let written = inode(&file);
+    assert_eq!(run(), file);
+    assert_eq!(
+        inode(&file),
+        written,
+        "the second run rewrote the cache it should have loaded"
+    );
+
+    std::fs::write(&file, [0u8; 64]).unwrap();
+    let foreign = inode(&file);
+    run();
+    assert_ne!(
+        inode(&file),
+        foreign,
+        "a foreign cache file was kept as if loaded"
+    );
     std::fs::remove_dir_all(dir).unwrap();
 }

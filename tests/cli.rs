@@ -74,15 +74,14 @@ fn default_render_writes_a_lit_png() {
     );
     let image = image::open(&out).unwrap().to_rgba8();
     assert_eq!(image.dimensions(), (200, 150));
-    // All three terms show: a dark ambient side, a saturated diffuse side, a bright highlight.
-    let brightest = image.pixels().map(|p| p.0[1]).max().unwrap();
-    assert!(
-        brightest > 200,
-        "no specular highlight (max green {brightest})"
-    );
+    // The default scene, as the options describe it, against the oracle.
+    common::assert_image_matches_oracle("cli-default", &image, &common::scene_from_args(&[]));
     std::fs::remove_dir_all(dir).unwrap();
 }
 
+/// `--light -2,3,2` is a vector with a negative x, not an option `-2`: the light lands on
+/// the left, where the oracle puts it (and the same image does not match a light at
+/// x = +2, so the comparison can tell where it landed).
 #[test]
 fn negative_vectors_parse_as_typed() {
     let dir = scratch("negative");
@@ -97,7 +96,21 @@ fn negative_vectors_parse_as_typed() {
         "{}",
         String::from_utf8_lossy(&output.stderr)
     );
-    assert!(out.exists());
+    let image = image::open(&out).unwrap().to_rgba8();
+    // Only the scene comes from the parser; the two vectors are set here by hand.
+    let mut scene = common::scene_from_args(&["--scene", "triangle"]);
+    scene.light.position = glam::Vec3::new(-2.0, 3.0, 2.0);
+    scene.camera.eye = glam::Vec3::new(-1.0, 0.5, 3.0);
+    common::assert_image_matches_oracle("cli-negative-vectors", &image, &scene);
+    let mut mirrored = scene.clone();
+    mirrored.light.position.x = 2.0;
+    let reference = vkphong::check::oracle::render_reference(&mirrored, 64, 48);
+    let tolerance = vkphong::check::compare::Tolerance::STRICT;
+    let comparison = vkphong::check::compare::compare(&image, &reference, tolerance);
+    assert!(
+        !comparison.passed(tolerance),
+        "a light at +2 matches too: {comparison}"
+    );
     std::fs::remove_dir_all(dir).unwrap();
 }
 

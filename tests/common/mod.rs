@@ -33,6 +33,20 @@ pub fn vkphong_command() -> Command {
     command
 }
 
+#[derive(clap::Parser)]
+struct SceneCli {
+    #[command(flatten)]
+    scene: vkphong::cli::SceneArgs,
+}
+
+/// The scene the command-line options `args` describe, as the binary builds it.
+pub fn scene_from_args(args: &[&str]) -> Scene {
+    use clap::Parser;
+    let cli = SceneCli::try_parse_from(std::iter::once("scene").chain(args.iter().copied()))
+        .unwrap_or_else(|e| panic!("scene options {args:?}: {e}"));
+    cli.scene.build().expect("valid scene")
+}
+
 /// Validation is always on in tests, and any error fails the test. Tests keep no pipeline
 /// cache file, so they leave nothing behind in the user's cache directory. The device is
 /// [`test_device`].

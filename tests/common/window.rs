@@ -8,10 +8,8 @@ use std::process::{Child, Command, Output};
 use std::sync::RwLock;
 use std::time::{Duration, Instant};
 
-use clap::Parser;
 use image::RgbaImage;
 use vkphong::check::compare;
-use vkphong::cli::SceneArgs;
 use vkphong::{Renderer, Scene};
 
 /// Same tolerance as the offscreen tests: lavapipe against lavapipe should be exact, but the
@@ -22,16 +20,9 @@ pub const TOLERANCE: u8 = 2;
 /// this for writing, every other window test for reading, so no window opens meanwhile.
 pub static INPUT_FOCUS: RwLock<()> = RwLock::new(());
 
-#[derive(Parser)]
-struct SceneCli {
-    #[command(flatten)]
-    scene: SceneArgs,
-}
-
+/// The scene the command-line options `args` describe (`common::scene_from_args`).
 pub fn scene(args: &[&str]) -> Scene {
-    let cli = SceneCli::try_parse_from(std::iter::once("scene").chain(args.iter().copied()))
-        .unwrap_or_else(|e| panic!("scene options {args:?}: {e}"));
-    cli.scene.build().expect("valid scene")
+    crate::common::scene_from_args(args)
 }
 
 /// The offscreen renderer's image of the scene, with validation on.

@@ -133,11 +133,25 @@ fn every_present_mode_runs_and_says_which_it_uses() {
         ]);
         assert_clean(&output);
         let stderr = String::from_utf8_lossy(&output.stderr);
-        let used = format!("present mode {}", mode.to_uppercase());
-        assert!(
-            stderr.contains(&used) || stderr.contains("using FIFO"),
-            "neither {used:?} nor a fallback message"
-        );
+        let wanted = mode.to_uppercase();
+        // "vkphong: device NAME (TYPE), present mode MODE".
+        let used = (stderr.lines())
+            .find_map(|line| line.rsplit_once(", present mode ").map(|(_, m)| m.trim()))
+            .unwrap_or_else(|| panic!("no present mode line in {stderr}"));
+        if used != wanted {
+            // Only where the surface does not offer the mode: the message lists what it does.
+            let offers = (stderr.lines())
+                .find_map(|line| line.split_once("(it offers ").map(|(_, rest)| rest))
+                .unwrap_or_else(|| panic!("{mode}: got {used} with no fallback message"));
+            let offered = offers.split(')').next().unwrap_or_default();
+            assert!(
+                !offered
+                    .split(|c: char| !c.is_alphanumeric() && c != '_')
+                    .any(|m| m == wanted),
+                "{mode}: the surface offers it ({offered}) but {used} was used"
+            );
+            assert_eq!(used, "FIFO", "{mode}: the fallback is FIFO");
+        }
     }
 }
 
