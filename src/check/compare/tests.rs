@@ -1,6 +1,6 @@
 use super::*;
 use crate::check::oracle::render_reference;
-use crate::check::oracle::tests::{triangles_scene, uv_sphere, BIG_TRIANGLE};
+use crate::check::oracle::test_scenes::{triangles_scene, uv_sphere, BIG_TRIANGLE};
 use crate::scene::{Scene, Terms};
 
 fn triangle_reference() -> Reference {

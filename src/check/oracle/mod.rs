@@ -276,4 +276,6 @@ fn fragment_color(scene: &Scene, triangle: &ScreenTriangle, fragment: &Fragment)
 }
 
 #[cfg(test)]
-pub(crate) mod tests;
+pub(crate) mod test_scenes;
+#[cfg(test)]
+mod tests;
