@@ -290,7 +290,7 @@ fn render_frames_writes_numbered_files() {
         let frame = image::open(dir.join(name)).unwrap().to_rgba8();
         let mut scene = base.clone();
         scene.model.rotate_degrees.y += 120.0 * i as f32;
-        common::assert_image_matches_oracle(&format!("turntable-{i}"), &frame, &scene);
+        common::assert_image_matches_oracle(&format!("render-frames-{i}"), &frame, &scene);
         if i > 0 {
             let unturned = vkphong::check::oracle::render_reference(&base, 64, 48);
             let tolerance = vkphong::check::compare::Tolerance::STRICT;
