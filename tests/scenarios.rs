@@ -80,14 +80,16 @@ fn sphere(stacks: u32) -> Scene {
     Scene::new(mesh::uv_sphere(stacks, 2 * stacks).expect("sphere"))
 }
 
-/// The near plane cuts the front of the sphere (radius 1.5; the eye is 0.15 from its surface,
-/// the near plane at 0.3), so the inside shows through the hole; the far plane (1.8 from the
+/// The near plane cuts a hole in the front of the sphere (radius 1.5, the eye 3 from its
+/// centre, the near plane at 1.7: the hole is a disc about 46 pixels across in the 60° view),
+/// and the inside shows through it; an off near distance (OpenGL's −1..1 depth range, say)
+/// changes the hole; the far plane (1.8 from the
 /// eye, the sphere spans 1.5 to 4.5) cuts away the rim of its front half, leaving a disc.
 #[test]
 fn meshes_crossing_the_near_and_the_far_plane() {
     let mut near_cut = sphere(48);
-    near_cut.camera.eye = Vec3::new(0.0, 0.0, 1.65);
-    near_cut.camera.near = 0.3;
+    near_cut.camera.eye = Vec3::new(0.0, 0.0, 3.0);
+    near_cut.camera.near = 1.7;
     near_cut.light.position = Vec3::new(0.0, 0.5, -3.0);
 
     let mut far_cut = sphere(48);
