@@ -16,8 +16,9 @@ render: deps
 # The window tests are #[ignore]d so that a plain `cargo test` without a display lists them
 # as ignored; here they run (--include-ignored). The tests pin lavapipe themselves
 # (tests/common: VKPHONG_DEVICE, default llvmpipe) and keep their cache under target/.
+# VKPHONG_REQUIRE_DISPLAY=1 is for tests that still skip without a display (tests/example.rs).
 test: deps
-	VKPHONG_DEVICE=llvmpipe xvfb-run -a -s "-screen 0 2560x1600x24" cargo test -- --include-ignored
+	VKPHONG_REQUIRE_DISPLAY=1 VKPHONG_DEVICE=llvmpipe xvfb-run -a -s "-screen 0 2560x1600x24" cargo test -- --include-ignored
 
 # Regenerates the pictures in README.md and docs/tour.md with vkphong itself
 # (tests/figures.rs fails when a checked-in picture no longer matches a fresh render).
