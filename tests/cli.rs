@@ -1,11 +1,13 @@
 //! The `vkphong` binary as a user runs it: good runs write correct PNGs, bad input gets a
 //! one-line error and a non-zero exit (never a panic), and nothing the user had is lost.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 fn vkphong(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vkphong"))
+    common::vkphong_command()
         .args(args)
         .env("VKPHONG_VALIDATION", "1")
         .output()
@@ -54,7 +56,7 @@ fn render_to(dir: &Path, extra: &[&str]) -> (Output, PathBuf) {
 fn default_render_writes_a_lit_png() {
     let dir = scratch("default");
     let out = dir.join("vkphong.png");
-    let output = Command::new(env!("CARGO_BIN_EXE_vkphong"))
+    let output = common::vkphong_command()
         .args(["render", "--width", "200", "--height", "150"])
         .current_dir(&dir)
         .env("VKPHONG_VALIDATION", "1")
@@ -72,15 +74,14 @@ fn default_render_writes_a_lit_png() {
     );
     let image = image::open(&out).unwrap().to_rgba8();
     assert_eq!(image.dimensions(), (200, 150));
-    // All three terms show: a dark ambient side, a saturated diffuse side, a bright highlight.
-    let brightest = image.pixels().map(|p| p.0[1]).max().unwrap();
-    assert!(
-        brightest > 200,
-        "no specular highlight (max green {brightest})"
-    );
+    // The default scene, as the options describe it, against the oracle.
+    common::assert_image_matches_oracle("cli-default", &image, &common::scene_from_args(&[]));
     std::fs::remove_dir_all(dir).unwrap();
 }
 
+/// `--light -2,3,2` is a vector with a negative x, not an option `-2`: the light lands on
+/// the left, where the oracle puts it (and the same image does not match a light at
+/// x = +2, so the comparison can tell where it landed).
 #[test]
 fn negative_vectors_parse_as_typed() {
     let dir = scratch("negative");
@@ -95,7 +96,21 @@ fn negative_vectors_parse_as_typed() {
         "{}",
         String::from_utf8_lossy(&output.stderr)
     );
-    assert!(out.exists());
+    let image = image::open(&out).unwrap().to_rgba8();
+    // Only the scene comes from the parser; the two vectors are set here by hand.
+    let mut scene = common::scene_from_args(&["--scene", "triangle"]);
+    scene.light.position = glam::Vec3::new(-2.0, 3.0, 2.0);
+    scene.camera.eye = glam::Vec3::new(-1.0, 0.5, 3.0);
+    common::assert_image_matches_oracle("cli-negative-vectors", &image, &scene);
+    let mut mirrored = scene.clone();
+    mirrored.light.position.x = 2.0;
+    let reference = vkphong::check::oracle::render_reference(&mirrored, 64, 48);
+    let tolerance = vkphong::check::compare::Tolerance::STRICT;
+    let comparison = vkphong::check::compare::compare(&image, &reference, tolerance);
+    assert!(
+        !comparison.passed(tolerance),
+        "a light at +2 matches too: {comparison}"
+    );
     std::fs::remove_dir_all(dir).unwrap();
 }
 
@@ -174,7 +189,7 @@ fn a_failed_render_leaves_the_existing_file_untouched() {
 
 #[test]
 fn missing_driver_and_missing_layer_are_explained() {
-    let no_driver = Command::new(env!("CARGO_BIN_EXE_vkphong"))
+    let no_driver = common::vkphong_command()
         .args(["info"])
         .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
         .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
@@ -183,7 +198,7 @@ fn missing_driver_and_missing_layer_are_explained() {
     assert_clean_failure(&no_driver, "mesa-vulkan-drivers");
 
     let dir = scratch("no-layer");
-    let no_layer = Command::new(env!("CARGO_BIN_EXE_vkphong"))
+    let no_layer = common::vkphong_command()
         .args([
             "render",
             "--validate",
@@ -253,7 +268,7 @@ fn figure_puts_the_four_term_panels_side_by_side() {
 #[test]
 fn shading_view_and_normal_matrix_flags_reach_the_renderer() {
     use clap::Parser;
-    use vkphong::compare::{self, Tolerance};
+    use vkphong::check::compare::{self, Tolerance};
     use vkphong::tools::cli::SceneArgs;
 
     #[derive(Parser)]
@@ -270,7 +285,7 @@ fn shading_view_and_normal_matrix_flags_reach_the_renderer() {
     // within the comparator's bound on the edge fraction.
     let size = ["--width", "128", "--height", "96"];
     let coarse = ["--segments", "24", "--rings", "16"];
-    let default_reference = vkphong::oracle::render_reference(&scene_of(&coarse), 128, 96);
+    let default_reference = vkphong::check::oracle::render_reference(&scene_of(&coarse), 128, 96);
     for flags in [
         &["--shading", "gouraud"][..],
         &["--shading", "blinn-phong"],
@@ -290,7 +305,7 @@ fn shading_view_and_normal_matrix_flags_reach_the_renderer() {
             String::from_utf8_lossy(&output.stderr)
         );
         let image = image::open(&out).unwrap().to_rgba8();
-        let reference = vkphong::oracle::render_reference(&scene_of(&args), 128, 96);
+        let reference = vkphong::check::oracle::render_reference(&scene_of(&args), 128, 96);
         let comparison = compare::compare(&image, &reference, Tolerance::STRICT);
         assert!(
             comparison.passed(Tolerance::STRICT),

@@ -1,17 +1,60 @@
 //! Shared test helpers: a validated renderer per test, oracle comparison, teardown checks.
 #![allow(dead_code)]
 
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
 use image::RgbaImage;
-use vkphong::compare::{self, Comparison, Tolerance};
-use vkphong::oracle;
+use vkphong::check::compare::{self, Comparison, Tolerance};
+use vkphong::check::oracle;
 use vkphong::{ContextOptions, Renderer, Scene};
 
+/// The device the tests run on: lavapipe (`llvmpipe`), whose limits and JIT they assume,
+/// unless `VKPHONG_DEVICE` names another on purpose. Device selection by itself prefers a
+/// discrete GPU, so the tests pin it.
+pub fn test_device() -> String {
+    std::env::var("VKPHONG_DEVICE")
+        .ok()
+        .filter(|name| !name.is_empty())
+        .unwrap_or_else(|| "llvmpipe".to_string())
+}
+
+/// The tests' own cache folder (under `target/`), never the user's `~/.cache/vkphong`.
+pub fn test_cache_dir() -> PathBuf {
+    Path::new(env!("CARGO_TARGET_TMPDIR")).join("vkphong-cache")
+}
+
+/// The `vkphong` binary, on the test device, with the test cache folder.
+pub fn vkphong_command() -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_vkphong"));
+    command
+        .env("VKPHONG_DEVICE", test_device())
+        .env("VKPHONG_CACHE_DIR", test_cache_dir());
+    command
+}
+
+#[derive(clap::Parser)]
+struct SceneCli {
+    #[command(flatten)]
+    scene: vkphong::tools::cli::SceneArgs,
+}
+
+/// The scene the command-line options `args` describe, as the binary builds it.
+pub fn scene_from_args(args: &[&str]) -> Scene {
+    use clap::Parser;
+    let cli = SceneCli::try_parse_from(std::iter::once("scene").chain(args.iter().copied()))
+        .unwrap_or_else(|e| panic!("scene options {args:?}: {e}"));
+    cli.scene.build().expect("valid scene")
+}
+
 /// Validation is always on in tests, and any error fails the test. Tests keep no pipeline
-/// cache file, so they leave nothing behind in the user's cache directory.
+/// cache file, so they leave nothing behind in the user's cache directory. The device is
+/// [`test_device`].
 pub fn options() -> ContextOptions {
     ContextOptions {
         validation: true,
         pipeline_cache_dir: None,
+        device: Some(test_device()),
         ..ContextOptions::from_env()
     }
 }
@@ -52,6 +95,9 @@ pub fn assert_matches_oracle(
 pub fn assert_image_matches_oracle(name: &str, actual: &RgbaImage, scene: &Scene) -> Comparison {
     let reference = oracle::render_reference(scene, actual.width(), actual.height());
     assert_not_blank(name, &reference.image, scene);
+    if std::env::var_os("VKPHONG_SAVE_IMAGES").is_some() {
+        save_for_viewing(name, actual);
+    }
     match compare::check(name, actual, &reference, Tolerance::STRICT) {
         Ok(comparison) => {
             eprintln!("{name}: {comparison}");
@@ -75,4 +121,18 @@ pub fn assert_not_blank(name: &str, image: &RgbaImage, scene: &Scene) {
         lit * 200 >= pixels && lit >= 1,
         "{name}: only {lit} pixels differ from the background — the test scene shows nothing"
     );
+}
+
+/// With `VKPHONG_SAVE_IMAGES=1`, every compared GPU image is also written to
+/// `target/image-tests/{name}-gpu.png`, to look at.
+fn save_for_viewing(name: &str, image: &RgbaImage) {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/image-tests");
+    let saved = std::fs::create_dir_all(&dir)
+        .map_err(|e| e.to_string())
+        .and_then(|()| {
+            (image.save(dir.join(format!("{name}-gpu.png")))).map_err(|e| e.to_string())
+        });
+    if let Err(error) = saved {
+        eprintln!("{name}: could not save the image: {error}");
+    }
 }
