@@ -2,17 +2,21 @@
 //! name each cause once, counts read as English, the binary works from any folder, and
 //! nothing in the repository points outside it.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use image::RgbaImage;
 
-/// Runs `binary` with validation on, in `dir`.
+/// Runs `binary` with validation on, in `dir`, on the test device with the test cache.
 fn run_in(binary: &Path, dir: &Path, args: &[&str]) -> Output {
     Command::new(binary)
         .args(args)
         .current_dir(dir)
         .env("VKPHONG_VALIDATION", "1")
+        .env("VKPHONG_DEVICE", common::test_device())
+        .env("VKPHONG_CACHE_DIR", common::test_cache_dir())
         .output()
         .expect("run vkphong")
 }
@@ -232,15 +236,18 @@ fn no_project_file_points_outside_the_repository() {
 }
 
 /// Catches: a loader that offers `VK_KHR_portability_enumeration` (as the Vulkan loader does
-/// since 1.3.216, and as MoltenVK needs) without the instance asking for it. `vulkaninfo`,
-/// an independent program, tells whether the loader offers it.
+/// since 1.3.216, and as MoltenVK needs) without the instance asking for it. The test asks
+/// the loader itself, through ash, whether it offers the extension.
 #[test]
 fn portability_enumeration_is_asked_for_where_the_loader_offers_it() {
-    let Ok(vulkaninfo) = Command::new("vulkaninfo").output() else {
-        panic!("vulkaninfo is not installed (apt-get install vulkan-tools; make test does)");
-    };
-    let offered =
-        String::from_utf8_lossy(&vulkaninfo.stdout).contains("VK_KHR_portability_enumeration");
+    // SAFETY: loads the system's Vulkan loader, as the renderer does; only a global command
+    // (which needs no instance) is called.
+    let entry = unsafe { ash::Entry::load() }.expect("a Vulkan loader");
+    // SAFETY: a global command of a loaded loader; needs no instance.
+    let extensions = unsafe { entry.enumerate_instance_extension_properties(None) }.unwrap();
+    let offered = extensions
+        .iter()
+        .any(|e| e.extension_name_as_c_str() == Ok(ash::khr::portability_enumeration::NAME));
     let dir = scratch("info");
     let output = vkphong(&dir, &["info"]);
     assert_success(&output);

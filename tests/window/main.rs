@@ -21,3 +21,4 @@ mod harness;
 mod exact;
 mod input;
 mod reload;
+mod wayland;
