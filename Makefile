@@ -2,9 +2,9 @@
 # idempotent; uses sudo when not root).
 #   make render   build (release) and render the default scene to vkphong.png
 #   make test     run the whole test suite on lavapipe, with validation, under Xvfb (window
-#                 tests included)
+#                 tests included; the Wayland ones start their own headless weston)
 #   make bench    vkphong bench (Vulkan, lavapipe), then the OpenGL reference (llvmpipe):
-#                 both tables from one session on one machine (issue 4); takes minutes
+#                 both tables from one session on one machine; takes minutes
 .PHONY: render test deps docs bench
 
 deps:
@@ -16,9 +16,8 @@ render: deps
 # The window tests are #[ignore]d so that a plain `cargo test` without a display lists them
 # as ignored; here they run (--include-ignored). The tests pin lavapipe themselves
 # (tests/common: VKPHONG_DEVICE, default llvmpipe) and keep their cache under target/.
-# VKPHONG_REQUIRE_DISPLAY=1 is for tests that still skip without a display (tests/example.rs).
 test: deps
-	VKPHONG_REQUIRE_DISPLAY=1 VKPHONG_DEVICE=llvmpipe xvfb-run -a -s "-screen 0 2560x1600x24" cargo test -- --include-ignored
+	VKPHONG_DEVICE=llvmpipe xvfb-run -a -s "-screen 0 2560x1600x24" cargo test -- --include-ignored
 
 # Regenerates the pictures in README.md and docs/tour.md with vkphong itself
 # (tests/figures.rs fails when a checked-in picture no longer matches a fresh render).

@@ -3,20 +3,24 @@
 //! validation layer say nothing — and the window example's layer really is on: told to leave
 //! out a barrier, it reports the error and exits non-zero.
 //!
-//! The window tests need an X server (`make test` runs them under Xvfb); without one they
-//! print SKIPPED and return, or fail when `VKPHONG_REQUIRE_DISPLAY=1`.
+//! The window tests need an X server: they are `#[ignore]`d, so a plain `cargo test` lists
+//! them as ignored instead of passing them unrun, and `make test` runs them under Xvfb
+//! (`-- --include-ignored`); run without a display they fail and say so.
 
 mod common;
+#[path = "common/window.rs"]
+#[allow(dead_code)]
+mod harness;
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
-use std::sync::RwLock;
 use std::time::{Duration, Instant};
 
 use glam::Vec3;
 use image::RgbaImage;
 use vkphong::{mesh, CullMode, Scene};
+
+use harness::{require_x11, INPUT_FOCUS, X_REFUSED};
 
 /// The example binary, rebuilt first so the test never runs a stale one. `cargo test` builds
 /// examples too, but `cargo test --test example` does not.
@@ -70,39 +74,22 @@ fn the_triangle_example_writes_what_the_oracle_draws() {
     common::assert_image_matches_oracle("example-triangle", &image, &scene);
 }
 
-/// Whether an X server answers at `DISPLAY` (its Unix socket); prints why not.
-fn display_available() -> bool {
-    let display = std::env::var("DISPLAY").unwrap_or_default();
-    let number = display
-        .rsplit_once(':')
-        .filter(|(host, _)| host.is_empty() || *host == "unix")
-        .and_then(|(_, rest)| rest.split('.').next()?.parse::<u16>().ok());
-    let socket = number.map(|n| format!("/tmp/.X11-unix/X{n}"));
-    let reachable =
-        socket.is_some_and(|path| std::os::unix::net::UnixStream::connect(path).is_ok());
-    if !reachable {
-        let message = format!(
-            "SKIPPED: no local X server at DISPLAY={display:?}; run the tests under Xvfb (`make test` does)"
-        );
-        if std::env::var("VKPHONG_REQUIRE_DISPLAY").is_ok_and(|v| v == "1") {
-            panic!("{message}");
-        }
-        let _ = writeln!(std::io::stderr(), "{message}");
-    }
-    reachable
-}
-
-/// Keyboard input goes to the focused window: the test that types holds this for writing,
-/// every other window test for reading, so that no window opens meanwhile.
-static INPUT_FOCUS: RwLock<()> = RwLock::new(());
-
-/// Runs `examples/window` with `args` to completion.
+/// Runs `examples/window` with `args` to completion. A connection refused by a loaded Xvfb
+/// (and only that) is retried, at most twice, as the window tests' harness does.
 fn window_example(args: &[&str]) -> Output {
     let _shared = INPUT_FOCUS.read();
-    Command::new(example_binary("window"))
-        .args(args)
-        .output()
-        .expect("run the window example")
+    let mut attempt = 1;
+    loop {
+        let output = Command::new(example_binary("window"))
+            .args(args)
+            .output()
+            .expect("run the window example");
+        if !(String::from_utf8_lossy(&output.stderr).contains(X_REFUSED) && attempt < 3) {
+            return output;
+        }
+        eprintln!("--- the X server refused the connection; retrying (attempt {attempt} of 2)");
+        attempt += 1;
+    }
 }
 
 /// The example's scene at frame `frame`, built here from the parameters its doc comment
@@ -160,10 +147,9 @@ fn assert_has_highlight(name: &str, image: &RgbaImage) {
 }
 
 #[test]
+#[ignore = "needs a display: `make test` runs it under Xvfb (cargo test -- --include-ignored)"]
 fn the_window_example_shows_the_phong_lit_sphere() {
-    if !display_available() {
-        return;
-    }
+    let _display = require_x11();
     let (image, _) = screenshot("window", 30, &[]);
     assert_eq!(image.dimensions(), (640, 480));
     assert_has_highlight("example-window", &image);
@@ -172,10 +158,9 @@ fn the_window_example_shows_the_phong_lit_sphere() {
 }
 
 #[test]
+#[ignore = "needs a display: `make test` runs it under Xvfb (cargo test -- --include-ignored)"]
 fn the_window_example_rebuilds_its_swapchain_on_resize() {
-    if !display_available() {
-        return;
-    }
+    let _display = require_x11();
     let (image, stdout) = screenshot("window-resize", 40, &["--resize", "480x320"]);
     assert!(stdout.contains("swapchain recreated: 480×320"), "{stdout}");
     // A stale swapchain, depth buffer, viewport or aspect ratio would not match the oracle
@@ -186,10 +171,9 @@ fn the_window_example_rebuilds_its_swapchain_on_resize() {
 }
 
 #[test]
+#[ignore = "needs a display: `make test` runs it under Xvfb (cargo test -- --include-ignored)"]
 fn the_window_example_reports_a_missing_barrier() {
-    if !display_available() {
-        return;
-    }
+    let _display = require_x11();
     let dir = scratch("window-provoke");
     let shot = dir.join("hazard.png");
     let cases = [
@@ -224,10 +208,9 @@ fn the_window_example_reports_a_missing_barrier() {
 }
 
 #[test]
+#[ignore = "needs a display: `make test` runs it under Xvfb (cargo test -- --include-ignored)"]
 fn the_window_example_quits_on_escape() {
-    if !display_available() {
-        return;
-    }
+    let _display = require_x11();
     let binary = example_binary("window");
     let _exclusive = INPUT_FOCUS.write();
     // No --frames: only Escape (or closing the window) ends it.

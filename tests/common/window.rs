@@ -159,6 +159,9 @@ pub fn vkphong() -> Command {
     crate::common::vkphong_command()
 }
 
+/// What winit says when a loaded Xvfb refuses a connection outright.
+pub const X_REFUSED: &str = "Failed to open connection to X server";
+
 /// Runs `vkphong window ARGS` with synchronization validation to completion.
 ///
 /// Under a heavily loaded CI machine, Xvfb has been seen to refuse a connection while a dozen
@@ -179,7 +182,7 @@ pub fn window(args: &[&str]) -> Output {
             .expect("vkphong runs");
         let stderr = String::from_utf8_lossy(&output.stderr);
         eprintln!("--- vkphong window {}\n{stderr}", args.join(" "));
-        let refused = stderr.contains("Failed to open connection to X server");
+        let refused = stderr.contains(X_REFUSED);
         if !(refused && attempt < 3 && Display::find().is_some()) {
             return output;
         }
