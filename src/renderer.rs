@@ -84,7 +84,7 @@ struct Parts {
 impl Renderer {
     /// Creates instance, device, allocator, pipeline layout, command buffers and queries.
     pub fn new(options: &ContextOptions) -> Result<Self> {
-        let context = Context::new(options, &[])?;
+        let context = Context::new(options)?;
         Parts::new(context, options).map(|parts| Self { parts: Some(parts) })
     }
 

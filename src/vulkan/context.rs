@@ -4,14 +4,17 @@
 //! [`Context::destroy`] in strict reverse creation order: allocator (after every allocation
 //! was freed), device, instance (which destroys the debug messenger first).
 
+use std::ffi::c_char;
 use std::mem::ManuallyDrop;
 use std::sync::Arc;
+use std::time::Instant;
 
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 
 use crate::error::{Error, Result};
 use crate::vulkan::device::{self, Device, DeviceInfo};
 use crate::vulkan::instance::{Instance, InstanceOptions, ValidationLog};
+use crate::vulkan::surface::Surface;
 
 /// How to set up Vulkan.
 #[derive(Clone, Debug, Default)]
@@ -94,29 +97,19 @@ pub struct Context {
 }
 
 impl Context {
-    /// Creates instance, picks and creates the device, creates the allocator.
-    /// `surface_extensions` are the instance extensions a window needs (empty offscreen).
-    pub fn new(
-        options: &ContextOptions,
-        surface_extensions: &[*const std::ffi::c_char],
-    ) -> Result<Self> {
-        let start = std::time::Instant::now();
-        let instance = Instance::new(&InstanceOptions {
-            validation: options.validation,
-            synchronization_validation: options.synchronization_validation,
-            surface_extensions: surface_extensions.to_vec(),
-        })?;
+    /// Offscreen: creates the instance, picks and creates the device, creates the allocator.
+    pub fn new(options: &ContextOptions) -> Result<Self> {
+        let start = Instant::now();
+        let instance = Self::instance(options, Vec::new())?;
         let instance_ms = start.elapsed().as_secs_f64() * 1e3;
-        match Self::with_instance(&instance, options, !surface_extensions.is_empty()) {
-            Ok((device, allocator)) => Ok(Self {
+        match Self::with_instance(&instance, options, None) {
+            Ok((device, allocator)) => Ok(Self::assemble(
                 instance,
                 device,
-                allocator: ManuallyDrop::new(allocator),
-                startup: StartupTimings {
-                    instance_ms,
-                    device_ms: start.elapsed().as_secs_f64() * 1e3 - instance_ms,
-                },
-            }),
+                allocator,
+                start,
+                instance_ms,
+            )),
             Err(error) => {
                 instance.destroy();
                 Err(error)
@@ -124,17 +117,84 @@ impl Context {
         }
     }
 
+    /// For a window, in the order Vulkan needs: the instance with `surface_extensions`, then
+    /// the surface (`create_surface`, an instance-level object), then a device whose
+    /// graphics queue can present to that surface — present support is a selection
+    /// criterion, so a device that cannot present is never chosen (and one named with
+    /// `VKPHONG_DEVICE` is rejected with the reason) — with `VK_KHR_swapchain`.
+    pub fn with_surface(
+        options: &ContextOptions,
+        surface_extensions: &[*const c_char],
+        create_surface: impl FnOnce(&Instance) -> Result<Surface>,
+    ) -> Result<(Self, Surface)> {
+        let start = Instant::now();
+        let instance = Self::instance(options, surface_extensions.to_vec())?;
+        let instance_ms = start.elapsed().as_secs_f64() * 1e3;
+        let surface = match create_surface(&instance) {
+            Ok(surface) => surface,
+            Err(error) => {
+                instance.destroy();
+                return Err(error);
+            }
+        };
+        match Self::with_instance(&instance, options, Some(&surface)) {
+            Ok((device, allocator)) => {
+                let context = Self::assemble(instance, device, allocator, start, instance_ms);
+                Ok((context, surface))
+            }
+            Err(error) => {
+                surface.destroy();
+                instance.destroy();
+                Err(error)
+            }
+        }
+    }
+
+    fn instance(
+        options: &ContextOptions,
+        surface_extensions: Vec<*const c_char>,
+    ) -> Result<Instance> {
+        Instance::new(&InstanceOptions {
+            validation: options.validation,
+            synchronization_validation: options.synchronization_validation,
+            surface_extensions,
+        })
+    }
+
+    fn assemble(
+        instance: Instance,
+        device: Device,
+        allocator: Allocator,
+        start: Instant,
+        instance_ms: f64,
+    ) -> Self {
+        Self {
+            instance,
+            device,
+            allocator: ManuallyDrop::new(allocator),
+            startup: StartupTimings {
+                instance_ms,
+                device_ms: start.elapsed().as_secs_f64() * 1e3 - instance_ms,
+            },
+        }
+    }
+
+    /// Picks and creates the device (able to present to `surface`, if given) and the
+    /// allocator.
     fn with_instance(
         instance: &Instance,
         options: &ContextOptions,
-        swapchain: bool,
+        surface: Option<&Surface>,
     ) -> Result<(Device, Allocator)> {
-        let devices = device::enumerate(&instance.instance)?;
+        let mut devices = device::enumerate(&instance.instance)?;
         if devices.is_empty() {
             return Err(Error::NoDevice);
         }
+        if let Some(surface) = surface {
+            mark_unable_to_present(&mut devices, surface)?;
+        }
         let info = device::pick_physical_device(&devices, options.device.as_deref())?;
-        let device = Device::new(&instance.instance, info, swapchain)?;
+        let device = Device::new(&instance.instance, info, surface.is_some())?;
         let allocator = Allocator::new(&AllocatorCreateDesc {
             instance: instance.instance.clone(),
             device: device.device.clone(),
@@ -181,4 +241,18 @@ impl Context {
             leaked_allocations,
         }
     }
+}
+
+/// Marks every device whose graphics queue cannot present to `surface` as unsupported, with
+/// the reason, so that [`device::pick_physical_device`] passes over it.
+fn mark_unable_to_present(devices: &mut [DeviceInfo], surface: &Surface) -> Result<()> {
+    for info in devices.iter_mut().filter(|d| d.unsupported.is_none()) {
+        let Some(family) = info.graphics_queue_family else {
+            continue;
+        };
+        if !surface.supports_present(info.physical_device, family)? {
+            info.unsupported = Some("its graphics queue cannot present to this window".into());
+        }
+    }
+    Ok(())
 }

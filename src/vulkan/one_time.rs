@@ -9,6 +9,8 @@ use crate::error::{Error, Result, VkContext};
 use crate::vulkan::FENCE_TIMEOUT_NS;
 
 /// A command pool with one primary command buffer and a fence: record, submit, wait.
+/// `Default` is the empty one (null handles), which `destroy` skips.
+#[derive(Default)]
 pub struct OneTimeCommands {
     /// The pool (RESET_COMMAND_BUFFER, so the buffer can be re-recorded).
     pub pool: vk::CommandPool,

@@ -1,20 +1,28 @@
 //! The Vulkan side of the window: everything between a [`Scene`] and a presented image.
 //!
-//! Owns, in creation order: a [`Context`] (instance with the surface extensions, device with
-//! `VK_KHR_swapchain`, allocator), the [`Surface`], the [`ShadingResources`] objects (uniforms and
-//! descriptor sets for every frame in flight, for the scene and for the light marker), a
-//! [`OneTimeCommands`] for uploads, the light marker's and the scene's [`GpuMesh`]es, the
-//! [`MAX_FRAMES_IN_FLIGHT`] [`FrameInFlight`]s, and the current [`Swapchain`] (with its depth
-//! image). [`Presenter::shutdown`] (or `Drop`) waits for the device and destroys them in
-//! reverse order; the swapchain goes before the surface, the surface before the instance.
+//! Owns, in creation order: a [`Context`] (instance with the surface extensions, the
+//! [`Surface`], a device that can present to it, with `VK_KHR_swapchain`, allocator), the
+//! [`ShadingResources`] (uniforms and descriptor sets for every frame in flight, for the
+//! scene and for the light marker), a [`OneTimeCommands`] for uploads, the light marker's
+//! and the scene's [`GpuMesh`]es, the [`MAX_FRAMES_IN_FLIGHT`] [`FrameInFlight`]s, and the
+//! current [`Swapchain`] (with its depth image): all in `presenter/parts.rs`, built once.
+//! [`Presenter::shutdown`] (or `Drop`) waits for the device and destroys them in reverse
+//! order; the swapchain goes before the surface, the surface before the instance.
 //!
 //! One frame, in [`Presenter::draw_frame`]: plan (draw / rebuild / skip, see
 //! [`SwapchainState`]), then the steps in `presenter/frame.rs`: wait for this frame slot's
 //! fence → acquire an image → record the same draw as the offscreen renderer
 //! ([`crate::vulkan::draw::record_draws`]) plus the barrier to `PRESENT_SRC_KHR` (or a
 //! copy into a readback buffer first, for a screenshot) → submit → present.
+//!
+//! [`ShadingResources`]: crate::vulkan::shading::ShadingResources
+//! [`OneTimeCommands`]: crate::vulkan::one_time::OneTimeCommands
+//! [`MAX_FRAMES_IN_FLIGHT`]: crate::vulkan::frames::MAX_FRAMES_IN_FLIGHT
+//! [`FrameInFlight`]: crate::vulkan::frames::FrameInFlight
+//! [`Swapchain`]: crate::vulkan::swapchain::Swapchain
+//! [`SwapchainState`]: crate::window::resize::SwapchainState
 
-use ash::{khr, vk};
+use ash::vk;
 use image::RgbaImage;
 use raw_window_handle::{HasDisplayHandle, HasWindowHandle};
 use winit::window::Window;
@@ -25,17 +33,16 @@ use crate::scene::Scene;
 use crate::shaders::ShaderProgram;
 use crate::vulkan::context::{Context, ContextOptions, TeardownReport};
 use crate::vulkan::device::DeviceInfo;
-use crate::vulkan::frames::{FrameInFlight, MAX_FRAMES_IN_FLIGHT};
 use crate::vulkan::mesh::GpuMesh;
-use crate::vulkan::one_time::OneTimeCommands;
-use crate::vulkan::shading::ShadingResources;
 use crate::vulkan::surface::Surface;
-use crate::vulkan::swapchain::{PresentMode, Swapchain, SwapchainConfig};
-use crate::window::marker;
+use crate::vulkan::swapchain::PresentMode;
 use crate::window::readback;
-use crate::window::resize::{CapabilitySource, Plan, ResizeCounters, SwapchainState};
+use crate::window::resize::{Plan, ResizeCounters};
 
 mod frame;
+mod parts;
+
+use parts::Parts;
 
 /// Host time of one window frame's steps, milliseconds: what [`Presenter::draw_frame`] spent
 /// waiting for its frame slot's fence, in `vkAcquireNextImageKHR`, recording and submitting,
@@ -84,35 +91,6 @@ pub struct Presenter {
     parts: Option<Parts>,
 }
 
-struct Parts {
-    state: SwapchainState,
-    config: SwapchainConfig,
-    swapchain: Option<Swapchain>,
-    frames: Vec<FrameInFlight>,
-    frame_index: usize,
-    scene_mesh: Option<GpuMesh>,
-    marker_mesh: GpuMesh,
-    upload: OneTimeCommands,
-    shading: ShadingResources,
-    loader: khr::swapchain::Device,
-    inject_sync_hazard: bool,
-    surface: Surface,
-    // Declared last: destroyed after everything made from it.
-    context: Context,
-}
-
-/// The real surface as the state machine's capability source.
-struct SurfaceQuery<'a> {
-    surface: &'a Surface,
-    physical_device: vk::PhysicalDevice,
-}
-
-impl CapabilitySource for SurfaceQuery<'_> {
-    fn capabilities(&self) -> Result<vk::SurfaceCapabilitiesKHR> {
-        self.surface.capabilities(self.physical_device)
-    }
-}
-
 impl Presenter {
     /// Creates instance, device, surface and per-frame objects for `window`. The swapchain
     /// is created by the first frame. Returns messages worth showing (e.g. a present-mode
@@ -127,43 +105,21 @@ impl Presenter {
         let handle_error = |e: raw_window_handle::HandleError| Error::Window(e.to_string());
         let display = window.display_handle().map_err(handle_error)?.as_raw();
         let window_handle = window.window_handle().map_err(handle_error)?.as_raw();
-        let mut context = Context::new(options, Surface::required_extensions(display)?)?;
-        // SAFETY: the handles come from a live winit window, which the caller keeps alive
-        // until this presenter is shut down; the instance has the surface extensions.
-        let surface = unsafe {
-            Surface::new(
-                &context.instance.entry,
-                &context.instance.instance,
-                display,
-                window_handle,
-            )
+        let extensions = Surface::required_extensions(display)?;
+        let (context, surface) = Context::with_surface(options, extensions, |instance| {
+            // SAFETY: the handles come from a live winit window, which the caller keeps
+            // alive until this presenter is shut down; the instance has the surface
+            // extensions.
+            unsafe { Surface::new(&instance.entry, &instance.instance, display, window_handle) }
+        })?;
+        let size = window.inner_size();
+        let extent = vk::Extent2D {
+            width: size.width,
+            height: size.height,
         };
-        let surface = match surface {
-            Ok(surface) => surface,
-            Err(error) => {
-                context.destroy();
-                return Err(error);
-            }
-        };
-        match Resources::new(&mut context, &surface) {
-            Ok(resources) => {
-                let size = window.inner_size();
-                let parts =
-                    resources.into_parts(context, surface, present_mode, inject_sync_hazard, size);
-                match parts {
-                    Ok((parts, messages)) => Ok((Self { parts: Some(parts) }, messages)),
-                    Err((parts, error)) => {
-                        (*parts).destroy();
-                        Err(error)
-                    }
-                }
-            }
-            Err(error) => {
-                surface.destroy();
-                context.destroy();
-                Err(error)
-            }
-        }
+        let (parts, messages) =
+            Parts::new(context, surface, present_mode, inject_sync_hazard, extent)?;
+        Ok((Self { parts: Some(parts) }, messages))
     }
 
     fn parts(&mut self) -> Result<&mut Parts> {
@@ -219,22 +175,17 @@ impl Presenter {
     /// Uploads the mesh to draw from now on (after the frames in flight are done with the old).
     pub fn set_mesh(&mut self, mesh: &Mesh) -> Result<()> {
         let parts = self.parts()?;
-        let device = parts.context.device.device.clone();
+        let device = &parts.context.device.device;
         // SAFETY: vkDeviceWaitIdle needs every queue of the device externally synchronised:
         // the presenter owns the only queue and `&mut self` means none of its calls is
         // submitting or presenting meanwhile. Afterwards no submission uses the old mesh.
         unsafe { device.device_wait_idle() }.vk("vkDeviceWaitIdle")?;
         if let Some(old) = parts.scene_mesh.take() {
-            old.destroy(&device, &mut parts.context.allocator);
+            old.destroy(device, &mut parts.context.allocator);
         }
         let queue = parts.context.device.queue;
-        let gpu = GpuMesh::upload(
-            &device,
-            &mut parts.context.allocator,
-            &parts.upload,
-            queue,
-            mesh,
-        )?;
+        let allocator = &mut parts.context.allocator;
+        let gpu = GpuMesh::upload(device, allocator, &parts.upload, queue, mesh)?;
         parts.scene_mesh = Some(gpu);
         Ok(())
     }
@@ -242,11 +193,11 @@ impl Presenter {
     /// Swaps in a new shader program (live reload) and builds from it the pipelines the next
     /// frame of `scene` needs. On error the old program and pipelines stay and draw on.
     ///
-    /// Waits for the device first: [`ShadingResources::set_program`] destroys every old pipeline, and
-    /// the frames in flight may still be using them.
+    /// Waits for the device first: [`ShadingResources::set_program`] destroys every old
+    /// pipeline, and the frames in flight may still be using them.
     pub fn set_program(&mut self, program: ShaderProgram, scene: &Scene) -> Result<()> {
         let parts = self.parts()?;
-        let device = parts.context.device.device.clone();
+        let device = &parts.context.device.device;
         // SAFETY: vkDeviceWaitIdle needs every queue of the device externally synchronised:
         // the presenter owns the only queue and `&mut self` means none of its calls is
         // submitting or presenting meanwhile. Afterwards no submission uses an old pipeline.
@@ -255,11 +206,11 @@ impl Presenter {
         let format = parts.config.format.format;
         let scene_key = frame::scene_key(scene, format);
         let old = parts.shading.program().clone();
-        parts.shading.set_program(&device, program, scene_key)?;
+        parts.shading.set_program(device, program, scene_key)?;
         // The marker's pipeline uses the new vertex stage too (with flat.frag): build it now,
         // so a program it cannot use is refused here instead of failing the next frame.
-        if let Err(error) = parts.shading.pipeline(&device, frame::marker_key(format)) {
-            parts.shading.set_program(&device, old, scene_key)?;
+        if let Err(error) = parts.shading.pipeline(device, frame::marker_key(format)) {
+            parts.shading.set_program(device, old, scene_key)?;
             return Err(error);
         }
         Ok(())
@@ -268,7 +219,7 @@ impl Presenter {
     /// Draws and presents one frame (or skips it, or finds the swapchain stale).
     pub fn draw_frame(&mut self, request: &FrameRequest) -> Result<FrameOutcome> {
         let parts = self.parts()?;
-        let query = SurfaceQuery {
+        let query = parts::SurfaceQuery {
             surface: &parts.surface,
             physical_device: parts.context.device.info.physical_device,
         };
@@ -294,178 +245,5 @@ impl Drop for Presenter {
         if let Some(parts) = self.parts.take() {
             parts.destroy();
         }
-    }
-}
-
-/// The device objects that do not depend on the surface's size.
-struct Resources {
-    shading: ShadingResources,
-    upload: OneTimeCommands,
-    marker_mesh: GpuMesh,
-    frames: Vec<FrameInFlight>,
-}
-
-impl Resources {
-    fn new(context: &mut Context, surface: &Surface) -> Result<Self> {
-        let family = context.device.queue_family;
-        if !surface.supports_present(context.device.info.physical_device, family)? {
-            return Err(Error::Unsupported {
-                device: context.device.info.name.clone(),
-                reason: "its graphics queue cannot present to this window".to_string(),
-            });
-        }
-        let device = context.device.device.clone();
-        let allocator = &mut context.allocator;
-        // Two descriptor sets per frame in flight: the scene's and the light marker's.
-        let shading = ShadingResources::new(&device, allocator, 2 * MAX_FRAMES_IN_FLIGHT)?;
-        let upload = match OneTimeCommands::new(&device, family) {
-            Ok(upload) => upload,
-            Err(error) => {
-                shading.destroy(&device, allocator);
-                return Err(error);
-            }
-        };
-        let queue = context.device.queue;
-        let marker_mesh = match GpuMesh::upload(&device, allocator, &upload, queue, &marker::mesh())
-        {
-            Ok(mesh) => mesh,
-            Err(error) => {
-                upload.destroy(&device);
-                shading.destroy(&device, allocator);
-                return Err(error);
-            }
-        };
-        let mut resources = Self {
-            shading,
-            upload,
-            marker_mesh,
-            frames: Vec::new(),
-        };
-        for _ in 0..MAX_FRAMES_IN_FLIGHT {
-            match FrameInFlight::new(&device, family) {
-                Ok(frame) => resources.frames.push(frame),
-                Err(error) => {
-                    resources.destroy(context);
-                    return Err(error);
-                }
-            }
-        }
-        Ok(resources)
-    }
-
-    fn destroy(self, context: &mut Context) {
-        let device = &context.device.device;
-        for frame in self.frames {
-            frame.destroy(device);
-        }
-        self.marker_mesh.destroy(device, &mut context.allocator);
-        self.upload.destroy(device);
-        self.shading.destroy(device, &mut context.allocator);
-    }
-
-    /// Chooses the swapchain configuration and assembles the presenter's parts. On error the
-    /// parts come back so the caller can destroy them.
-    fn into_parts(
-        self,
-        context: Context,
-        surface: Surface,
-        present_mode: PresentMode,
-        inject_sync_hazard: bool,
-        size: winit::dpi::PhysicalSize<u32>,
-    ) -> std::result::Result<(Parts, Vec<String>), (Box<Parts>, Error)> {
-        let loader =
-            khr::swapchain::Device::new(&context.instance.instance, &context.device.device);
-        let mut parts = Parts {
-            state: SwapchainState::new(vk::Extent2D {
-                width: size.width,
-                height: size.height,
-            }),
-            config: SwapchainConfig {
-                format: vk::SurfaceFormatKHR::default(),
-                present_mode: vk::PresentModeKHR::FIFO,
-            },
-            swapchain: None,
-            frames: self.frames,
-            frame_index: 0,
-            scene_mesh: None,
-            marker_mesh: self.marker_mesh,
-            upload: self.upload,
-            shading: self.shading,
-            loader,
-            inject_sync_hazard,
-            surface,
-            context,
-        };
-        match parts
-            .surface
-            .support(parts.context.device.info.physical_device)
-        {
-            Ok(support) => {
-                let (config, messages) = SwapchainConfig::choose(&support, present_mode);
-                parts.config = config;
-                Ok((parts, messages))
-            }
-            Err(error) => Err((Box::new(parts), error)),
-        }
-    }
-}
-
-impl Parts {
-    /// Replaces the swapchain with one of `extent`. Waits for the device first: frames in
-    /// flight may still use the old swapchain's images and depth image.
-    fn rebuild(
-        &mut self,
-        extent: vk::Extent2D,
-        capabilities: &vk::SurfaceCapabilitiesKHR,
-    ) -> Result<()> {
-        let device = &self.context.device.device;
-        // SAFETY: vkDeviceWaitIdle needs every queue of the device externally synchronised:
-        // the presenter owns the only queue and `&mut self` means none of its calls is
-        // submitting or presenting meanwhile. Afterwards the old swapchain's images are free.
-        unsafe { device.device_wait_idle() }.vk("vkDeviceWaitIdle")?;
-        let old = self.swapchain.take();
-        let created = Swapchain::new(
-            device,
-            &self.loader,
-            &mut self.context.allocator,
-            self.surface.surface,
-            &self.config,
-            capabilities,
-            extent,
-            old.as_ref()
-                .map_or(vk::SwapchainKHR::null(), |s| s.swapchain),
-        );
-        // Passed as oldSwapchain, the old one is retired even if creation failed.
-        if let Some(old) = old {
-            old.destroy(device, &self.loader, &mut self.context.allocator);
-        }
-        let swapchain = created?;
-        self.state.rebuilt(swapchain.extent);
-        self.swapchain = Some(swapchain);
-        Ok(())
-    }
-
-    fn destroy(self) -> TeardownReport {
-        let mut context = self.context;
-        let device = context.device.device.clone();
-        // SAFETY: vkDeviceWaitIdle needs every queue of the device externally synchronised:
-        // `destroy` consumes the presenter, which owns the only queue. Afterwards nothing is
-        // pending.
-        let _ = unsafe { device.device_wait_idle() };
-        if let Some(swapchain) = self.swapchain {
-            swapchain.destroy(&device, &self.loader, &mut context.allocator);
-        }
-        if let Some(mesh) = self.scene_mesh {
-            mesh.destroy(&device, &mut context.allocator);
-        }
-        let resources = Resources {
-            shading: self.shading,
-            upload: self.upload,
-            marker_mesh: self.marker_mesh,
-            frames: self.frames,
-        };
-        resources.destroy(&mut context);
-        self.surface.destroy();
-        context.destroy()
     }
 }

@@ -25,6 +25,7 @@ use ash::{khr, vk};
 use gpu_allocator::vulkan::Allocator;
 
 use crate::error::{Error, Result, VkContext};
+use crate::vulkan::context::Context;
 use crate::vulkan::draw::DrawTarget;
 use crate::vulkan::memory::{subresource_range, Image};
 use crate::vulkan::pipeline::DEPTH_FORMAT;
@@ -62,6 +63,9 @@ pub enum Presented {
 
 /// A swapchain, views of its images, their render-finished semaphores, and a depth image.
 pub struct Swapchain {
+    /// The device-level functions of `VK_KHR_swapchain`, loaded once for the first
+    /// swapchain and handed on to each one that replaces it.
+    pub loader: khr::swapchain::Device,
     /// The `VkSwapchainKHR`.
     pub swapchain: vk::SwapchainKHR,
     /// Its images, in the order `vkGetSwapchainImagesKHR` lists them.
@@ -81,19 +85,51 @@ pub struct Swapchain {
 }
 
 impl Swapchain {
-    /// Creates a swapchain of `extent` for the surface, replacing `old` (or null).
-    /// `capabilities` must have been read just now: they change with the window.
-    #[allow(clippy::too_many_arguments)]
+    /// Creates a swapchain of `extent` for `surface`, replacing `old`, which is destroyed
+    /// here (passed as `oldSwapchain`, it is retired even if creation fails). The device
+    /// must be idle when there is an old swapchain. `capabilities` must have been read just
+    /// now: they change with the window.
     pub fn new(
-        device: &ash::Device,
-        loader: &khr::swapchain::Device,
-        allocator: &mut Allocator,
+        context: &mut Context,
+        surface: vk::SurfaceKHR,
+        config: &SwapchainConfig,
+        capabilities: &vk::SurfaceCapabilitiesKHR,
+        extent: vk::Extent2D,
+        old: Option<Swapchain>,
+    ) -> Result<Self> {
+        let loader = match &old {
+            Some(old) => old.loader.clone(),
+            None => khr::swapchain::Device::new(&context.instance.instance, &context.device.device),
+        };
+        let old_handle = old
+            .as_ref()
+            .map_or(vk::SwapchainKHR::null(), |s| s.swapchain);
+        let created = Self::create(
+            context,
+            loader,
+            surface,
+            config,
+            capabilities,
+            extent,
+            old_handle,
+        );
+        if let Some(old) = old {
+            old.destroy(&context.device.device, &mut context.allocator);
+        }
+        created
+    }
+
+    fn create(
+        context: &mut Context,
+        loader: khr::swapchain::Device,
         surface: vk::SurfaceKHR,
         config: &SwapchainConfig,
         capabilities: &vk::SurfaceCapabilitiesKHR,
         extent: vk::Extent2D,
         old: vk::SwapchainKHR,
     ) -> Result<Self> {
+        let device = &context.device.device;
+        let allocator = &mut context.allocator;
         if extent.width == 0 || extent.height == 0 {
             return Err(Error::InvalidInput(
                 "a swapchain needs a non-zero extent".to_string(),
@@ -138,6 +174,7 @@ impl Swapchain {
             }
         };
         let mut created = Self {
+            loader,
             swapchain,
             images: Vec::new(),
             views: Vec::new(),
@@ -147,22 +184,18 @@ impl Swapchain {
             format: config.format.format,
             can_read_back: usage.contains(vk::ImageUsageFlags::TRANSFER_SRC),
         };
-        if let Err(error) = created.create_per_image(device, loader) {
-            created.destroy(device, loader, allocator);
+        if let Err(error) = created.create_per_image(device) {
+            created.destroy(device, allocator);
             return Err(error);
         }
         Ok(created)
     }
 
     /// Gets the images and makes a view and a render-finished semaphore for each.
-    fn create_per_image(
-        &mut self,
-        device: &ash::Device,
-        loader: &khr::swapchain::Device,
-    ) -> Result<()> {
+    fn create_per_image(&mut self, device: &ash::Device) -> Result<()> {
         // SAFETY: the swapchain was just created.
-        self.images =
-            unsafe { loader.get_swapchain_images(self.swapchain) }.vk("vkGetSwapchainImagesKHR")?;
+        self.images = unsafe { self.loader.get_swapchain_images(self.swapchain) }
+            .vk("vkGetSwapchainImagesKHR")?;
         for &image in &self.images {
             let view_info = vk::ImageViewCreateInfo::default()
                 .image(image)
@@ -184,15 +217,11 @@ impl Swapchain {
 
     /// Asks for the next image to draw into; `image_available` is signalled when it is
     /// really free (the presentation engine may still be reading it when this returns).
-    pub fn acquire(
-        &self,
-        loader: &khr::swapchain::Device,
-        image_available: vk::Semaphore,
-    ) -> Result<Acquired> {
+    pub fn acquire(&self, image_available: vk::Semaphore) -> Result<Acquired> {
         // SAFETY: the swapchain is alive; the semaphore is unsignalled with no pending
         // operation (its previous wait belonged to a submission whose fence we waited for).
         let result = unsafe {
-            loader.acquire_next_image(
+            self.loader.acquire_next_image(
                 self.swapchain,
                 FENCE_TIMEOUT_NS,
                 image_available,
@@ -207,12 +236,7 @@ impl Swapchain {
     }
 
     /// Queues image `index` for display once its render-finished semaphore is signalled.
-    pub fn present(
-        &self,
-        loader: &khr::swapchain::Device,
-        queue: vk::Queue,
-        index: u32,
-    ) -> Result<Presented> {
+    pub fn present(&self, queue: vk::Queue, index: u32) -> Result<Presented> {
         let wait = [self.render_finished[index as usize]];
         let swapchains = [self.swapchain];
         let indices = [index];
@@ -221,7 +245,7 @@ impl Swapchain {
             .swapchains(&swapchains)
             .image_indices(&indices);
         // SAFETY: the image was acquired and a submission that signals `wait` was queued.
-        match unsafe { loader.queue_present(queue, &info) } {
+        match unsafe { self.loader.queue_present(queue, &info) } {
             Ok(false) => Ok(Presented::Fine),
             Ok(true) | Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(Presented::Stale),
             Err(result) => Err(Error::from_vk("vkQueuePresentKHR", result)),
@@ -241,12 +265,7 @@ impl Swapchain {
 
     /// Destroys semaphores, views, the depth image and the swapchain (which owns the images).
     /// The device must be idle.
-    pub fn destroy(
-        self,
-        device: &ash::Device,
-        loader: &khr::swapchain::Device,
-        allocator: &mut Allocator,
-    ) {
+    pub fn destroy(self, device: &ash::Device, allocator: &mut Allocator) {
         // SAFETY: the caller waited for the device: no submission or presentation uses them.
         unsafe {
             for semaphore in self.render_finished {
@@ -259,6 +278,6 @@ impl Swapchain {
         self.depth.destroy(device, allocator);
         // SAFETY: the device is idle (the caller waited), so no submission or presentation
         // uses the swapchain; its images go with it.
-        unsafe { loader.destroy_swapchain(self.swapchain, None) };
+        unsafe { self.loader.destroy_swapchain(self.swapchain, None) };
     }
 }

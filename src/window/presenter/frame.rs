@@ -7,20 +7,24 @@ use ash::vk;
 use glam::{Mat3, Mat4, Vec3};
 use image::RgbaImage;
 
+use gpu_allocator::vulkan::Allocator;
+
 use super::{FrameOutcome, FramePhases, FrameRequest, Parts};
 use crate::error::{Error, Result};
 use crate::scene::{CullMode, Scene};
 use crate::shaders::FragmentShader;
 use crate::uniforms::{NormalTransform, PerDraw, PhongUniforms};
 use crate::vulkan::draw::{self, DrawCall};
-use crate::vulkan::frames::MAX_FRAMES_IN_FLIGHT;
+use crate::vulkan::frames::{FrameInFlight, MAX_FRAMES_IN_FLIGHT};
+use crate::vulkan::mesh::GpuMesh;
 use crate::vulkan::pipeline::PipelineKey;
 use crate::vulkan::shading::ShadingResources;
-use crate::vulkan::swapchain::{Acquired, Presented};
+use crate::vulkan::swapchain::{Acquired, Presented, Swapchain};
 use crate::window::marker;
 use crate::window::readback::{self, Readback};
+use crate::window::resize::SwapchainState;
 
-/// What [`Parts::prepare`] set up for this frame's draws.
+/// What [`Frame::prepare`] set up for this frame's draws.
 struct FrameSetup {
     scene_pipeline: vk::Pipeline,
     marker_pipeline: vk::Pipeline,
@@ -28,25 +32,60 @@ struct FrameSetup {
     marker_constants: PerDraw,
 }
 
+/// One frame's view of the presenter's parts: the live swapchain unwrapped once, the device
+/// borrowed, this frame slot's objects picked out.
+struct Frame<'a> {
+    device: &'a ash::Device,
+    queue: vk::Queue,
+    allocator: &'a mut Allocator,
+    swapchain: &'a Swapchain,
+    state: &'a mut SwapchainState,
+    slot: &'a FrameInFlight,
+    frame_index: usize,
+    shading: &'a mut ShadingResources,
+    scene_mesh: Option<&'a GpuMesh>,
+    marker_mesh: Option<&'a GpuMesh>,
+    inject_sync_hazard: bool,
+}
+
 impl Parts {
     /// Draws and presents one frame into the live swapchain.
     pub(super) fn draw(&mut self, request: &FrameRequest) -> Result<FrameOutcome> {
-        let device = self.context.device.device.clone();
+        let mut frame = Frame {
+            device: &self.context.device.device,
+            queue: self.context.device.queue,
+            allocator: &mut self.context.allocator,
+            swapchain: self.swapchain.as_ref().ok_or_else(no_swapchain)?,
+            state: &mut self.state,
+            slot: &self.frames[self.frame_index],
+            frame_index: self.frame_index,
+            shading: &mut self.shading,
+            scene_mesh: self.scene_mesh.as_ref(),
+            marker_mesh: self.marker_mesh.as_ref(),
+            inject_sync_hazard: self.inject_sync_hazard,
+        };
+        frame.run(request, &mut self.frame_index)
+    }
+}
+
+impl Frame<'_> {
+    /// wait → acquire → uniforms → record → submit → present. Once the frame was submitted
+    /// (or its submission failed), `frame_index` moves on to the next slot.
+    fn run(&mut self, request: &FrameRequest, frame_index: &mut usize) -> Result<FrameOutcome> {
         let mut clock = PhaseClock::start();
         // This slot's previous submission must be done before its command buffer, uniform
         // buffers and semaphore are used again.
-        self.frames[self.frame_index].wait(&device)?;
+        self.slot.wait(self.device)?;
         let wait_ms = clock.lap();
         let Some(index) = self.acquire()? else {
             return Ok(FrameOutcome::Stale);
         };
         let acquire_ms = clock.lap();
-        let setup = self.prepare(&device, request.scene)?;
-        let readback = self.create_readback(&device, request.screenshot)?;
-        let submitted = self.record_and_submit(&device, index, &setup, request, readback.as_ref());
+        let setup = self.prepare(request.scene)?;
+        let readback = self.create_readback(request.screenshot)?;
+        let submitted = self.record_and_submit(index, &setup, request, readback.as_ref());
         let submit_ms = clock.lap();
-        let outcome =
-            submitted.and_then(|()| self.present_and_read_back(&device, index, readback.as_ref()));
+        let outcome = submitted.and_then(|()| self.present_and_read_back(index, readback.as_ref()));
         let phases = FramePhases {
             wait_ms,
             acquire_ms,
@@ -57,13 +96,13 @@ impl Parts {
             if outcome.is_err() {
                 // After a failed submit or present the copy may still be pending.
                 // SAFETY: vkDeviceWaitIdle needs the device's queues externally
-                // synchronised: the frame is drawn under `&mut self`, which owns the only
+                // synchronised: the frame is drawn under `&mut Parts`, which owns the only
                 // queue.
-                let _ = unsafe { device.device_wait_idle() };
+                let _ = unsafe { self.device.device_wait_idle() };
             }
-            readback.destroy(&device, &mut self.context.allocator);
+            readback.destroy(self.device, self.allocator);
         }
-        self.frame_index = (self.frame_index + 1) % MAX_FRAMES_IN_FLIGHT;
+        *frame_index = (self.frame_index + 1) % MAX_FRAMES_IN_FLIGHT;
         Ok(FrameOutcome::Presented {
             screenshot: outcome?,
             phases,
@@ -73,9 +112,7 @@ impl Parts {
     /// The next swapchain image, or `None` when the swapchain is out of date. The images
     /// come back in whatever order the presentation engine frees them.
     fn acquire(&mut self) -> Result<Option<u32>> {
-        let swapchain = self.swapchain.as_ref().ok_or_else(no_swapchain)?;
-        let image_available = self.frames[self.frame_index].image_available;
-        match swapchain.acquire(&self.loader, image_available)? {
+        match self.swapchain.acquire(self.slot.image_available)? {
             Acquired::OutOfDate => {
                 self.state.stale();
                 Ok(None)
@@ -91,18 +128,16 @@ impl Parts {
     }
 
     /// Pipelines for the swapchain's format, this slot's uniforms, the push constants.
-    fn prepare(&mut self, device: &ash::Device, scene: &Scene) -> Result<FrameSetup> {
-        let swapchain = self.swapchain.as_ref().ok_or_else(no_swapchain)?;
-        let extent = swapchain.extent;
+    fn prepare(&mut self, scene: &Scene) -> Result<FrameSetup> {
+        let format = self.swapchain.format;
         // Both are built on first use, and again after a shader reload destroyed them.
         let scene_pipeline = self
             .shading
-            .pipeline(device, scene_key(scene, swapchain.format))?;
-        let marker_pipeline = self
-            .shading
-            .pipeline(device, marker_key(swapchain.format))?;
+            .pipeline(self.device, scene_key(scene, format))?;
+        let marker_pipeline = self.shading.pipeline(self.device, marker_key(format))?;
         self.shading.write_uniforms(self.frame_index, scene)?;
-        write_marker_uniforms(&mut self.shading, marker_set(self.frame_index), scene)?;
+        write_marker_uniforms(self.shading, marker_set(self.frame_index), scene)?;
+        let extent = self.swapchain.extent;
         let aspect = extent.width as f32 / extent.height as f32;
         Ok(FrameSetup {
             scene_pipeline,
@@ -113,30 +148,32 @@ impl Parts {
     }
 
     /// A buffer for the screenshot copy, when one is wanted and possible.
-    fn create_readback(&mut self, device: &ash::Device, wanted: bool) -> Result<Option<Readback>> {
-        let swapchain = self.swapchain.as_ref().ok_or_else(no_swapchain)?;
+    fn create_readback(&mut self, wanted: bool) -> Result<Option<Readback>> {
+        let swapchain = self.swapchain;
         if !(wanted && swapchain.can_read_back && readback::supported_format(swapchain.format)) {
             return Ok(None);
         }
-        let allocator = &mut self.context.allocator;
-        Readback::new(device, allocator, swapchain.extent, swapchain.format).map(Some)
+        Readback::new(
+            self.device,
+            self.allocator,
+            swapchain.extent,
+            swapchain.format,
+        )
+        .map(Some)
     }
 
     /// Records the frame — the same draw as the offscreen renderer, then the way to
     /// presentation — and submits it.
     fn record_and_submit(
         &self,
-        device: &ash::Device,
         index: u32,
         setup: &FrameSetup,
         request: &FrameRequest,
         readback: Option<&Readback>,
     ) -> Result<()> {
-        let swapchain = self.swapchain.as_ref().ok_or_else(no_swapchain)?;
-        let scene_mesh = self
-            .scene_mesh
-            .as_ref()
-            .ok_or_else(|| Error::InvalidInput("no mesh to draw".to_string()))?;
+        let (Some(scene_mesh), Some(marker_mesh)) = (self.scene_mesh, self.marker_mesh) else {
+            return Err(Error::InvalidInput("no mesh to draw".to_string()));
+        };
         let b = request.scene.background;
         let scene_draw = DrawCall {
             pipeline: setup.scene_pipeline,
@@ -150,7 +187,7 @@ impl Parts {
             pipeline: setup.marker_pipeline,
             descriptor_set: self.shading.frames[marker_set(self.frame_index)].descriptor_set,
             push_constants: bytemuck::bytes_of(&setup.marker_constants),
-            mesh: &self.marker_mesh,
+            mesh: marker_mesh,
             ..scene_draw
         };
         let draws: &[DrawCall] = if request.light_marker {
@@ -158,8 +195,8 @@ impl Parts {
         } else {
             &[scene_draw]
         };
-        let frame = &self.frames[self.frame_index];
-        let cmd = frame.begin(device)?;
+        let (device, swapchain) = (self.device, self.swapchain);
+        let cmd = self.slot.begin(device)?;
         draw::record_draws(device, cmd, &swapchain.draw_target(index), draws, None);
         readback::record_present_barriers(
             device,
@@ -171,25 +208,23 @@ impl Parts {
         );
         // Signals the semaphore of *this image*: see the swapchain module for why.
         let render_finished = swapchain.render_finished[index as usize];
-        frame.submit(device, self.context.device.queue, render_finished)
+        self.slot.submit(device, self.queue, render_finished)
     }
 
     /// Queues the image for display; for a screenshot, waits for the frame and reads it.
     fn present_and_read_back(
         &mut self,
-        device: &ash::Device,
         index: u32,
         readback: Option<&Readback>,
     ) -> Result<Option<RgbaImage>> {
-        let swapchain = self.swapchain.as_ref().ok_or_else(no_swapchain)?;
-        if swapchain.present(&self.loader, self.context.device.queue, index)? == Presented::Stale {
+        if self.swapchain.present(self.queue, index)? == Presented::Stale {
             self.state.stale();
         }
         let Some(readback) = readback else {
             return Ok(None);
         };
         // The copy is done once this slot's fence is signalled.
-        self.frames[self.frame_index].wait(device)?;
+        self.slot.wait(self.device)?;
         readback.image().map(Some)
     }
 }

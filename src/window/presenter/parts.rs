@@ -1,0 +1,166 @@
+//! What the presenter owns, built once and destroyed once: [`Parts`].
+//!
+//! Created in [`Parts::new`], in order: the swapchain configuration (chosen from what the
+//! surface supports, before anything else is built), the shading resources, the upload
+//! commands, the light marker's mesh and the frames in flight. The swapchain itself comes
+//! with the first frame ([`Parts::rebuild`]). [`Parts::destroy`] waits for the device and
+//! destroys everything in reverse: swapchain, meshes, frames, upload commands, shading,
+//! surface, context. A failure part-way through `new` calls the same `destroy`: what was
+//! not built yet is an empty list, a `None` or null handles, which it skips.
+
+use ash::vk;
+
+use crate::error::{Result, VkContext};
+use crate::vulkan::context::{Context, TeardownReport};
+use crate::vulkan::frames::{FrameInFlight, MAX_FRAMES_IN_FLIGHT};
+use crate::vulkan::mesh::GpuMesh;
+use crate::vulkan::one_time::OneTimeCommands;
+use crate::vulkan::shading::ShadingResources;
+use crate::vulkan::surface::Surface;
+use crate::vulkan::swapchain::{PresentMode, Swapchain, SwapchainConfig};
+use crate::window::marker;
+use crate::window::resize::{CapabilitySource, SwapchainState};
+
+pub(super) struct Parts {
+    pub(super) state: SwapchainState,
+    pub(super) config: SwapchainConfig,
+    pub(super) swapchain: Option<Swapchain>,
+    pub(super) frames: Vec<FrameInFlight>,
+    pub(super) frame_index: usize,
+    pub(super) scene_mesh: Option<GpuMesh>,
+    pub(super) marker_mesh: Option<GpuMesh>,
+    pub(super) upload: OneTimeCommands,
+    pub(super) shading: ShadingResources,
+    pub(super) inject_sync_hazard: bool,
+    pub(super) surface: Surface,
+    // Declared last: destroyed after everything made from it.
+    pub(super) context: Context,
+}
+
+/// The real surface as the state machine's capability source.
+pub(super) struct SurfaceQuery<'a> {
+    pub(super) surface: &'a Surface,
+    pub(super) physical_device: vk::PhysicalDevice,
+}
+
+impl CapabilitySource for SurfaceQuery<'_> {
+    fn capabilities(&self) -> Result<vk::SurfaceCapabilitiesKHR> {
+        self.surface.capabilities(self.physical_device)
+    }
+}
+
+impl Parts {
+    /// Chooses the swapchain configuration and builds every object that does not depend on
+    /// the window's size. Returns the messages worth showing (e.g. a present-mode fallback).
+    /// On error everything given or built is destroyed.
+    pub(super) fn new(
+        mut context: Context,
+        surface: Surface,
+        present_mode: PresentMode,
+        inject_sync_hazard: bool,
+        extent: vk::Extent2D,
+    ) -> Result<(Self, Vec<String>)> {
+        let physical_device = context.device.info.physical_device;
+        let device = &context.device.device;
+        // Two descriptor sets per frame in flight: the scene's and the light marker's.
+        let built = surface.support(physical_device).and_then(|support| {
+            let shading =
+                ShadingResources::new(device, &mut context.allocator, 2 * MAX_FRAMES_IN_FLIGHT)?;
+            Ok((support, shading))
+        });
+        let (support, shading) = match built {
+            Ok(built) => built,
+            Err(error) => {
+                surface.destroy();
+                context.destroy();
+                return Err(error);
+            }
+        };
+        let (config, messages) = SwapchainConfig::choose(&support, present_mode);
+        let mut parts = Self {
+            state: SwapchainState::new(extent),
+            config,
+            swapchain: None,
+            frames: Vec::with_capacity(MAX_FRAMES_IN_FLIGHT),
+            frame_index: 0,
+            scene_mesh: None,
+            marker_mesh: None,
+            upload: OneTimeCommands::default(),
+            shading,
+            inject_sync_hazard,
+            surface,
+            context,
+        };
+        match parts.create_rest() {
+            Ok(()) => Ok((parts, messages)),
+            Err(error) => {
+                parts.destroy();
+                Err(error)
+            }
+        }
+    }
+
+    fn create_rest(&mut self) -> Result<()> {
+        let device = &self.context.device.device;
+        let family = self.context.device.queue_family;
+        let queue = self.context.device.queue;
+        self.upload = OneTimeCommands::new(device, family)?;
+        let allocator = &mut self.context.allocator;
+        let marker = GpuMesh::upload(device, allocator, &self.upload, queue, &marker::mesh())?;
+        self.marker_mesh = Some(marker);
+        for _ in 0..MAX_FRAMES_IN_FLIGHT {
+            self.frames.push(FrameInFlight::new(device, family)?);
+        }
+        Ok(())
+    }
+
+    /// Replaces the swapchain with one of `extent`. Waits for the device first: frames in
+    /// flight may still use the old swapchain's images and depth image.
+    pub(super) fn rebuild(
+        &mut self,
+        extent: vk::Extent2D,
+        capabilities: &vk::SurfaceCapabilitiesKHR,
+    ) -> Result<()> {
+        // SAFETY: vkDeviceWaitIdle needs every queue of the device externally synchronised:
+        // the presenter owns the only queue and `&mut self` means none of its calls is
+        // submitting or presenting meanwhile. Afterwards the old swapchain's images are free.
+        unsafe { self.context.device.device.device_wait_idle() }.vk("vkDeviceWaitIdle")?;
+        let old = self.swapchain.take();
+        let surface = self.surface.surface;
+        let swapchain = Swapchain::new(
+            &mut self.context,
+            surface,
+            &self.config,
+            capabilities,
+            extent,
+            old,
+        )?;
+        self.state.rebuilt(swapchain.extent);
+        self.swapchain = Some(swapchain);
+        Ok(())
+    }
+
+    /// Waits for the device and destroys everything, the context last.
+    pub(super) fn destroy(self) -> TeardownReport {
+        let mut context = self.context;
+        let device = &context.device.device;
+        let allocator = &mut context.allocator;
+        // SAFETY: vkDeviceWaitIdle needs every queue of the device externally synchronised:
+        // `destroy` consumes the presenter's parts, which own the only queue. Afterwards
+        // nothing is pending.
+        let _ = unsafe { device.device_wait_idle() };
+        if let Some(swapchain) = self.swapchain {
+            swapchain.destroy(device, allocator);
+        }
+        for mesh in [self.scene_mesh, self.marker_mesh].into_iter().flatten() {
+            mesh.destroy(device, allocator);
+        }
+        for frame in self.frames {
+            frame.destroy(device);
+        }
+        self.upload.destroy(device);
+        self.shading.destroy(device, allocator);
+        self.surface.destroy();
+        context.destroy()
+    }
+}
