@@ -1,0 +1,271 @@
+//! The offscreen renderer: a [`Scene`] in, an [`image::RgbaImage`] out.
+//!
+//! Owns a [`Context`] (instance, device, allocator), the
+//! [`ShadingResources`](crate::vulkan::shading::ShadingResources), a pipeline cache, a
+//! timestamp query pool, the uploaded mesh, and [`SLOTS`] frame slots (a command buffer with
+//! its fence and an offscreen target each), all in `renderer/parts.rs`. Everything is created once and
+//! reused across renders; a target is re-created only when the size changes, the mesh only
+//! when it changes. [`Renderer::shutdown`] (or `Drop`) destroys it all in reverse order:
+//! slots, mesh, timestamps, shading objects, pipeline cache, then the context.
+//!
+//! Two slots let [`Renderer::render_sequence`] draw frame i + 1 while frame i is read back
+//! and encoded; single renders use slot 0.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use ash::vk;
+use image::RgbaImage;
+
+use crate::error::{Error, Result};
+use crate::scene::Scene;
+use crate::shaders::{FragmentShader, ShaderProgram};
+use crate::vulkan::context::{Context, ContextOptions, StartupTimings, TeardownReport};
+use crate::vulkan::device::DeviceInfo;
+use crate::vulkan::instance::ValidationLog;
+use crate::vulkan::pipeline::PipelineKey;
+use crate::vulkan::target::OFFSCREEN_FORMAT;
+
+mod parts;
+
+use parts::Parts;
+
+/// Frame slots: two, so one frame can be drawn while the previous one is read back.
+pub const SLOTS: usize = 2;
+
+/// What a frame records into its target.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrameWork {
+    /// Only the clear: the floor of any frame on this driver.
+    Clear,
+    /// Clear and draw the mesh with this fragment shader.
+    Draw(FragmentShader),
+}
+
+/// Renders scenes offscreen. Create one and reuse it: creating a device is the slow part.
+///
+/// ```no_run
+/// use vkphong::{mesh, ContextOptions, Renderer, Scene, Terms};
+///
+/// let mut renderer = Renderer::new(&ContextOptions::from_env())?;
+/// let mut scene = Scene::new(mesh::uv_sphere(100, 100)?);
+/// scene.terms = Terms::SPECULAR;
+/// let image = renderer.render(&scene, 320, 240)?;
+/// image.save("specular.png")?;
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub struct Renderer {
+    parts: Option<Parts>,
+}
+
+impl Renderer {
+    /// Creates instance, device, allocator, pipeline layout, command buffers and queries.
+    pub fn new(options: &ContextOptions) -> Result<Self> {
+        let context = Context::new(options)?;
+        Parts::new(context, options).map(|parts| Self { parts: Some(parts) })
+    }
+
+    fn parts(&mut self) -> &mut Parts {
+        // Only `shutdown` (which consumes self) and `drop` take the parts.
+        self.parts
+            .as_mut()
+            .expect("renderer parts exist until shutdown")
+    }
+
+    fn parts_ref(&self) -> &Parts {
+        self.parts
+            .as_ref()
+            .expect("renderer parts exist until shutdown")
+    }
+
+    /// The device in use.
+    pub fn device_info(&self) -> &DeviceInfo {
+        &self.parts_ref().context.device.info
+    }
+
+    /// How long creating the instance and the device took.
+    pub fn startup_timings(&self) -> StartupTimings {
+        self.parts_ref().context.startup
+    }
+
+    /// What the validation layer has reported so far.
+    pub fn validation_log(&self) -> std::sync::Arc<ValidationLog> {
+        self.parts_ref().context.validation_log()
+    }
+
+    /// The raw `ash::Device`, for code that wants to issue its own Vulkan calls (tests do, to
+    /// provoke a validation error on purpose).
+    pub fn raw_device(&self) -> &ash::Device {
+        &self.parts_ref().context.device.device
+    }
+
+    /// Renders `scene` into a `width × height` image with the course program, specialised for
+    /// the scene's [`crate::ShadingModel`] and [`crate::DebugView`].
+    pub fn render(&mut self, scene: &Scene, width: u32, height: u32) -> Result<RgbaImage> {
+        self.render_with(scene, width, height, FragmentShader::Phong)
+    }
+
+    /// Renders with a chosen fragment shader (the course program, or the constant-colour one
+    /// for measurements).
+    pub fn render_with(
+        &mut self,
+        scene: &Scene,
+        width: u32,
+        height: u32,
+        fragment_shader: FragmentShader,
+    ) -> Result<RgbaImage> {
+        let work = FrameWork::Draw(fragment_shader);
+        self.prepare(scene, width, height, work)?;
+        let parts = self.parts();
+        parts.submit(0, scene, work, true)?;
+        parts.wait(0)?;
+        parts.image(0)
+    }
+
+    /// Gets everything ready to draw `scene` at this size: validates it, checks the size
+    /// against `maxImageDimension2D` before allocating, creates the targets, uploads the mesh
+    /// (when it is not the one uploaded) and creates the pipeline (the driver compiles
+    /// shaders here; lavapipe compiles the fragment shader again at the first draw).
+    ///
+    /// The mesh is validated and uploaded only when it is new: the scene's `Arc<Mesh>` is not
+    /// the uploaded one and its contents differ. Drawing the same mesh again does no
+    /// mesh-sized work.
+    pub fn prepare(
+        &mut self,
+        scene: &Scene,
+        width: u32,
+        height: u32,
+        work: FrameWork,
+    ) -> Result<()> {
+        scene.validate_parameters()?;
+        check_size(width, height, self.device_info().max_image_dimension_2d)?;
+        self.parts()
+            .prepare(scene, vk::Extent2D { width, height }, work)
+    }
+
+    /// Draws one frame of the [`prepare`](Self::prepare)d mesh with `scene`'s uniforms into
+    /// slot 0's target, without reading it back, and waits for it: the steady-state frame of
+    /// the benchmark. Returns the GPU time in milliseconds (from timestamps; `None` when the
+    /// queue has none).
+    pub fn frame(&mut self, scene: &Scene, work: FrameWork) -> Result<Option<f64>> {
+        let parts = self.parts();
+        parts.submit(0, scene, work, false)?;
+        parts.wait(0)?;
+        parts.gpu_ms(0)
+    }
+
+    /// Copies slot 0's last frame into the readback buffer and returns it as an image: the
+    /// readback step of the benchmark, on its own.
+    pub fn read_back(&mut self) -> Result<RgbaImage> {
+        let parts = self.parts();
+        parts.submit_copy_only(0)?;
+        parts.wait(0)?;
+        parts.image(0)
+    }
+
+    /// Renders every scene of `scenes` (all with the same mesh) at `width × height` and hands
+    /// each image, in order, to `sink`. Frame i + 1 is drawn on the GPU while `sink` handles
+    /// frame i, so reading back and encoding overlap with rendering.
+    pub fn render_sequence<I, F>(
+        &mut self,
+        scenes: I,
+        width: u32,
+        height: u32,
+        mut sink: F,
+    ) -> Result<()>
+    where
+        I: IntoIterator<Item = Scene>,
+        F: FnMut(usize, RgbaImage) -> Result<()>,
+    {
+        let work = FrameWork::Draw(FragmentShader::Phong);
+        let mut scenes = scenes.into_iter().enumerate().peekable();
+        let Some((_, first)) = scenes.peek() else {
+            return Ok(());
+        };
+        let first = first.clone();
+        self.prepare(&first, width, height, work)?;
+        let mesh = first.mesh;
+        let mut in_flight: Option<(usize, usize)> = None; // (frame index, slot)
+        for (index, scene) in scenes {
+            // Clones of one scene share the mesh: the comparison is a pointer's.
+            if !Arc::ptr_eq(&scene.mesh, &mesh) && *scene.mesh != *mesh {
+                return Err(Error::InvalidInput(
+                    "every frame of a sequence must use the same mesh".to_string(),
+                ));
+            }
+            scene.validate_parameters()?;
+            let slot = index % SLOTS;
+            self.parts().submit(slot, &scene, work, true)?;
+            if let Some((previous, previous_slot)) = in_flight.replace((index, slot)) {
+                sink(previous, self.parts().finish(previous_slot)?)?;
+            }
+        }
+        if let Some((last, slot)) = in_flight {
+            sink(last, self.parts().finish(slot)?)?;
+        }
+        Ok(())
+    }
+
+    /// The shader program renders use: the build-time one until [`Renderer::set_program`].
+    pub fn program(&self) -> &ShaderProgram {
+        self.parts_ref().shading.program()
+    }
+
+    /// Replaces the shader program, e.g. with one [`crate::shader_compiler::compile_program`]
+    /// compiled at run time (live reload).
+    ///
+    /// The pipeline of the last render (or of the default scene, before the first) is built
+    /// from the new program at once, so an error shows up here, not at the next render; on
+    /// error the renderer keeps its current program and pipelines and renders as before.
+    pub fn set_program(&mut self, program: ShaderProgram) -> Result<()> {
+        let parts = self.parts();
+        let key = parts.last_key.unwrap_or(PipelineKey {
+            fragment_shader: FragmentShader::Phong,
+            model: Default::default(),
+            view: Default::default(),
+            cull: Default::default(),
+            color_format: OFFSCREEN_FORMAT,
+        });
+        let device = &parts.context.device.device;
+        parts.shading.set_program(device, program, key)?;
+        Ok(())
+    }
+
+    /// Destroys everything and reports validation errors and leaked allocations.
+    pub fn shutdown(mut self) -> TeardownReport {
+        match self.parts.take() {
+            Some(parts) => parts.destroy(),
+            None => TeardownReport::default(),
+        }
+    }
+}
+
+impl Drop for Renderer {
+    fn drop(&mut self) {
+        if let Some(parts) = self.parts.take() {
+            parts.destroy();
+        }
+    }
+}
+
+/// Rejects sizes the device cannot render, before anything is allocated.
+pub fn check_size(width: u32, height: u32, max: u32) -> Result<()> {
+    if width == 0 || height == 0 {
+        return Err(Error::InvalidInput(format!(
+            "image size must be at least 1×1, got {width}×{height}"
+        )));
+    }
+    if width > max || height > max {
+        return Err(Error::InvalidInput(format!(
+            "image size {width}×{height} exceeds this device's maxImageDimension2D ({max})"
+        )));
+    }
+    Ok(())
+}
+
+/// Wall time of `f` in milliseconds, with its result.
+pub fn timed<T>(f: impl FnOnce() -> T) -> (T, f64) {
+    let start = Instant::now();
+    let value = f();
+    (value, start.elapsed().as_secs_f64() * 1e3)
+}

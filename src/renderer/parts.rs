@@ -1,0 +1,291 @@
+//! The renderer's frame slots and the objects they draw with: [`Parts`].
+//!
+//! Created by [`Parts::new`] in order: pipeline cache, shading resources, timestamps, the
+//! [`SLOTS`] command buffers (targets come with the first [`Parts::prepare`]). Destroyed by
+//! [`Parts::destroy`] in reverse: slots, mesh, timestamps, shading, pipeline cache, context.
+
+use std::sync::Arc;
+
+use ash::vk;
+use image::RgbaImage;
+
+use super::{FrameWork, SLOTS};
+use crate::error::{Error, Result};
+use crate::mesh::Mesh;
+use crate::scene::Scene;
+use crate::uniforms::PerDraw;
+use crate::vulkan::context::{Context, ContextOptions, TeardownReport};
+use crate::vulkan::draw::{self, DrawCall};
+use crate::vulkan::mesh::GpuMesh;
+use crate::vulkan::one_time::OneTimeCommands;
+use crate::vulkan::pipeline::PipelineKey;
+use crate::vulkan::pipeline_cache::{self, PipelineCache};
+use crate::vulkan::readback::record_copy_to_readback;
+use crate::vulkan::shading::ShadingResources;
+use crate::vulkan::target::{OffscreenTarget, OFFSCREEN_FORMAT};
+use crate::vulkan::timestamps::Timestamps;
+
+/// One frame slot: a command buffer with its fence, and an offscreen target.
+pub(super) struct Slot {
+    pub(super) commands: OneTimeCommands,
+    pub(super) target: Option<OffscreenTarget>,
+}
+
+/// Everything a [`super::Renderer`] owns.
+pub(super) struct Parts {
+    pub(super) slots: Vec<Slot>,
+    /// The mesh uploaded last, shared with the scene it came from (not a second copy), and
+    /// its buffers.
+    pub(super) mesh: Option<(Arc<Mesh>, GpuMesh)>,
+    pub(super) timestamps: Option<Timestamps>,
+    pub(super) shading: ShadingResources,
+    pub(super) pipeline_cache: PipelineCache,
+    /// The pipeline of the last render: the one live reload builds first.
+    pub(super) last_key: Option<PipelineKey>,
+    // Declared last: destroyed after everything made from it.
+    pub(super) context: Context,
+}
+
+impl Parts {
+    pub(super) fn new(mut context: Context, options: &ContextOptions) -> Result<Self> {
+        let device = context.device.device.clone();
+        let info = context.device.info.clone();
+        let cache_path = options
+            .pipeline_cache_dir
+            .as_deref()
+            .map(|dir| pipeline_cache::file_for(dir, &info));
+        let pipeline_cache = match PipelineCache::new(&device, &info, cache_path) {
+            Ok(cache) => cache,
+            Err(error) => {
+                context.destroy();
+                return Err(error);
+            }
+        };
+        let mut shading = match ShadingResources::new(&device, &mut context.allocator, SLOTS) {
+            Ok(shading) => shading,
+            Err(error) => {
+                pipeline_cache.destroy(&device);
+                context.destroy();
+                return Err(error);
+            }
+        };
+        shading.set_pipeline_cache(pipeline_cache.cache);
+        let mut parts = Self {
+            slots: Vec::with_capacity(SLOTS),
+            mesh: None,
+            timestamps: None,
+            shading,
+            pipeline_cache,
+            last_key: None,
+            context,
+        };
+        let created = (|| {
+            parts.timestamps = Timestamps::new(
+                &device,
+                SLOTS as u32,
+                info.timestamp_period,
+                info.timestamp_valid_bits,
+            )?;
+            for _ in 0..SLOTS {
+                let commands = OneTimeCommands::new(&device, parts.context.device.queue_family)?;
+                parts.slots.push(Slot {
+                    commands,
+                    target: None,
+                });
+            }
+            Ok(())
+        })();
+        match created {
+            Ok(()) => Ok(parts),
+            Err(error) => {
+                parts.destroy();
+                Err(error)
+            }
+        }
+    }
+
+    /// Makes sure every slot's target, the mesh and the pipeline exist for this render.
+    pub(super) fn prepare(
+        &mut self,
+        scene: &Scene,
+        extent: vk::Extent2D,
+        work: FrameWork,
+    ) -> Result<()> {
+        let device = self.context.device.device.clone();
+        let allocator = &mut self.context.allocator;
+        for slot in &mut self.slots {
+            if slot.target.as_ref().map(|t| t.extent()) != Some(extent) {
+                if let Some(old) = slot.target.take() {
+                    old.destroy(&device, allocator);
+                }
+                slot.target = Some(OffscreenTarget::new(&device, allocator, extent)?);
+            }
+        }
+        match &mut self.mesh {
+            Some((uploaded, _)) if Arc::ptr_eq(uploaded, &scene.mesh) => {}
+            // An equal mesh in another allocation: keep the buffers, remember this one.
+            Some((uploaded, _)) if **uploaded == *scene.mesh => *uploaded = scene.mesh.clone(),
+            _ => {
+                scene.mesh.validate()?;
+                if let Some((_, old)) = self.mesh.take() {
+                    old.destroy(&device, allocator);
+                }
+                let queue = self.context.device.queue;
+                let commands = &self.slots[0].commands;
+                let gpu = GpuMesh::upload(&device, allocator, commands, queue, &scene.mesh)?;
+                self.mesh = Some((scene.mesh.clone(), gpu));
+            }
+        }
+        if let FrameWork::Draw(shading) = work {
+            let key = PipelineKey::new(scene, shading, OFFSCREEN_FORMAT);
+            self.shading.pipeline(&device, key)?;
+        }
+        Ok(())
+    }
+
+    /// Records and submits one frame into `slot`'s target, optionally followed by the copy
+    /// into its readback buffer. Does not wait.
+    pub(super) fn submit(
+        &mut self,
+        slot: usize,
+        scene: &Scene,
+        work: FrameWork,
+        readback: bool,
+    ) -> Result<()> {
+        let device = &self.context.device.device;
+        let Some(target) = &self.slots[slot].target else {
+            return Err(Error::InvalidInput(
+                "render target not prepared".to_string(),
+            ));
+        };
+        // Everything that can fail happens before recording starts: an error leaves no
+        // half-recorded command buffer.
+        let drawing = match work {
+            FrameWork::Draw(fragment_shader) => {
+                let Some((_, mesh)) = &self.mesh else {
+                    return Err(Error::InvalidInput("mesh not prepared".to_string()));
+                };
+                let key = PipelineKey::new(scene, fragment_shader, OFFSCREEN_FORMAT);
+                self.last_key = Some(key);
+                let pipeline = self.shading.pipeline(device, key)?;
+                self.shading.write_uniforms(slot, scene)?;
+                Some((pipeline, mesh))
+            }
+            FrameWork::Clear => None,
+        };
+        let cmd = self.slots[slot].commands.begin(device)?;
+        let start = self
+            .timestamps
+            .as_ref()
+            .map(|t| t.record_reset(device, cmd, slot as u32));
+        let b = scene.background;
+        let clear_color = [b.x, b.y, b.z, 1.0];
+        let draw_target = target.draw_target();
+        match drawing {
+            None => draw::record_clear(device, cmd, &draw_target, clear_color, start),
+            Some((pipeline, mesh)) => {
+                let aspect = draw_target.extent.width as f32 / draw_target.extent.height as f32;
+                let per_draw = PerDraw::new(scene, aspect);
+                let call = DrawCall {
+                    pipeline,
+                    pipeline_layout: self.shading.layout.pipeline_layout,
+                    descriptor_set: self.shading.frames[slot].descriptor_set,
+                    push_constants: bytemuck::bytes_of(&per_draw),
+                    mesh,
+                    clear_color,
+                };
+                draw::record_draw(device, cmd, &draw_target, &call, start);
+            }
+        }
+        if let Some(timestamps) = &self.timestamps {
+            timestamps.record_end(device, cmd, slot as u32);
+        }
+        if readback {
+            record_copy_to_readback(
+                device,
+                cmd,
+                target.color.image,
+                target.extent(),
+                target.readback.buffer,
+            );
+        }
+        self.slots[slot]
+            .commands
+            .submit(device, self.context.device.queue)
+    }
+
+    /// Submits only the copy of `slot`'s last frame into its readback buffer.
+    pub(super) fn submit_copy_only(&mut self, slot: usize) -> Result<()> {
+        let device = &self.context.device.device;
+        let Some(target) = &self.slots[slot].target else {
+            return Err(Error::InvalidInput(
+                "render target not prepared".to_string(),
+            ));
+        };
+        let cmd = self.slots[slot].commands.begin(device)?;
+        record_copy_to_readback(
+            device,
+            cmd,
+            target.color.image,
+            target.extent(),
+            target.readback.buffer,
+        );
+        self.slots[slot]
+            .commands
+            .submit(device, self.context.device.queue)
+    }
+
+    pub(super) fn wait(&self, slot: usize) -> Result<()> {
+        self.slots[slot].commands.wait(&self.context.device.device)
+    }
+
+    pub(super) fn finish(&self, slot: usize) -> Result<RgbaImage> {
+        self.wait(slot)?;
+        self.image(slot)
+    }
+
+    pub(super) fn gpu_ms(&self, slot: usize) -> Result<Option<f64>> {
+        match &self.timestamps {
+            Some(timestamps) => timestamps
+                .read_ms(&self.context.device.device, slot as u32)
+                .map(Some),
+            None => Ok(None),
+        }
+    }
+
+    /// Copies `slot`'s readback buffer into an image. Its submission must have finished.
+    pub(super) fn image(&self, slot: usize) -> Result<RgbaImage> {
+        let target = self.slots[slot]
+            .target
+            .as_ref()
+            .ok_or_else(|| Error::InvalidInput("render target not prepared".to_string()))?;
+        let extent = target.extent();
+        let len = extent.width as usize * extent.height as usize * 4;
+        let bytes = target.readback.mapped()?[..len].to_vec();
+        RgbaImage::from_raw(extent.width, extent.height, bytes)
+            .ok_or_else(|| Error::InvalidInput("readback buffer too small".to_string()))
+    }
+
+    pub(super) fn destroy(mut self) -> TeardownReport {
+        let device = self.context.device.device.clone();
+        // SAFETY: vkDeviceWaitIdle needs every queue of the device externally synchronised:
+        // `destroy` consumes the parts, which own the only queue. After it nothing is pending.
+        let _ = unsafe { device.device_wait_idle() };
+        let allocator = &mut self.context.allocator;
+        for slot in self.slots.drain(..) {
+            if let Some(target) = slot.target {
+                target.destroy(&device, allocator);
+            }
+            slot.commands.destroy(&device);
+        }
+        if let Some((_, mesh)) = self.mesh.take() {
+            mesh.destroy(&device, allocator);
+        }
+        if let Some(timestamps) = self.timestamps.take() {
+            timestamps.destroy(&device);
+        }
+        self.shading.destroy(&device, allocator);
+        self.pipeline_cache.destroy(&device);
+        self.context.destroy()
+    }
+}
