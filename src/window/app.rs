@@ -1,35 +1,34 @@
 //! The winit application: window events in, frames out.
 //!
 //! Owns: the winit `Window` and the [`Presenter`] drawing into it. The presenter (and with
-//! it the surface) is shut down in [`ApplicationHandler::exiting`], before the window it
-//! was made from is dropped.
+//! it the surface) is shut down in `ApplicationHandler::exiting` (`app/events.rs`), before
+//! the window it was made from is dropped.
 //!
 //! Errors cannot be returned from winit's callbacks: the first one is kept, the event loop
 //! is told to exit, and [`App::finish`] hands it back to [`crate::window::run`]. A shader
 //! that does not compile is not such an error: [`LiveReload`] prints it, the title shows it,
 //! and the last good pipeline draws on.
 //!
-//! The test mode's methods (scripted steps, the last frame, giving up) are in
-//! `app/test_mode.rs`.
+//! winit's callbacks (`ApplicationHandler`) are in `app/events.rs`; the test mode's
+//! methods (scripted steps, the last frame, giving up) in `app/test_mode.rs`.
 
 use std::path::PathBuf;
 use std::time::Instant;
 
-use winit::application::ApplicationHandler;
 use winit::dpi::{PhysicalPosition, PhysicalSize};
-use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
-use winit::event_loop::{ActiveEventLoop, ControlFlow};
-use winit::window::{Window, WindowId};
+use winit::event_loop::ActiveEventLoop;
+use winit::window::Window;
 
 use crate::error::{Error, Result};
 use crate::output::PendingPng;
 use crate::vulkan::context::TeardownReport;
-use crate::window::controls::{self, Action, Effect, ViewState};
+use crate::window::controls::{Action, Effect, ViewState};
 use crate::window::presenter::{FrameOutcome, FrameRequest, Presenter};
 use crate::window::reload::LiveReload;
 use crate::window::script::Script;
 use crate::window::{RunReport, RunStats, WindowOptions, CONTROLS};
 
+mod events;
 mod test_mode;
 
 /// How often the title is refreshed.
@@ -342,76 +341,5 @@ impl App {
         );
         self.stats.screenshots.push(path.to_path_buf());
         Ok(())
-    }
-}
-
-impl ApplicationHandler for App {
-    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
-        if self.window.is_none() {
-            if let Err(error) = self.open(event_loop) {
-                self.fail(event_loop, error);
-            }
-        }
-    }
-
-    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
-        match event {
-            WindowEvent::CloseRequested => event_loop.exit(),
-            WindowEvent::Resized(size) => self.resized(size),
-            WindowEvent::KeyboardInput {
-                event,
-                is_synthetic: false,
-                ..
-            } if event.state == ElementState::Pressed => {
-                match controls::action_for_key(&event.logical_key) {
-                    // Holding a key repeats it: fine for moving the light, not for toggles.
-                    Some(action @ Action::MoveLight(_)) => self.act(event_loop, action),
-                    Some(action) if !event.repeat => self.act(event_loop, action),
-                    _ => {}
-                }
-            }
-            WindowEvent::MouseInput {
-                state,
-                button: MouseButton::Left,
-                ..
-            } => {
-                self.dragging = state == ElementState::Pressed;
-            }
-            WindowEvent::CursorMoved { position, .. } => {
-                if let (true, Some(last)) = (self.dragging, self.cursor) {
-                    let (dx, dy) = ((position.x - last.x) as f32, (position.y - last.y) as f32);
-                    self.act(event_loop, Action::Orbit { dx, dy });
-                }
-                self.cursor = Some(position);
-            }
-            WindowEvent::MouseWheel { delta, .. } => {
-                let notches = match delta {
-                    MouseScrollDelta::LineDelta(_, y) => y,
-                    MouseScrollDelta::PixelDelta(position) => {
-                        (position.y / PIXELS_PER_NOTCH) as f32
-                    }
-                };
-                self.act(event_loop, Action::Zoom(notches));
-            }
-            WindowEvent::RedrawRequested => self.redraw(event_loop),
-            _ => {}
-        }
-    }
-
-    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
-        let minimised = self.presenter.as_ref().is_some_and(|p| {
-            let (_, window) = p.sizes();
-            window.width == 0 || window.height == 0
-        });
-        // A minimised window sleeps until an event wakes it; the test script keeps going.
-        if minimised && self.script.is_empty() {
-            event_loop.set_control_flow(ControlFlow::Wait);
-        } else if let Some(window) = &self.window {
-            window.request_redraw();
-        }
-    }
-
-    fn exiting(&mut self, _event_loop: &ActiveEventLoop) {
-        self.shut_down();
     }
 }
