@@ -16,8 +16,8 @@
 //! only these rows, like `vkphong bench --scene`/`--shading`; the oracle check covers all).
 //! `LP_NUM_THREADS` sets llvmpipe's rasteriser threads, as it does lavapipe's.
 //!
-//! **Same scene.** The meshes, camera, light and material are `vkphong::tools::bench::BenchScene`'s
-//! own; the uniforms are `scene.ctm(aspect)`, `scene.model.matrix()`, `scene.normal_matrix()`
+//! **Same scene.** The meshes, camera, light and material are
+//! `vkphong::tools::bench::BenchScene`'s own; the uniforms are `scene.ctm(aspect)`, `scene.model.matrix()`, `scene.normal_matrix()`
 //! and `vkphong::uniforms::PhongUniforms::new(&scene)`. One interleaved VBO in `Vertex`'s
 //! layout (position, normal: 24 bytes), a `u32` index buffer, `glDrawElements`; back faces
 //! culled with counter-clockwise front faces (vkphong flips its viewport so that CCW is front,
@@ -57,8 +57,12 @@
 
 #![deny(unsafe_op_in_unsafe_fn)]
 
+#[path = "opengl/checks.rs"]
+mod checks;
 #[path = "opengl/context.rs"]
 mod context;
+#[path = "opengl/options.rs"]
+mod options;
 #[path = "opengl/program.rs"]
 mod program;
 #[path = "opengl/resources.rs"]
@@ -66,98 +70,22 @@ mod resources;
 
 use std::time::Instant;
 
-use anyhow::{anyhow, ensure, Context as _, Result};
-use clap::ValueEnum;
+use anyhow::{ensure, Context as _, Result};
 use glow::HasContext;
 
-use vkphong::compare::{compare, Tolerance};
-use vkphong::oracle::{self, BACKGROUND};
 use vkphong::renderer::FrameWork;
 use vkphong::shaders::FragmentShader;
 use vkphong::tools::bench::{self, median, BenchScene, OutputCosts, Report, Row};
 use vkphong::Scene;
 
+use checks::{check_images, shading_name};
 use context::{identify, Egl};
+use options::Options;
 use program::{set_pipeline_state, set_uniforms, Programs};
 use resources::{check_gl_error, GpuMesh, Target};
 
 /// Frames drawn and thrown away before each timed row, as in `BenchOptions::default()`.
 const WARMUP_FRAMES: usize = 5;
-
-/// The size at which a scene's image is checked against the oracle. Where triangles are
-/// smaller than a pixel, the oracle marks the pixels where unconnected triangles meet as Edge
-/// (exempt), and `Tolerance::STRICT` fails an image that is more than 20% Edge: at 160×90,
-/// sphere-200k is 33% Edge and sphere-2m 47%; at these sizes 3% and 5% (the 2M-triangle
-/// reference takes the oracle about 2.5 s).
-fn check_size(kind: BenchScene) -> (u32, u32) {
-    match kind {
-        BenchScene::Fullscreen | BenchScene::Sphere20k => (160, 90),
-        BenchScene::Sphere200k => (640, 360),
-        BenchScene::Sphere2m => (1280, 720),
-    }
-}
-
-/// What the bench was asked to do, from the environment.
-struct Options {
-    width: u32,
-    height: u32,
-    frames: usize,
-    json: Option<std::path::PathBuf>,
-    any_renderer: bool,
-    scenes: Vec<BenchScene>,
-    shadings: Vec<FragmentShader>,
-}
-
-impl Options {
-    fn from_env() -> Result<Self> {
-        let (width, height) = match std::env::var("VKPHONG_BENCH_SIZE") {
-            Ok(size) => parse_size(&size)
-                .with_context(|| format!("VKPHONG_BENCH_SIZE={size}: expected WxH"))?,
-            Err(_) => (1920, 1080),
-        };
-        let frames = match std::env::var("VKPHONG_BENCH_FRAMES") {
-            Ok(frames) => frames
-                .parse()
-                .ok()
-                .filter(|&n: &usize| n > 0)
-                .ok_or_else(|| anyhow!("VKPHONG_BENCH_FRAMES={frames}: expected a count ≥ 1"))?,
-            Err(_) => 30,
-        };
-        Ok(Self {
-            width,
-            height,
-            frames,
-            json: std::env::var_os("VKPHONG_BENCH_JSON").map(Into::into),
-            any_renderer: std::env::var("VKPHONG_GL_ANY_RENDERER").is_ok_and(|v| v == "1"),
-            scenes: parse_list("VKPHONG_BENCH_SCENES", &BenchScene::ALL)?,
-            shadings: parse_list("VKPHONG_BENCH_SHADING", FragmentShader::value_variants())?,
-        })
-    }
-}
-
-/// The comma-separated names in `variable`, parsed as `vkphong bench --scene`/`--shading`
-/// parses them (clap's `ValueEnum`); `all` when it is unset.
-fn parse_list<T: ValueEnum + Clone>(variable: &str, all: &[T]) -> Result<Vec<T>> {
-    let Ok(list) = std::env::var(variable) else {
-        return Ok(all.to_vec());
-    };
-    list.split(',')
-        .map(|wanted| {
-            T::from_str(wanted.trim(), false).map_err(|e| {
-                let known: Vec<String> = (T::value_variants().iter())
-                    .filter_map(|v| Some(v.to_possible_value()?.get_name().to_string()))
-                    .collect();
-                anyhow!("{variable}: {e} (known: {})", known.join(", "))
-            })
-        })
-        .collect()
-}
-
-fn parse_size(size: &str) -> Option<(u32, u32)> {
-    let (width, height) = size.split_once(['x', '×'])?;
-    let (width, height) = (width.trim().parse().ok()?, height.trim().parse().ok()?);
-    (width > 0 && height > 0).then_some((width, height))
-}
 
 /// One frame: clear colour and depth, draw (unless `work` is clear-only), wait for llvmpipe
 /// to finish. The program, uniforms and VAO are bound beforehand.
@@ -227,66 +155,6 @@ fn measure(
         cpu_ms_per_frame: cpu_ms / frames as f64,
         gpu_median_ms: None,
     })
-}
-
-/// Draws each scene at its [`check_size`] with both programs and compares it with the oracle;
-/// returns an error naming every mismatch.
-fn check_images(gl: &glow::Context, programs: &Programs) -> Result<()> {
-    let mut failures = Vec::new();
-    for kind in BenchScene::ALL {
-        let (width, height) = check_size(kind);
-        let aspect = width as f32 / height as f32;
-        let target = Target::new(gl, width, height)?;
-        let scene = kind.build(aspect)?;
-        let mesh = GpuMesh::upload(gl, &scene.mesh)?;
-        let phong_reference = oracle::render_reference(&scene, width, height);
-        let flat_reference = constant_colour(&phong_reference, &scene);
-        for (shading, reference) in [
-            (FragmentShader::Phong, &phong_reference),
-            (FragmentShader::Flat, &flat_reference),
-        ] {
-            let work = FrameWork::Draw(shading);
-            prepare(gl, programs, &scene, &mesh, work, aspect);
-            frame(gl, work, &mesh);
-            let comparison = compare(&target.read_back(gl), reference, Tolerance::STRICT);
-            let passed = comparison.passed(Tolerance::STRICT);
-            let label = format!("{} {}", kind.name(), shading_name(shading));
-            let verdict = if passed { "ok  " } else { "FAIL" };
-            println!("oracle check {label:<18} {verdict}: {comparison}");
-            if !passed {
-                failures.push(label);
-            }
-        }
-        check_gl_error(gl, kind.name())?;
-        mesh.destroy(gl);
-        target.destroy(gl);
-    }
-    ensure!(
-        failures.is_empty(),
-        "the GL image differs from the oracle's: {}",
-        failures.join(", ")
-    );
-    Ok(())
-}
-
-fn shading_name(shading: FragmentShader) -> &'static str {
-    match shading {
-        FragmentShader::Phong => "phong",
-        FragmentShader::Flat => "flat",
-    }
-}
-
-/// The oracle's reference with every covered pixel set to the diffuse colour: what the flat
-/// pipeline must draw (same coverage, same edge pixels).
-fn constant_colour(reference: &oracle::Reference, scene: &Scene) -> oracle::Reference {
-    let [r, g, b] = oracle::to_unorm8(scene.material.diffuse);
-    let mut flat = reference.clone();
-    for (pixel, &triangle) in flat.image.pixels_mut().zip(&reference.triangle_ids) {
-        if triangle != BACKGROUND {
-            pixel.0 = [r, g, b, 255];
-        }
-    }
-    flat
 }
 
 /// Median glReadPixels of the full frame (into client memory, rows left bottom-up) after a

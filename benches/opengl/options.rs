@@ -1,0 +1,69 @@
+//! The OpenGL bench's options, read from the environment (`VKPHONG_BENCH_*`).
+
+use anyhow::{anyhow, Context as _, Result};
+use clap::ValueEnum;
+
+use vkphong::shaders::FragmentShader;
+use vkphong::tools::bench::BenchScene;
+
+/// What the bench was asked to do, from the environment.
+pub struct Options {
+    pub width: u32,
+    pub height: u32,
+    pub frames: usize,
+    pub json: Option<std::path::PathBuf>,
+    pub any_renderer: bool,
+    pub scenes: Vec<BenchScene>,
+    pub shadings: Vec<FragmentShader>,
+}
+
+impl Options {
+    pub fn from_env() -> Result<Self> {
+        let (width, height) = match std::env::var("VKPHONG_BENCH_SIZE") {
+            Ok(size) => parse_size(&size)
+                .with_context(|| format!("VKPHONG_BENCH_SIZE={size}: expected WxH"))?,
+            Err(_) => (1920, 1080),
+        };
+        let frames = match std::env::var("VKPHONG_BENCH_FRAMES") {
+            Ok(frames) => frames
+                .parse()
+                .ok()
+                .filter(|&n: &usize| n > 0)
+                .ok_or_else(|| anyhow!("VKPHONG_BENCH_FRAMES={frames}: expected a count ≥ 1"))?,
+            Err(_) => 30,
+        };
+        Ok(Self {
+            width,
+            height,
+            frames,
+            json: std::env::var_os("VKPHONG_BENCH_JSON").map(Into::into),
+            any_renderer: std::env::var("VKPHONG_GL_ANY_RENDERER").is_ok_and(|v| v == "1"),
+            scenes: parse_list("VKPHONG_BENCH_SCENES", &BenchScene::ALL)?,
+            shadings: parse_list("VKPHONG_BENCH_SHADING", FragmentShader::value_variants())?,
+        })
+    }
+}
+
+/// The comma-separated names in `variable`, parsed as `vkphong bench --scene`/`--shading`
+/// parses them (clap's `ValueEnum`); `all` when it is unset.
+fn parse_list<T: ValueEnum + Clone>(variable: &str, all: &[T]) -> Result<Vec<T>> {
+    let Ok(list) = std::env::var(variable) else {
+        return Ok(all.to_vec());
+    };
+    list.split(',')
+        .map(|wanted| {
+            T::from_str(wanted.trim(), false).map_err(|e| {
+                let known: Vec<String> = (T::value_variants().iter())
+                    .filter_map(|v| Some(v.to_possible_value()?.get_name().to_string()))
+                    .collect();
+                anyhow!("{variable}: {e} (known: {})", known.join(", "))
+            })
+        })
+        .collect()
+}
+
+fn parse_size(size: &str) -> Option<(u32, u32)> {
+    let (width, height) = size.split_once(['x', '×'])?;
+    let (width, height) = (width.trim().parse().ok()?, height.trim().parse().ok()?);
+    (width > 0 && height > 0).then_some((width, height))
+}
