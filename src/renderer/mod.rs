@@ -3,9 +3,9 @@
 //! Owns a [`Context`] (instance, device, allocator), the
 //! [`ShadingResources`](crate::vulkan::shading::ShadingResources), a pipeline cache, a
 //! timestamp query pool, the uploaded mesh, and [`SLOTS`] frame slots (a command buffer with
-//! its fence and an offscreen target each), all in `renderer/parts.rs`. Everything is created once and
-//! reused across renders; a target is re-created only when the size changes, the mesh only
-//! when it changes. [`Renderer::shutdown`] (or `Drop`) destroys it all in reverse order:
+//! its fence and an offscreen target each), all in `renderer/parts.rs`. Everything is
+//! created once and reused across renders; a target is re-created only when the size
+//! changes, the mesh only when the scene holds another one. [`Renderer::shutdown`] (or `Drop`) destroys it all in reverse order:
 //! slots, mesh, timestamps, shading objects, pipeline cache, then the context.
 //!
 //! Two slots let [`Renderer::render_sequence`] draw frame i + 1 while frame i is read back

@@ -150,45 +150,7 @@ fn begin_rendering(
     clear_color: [f32; 4],
     start: Option<StartTimestamp>,
 ) {
-    // The previous contents are not needed (we clear), so the old layout is UNDEFINED. The
-    // colour barrier waits for earlier colour writes (the previous frame into the same image)
-    // and, for a swapchain image, for the acquire semaphore's wait at this same stage.
-    let barriers = [
-        image_barrier(
-            target.color_image,
-            vk::ImageAspectFlags::COLOR,
-            (
-                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
-                vk::AccessFlags2::NONE,
-            ),
-            (
-                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
-                vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
-            ),
-            (
-                vk::ImageLayout::UNDEFINED,
-                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-            ),
-        ),
-        image_barrier(
-            target.depth_image,
-            vk::ImageAspectFlags::DEPTH,
-            (
-                vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
-                vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
-            ),
-            (
-                vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS
-                    | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
-                vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ
-                    | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
-            ),
-            (
-                vk::ImageLayout::UNDEFINED,
-                vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
-            ),
-        ),
-    ];
+    let barriers = attachment_barriers(target);
     pipeline_barrier(device, cmd, &barriers);
     if let Some(start) = start {
         start.record(device, cmd);
@@ -225,6 +187,49 @@ fn begin_rendering(
     // SAFETY: cmd is recording and outside rendering; the views are alive until the
     // submission has finished.
     unsafe { device.cmd_begin_rendering(cmd, &rendering) };
+}
+
+/// The barriers that move the colour and depth images into attachment layouts.
+fn attachment_barriers(target: &DrawTarget) -> [vk::ImageMemoryBarrier2<'static>; 2] {
+    // The previous contents are not needed (we clear), so the old layout is UNDEFINED. The
+    // colour barrier waits for earlier colour writes (the previous frame into the same image)
+    // and, for a swapchain image, for the acquire semaphore's wait at this same stage.
+    [
+        image_barrier(
+            target.color_image,
+            vk::ImageAspectFlags::COLOR,
+            (
+                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+                vk::AccessFlags2::NONE,
+            ),
+            (
+                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+                vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+            ),
+            (
+                vk::ImageLayout::UNDEFINED,
+                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+            ),
+        ),
+        image_barrier(
+            target.depth_image,
+            vk::ImageAspectFlags::DEPTH,
+            (
+                vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
+                vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
+            ),
+            (
+                vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS
+                    | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
+                vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ
+                    | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
+            ),
+            (
+                vk::ImageLayout::UNDEFINED,
+                vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+            ),
+        ),
+    ]
 }
 
 /// A viewport of negative height, anchored at the bottom edge.

@@ -152,12 +152,8 @@ impl Instance {
             )?;
 
         let debug = if options.validation {
-            let loader = ext::debug_utils::Instance::new(&entry, &instance);
-            let info = messenger_create_info(&log);
-            // SAFETY: the instance was created with VK_EXT_debug_utils enabled.
-            let messenger = unsafe { loader.create_debug_utils_messenger(&info, None) };
-            match messenger.vk("vkCreateDebugUtilsMessengerEXT") {
-                Ok(messenger) => Some((loader, messenger)),
+            match create_messenger(&entry, &instance, &log) {
+                Ok(debug) => Some(debug),
                 Err(error) => {
                     // SAFETY: nothing else was created from this instance yet, and no other
                     // thread has it.
@@ -196,6 +192,22 @@ impl Instance {
             self.instance.destroy_instance(None);
         }
     }
+}
+
+/// The debug messenger that counts the validation layer's messages into `log` for the rest
+/// of the instance's life.
+fn create_messenger(
+    entry: &ash::Entry,
+    instance: &ash::Instance,
+    log: &Arc<ValidationLog>,
+) -> Result<(ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)> {
+    let loader = ext::debug_utils::Instance::new(entry, instance);
+    let info = messenger_create_info(log);
+    // SAFETY: the instance was created with VK_EXT_debug_utils enabled; `info` points at
+    // `log`, which the instance keeps alive until the messenger is destroyed.
+    let messenger = unsafe { loader.create_debug_utils_messenger(&info, None) }
+        .vk("vkCreateDebugUtilsMessengerEXT")?;
+    Ok((loader, messenger))
 }
 
 fn messenger_create_info(

@@ -170,6 +170,76 @@ impl Pipeline {
     }
 }
 
+/// `constant_id` 0 (`SHADING_MODEL`) and 1 (`DEBUG_VIEW`): two `u32`s, one after the other.
+const SPECIALIZATION_ENTRIES: [vk::SpecializationMapEntry; 2] = [
+    vk::SpecializationMapEntry {
+        constant_id: 0,
+        offset: 0,
+        size: size_of::<u32>(),
+    },
+    vk::SpecializationMapEntry {
+        constant_id: 1,
+        offset: size_of::<u32>() as u32,
+        size: size_of::<u32>(),
+    },
+];
+
+/// One interleaved vertex buffer: position then normal, 24 bytes per vertex.
+const VERTEX_BINDINGS: [vk::VertexInputBindingDescription; 1] =
+    [vk::VertexInputBindingDescription {
+        binding: 0,
+        stride: size_of::<Vertex>() as u32,
+        input_rate: vk::VertexInputRate::VERTEX,
+    }];
+
+/// `Vertex` (location 0) and `Normal` (location 1) in `vertextransform.vert`.
+const VERTEX_ATTRIBUTES: [vk::VertexInputAttributeDescription; 2] = [
+    vk::VertexInputAttributeDescription {
+        location: 0,
+        binding: 0,
+        format: vk::Format::R32G32B32_SFLOAT,
+        offset: offset_of!(Vertex, position) as u32,
+    },
+    vk::VertexInputAttributeDescription {
+        location: 1,
+        binding: 0,
+        format: vk::Format::R32G32B32_SFLOAT,
+        offset: offset_of!(Vertex, normal) as u32,
+    },
+];
+
+/// The colour attachment is written as the shader outputs it: no blending, every channel.
+const NO_BLENDING: [vk::PipelineColorBlendAttachmentState; 1] =
+    [vk::PipelineColorBlendAttachmentState {
+        blend_enable: vk::FALSE,
+        src_color_blend_factor: vk::BlendFactor::ZERO,
+        dst_color_blend_factor: vk::BlendFactor::ZERO,
+        color_blend_op: vk::BlendOp::ADD,
+        src_alpha_blend_factor: vk::BlendFactor::ZERO,
+        dst_alpha_blend_factor: vk::BlendFactor::ZERO,
+        alpha_blend_op: vk::BlendOp::ADD,
+        color_write_mask: vk::ColorComponentFlags::RGBA,
+    }];
+
+/// Viewport and scissor are set per draw, so one pipeline serves every target size (and
+/// survives window resizes).
+const DYNAMIC_STATES: [vk::DynamicState; 2] =
+    [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+
+/// Filled triangles, culled as `cull` says, counter-clockwise front faces.
+fn rasterization_state(cull: CullMode) -> vk::PipelineRasterizationStateCreateInfo<'static> {
+    vk::PipelineRasterizationStateCreateInfo::default()
+        .polygon_mode(vk::PolygonMode::FILL)
+        .cull_mode(match cull {
+            CullMode::None => vk::CullModeFlags::NONE,
+            CullMode::Back => vk::CullModeFlags::BACK,
+        })
+        // With the negative-height viewport (see `vulkan::draw::flipped_viewport`),
+        // counter-clockwise means what it means in OpenGL and in the course text.
+        .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+        .line_width(1.0)
+}
+
 fn create_pipeline(
     device: &ash::Device,
     layout: &PhongLayout,
@@ -181,20 +251,8 @@ fn create_pipeline(
     // Specialization constants: constant_id 0 = SHADING_MODEL, 1 = DEBUG_VIEW, two u32s.
     // Both stages get the same values; a stage that does not declare a constant ignores it.
     let constants = [key.model.constant(), key.view.constant()];
-    let map_entries = [
-        vk::SpecializationMapEntry {
-            constant_id: 0,
-            offset: 0,
-            size: size_of::<u32>(),
-        },
-        vk::SpecializationMapEntry {
-            constant_id: 1,
-            offset: size_of::<u32>() as u32,
-            size: size_of::<u32>(),
-        },
-    ];
     let specialization = vk::SpecializationInfo::default()
-        .map_entries(&map_entries)
+        .map_entries(&SPECIALIZATION_ENTRIES)
         .data(bytemuck::cast_slice(&constants));
     let stages = [
         vk::PipelineShaderStageCreateInfo::default()
@@ -208,43 +266,16 @@ fn create_pipeline(
             .name(c"main")
             .specialization_info(&specialization),
     ];
-    // One interleaved vertex buffer: position then normal, 24 bytes per vertex.
-    let bindings = [vk::VertexInputBindingDescription::default()
-        .binding(0)
-        .stride(size_of::<Vertex>() as u32)
-        .input_rate(vk::VertexInputRate::VERTEX)];
-    let attributes = [
-        vk::VertexInputAttributeDescription::default()
-            .location(0) // `Vertex`
-            .binding(0)
-            .format(vk::Format::R32G32B32_SFLOAT)
-            .offset(offset_of!(Vertex, position) as u32),
-        vk::VertexInputAttributeDescription::default()
-            .location(1) // `Normal`
-            .binding(0)
-            .format(vk::Format::R32G32B32_SFLOAT)
-            .offset(offset_of!(Vertex, normal) as u32),
-    ];
     let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
-        .vertex_binding_descriptions(&bindings)
-        .vertex_attribute_descriptions(&attributes);
+        .vertex_binding_descriptions(&VERTEX_BINDINGS)
+        .vertex_attribute_descriptions(&VERTEX_ATTRIBUTES);
     let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
         .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
-    // Viewport and scissor are dynamic state, set per draw, so one pipeline serves every
-    // target size (and survives window resizes).
+    // One viewport and scissor, both dynamic state (`DYNAMIC_STATES`).
     let viewport = vk::PipelineViewportStateCreateInfo::default()
         .viewport_count(1)
         .scissor_count(1);
-    let rasterization = vk::PipelineRasterizationStateCreateInfo::default()
-        .polygon_mode(vk::PolygonMode::FILL)
-        .cull_mode(match key.cull {
-            CullMode::None => vk::CullModeFlags::NONE,
-            CullMode::Back => vk::CullModeFlags::BACK,
-        })
-        // With the negative-height viewport (see `vulkan::draw::flipped_viewport`),
-        // counter-clockwise means what it means in OpenGL and in the course text.
-        .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
-        .line_width(1.0);
+    let rasterization = rasterization_state(key.cull);
     let multisample = vk::PipelineMultisampleStateCreateInfo::default()
         .rasterization_samples(vk::SampleCountFlags::TYPE_1);
     let depth_stencil = vk::PipelineDepthStencilStateCreateInfo::default()
@@ -252,13 +283,8 @@ fn create_pipeline(
         .depth_write_enable(true)
         // Depth is cleared to 1.0 (far); a fragment is kept when it is strictly nearer.
         .depth_compare_op(vk::CompareOp::LESS);
-    let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
-        .blend_enable(false)
-        .color_write_mask(vk::ColorComponentFlags::RGBA)];
-    let color_blend =
-        vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
-    let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
-    let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+    let color_blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&NO_BLENDING);
+    let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&DYNAMIC_STATES);
     // Dynamic rendering: instead of a VkRenderPass, the pipeline states the formats of the
     // attachments it will draw into.
     let color_formats = [key.color_format];
