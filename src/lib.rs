@@ -18,6 +18,17 @@
 //! the normal matrix and the debug views in pictures rendered by vkphong, and maps OpenGL
 //! calls to their Vulkan counterparts.
 //!
+//! # The map of the code
+//!
+//! Three kinds of code, and arrows point down only: the renderer imports no tool and no
+//! check, and no two modules import each other.
+//!
+//! | | modules |
+//! |---|---|
+//! | the renderer | [`scene`] and [`mesh`] (what is drawn), [`uniforms`] (the shader blocks' bytes), [`shaders`] and [`shader_compiler`] (SPIR-V, built in or compiled at run time), [`vulkan`] (one Vulkan concept per module), [`renderer`] (offscreen: a `Scene` in, an image out), [`window`] (the same draw, presented), [`output`], [`error`] |
+//! | the tools built on it | [`tools`]: the command line's scene options, `vkphong bench`, animations to files, the documentation's figures, process set-up; the `vkphong` binary (`src/bin/vkphong/`) |
+//! | the checks | [`oracle`] (the CPU reference renderer) and [`compare`] (the image comparator) |
+//!
 //! # A tour
 //!
 //! ## The object graph
@@ -142,19 +153,24 @@
 #![deny(unsafe_op_in_unsafe_fn)]
 #![warn(missing_docs)]
 
-pub mod compare;
+// The renderer.
 pub mod error;
 pub mod mesh;
-pub mod oracle;
 pub mod output;
 pub mod renderer;
 pub mod scene;
 pub mod shader_compiler;
 pub mod shaders;
-pub mod tools;
 pub mod uniforms;
 pub mod vulkan;
 pub mod window;
+
+// The tools built on it.
+pub mod tools;
+
+// The checks.
+pub mod compare;
+pub mod oracle;
 
 pub use error::{Error, Result};
 pub use mesh::{Mesh, Vertex};

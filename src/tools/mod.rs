@@ -3,7 +3,7 @@
 //! | module | what |
 //! |---|---|
 //! | [`cli`] | the command line's scene options and how they become a [`crate::Scene`] |
-//! | [`bench`] | `vkphong bench`: fixed scenes, timed the same way every time |
+//! | [`bench`](mod@bench) | `vkphong bench`: fixed scenes, timed the same way every time |
 //! | [`animation`] | many frames to PNG files, serially or overlapped |
 //! | [`figures`] | the documentation's pictures (`vkphong figure`) |
 //! | [`process`] | process set-up: keeping the driver's freed memory in the heap |

@@ -304,7 +304,9 @@ fn create_pipeline(
         .layout(layout.pipeline_layout)
         .push_next(&mut rendering);
     // SAFETY: all referenced objects are alive; the create-info points at locals.
-    let pipelines = unsafe { device.create_graphics_pipelines(cache, &[info], None) }
+    let pipelines = unsafe { device.create_graphics_pipelines(cache, &[info], None) };
+    // On failure ash hands back the (null) pipelines with the result: only the result matters.
+    let pipelines = pipelines
         .map_err(|(_, result)| result)
         .vk("vkCreateGraphicsPipelines")?;
     Ok(pipelines[0])

@@ -195,6 +195,8 @@ impl Presenter {
     ///
     /// Waits for the device first: [`ShadingResources::set_program`] destroys every old
     /// pipeline, and the frames in flight may still be using them.
+    ///
+    /// [`ShadingResources::set_program`]: crate::vulkan::shading::ShadingResources::set_program
     pub fn set_program(&mut self, program: ShaderProgram, scene: &Scene) -> Result<()> {
         let parts = self.parts()?;
         let device = &parts.context.device.device;

@@ -16,9 +16,9 @@
 //! | module | what |
 //! |---|---|
 //! | [`scenes`] | [`BenchScene`]: the spheres and the full-screen quad |
-//! | [`measure`] | [`measure`](measure::measure) one configuration; readback and PNG costs |
-//! | [`cold_start`] | whole `vkphong render` processes, cold and warm caches |
-//! | [`animation`] | serial vs overlapped rendering to PNG files |
+//! | [`measure`](mod@measure) | [`measure()`](measure::measure) one configuration; readback and PNG costs |
+//! | [`cold_start`](mod@cold_start) | whole `vkphong render` processes, cold and warm caches |
+//! | [`animation`](mod@animation) | serial vs overlapped rendering to PNG files |
 //! | [`tables`] | the report as text |
 
 pub mod animation;
