@@ -144,7 +144,7 @@ impl SceneArgs {
             Some(path) => {
                 let mut mesh = mesh::load_obj(path)?;
                 if !self.no_fit {
-                    mesh::fit_to_unit(&mut mesh);
+                    mesh::fit_to_unit(&mut mesh)?;
                 }
                 (mesh, CullMode::Back)
             }

@@ -245,6 +245,7 @@ fn main() -> ExitCode {
     // Before any thread exists: glibc otherwise returns the driver's per-frame memory to the
     // kernel after every frame (see the function).
     vkphong::bench::keep_freed_heap_memory();
+    print_warnings();
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Window(args)) => window(*args, started),
@@ -543,4 +544,28 @@ fn info(args: DeviceArgs) -> anyhow::Result<()> {
     })();
     vulkan.destroy();
     Ok(result?)
+}
+
+/// Prints the library's `log` warnings and errors (a mesh repaired on load, a cache not
+/// saved) on stderr as `vkphong: warning: …`.
+fn print_warnings() {
+    struct Stderr;
+    impl log::Log for Stderr {
+        fn enabled(&self, metadata: &log::Metadata) -> bool {
+            metadata.level() <= log::Level::Warn
+        }
+        fn log(&self, record: &log::Record) {
+            if self.enabled(record.metadata()) {
+                let level = match record.level() {
+                    log::Level::Error => "error",
+                    _ => "warning",
+                };
+                eprintln!("vkphong: {level}: {}", record.args());
+            }
+        }
+        fn flush(&self) {}
+    }
+    if log::set_logger(&Stderr).is_ok() {
+        log::set_max_level(log::LevelFilter::Warn);
+    }
 }

@@ -206,7 +206,7 @@ fn real_obj_meshes_match_the_oracle() {
             ("spot", Vec3::new(0.0, 140.0, 0.0)),
         ] {
             let mut mesh = mesh::load_obj(&models.join(format!("{name}.obj"))).unwrap();
-            mesh::fit_to_unit(&mut mesh);
+            mesh::fit_to_unit(&mut mesh).unwrap();
             let mut scene = Scene::new(mesh);
             scene.cull = CullMode::Back;
             scene.model.rotate_degrees = rotate;

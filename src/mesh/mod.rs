@@ -7,7 +7,8 @@
 //!
 //! - Built-in shapes: [`triangle`], [`triangles`], [`uv_sphere`], [`cube`].
 //! - Files: [`load_obj`] (Wavefront OBJ through `tobj`, with a line-numbered pre-scan).
-//! - Helpers: [`compute_normals`] (area-weighted vertex normals), [`fit_to_unit`].
+//! - Helpers: [`compute_normals`] (area-weighted vertex normals), [`drop_zero_area_triangles`],
+//!   [`fit_to_unit`].
 
 use bytemuck::{Pod, Zeroable};
 use glam::{DVec3, Quat, Vec3};
@@ -65,6 +66,19 @@ impl Mesh {
             return Err(Error::InvalidInput(
                 "mesh has non-finite vertex data".to_string(),
             ));
+        }
+        // The shaders scale normals by inversesqrt(dot(N, N)): a normal whose squared length
+        // is zero (or so small that it underflows f32) would shade its pixels from a NaN.
+        if let Some(bad) = self
+            .vertices
+            .iter()
+            .position(|v| Vec3::from_array(v.normal).length_squared() < f32::MIN_POSITIVE)
+        {
+            return Err(Error::InvalidInput(format!(
+                "mesh vertex {bad} has a normal of (almost) zero length {:?}; compute_normals \
+                 gives every vertex a unit one",
+                self.vertices[bad].normal
+            )));
         }
         Ok(())
     }
@@ -275,14 +289,46 @@ pub fn compute_normals(mesh: &mut Mesh) {
     }
 }
 
+/// Removes every triangle of zero area, where (b − a) × (c − a) of its corners is exactly
+/// zero in f64 (coincident or collinear corners, or a repeated index), and returns how many
+/// were removed. Such a triangle covers no pixel and has no face normal, so it only adds
+/// work, and in flat shading it would have no direction to shade with. Vertices are kept,
+/// even those no triangle uses any more. Triangles with an index out of range are kept for
+/// [`Mesh::validate`] to reject.
+pub fn drop_zero_area_triangles(mesh: &mut Mesh) -> usize {
+    let position = |i: u32| {
+        mesh.vertices
+            .get(i as usize)
+            .map(|v| Vec3::from_array(v.position).as_dvec3())
+    };
+    let before = mesh.triangle_count();
+    let kept: Vec<u32> = mesh
+        .indices
+        .chunks_exact(3)
+        .filter(|t| match [t[0], t[1], t[2]].map(position) {
+            [Some(a), Some(b), Some(c)] => (b - a).cross(c - a) != DVec3::ZERO,
+            _ => true,
+        })
+        .flatten()
+        .copied()
+        .collect();
+    mesh.indices = kept;
+    before - mesh.triangle_count()
+}
+
 /// Centres the mesh's bounding box on the origin and scales it uniformly so that its largest
-/// half-extent is 1, so any model fits the default view. A mesh of zero extent (all vertices
-/// at one point) is only moved; an empty mesh is left alone. Normals keep their directions,
+/// half-extent is 1, so any model fits the default view. Normals keep their directions,
 /// which a uniform positive scale does not change.
-pub fn fit_to_unit(mesh: &mut Mesh) {
+///
+/// Errors with [`Error::InvalidInput`] (and leaves the mesh as it was) when the mesh is
+/// empty or has zero extent (all vertices at one point): no scale makes a point fill the
+/// view.
+pub fn fit_to_unit(mesh: &mut Mesh) -> Result<()> {
     let position = |vertex: &Vertex| Vec3::from_array(vertex.position).as_dvec3();
     let Some(first) = mesh.vertices.first().map(position) else {
-        return;
+        return Err(Error::InvalidInput(
+            "cannot fit an empty mesh to the view".to_string(),
+        ));
     };
     let (min, max) = mesh
         .vertices
@@ -291,18 +337,24 @@ pub fn fit_to_unit(mesh: &mut Mesh) {
         .fold((first, first), |(min, max), p| (min.min(p), max.max(p)));
     let centre = 0.5 * (min + max);
     let half_extent = (0.5 * (max - min)).max_element();
-    let scale = if half_extent > 0.0 && half_extent.is_finite() {
-        1.0 / half_extent
-    } else {
-        1.0
-    };
+    // f32 inputs cannot make an f64 extent infinite; the check keeps NaN out all the same.
+    if !(half_extent > 0.0 && half_extent.is_finite()) {
+        return Err(Error::InvalidInput(format!(
+            "cannot fit the mesh to the view: all {} vertices are at one point {}, so it \
+             has zero extent",
+            mesh.vertices.len(),
+            first.as_vec3()
+        )));
+    }
+    let scale = 1.0 / half_extent;
     for vertex in &mut mesh.vertices {
         vertex.position = ((position(vertex) - centre) * scale).as_vec3().to_array();
     }
+    Ok(())
 }
 
 pub mod obj;
-pub use obj::load_obj;
+pub use obj::{load_obj, load_obj_report, LoadReport};
 
 #[cfg(test)]
 pub(crate) mod tests;

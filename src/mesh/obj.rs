@@ -4,16 +4,61 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use super::{compute_normals, vertex, Mesh};
+use super::{compute_normals, drop_zero_area_triangles, vertex, Mesh};
 use crate::error::{Error, Result};
 
-/// Reads a Wavefront OBJ file into one mesh.
+/// Reads a Wavefront OBJ file into one mesh, and logs (`log::warn!`, naming the file) what
+/// it had to repair; [`load_obj_report`] returns that instead. The `vkphong` binary prints
+/// these warnings on stderr.
+pub fn load_obj(path: &Path) -> Result<Mesh> {
+    let (mesh, report) = load_obj_report(path)?;
+    for warning in report.warnings() {
+        log::warn!("{}: {warning}", path.display());
+    }
+    Ok(mesh)
+}
+
+/// What [`load_obj_report`] repaired in a file that still loaded.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LoadReport {
+    /// Vertices whose file normal (`vn`) has zero length: their normals were computed from
+    /// the faces around them instead, as for a file without normals.
+    pub zero_normals: usize,
+    /// Triangles of zero area (coincident or collinear corners), dropped.
+    pub zero_area_triangles: usize,
+}
+
+impl LoadReport {
+    /// One sentence per kind of repair, with its count; empty when nothing was repaired.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut warnings = Vec::new();
+        if self.zero_normals > 0 {
+            warnings.push(format!(
+                "{} vertex normal(s) of zero length in the file, recomputed from the faces \
+                 around them",
+                self.zero_normals
+            ));
+        }
+        if self.zero_area_triangles > 0 {
+            warnings.push(format!(
+                "{} triangle(s) of zero area (coincident or collinear corners) dropped",
+                self.zero_area_triangles
+            ));
+        }
+        warnings
+    }
+}
+
+/// Reads a Wavefront OBJ file into one mesh, and says what it repaired.
 ///
 /// All objects and groups are merged into one mesh, and polygons become triangle fans (both
 /// done by `tobj`, with `triangulate` and `single_index`). Normals come from the file's `vn`
-/// data when every vertex has a usable one, and are otherwise computed with
-/// [`compute_normals`]; either way they are returned unit length. Texture coordinates,
-/// materials, lines and points are not used.
+/// data when every vertex has one, and are otherwise computed with [`compute_normals`]; a
+/// file normal of zero length is replaced by the computed one (counted in
+/// [`LoadReport::zero_normals`]). Either way they are returned unit length. Triangles of zero
+/// area are dropped ([`drop_zero_area_triangles`], counted in
+/// [`LoadReport::zero_area_triangles`]). Texture coordinates, materials, lines and points are
+/// not used.
 ///
 /// `tobj` is handed a cleaned copy of the file made by a line-by-line pre-scan
 /// (`scan_obj`), which reports the first bad line as `path:LINE: message`. It exists
@@ -22,8 +67,8 @@ use crate::error::{Error, Result};
 ///
 /// Errors with [`Error::Mesh`] when the file cannot be read (the OS error is included), is not
 /// UTF-8, has a malformed `v`, `vn` or `f` line, a face index out of range or a non-finite
-/// coordinate, or contains no triangles.
-pub fn load_obj(path: &Path) -> Result<Mesh> {
+/// coordinate, or contains no triangles, or only triangles of zero area.
+pub fn load_obj_report(path: &Path) -> Result<(Mesh, LoadReport)> {
     let fail = |line: Option<usize>, message: String| Error::Mesh {
         path: match line {
             Some(line) => format!("{}:{line}", path.display()),
@@ -65,27 +110,36 @@ pub fn load_obj(path: &Path) -> Result<Mesh> {
     let (models, _materials) =
         tobj::load_obj_buf(&mut reader, &options, |_| Ok(Default::default()))
             .map_err(|e| fail(None, format!("malformed OBJ: {e}")))?;
-    let mesh = merge_models(&models).map_err(|message| fail(None, message))?;
+    let (mut mesh, zero_normals) = merge_models(&models).map_err(|message| fail(None, message))?;
+    let triangles = mesh.triangle_count();
+    let zero_area_triangles = drop_zero_area_triangles(&mut mesh);
+    if triangles > 0 && zero_area_triangles == triangles {
+        return Err(fail(
+            None,
+            format!(
+                "all {triangles} triangle(s) have zero area (coincident or collinear corners): \
+                 nothing to draw"
+            ),
+        ));
+    }
     mesh.validate().map_err(|e| fail(None, e.to_string()))?;
-    Ok(mesh)
+    let report = LoadReport {
+        zero_normals,
+        zero_area_triangles,
+    };
+    Ok((mesh, report))
 }
 
-/// Appends every `tobj` model to one mesh. A model keeps its own normals only if it has one
-/// per vertex and each can be normalised; otherwise its normals are computed.
-fn merge_models(models: &[tobj::Model]) -> std::result::Result<Mesh, String> {
+/// Appends every `tobj` model to one mesh, and returns it with the number of file normals
+/// that had zero length. A model keeps its own normals if it has one per vertex; those that
+/// cannot be normalised (zero length, in f64) are replaced by the computed ones. A model
+/// without (enough) normals gets computed ones throughout.
+fn merge_models(models: &[tobj::Model]) -> std::result::Result<(Mesh, usize), String> {
     let too_many = || "too many vertices for 32-bit indices".to_string();
     let mut mesh = Mesh::default();
+    let mut zero_normals = 0;
     for model in models {
         let source = &model.mesh;
-        let normals: Option<Vec<Vec3>> = (source.normals.len() == source.positions.len())
-            .then(|| {
-                source
-                    .normals
-                    .chunks_exact(3)
-                    .map(|n| Vec3::from_slice(n).try_normalize())
-                    .collect()
-            })
-            .flatten();
         let mut part = Mesh {
             vertices: source
                 .positions
@@ -94,13 +148,14 @@ fn merge_models(models: &[tobj::Model]) -> std::result::Result<Mesh, String> {
                 .collect(),
             indices: source.indices.clone(),
         };
-        match normals {
-            Some(normals) => {
-                for (vertex, normal) in part.vertices.iter_mut().zip(normals) {
-                    vertex.normal = normal.to_array();
+        compute_normals(&mut part);
+        if source.normals.len() == source.positions.len() {
+            for (vertex, normal) in part.vertices.iter_mut().zip(source.normals.chunks_exact(3)) {
+                match Vec3::from_slice(normal).as_dvec3().try_normalize() {
+                    Some(unit) => vertex.normal = unit.as_vec3().to_array(),
+                    None => zero_normals += 1,
                 }
             }
-            None => compute_normals(&mut part),
         }
         let first = u32::try_from(mesh.vertices.len()).map_err(|_| too_many())?;
         for index in part.indices {
@@ -109,7 +164,7 @@ fn merge_models(models: &[tobj::Model]) -> std::result::Result<Mesh, String> {
         }
         mesh.vertices.append(&mut part.vertices);
     }
-    Ok(mesh)
+    Ok((mesh, zero_normals))
 }
 
 /// What [`scan_obj`] found: the text to hand to `tobj` and how many vertices and faces it has.

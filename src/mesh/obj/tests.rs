@@ -21,7 +21,7 @@ fn teapot_loads_with_computed_normals() {
     assert!(mesh.vertices.len() <= 3_644);
     mesh.validate().unwrap();
     assert_unit_normals(&mesh);
-    fit_to_unit(&mut mesh);
+    fit_to_unit(&mut mesh).unwrap();
     let (min, max) = bounds(&mesh);
     let half = 0.5 * (max - min);
     assert!((half.max_element() - 1.0).abs() < 1e-6, "{half}");
@@ -239,4 +239,58 @@ fn inputs_that_trouble_tobj_do_not_panic() {
             assert_unit_normals(&mesh);
         }
     }
+}
+
+#[test]
+fn zero_length_file_normals_are_recomputed_and_counted() {
+    // A quad in z = 0, counter-clockwise from +Z, with file normals +X except two of zero
+    // length: those two get +Z from their faces, the others keep the file's +X.
+    let text = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 1 0 0\nvn 0 0 0\n\
+                f 1//1 2//2 3//1\nf 1//1 3//1 4//2\n";
+    let file = TempObj::new("zero-normals", text);
+    let (mesh, report) = load_obj_report(&file.0).unwrap();
+    assert_eq!(report.zero_normals, 2, "{report:?}");
+    assert_eq!(report.zero_area_triangles, 0);
+    assert_unit_normals(&mesh);
+    let normal_at = |p: Vec3| {
+        let i = mesh
+            .vertices
+            .iter()
+            .position(|v| v.position == p.to_array());
+        mesh.vertices[i.unwrap()].normal
+    };
+    assert_eq!(normal_at(Vec3::X), [0.0, 0.0, 1.0]);
+    assert_eq!(normal_at(Vec3::Y), [0.0, 0.0, 1.0]);
+    assert_eq!(normal_at(Vec3::ZERO), [1.0, 0.0, 0.0]);
+    let warnings = report.warnings();
+    assert_eq!(warnings.len(), 1);
+    assert!(
+        warnings[0].starts_with("2 vertex normal(s) of zero length"),
+        "{warnings:?}"
+    );
+}
+
+#[test]
+fn zero_area_triangles_are_dropped_with_a_count() {
+    let text = format!("{TRIANGLE_OBJ}v 5 5 5\nf 1 2 3\nf 4 4 4\nf 1 2 2\nf 1 2 -1\n");
+    let file = TempObj::new("zero-area", text);
+    let (mesh, report) = load_obj_report(&file.0).unwrap();
+    assert_eq!(mesh.triangle_count(), 2, "{:?}", mesh.indices);
+    assert_eq!(report.zero_area_triangles, 2);
+    assert_eq!(report.zero_normals, 0);
+    assert!(report.warnings()[0].starts_with("2 triangle(s) of zero area"));
+    // Nothing repaired, nothing said.
+    let file = TempObj::new("clean", format!("{TRIANGLE_OBJ}f 1 2 3\n"));
+    assert!(load_obj_report(&file.0).unwrap().1.warnings().is_empty());
+}
+
+#[test]
+fn a_file_of_only_zero_area_triangles_is_refused() {
+    let message = load_error("all-zero", "v 1 1 1\nv 1 1 1\nv 1 1 1\nf 1 2 3\nf 3 2 1\n");
+    assert!(
+        message.contains("all 2 triangle(s) have zero area"),
+        "{message}"
+    );
+    let message = load_error("collinear", "v 0 0 0\nv 1 1 1\nv 2 2 2\nf 1 2 3\n");
+    assert!(message.contains("zero area"), "{message}");
 }
