@@ -443,7 +443,75 @@ impl Scene {
                 self.model.scale
             )));
         }
+        self.check_magnitudes()?;
         self.mesh.validate()
+    }
+
+    /// Values that pass every check in [`Scene::validate`] one by one can still overflow f32
+    /// together (found by tests/properties.rs): a 1e-37° field of view, a target 1e30 away, a
+    /// scale of 1e20 beside 1e-20. These bounds keep every matrix finite at any aspect ratio
+    /// an image can have and every squared length the shaders take (of world positions,
+    /// light and eye vectors, transformed normals) finite and non-zero.
+    fn check_magnitudes(&self) -> Result<()> {
+        const MAX_COORDINATE: f32 = 1e18;
+        const SCALE_RANGE: std::ops::RangeInclusive<f32> = 1e-6..=1e6;
+        if !self
+            .model
+            .scale
+            .abs()
+            .to_array()
+            .iter()
+            .all(|s| SCALE_RANGE.contains(s))
+        {
+            return Err(invalid(format!(
+                "--scale components must be between 1e-6 and 1e6 in size, got {}",
+                self.model.scale
+            )));
+        }
+        for (name, v) in [
+            ("eye", self.camera.eye),
+            ("target", self.camera.target),
+            ("light", self.light.position),
+            ("translate", self.model.translate),
+        ] {
+            if v.abs().max_element() > MAX_COORDINATE {
+                return Err(invalid(format!("--{name} must be within ±1e18, got {v}")));
+            }
+        }
+        let (min, max) = self.mesh.bounds();
+        let model = self.model.matrix();
+        let corners = (0..8).map(|i| {
+            let pick = |bit: usize, lo: f32, hi: f32| if i & bit == 0 { lo } else { hi };
+            Vec3::new(
+                pick(1, min.x, max.x),
+                pick(2, min.y, max.y),
+                pick(4, min.z, max.z),
+            )
+        });
+        if corners
+            .map(|corner| model.transform_point3(corner))
+            .any(|p| !p.is_finite() || p.abs().max_element() > MAX_COORDINATE)
+        {
+            return Err(invalid(format!(
+                "the model transform puts the mesh (bounds {min} to {max}) beyond ±1e18"
+            )));
+        }
+        // An image is at most 65536 pixels on a side (lavapipe allows 16384), so its aspect
+        // ratio is within 1/65536 … 65536; only the x scale of the projection depends on it.
+        let view = self.camera.view();
+        if !view.is_finite()
+            || ![1.0 / 65536.0, 65536.0]
+                .iter()
+                .all(|&a| self.ctm(a).is_finite())
+        {
+            let c = &self.camera;
+            return Err(invalid(format!(
+                "the camera gives no finite projection (eye {}, target {}, up {}, fov {}, near \
+                 {}, far {}); use a wider --fov or less extreme distances",
+                c.eye, c.target, c.up, c.fov_y_degrees, c.near, c.far
+            )));
+        }
+        Ok(())
     }
 }
 

@@ -67,20 +67,32 @@ impl Mesh {
                 "mesh has non-finite vertex data".to_string(),
             ));
         }
-        // The shaders scale normals by inversesqrt(dot(N, N)): a normal whose squared length
-        // is zero (or so small that it underflows f32) would shade its pixels from a NaN.
-        if let Some(bad) = self
-            .vertices
-            .iter()
-            .position(|v| Vec3::from_array(v.normal).length_squared() < f32::MIN_POSITIVE)
-        {
+        // The shaders scale normals by inversesqrt(dot(N, N)) after the normal matrix: a
+        // normal of zero length gives a NaN, and one of 1e-20 underflows to one. Lengths
+        // within 1e-6 … 1e6 stay normalisable under any scale Scene::validate accepts.
+        if let Some(bad) = self.vertices.iter().position(|v| {
+            let length = Vec3::from_array(v.normal).length();
+            !(1e-6..=1e6).contains(&length)
+        }) {
             return Err(Error::InvalidInput(format!(
-                "mesh vertex {bad} has a normal of (almost) zero length {:?}; compute_normals \
-                 gives every vertex a unit one",
+                "mesh vertex {bad} has a normal of length {} (it must be within 1e-6 … 1e6): \
+                 {:?}; compute_normals gives every vertex a unit one",
+                Vec3::from_array(self.vertices[bad].normal).length(),
                 self.vertices[bad].normal
             )));
         }
         Ok(())
+    }
+
+    /// The smallest and largest coordinates of the vertices, per axis (infinite and inverted
+    /// for an empty mesh).
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        self.vertices
+            .iter()
+            .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(min, max), v| {
+                let p = Vec3::from_array(v.position);
+                (min.min(p), max.max(p))
+            })
     }
 }
 

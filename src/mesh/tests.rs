@@ -403,12 +403,19 @@ fn validate_rejects_normals_the_shader_cannot_normalise() {
     let corners = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
     let mut mesh = mesh_from(&corners, &[0, 1, 2]);
     mesh.validate().unwrap();
-    for normal in [[0.0; 3], [1e-20, 0.0, 0.0], [0.0, -1e-30, 1e-25]] {
+    for normal in [
+        [0.0; 3],
+        [1e-20, 0.0, 0.0],
+        [0.0, -1e-7, 1e-8],
+        [2e6, 0.0, 0.0],
+    ] {
         mesh.vertices[1].normal = normal;
         let message = mesh.validate().unwrap_err().to_string();
         assert!(message.contains("vertex 1 has a normal"), "{message}");
     }
-    // Small but normalisable in f32 is fine.
-    mesh.vertices[1].normal = [0.0, 1e-18, 0.0];
+    // Short or long but within 1e-6 … 1e6 is fine.
+    mesh.vertices[1].normal = [0.0, 2e-6, 0.0];
+    mesh.validate().unwrap();
+    mesh.vertices[1].normal = [0.0, 9e5, 0.0];
     mesh.validate().unwrap();
 }

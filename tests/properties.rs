@@ -1,0 +1,118 @@
+//! Property tests (proptest) of the OBJ loader (tests/value_properties.rs has the command-line
+//! values and the scene validation). Bounded to a few seconds in all.
+//!
+//! Properties of the loader, for arbitrary bytes, OBJ token streams and valid files with
+//! random edits: it returns within `corpus::LOAD_DEADLINE` and never panics; it gives either a mesh
+//! that passes `Mesh::validate`, has unit normals and no zero-area triangle, or an
+//! `Error::Mesh` whose message starts with the file and, for a line's fault, `:LINE:` with
+//! a line that exists. A sample of loaded meshes is drawn on the GPU with validation on.
+//! Every input that ever failed one of these lives in `tests/corpus/obj/` (see
+//! `corpus/mod.rs`).
+
+mod common;
+#[path = "properties/config.rs"]
+mod config;
+mod corpus;
+#[path = "properties/obj_inputs.rs"]
+mod obj_inputs;
+
+use common::with_renderer;
+use config::config;
+use corpus::{check_load, LoadOutcome};
+use obj_inputs::{edit, obj_text, valid_obj, TRIANGLE};
+use proptest::prelude::*;
+use proptest::test_runner::{Config, TestRunner};
+use vkphong::{mesh, DebugView, Scene};
+
+proptest! {
+    #![proptest_config(config(300))]
+
+    #[test]
+    fn obj_loader_survives_arbitrary_bytes(bytes in prop_oneof![
+        prop::collection::vec(any::<u8>(), 0..600),
+        prop::collection::vec(prop::sample::select(b"vnft /-0123456789.e#\n\r\t".to_vec()), 0..600),
+    ]) {
+        check_load("bytes", &bytes);
+    }
+
+    #[test]
+    fn obj_loader_survives_token_streams(text in obj_text(true)) {
+        check_load("tokens", text.as_bytes());
+    }
+
+    /// Well-formed statements only: these files must load (or, at worst, consist of
+    /// zero-area triangles alone), which exercises the path past the pre-scan into tobj.
+    #[test]
+    fn well_formed_token_streams_load(text in obj_text(false)) {
+        if let LoadOutcome::Failed(message) = check_load("well-formed", text.as_bytes()) {
+            prop_assert!(
+                message.contains("have zero area") || message.contains("contains no triangles"),
+                "{}\n{:?}", message, text
+            );
+        }
+    }
+
+    #[test]
+    fn obj_loader_survives_edits_of_valid_files(
+        (file, expected) in valid_obj(),
+        edits in prop::collection::vec(edit(), 1..4),
+    ) {
+        // Unedited, it must load with the triangles it was written with.
+        match check_load("valid", file.as_bytes()) {
+            LoadOutcome::Loaded(mesh, report) => prop_assert_eq!(
+                mesh.triangle_count() + report.zero_area_triangles, expected, "{}", file
+            ),
+            LoadOutcome::Failed(message) => {
+                // Only a file whose every triangle has zero area may fail.
+                prop_assert!(message.contains("have zero area"), "{}\n{}", message, file)
+            }
+        }
+        let mut bytes = file.into_bytes();
+        for edit in edits {
+            edit.apply(&mut bytes);
+        }
+        check_load("edited", &bytes);
+    }
+}
+
+/// A mesh that loads renders without a validation error (checked at teardown by
+/// `with_renderer`), and none of its pixels in the normal view is black, i.e. from a NaN.
+#[test]
+fn a_sample_of_loaded_meshes_renders_cleanly_on_the_gpu() {
+    let strategy = (obj_text(true), valid_obj()).prop_map(|(text, (valid, _))| {
+        // Half of the files are valid ones, so that most of the sample loads.
+        if text.len() % 2 == 0 {
+            valid
+        } else {
+            format!("{TRIANGLE}f 1 2 3\n{text}")
+        }
+    });
+    let mut runner = TestRunner::new(Config {
+        cases: 24,
+        failure_persistence: None,
+        ..Config::default()
+    });
+    let drawn = std::cell::Cell::new(0);
+    with_renderer(|renderer| {
+        let renderer = std::cell::RefCell::new(renderer);
+        let result = runner.run(&strategy, |text| {
+            let LoadOutcome::Loaded(mut mesh, _) = check_load("gpu", text.as_bytes()) else {
+                return Ok(());
+            };
+            mesh::fit_to_unit(&mut mesh).expect("a mesh with a triangle has an extent");
+            let mut scene = Scene::new(mesh);
+            scene.view = DebugView::Normal;
+            let image = renderer
+                .borrow_mut()
+                .render(&scene, 32, 32)
+                .expect("render");
+            let black = image.pixels().filter(|p| p.0[..3] == [0, 0, 0]).count();
+            prop_assert_eq!(black, 0, "black pixels from {:?}", text);
+            drawn.set(drawn.get() + 1);
+            Ok(())
+        });
+        result.unwrap();
+    });
+    let drawn = drawn.get();
+    assert!(drawn >= 8, "only {drawn} of 24 sample files loaded");
+}
