@@ -55,9 +55,30 @@ pub enum FrameWork {
 /// image.save("specular.png")?;
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
+///
+/// # Threads
+///
+/// `Renderer` is `Send` and `Sync` (asserted at compile time below). `Send`: it owns its own
+/// instance, device, queue, allocator and command pools, and Vulkan objects, unlike an
+/// OpenGL context, belong to no thread, so a renderer can be created on one thread and used
+/// or dropped on another. `Sync`: everything that records commands, submits to the queue,
+/// waits on its fences or allocates memory takes `&mut self`, so the borrow checker provides
+/// the external synchronisation Vulkan requires of `VkQueue`, `VkCommandPool` and the
+/// allocator; the `&self` methods read plain data (device info, timings, live allocations
+/// through the allocator's own lock, the validation log with its atomics and mutex). The
+/// validation callback may run on any thread, which is why that log is shared through an
+/// `Arc`. [`Renderer::raw_device`] hands out `&ash::Device`: Vulkan calls made through it on
+/// the renderer's objects are the caller's to synchronise. Two renderers share nothing (each
+/// has its own `VkInstance` and `VkDevice`), so two threads may each drive one at the same
+/// time: tests/threads.rs does, and checks both threads' images against the oracle.
 pub struct Renderer {
     parts: Option<Parts>,
 }
+
+const _: () = {
+    const fn send_and_sync<T: Send + Sync>() {}
+    send_and_sync::<Renderer>();
+};
 
 struct Slot {
     commands: OneTimeCommands,
@@ -109,6 +130,13 @@ impl Renderer {
     /// What the validation layer has reported so far.
     pub fn validation_log(&self) -> std::sync::Arc<ValidationLog> {
         self.parts_ref().context.validation_log()
+    }
+
+    /// gpu-allocator allocations alive now (buffers and images of the mesh, targets,
+    /// readback and uniforms): what a long run watches to see that nothing leaks.
+    pub fn live_allocations(&self) -> usize {
+        let parts = self.parts_ref();
+        parts.context.allocator.generate_report().allocations.len()
     }
 
     /// The raw `ash::Device`, for code that wants to issue its own Vulkan calls (tests do, to
