@@ -44,6 +44,16 @@ pub enum Error {
     /// gpu-allocator could not allocate or free memory.
     #[error("GPU memory allocation failed: {0}")]
     Allocation(#[from] gpu_allocator::AllocationError),
+    /// gpu-allocator could not find memory for one named buffer or image.
+    #[error("GPU memory allocation failed for the {what} ({bytes} bytes): {source}")]
+    AllocationFor {
+        /// The buffer or image, as named to gpu-allocator (`readback`, `vertices`, …).
+        what: String,
+        /// How much memory it needed.
+        bytes: u64,
+        /// What gpu-allocator said.
+        source: gpu_allocator::AllocationError,
+    },
     /// A mesh file could not be read or parsed.
     #[error("{path}: {message}")]
     Mesh {

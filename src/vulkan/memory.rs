@@ -11,6 +11,46 @@ use gpu_allocator::MemoryLocation;
 
 use crate::error::{Error, Result, VkContext};
 
+thread_local! {
+    /// The fault-injection hook's countdown (see [`fail_allocation_after`]).
+    static FAIL_AFTER: std::cell::Cell<Option<usize>> = const { std::cell::Cell::new(None) };
+}
+
+/// Test hook: makes the allocation `n` allocations from now (0: the next one) made on this
+/// thread by [`Buffer::new`] or [`Image::new`] fail as if the device were out of memory, then
+/// turns itself off; `None` turns it off at once. Thread-local, so tests running in parallel
+/// do not disturb each other. tests/faults.rs uses it to fail every allocation site in turn.
+#[doc(hidden)]
+pub fn fail_allocation_after(n: Option<usize>) {
+    FAIL_AFTER.set(n);
+}
+
+/// Allocates through gpu-allocator, unless the fault-injection hook says this one fails.
+/// Errors name the buffer or image and its size.
+fn allocate(allocator: &mut Allocator, desc: &AllocationCreateDesc) -> Result<Allocation> {
+    let injected = FAIL_AFTER.with(|left| match left.get() {
+        Some(0) => {
+            left.set(None);
+            true
+        }
+        Some(n) => {
+            left.set(Some(n - 1));
+            false
+        }
+        None => false,
+    });
+    let result = if injected {
+        Err(gpu_allocator::AllocationError::OutOfMemory)
+    } else {
+        allocator.allocate(desc)
+    };
+    result.map_err(|source| Error::AllocationFor {
+        what: desc.name.to_string(),
+        bytes: desc.requirements.size,
+        source,
+    })
+}
+
 /// A buffer and its memory.
 pub struct Buffer {
     /// The `VkBuffer`.
@@ -42,19 +82,22 @@ impl Buffer {
         let buffer = unsafe { device.create_buffer(&info, None) }.vk("vkCreateBuffer")?;
         // SAFETY: the buffer was just created from this device.
         let requirements = unsafe { device.get_buffer_memory_requirements(buffer) };
-        let allocation = allocator.allocate(&AllocationCreateDesc {
-            name,
-            requirements,
-            location,
-            linear: true,
-            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-        });
+        let allocation = allocate(
+            allocator,
+            &AllocationCreateDesc {
+                name,
+                requirements,
+                location,
+                linear: true,
+                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+            },
+        );
         let allocation = match allocation {
             Ok(allocation) => allocation,
             Err(error) => {
                 // SAFETY: never bound or used.
                 unsafe { device.destroy_buffer(buffer, None) };
-                return Err(Error::Allocation(error));
+                return Err(error);
             }
         };
         // SAFETY: memory and offset come from an allocation made for these requirements.
@@ -145,18 +188,19 @@ impl Image {
         let image = unsafe { device.create_image(&info, None) }.vk("vkCreateImage")?;
         // SAFETY: the image was just created from this device.
         let requirements = unsafe { device.get_image_memory_requirements(image) };
-        let allocation = match allocator.allocate(&AllocationCreateDesc {
+        let desc = AllocationCreateDesc {
             name,
             requirements,
             location: MemoryLocation::GpuOnly,
             linear: false,
             allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-        }) {
+        };
+        let allocation = match allocate(allocator, &desc) {
             Ok(allocation) => allocation,
             Err(error) => {
                 // SAFETY: never bound or used.
                 unsafe { device.destroy_image(image, None) };
-                return Err(Error::Allocation(error));
+                return Err(error);
             }
         };
         let fail = |allocator: &mut Allocator, allocation, call, result| {
