@@ -319,7 +319,7 @@ pub fn record_readback(
 
 /// A command pool with one primary command buffer and a fence: record, submit, wait.
 pub struct OneTimeCommands {
-    /// The pool (RESET_COMMAND_BUFFER, so the buffer can be re-recorded).
+    /// The pool, reset as a whole before each recording of its one buffer.
     pub pool: vk::CommandPool,
     /// The command buffer.
     pub cmd: vk::CommandBuffer,
@@ -330,10 +330,9 @@ pub struct OneTimeCommands {
 impl OneTimeCommands {
     /// Creates the pool, allocates the buffer, and creates the fence.
     pub fn new(device: &ash::Device, queue_family: u32) -> Result<Self> {
-        let info = vk::CommandPoolCreateInfo::default()
-            // Lets us reset the one command buffer and record it again for every render.
-            .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER)
-            .queue_family_index(queue_family);
+        // No RESET_COMMAND_BUFFER flag: the pool holds one buffer, so `begin` resets the
+        // whole pool, which is what the best-practices layer recommends (and cheaper).
+        let info = vk::CommandPoolCreateInfo::default().queue_family_index(queue_family);
         // SAFETY: a valid device and create-info.
         let pool = unsafe { device.create_command_pool(&info, None) }.vk("vkCreateCommandPool")?;
         let allocate = vk::CommandBufferAllocateInfo::default()
@@ -367,15 +366,16 @@ impl OneTimeCommands {
         Ok(Self { pool, cmd, fence })
     }
 
-    /// Resets the command buffer and begins recording it for a single submission.
+    /// Resets the pool (and so its command buffer) and begins recording for a single
+    /// submission.
     pub fn begin(&self, device: &ash::Device) -> Result<vk::CommandBuffer> {
         let info = vk::CommandBufferBeginInfo::default()
             .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
         // SAFETY: the previous submission (if any) finished: `submit_and_wait` waited for it.
         unsafe {
             device
-                .reset_command_buffer(self.cmd, vk::CommandBufferResetFlags::empty())
-                .vk("vkResetCommandBuffer")?;
+                .reset_command_pool(self.pool, vk::CommandPoolResetFlags::empty())
+                .vk("vkResetCommandPool")?;
             device
                 .begin_command_buffer(self.cmd, &info)
                 .vk("vkBeginCommandBuffer")?;
