@@ -59,31 +59,29 @@ fn message_ids(stderr: &str) -> Vec<String> {
         .collect()
 }
 
-#[test]
-fn best_practices_warnings_are_all_documented() {
-    let root = env!("CARGO_MANIFEST_DIR");
-    let docs = std::fs::read_to_string(format!("{root}/docs/reliability.md")).unwrap();
-    let out = std::env::temp_dir().join(format!("vkphong-bp-{}.png", std::process::id()));
-    let mut seen = BTreeSet::new();
-    for scene in SCENES {
-        let output = Command::new(env!("CARGO_BIN_EXE_vkphong"))
-            .args(["render", "--width", "64", "--height", "48", "--out"])
-            .arg(&out)
-            .args(scene)
-            .current_dir(root)
-            .env("VKPHONG_VALIDATION", "1")
-            .env(
-                "VK_LAYER_ENABLES",
-                "VK_VALIDATION_FEATURE_ENABLE_BEST_PRACTICES_EXT",
-            )
-            .output()
-            .expect("run vkphong");
-        let stderr = String::from_utf8_lossy(&output.stderr);
-        assert!(output.status.success(), "{scene:?}: {stderr}");
-        assert!(!stderr.contains("Validation Error"), "{scene:?}: {stderr}");
-        seen.extend(message_ids(&stderr));
-    }
-    let _ = std::fs::remove_file(&out);
+/// Runs `vkphong ARGS` with the best-practices checks on; returns the message ids it printed,
+/// failing on a validation error or an unsuccessful exit.
+fn run_checked(args: &[&str]) -> BTreeSet<String> {
+    let output = Command::new(env!("CARGO_BIN_EXE_vkphong"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("VKPHONG_VALIDATION", "1")
+        .env(
+            "VK_LAYER_ENABLES",
+            "VK_VALIDATION_FEATURE_ENABLE_BEST_PRACTICES_EXT",
+        )
+        .output()
+        .expect("run vkphong");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{args:?}: {stderr}");
+    assert!(!stderr.contains("Validation Error"), "{args:?}: {stderr}");
+    message_ids(&stderr).into_iter().collect()
+}
+
+/// Fails unless the checks ran and every id seen is explained in docs/reliability.md.
+fn assert_documented(seen: &BTreeSet<String>) {
+    let docs = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/reliability.md"))
+        .unwrap();
     // Proof that the checks were on: enabling VK_EXT_debug_utils always draws this one.
     assert!(
         seen.contains("UNASSIGNED-BestPractices-vkCreateInstance-specialuse-extension-debugging"),
@@ -94,4 +92,48 @@ fn best_practices_warnings_are_all_documented() {
         undocumented.is_empty(),
         "best-practices warnings not explained in docs/reliability.md: {undocumented:?}"
     );
+}
+
+#[test]
+fn offscreen_best_practices_warnings_are_all_documented() {
+    let out = std::env::temp_dir().join(format!("vkphong-bp-{}.png", std::process::id()));
+    let out = out.to_str().unwrap();
+    let mut seen = BTreeSet::new();
+    for scene in SCENES {
+        let mut args = vec!["render", "--width", "64", "--height", "48", "--out", out];
+        args.extend(scene);
+        seen.extend(run_checked(&args));
+    }
+    let _ = std::fs::remove_file(out);
+    assert_documented(&seen);
+}
+
+/// A window run with a resize storm (swapchain recreation) and every shading model and view
+/// cycled by keys. Needs a display, like tests/window.rs: without one it prints SKIPPED,
+/// or fails under `VKPHONG_REQUIRE_DISPLAY=1`.
+#[test]
+fn window_best_practices_warnings_are_all_documented() {
+    if std::env::var_os("DISPLAY").is_none() {
+        let message = "SKIPPED: no DISPLAY; run the tests under Xvfb (`make test` does)";
+        if std::env::var("VKPHONG_REQUIRE_DISPLAY").is_ok_and(|v| v == "1") {
+            panic!("{message}");
+        }
+        eprintln!("{message}");
+        return;
+    }
+    let args = [
+        "window",
+        "--validate",
+        "--frames",
+        "40",
+        "--resize-storm",
+        "3",
+        "--width",
+        "200",
+        "--height",
+        "150",
+        "--keys",
+        "g,g,g,v,v,v,v",
+    ];
+    assert_documented(&run_checked(&args));
 }
