@@ -6,10 +6,10 @@
 //! memory (`/proc/PID/statm`) and reads its summary line.
 //!
 //! ```text
-//! cargo build && xvfb-run -a cargo run --example window_soak [FRAMES] [RESIZES] [SEED]
+//! cargo build && xvfb-run -a cargo run --example window_soak [FRAMES] [RESIZES] [SEED] [MS]
 //! ```
 //!
-//! Defaults: 10,000 frames, 200 resizes, seed 1. It exits with 1 unless the window ends
+//! Defaults: 10,000 frames, 200 resizes, seed 1, a shader rewrite every 2,000 ms. It exits with 1 unless the window ends
 //! normally with 0 validation errors and 0 leaked allocations. It finds the `vkphong` binary
 //! next to its own folder (`target/<profile>/`), so build that first.
 
@@ -43,6 +43,9 @@ impl Random {
 
 /// One `--keys` token per frame: mostly keys, some drags and wheel notches.
 fn random_keys(frames: usize, random: &mut Random) -> String {
+    // One command-line argument holds at most 128 KiB on Linux: a longer run gets input for
+    // its first ~20,000 frames only.
+    let mut length = 0;
     let tokens: Vec<String> = (0..frames)
         .map(|_| match random.below(100) {
             0 => "r".to_string(),
@@ -53,6 +56,10 @@ fn random_keys(frames: usize, random: &mut Random) -> String {
             ),
             11..=20 => format!("wheel:{}", random.below(7) as i64 - 3),
             _ => KEYS[random.below(KEYS.len() as u64) as usize].to_string(),
+        })
+        .take_while(|token| {
+            length += token.len() + 1;
+            length < 120_000
         })
         .collect();
     tokens.join(",")
@@ -102,6 +109,7 @@ fn run() -> Result<bool, String> {
     let frames = argument(1, 10_000)? as usize;
     let resizes = argument(2, 200)?;
     let seed = argument(3, 1)?;
+    let rewrite_every = Duration::from_millis(argument(4, 2_000)?);
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
     let binary = exe
         .parent()
@@ -135,8 +143,8 @@ fn run() -> Result<bool, String> {
     let (mut samples, mut writes) = (Vec::new(), 0u32);
     let mut last_write = Instant::now();
     while child.try_wait().map_err(|e| e.to_string())?.is_none() {
-        std::thread::sleep(Duration::from_millis(250));
-        if last_write.elapsed() >= Duration::from_secs(2) {
+        std::thread::sleep(Duration::from_millis(50));
+        if last_write.elapsed() >= rewrite_every {
             let source = if writes % 2 == 0 { &broken } else { &valid };
             if std::fs::write(&shader, source).is_ok() {
                 writes += 1;
@@ -162,7 +170,11 @@ fn run() -> Result<bool, String> {
             .unwrap_or("?")
             .to_string()
     };
-    println!("window_soak: seed {seed}: {frames} frames of random input, {resizes} resizes");
+    let inputs = keys.split(',').count();
+    println!(
+        "window_soak: seed {seed}: {frame_count} frames, {inputs} of them with random input, \
+         then {resizes} resizes"
+    );
     println!("window_soak: {writes} shader rewrites (alternately broken and valid)");
     println!("window_soak: summary {summary}");
     // The first second is start-up (device, pipelines, first JIT): compare from then on.

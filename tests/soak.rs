@@ -1,0 +1,61 @@
+//! The short version of `examples/window_soak.rs`: 200 frames of random input, 10 resizes
+//! with minimises, the shader rewritten broken/valid every 300 ms; the window must end with 0
+//! validation errors and 0 leaked allocations, having reloaded shaders both ways. Needs a
+//! display: without one it prints SKIPPED, or fails under `VKPHONG_REQUIRE_DISPLAY=1`.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+/// The example binary, rebuilt first (as tests/example.rs does) so it is never stale.
+fn soak_binary() -> PathBuf {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
+    let mut build = Command::new(cargo);
+    build
+        .args(["build", "--quiet", "--example", "window_soak"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"));
+    if !cfg!(debug_assertions) {
+        build.arg("--release");
+    }
+    assert!(build.status().expect("run cargo build").success());
+    let exe = std::env::current_exe().unwrap();
+    let profile_dir = exe.parent().unwrap().parent().unwrap();
+    profile_dir.join("examples").join("window_soak")
+}
+
+#[test]
+fn a_short_window_soak_ends_clean() {
+    if std::env::var_os("DISPLAY").is_none() {
+        let message = "SKIPPED: no DISPLAY; run the tests under Xvfb (`make test` does)";
+        if std::env::var("VKPHONG_REQUIRE_DISPLAY").is_ok_and(|v| v == "1") {
+            panic!("{message}");
+        }
+        eprintln!("{message}");
+        return;
+    }
+    // The integration test's own build made target/<profile>/vkphong, which the soak runs.
+    let output = Command::new(soak_binary())
+        .args(["200", "10", "7", "300"])
+        .output()
+        .expect("run the soak");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stdout}\n{stderr}");
+    let summary = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("window_soak: summary "))
+        .unwrap_or_else(|| panic!("no summary: {stdout}"));
+    let field = |name: &str| -> u64 {
+        summary
+            .split_whitespace()
+            .find_map(|pair| pair.strip_prefix(&format!("{name}=")))
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| panic!("no {name} in {summary}"))
+    };
+    assert_eq!(field("frames"), 210, "{summary}");
+    assert!(field("resize_events") >= 10, "{summary}");
+    assert!(
+        field("shader_reloads") >= 1,
+        "no successful reload: {summary}"
+    );
+    assert!(field("shader_errors") >= 1, "no failed reload: {summary}");
+}
