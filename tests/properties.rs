@@ -5,7 +5,8 @@
 //! random edits: it returns within `corpus::LOAD_DEADLINE` and never panics; it gives either a mesh
 //! that passes `Mesh::validate`, has unit normals and no zero-area triangle, or an
 //! `Error::Mesh` whose message starts with the file and, for a line's fault, `:LINE:` with
-//! a line that exists. A sample of loaded meshes is drawn on the GPU with validation on.
+//! a line that exists; a non-finite coordinate is refused with its line. A sample of loaded
+//! meshes is drawn on the GPU with validation on.
 //! Every input that ever failed one of these lives in `tests/corpus/obj/` (see
 //! `corpus/mod.rs`).
 
@@ -72,6 +73,31 @@ proptest! {
             edit.apply(&mut bytes);
         }
         check_load("edited", &bytes);
+    }
+
+    /// A valid file with one coordinate spelled non-finite (or beyond f32) fails, naming
+    /// that line: no NaN or infinity reaches a mesh.
+    #[test]
+    fn a_non_finite_coordinate_is_refused_with_its_line(
+        (file, _) in valid_obj(),
+        which in any::<prop::sample::Index>(),
+        axis in 1..4usize,
+        spelling in prop::sample::select(vec!["nan", "NaN", "inf", "-inf", "infinity", "1e39", "-3.5e38"]),
+    ) {
+        let mut lines: Vec<String> = file.lines().map(str::to_string).collect();
+        let vertex_lines: Vec<usize> = (0..lines.len()).filter(|&i| lines[i].starts_with("v ")).collect();
+        let line = vertex_lines[which.index(vertex_lines.len())];
+        let mut words: Vec<&str> = lines[line].split(' ').collect();
+        words[axis] = spelling;
+        lines[line] = words.join(" ");
+        let text = lines.join("\n");
+        match check_load("non-finite", text.as_bytes()) {
+            LoadOutcome::Failed(message) => prop_assert!(
+                message.contains(&format!(":{}: non-finite coordinate `{spelling}`", line + 1)),
+                "{}", message
+            ),
+            LoadOutcome::Loaded(..) => prop_assert!(false, "loaded {:?}", text),
+        }
     }
 }
 
