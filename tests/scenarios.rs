@@ -128,7 +128,7 @@ fn meshes_crossing_the_near_and_the_far_plane() {
 fn closed_meshes_without_culling_from_outside_and_inside() {
     let models = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models");
     let mut teapot = mesh::load_obj(&models.join("teapot.obj")).expect("teapot");
-    mesh::fit_to_unit(&mut teapot);
+    mesh::fit_to_unit(&mut teapot).unwrap();
     with_renderer(|renderer| {
         for (name, mesh, inside_eye) in [
             (

@@ -208,8 +208,12 @@ fn no_project_file_points_outside_the_repository() {
         for entry in std::fs::read_dir(&dir).unwrap() {
             let path = entry.unwrap().path();
             let name = path.file_name().unwrap().to_string_lossy().into_owned();
+            // `.git` is a folder in a clone and a file naming the folder in a worktree.
+            if name == ".git" {
+                continue;
+            }
             if path.is_dir() {
-                if !matches!(name.as_str(), "target" | ".git" | "target-main") {
+                if !matches!(name.as_str(), "target" | "target-main") {
                     stack.push(path);
                 }
                 continue;

@@ -4,16 +4,61 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use super::{compute_normals, vertex, Mesh};
+use super::{compute_normals, drop_zero_area_triangles, vertex, Mesh};
 use crate::error::{Error, Result};
 
-/// Reads a Wavefront OBJ file into one mesh.
+/// Reads a Wavefront OBJ file into one mesh, and logs (`log::warn!`, naming the file) what
+/// it had to repair; [`load_obj_report`] returns that instead. The `vkphong` binary prints
+/// these warnings on stderr.
+pub fn load_obj(path: &Path) -> Result<Mesh> {
+    let (mesh, report) = load_obj_report(path)?;
+    for warning in report.warnings() {
+        log::warn!("{}: {warning}", path.display());
+    }
+    Ok(mesh)
+}
+
+/// What [`load_obj_report`] repaired in a file that still loaded.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LoadReport {
+    /// Vertices whose file normal (`vn`) has zero length: their normals were computed from
+    /// the faces around them instead, as for a file without normals.
+    pub zero_normals: usize,
+    /// Triangles of zero area (coincident or collinear corners), dropped.
+    pub zero_area_triangles: usize,
+}
+
+impl LoadReport {
+    /// One sentence per kind of repair, with its count; empty when nothing was repaired.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut warnings = Vec::new();
+        if self.zero_normals > 0 {
+            warnings.push(format!(
+                "{} vertex normal(s) of zero length in the file, recomputed from the faces \
+                 around them",
+                self.zero_normals
+            ));
+        }
+        if self.zero_area_triangles > 0 {
+            warnings.push(format!(
+                "{} triangle(s) of zero area (coincident or collinear corners) dropped",
+                self.zero_area_triangles
+            ));
+        }
+        warnings
+    }
+}
+
+/// Reads a Wavefront OBJ file into one mesh, and says what it repaired.
 ///
 /// All objects and groups are merged into one mesh, and polygons become triangle fans (both
 /// done by `tobj`, with `triangulate` and `single_index`). Normals come from the file's `vn`
-/// data when every vertex has a usable one, and are otherwise computed with
-/// [`compute_normals`]; either way they are returned unit length. Texture coordinates,
-/// materials, lines and points are not used.
+/// data when every vertex has one, and are otherwise computed with [`compute_normals`]; a
+/// file normal of zero length is replaced by the computed one (counted in
+/// [`LoadReport::zero_normals`]). Either way they are returned unit length. Triangles of zero
+/// area are dropped ([`drop_zero_area_triangles`], counted in
+/// [`LoadReport::zero_area_triangles`]). Texture coordinates, materials, lines and points are
+/// not used.
 ///
 /// `tobj` is handed a cleaned copy of the file made by a line-by-line pre-scan
 /// (`scan_obj`), which reports the first bad line as `path:LINE: message`. It exists
@@ -22,8 +67,8 @@ use crate::error::{Error, Result};
 ///
 /// Errors with [`Error::Mesh`] when the file cannot be read (the OS error is included), is not
 /// UTF-8, has a malformed `v`, `vn` or `f` line, a face index out of range or a non-finite
-/// coordinate, or contains no triangles.
-pub fn load_obj(path: &Path) -> Result<Mesh> {
+/// coordinate, or contains no triangles, or only triangles of zero area.
+pub fn load_obj_report(path: &Path) -> Result<(Mesh, LoadReport)> {
     let fail = |line: Option<usize>, message: String| Error::Mesh {
         path: match line {
             Some(line) => format!("{}:{line}", path.display()),
@@ -65,27 +110,36 @@ pub fn load_obj(path: &Path) -> Result<Mesh> {
     let (models, _materials) =
         tobj::load_obj_buf(&mut reader, &options, |_| Ok(Default::default()))
             .map_err(|e| fail(None, format!("malformed OBJ: {e}")))?;
-    let mesh = merge_models(&models).map_err(|message| fail(None, message))?;
+    let (mut mesh, zero_normals) = merge_models(&models).map_err(|message| fail(None, message))?;
+    let triangles = mesh.triangle_count();
+    let zero_area_triangles = drop_zero_area_triangles(&mut mesh);
+    if triangles > 0 && zero_area_triangles == triangles {
+        return Err(fail(
+            None,
+            format!(
+                "all {triangles} triangle(s) have zero area (coincident or collinear corners): \
+                 nothing to draw"
+            ),
+        ));
+    }
     mesh.validate().map_err(|e| fail(None, e.to_string()))?;
-    Ok(mesh)
+    let report = LoadReport {
+        zero_normals,
+        zero_area_triangles,
+    };
+    Ok((mesh, report))
 }
 
-/// Appends every `tobj` model to one mesh. A model keeps its own normals only if it has one
-/// per vertex and each can be normalised; otherwise its normals are computed.
-fn merge_models(models: &[tobj::Model]) -> std::result::Result<Mesh, String> {
+/// Appends every `tobj` model to one mesh, and returns it with the number of file normals
+/// that had zero length. A model keeps its own normals if it has one per vertex; those that
+/// cannot be normalised (zero length, in f64) are replaced by the computed ones. A model
+/// without (enough) normals gets computed ones throughout.
+fn merge_models(models: &[tobj::Model]) -> std::result::Result<(Mesh, usize), String> {
     let too_many = || "too many vertices for 32-bit indices".to_string();
     let mut mesh = Mesh::default();
+    let mut zero_normals = 0;
     for model in models {
         let source = &model.mesh;
-        let normals: Option<Vec<Vec3>> = (source.normals.len() == source.positions.len())
-            .then(|| {
-                source
-                    .normals
-                    .chunks_exact(3)
-                    .map(|n| Vec3::from_slice(n).try_normalize())
-                    .collect()
-            })
-            .flatten();
         let mut part = Mesh {
             vertices: source
                 .positions
@@ -94,13 +148,14 @@ fn merge_models(models: &[tobj::Model]) -> std::result::Result<Mesh, String> {
                 .collect(),
             indices: source.indices.clone(),
         };
-        match normals {
-            Some(normals) => {
-                for (vertex, normal) in part.vertices.iter_mut().zip(normals) {
-                    vertex.normal = normal.to_array();
+        compute_normals(&mut part);
+        if source.normals.len() == source.positions.len() {
+            for (vertex, normal) in part.vertices.iter_mut().zip(source.normals.chunks_exact(3)) {
+                match Vec3::from_slice(normal).as_dvec3().try_normalize() {
+                    Some(unit) => vertex.normal = unit.as_vec3().to_array(),
+                    None => zero_normals += 1,
                 }
             }
-            None => compute_normals(&mut part),
         }
         let first = u32::try_from(mesh.vertices.len()).map_err(|_| too_many())?;
         for index in part.indices {
@@ -109,7 +164,7 @@ fn merge_models(models: &[tobj::Model]) -> std::result::Result<Mesh, String> {
         }
         mesh.vertices.append(&mut part.vertices);
     }
-    Ok(mesh)
+    Ok((mesh, zero_normals))
 }
 
 /// What [`scan_obj`] found: the text to hand to `tobj` and how many vertices and faces it has.
@@ -275,245 +330,4 @@ fn resolve_index(
 }
 
 #[cfg(test)]
-mod tests {
-    use std::path::PathBuf;
-
-    use super::*;
-    use crate::mesh::fit_to_unit;
-    use crate::mesh::tests::{assert_unit_normals, bounds, position};
-
-    /// The test models in `assets/models` (`VKPHONG_MODELS` overrides the folder).
-    fn model(name: &str) -> PathBuf {
-        std::env::var_os("VKPHONG_MODELS")
-            .map(PathBuf::from)
-            .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models"))
-            .join(name)
-    }
-
-    #[test]
-    fn teapot_loads_with_computed_normals() {
-        let mut mesh = load_obj(&model("teapot.obj")).unwrap();
-        assert_eq!(mesh.triangle_count(), 6_320);
-        assert!(mesh.vertices.len() <= 3_644);
-        mesh.validate().unwrap();
-        assert_unit_normals(&mesh);
-        fit_to_unit(&mut mesh);
-        let (min, max) = bounds(&mesh);
-        let half = 0.5 * (max - min);
-        assert!((half.max_element() - 1.0).abs() < 1e-6, "{half}");
-        assert!((0.5 * (min + max)).abs_diff_eq(Vec3::ZERO, 1e-6));
-    }
-
-    #[test]
-    fn spot_loads_without_splitting_uv_seams() {
-        let mesh = load_obj(&model("spot.obj")).unwrap();
-        assert_eq!(mesh.triangle_count(), 5_856);
-        // `f v/vt` would give one vertex per (v, vt) pair; without texture coordinates each
-        // of the 2,930 positions is one vertex, so normals are smooth across UV seams.
-        assert_eq!(mesh.vertices.len(), 2_930);
-        mesh.validate().unwrap();
-        assert_unit_normals(&mesh);
-    }
-
-    /// A file under the temporary folder, removed when dropped.
-    struct TempObj(PathBuf);
-
-    impl TempObj {
-        fn new(name: &str, contents: impl AsRef<[u8]>) -> Self {
-            let file_name = format!("vkphong-mesh-{}-{name}.obj", std::process::id());
-            let path = std::env::temp_dir().join(file_name);
-            std::fs::write(&path, contents).unwrap();
-            TempObj(path)
-        }
-    }
-
-    impl Drop for TempObj {
-        fn drop(&mut self) {
-            let _ = std::fs::remove_file(&self.0);
-        }
-    }
-
-    /// Loads `contents` and returns the error message, failing unless it is an
-    /// [`Error::Mesh`] that names the file.
-    fn load_error(name: &str, contents: &str) -> String {
-        let file = TempObj::new(name, contents);
-        let message = match load_obj(&file.0) {
-            Err(error @ Error::Mesh { .. }) => error.to_string(),
-            other => panic!("{name}: expected Error::Mesh, got {other:?}"),
-        };
-        assert!(message.contains(&file.0.display().to_string()), "{message}");
-        message
-    }
-
-    const TRIANGLE_OBJ: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
-
-    #[test]
-    fn missing_file_reports_the_os_error() {
-        let path = std::env::temp_dir().join(format!("vkphong-missing-{}.obj", std::process::id()));
-        let message = load_obj(&path).unwrap_err().to_string();
-        assert!(
-            message.starts_with(&path.display().to_string()),
-            "{message}"
-        );
-        assert!(
-            message.contains("cannot read") && message.contains("os error"),
-            "{message}"
-        );
-        let message = load_obj(&std::env::temp_dir()).unwrap_err().to_string();
-        assert!(message.contains("cannot read"), "{message}");
-    }
-
-    #[test]
-    fn garbage_is_rejected_with_its_line() {
-        let message = load_error("prose", "this is not an OBJ file\njust some words\n");
-        assert!(message.contains("contains no triangles"), "{message}");
-        let message = load_error("word", "v 1 2 3\nv one 2 3\nv 0 1 0\nf 1 2 3\n");
-        assert!(
-            message.contains(".obj:2: `one` is not a number"),
-            "{message}"
-        );
-        let message = load_error("short", "v 1 2 3\nv 1 2\n");
-        assert!(message.contains(":2: `v` needs x y z"), "{message}");
-        let message = load_error("bad-vertex", &format!("{TRIANGLE_OBJ}f 1 2 3/4/5/6\n"));
-        assert!(
-            message.contains(":4: `3/4/5/6` is not a face vertex"),
-            "{message}"
-        );
-        let message = load_error("two-corners", &format!("{TRIANGLE_OBJ}f 1 2\n"));
-        assert!(
-            message.contains(":4: a face needs at least 3 vertices"),
-            "{message}"
-        );
-        let file = TempObj::new("binary", [0x76u8, 0x20, 0xff, 0xfe, 0x00]);
-        let message = load_obj(&file.0).unwrap_err().to_string();
-        assert!(message.contains(".obj:1: not UTF-8"), "{message}");
-    }
-
-    #[test]
-    fn face_index_out_of_range_is_rejected() {
-        let message = load_error("range", &format!("{TRIANGLE_OBJ}f 1 2 4\n"));
-        assert!(
-            message.contains(":4: face refers to vertex 4, but only 3"),
-            "{message}"
-        );
-        let message = load_error("zero", &format!("{TRIANGLE_OBJ}f 0 1 2\n"));
-        assert!(
-            message.contains(":4: vertex index 0 is invalid"),
-            "{message}"
-        );
-        let message = load_error("relative", &format!("{TRIANGLE_OBJ}f -1 -2 -4\n"));
-        assert!(
-            message.contains(":4: face refers to vertex -4"),
-            "{message}"
-        );
-        let message = load_error(
-            "normal",
-            &format!("{TRIANGLE_OBJ}vn 0 0 1\nf 1//1 2//1 3//2\n"),
-        );
-        assert!(
-            message.contains(":5: face refers to normal 2, but only 1"),
-            "{message}"
-        );
-        let message = load_error("forward", "f 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\n");
-        assert!(
-            message.contains(":1: face refers to vertex 1, but only 0"),
-            "{message}"
-        );
-    }
-
-    #[test]
-    fn vertices_only_is_rejected() {
-        let message = load_error("points", TRIANGLE_OBJ);
-        assert!(
-            message.contains("contains no triangles (3 vertices"),
-            "{message}"
-        );
-        let message = load_error("empty", "");
-        assert!(
-            message.contains("contains no triangles (0 vertices"),
-            "{message}"
-        );
-    }
-
-    #[test]
-    fn non_finite_coordinates_are_rejected() {
-        let message = load_error("nan", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n");
-        assert!(
-            message.contains(":2: non-finite coordinate `nan`"),
-            "{message}"
-        );
-        let message = load_error("overflow", "v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n");
-        assert!(
-            message.contains(":2: non-finite coordinate `1e39`"),
-            "{message}"
-        );
-        let message = load_error("w-zero", "v 0 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-        assert!(message.contains(":1: vertex weight w is 0"), "{message}");
-        let message = load_error("w-tiny", "v 1e30 0 0 1e-30\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-        assert!(
-            message.contains(":1: vertex (") && message.contains("not finite"),
-            "{message}"
-        );
-        let message = load_error(
-            "vn-inf",
-            &format!("{TRIANGLE_OBJ}vn 0 inf 1\nf 1//1 2//1 3//1\n"),
-        );
-        assert!(
-            message.contains(":4: non-finite coordinate `inf`"),
-            "{message}"
-        );
-    }
-
-    #[test]
-    fn tolerant_of_common_obj_variations() {
-        // A byte-order mark, CRLF, comments after data, a quad, relative indices, texture
-        // coordinates, groups, materials, a weight w, a vertex colour, and file normals that
-        // deliberately disagree with the winding (so we can see they were used).
-        let text = "\u{feff}# a quad\r\nmtllib nowhere.mtl\r\no quad\r\n\
-                    v 0 0 0 # origin\r\nv 2 0 0 1\r\nv 2 2 0 0.5 0.5 0.5\r\nv 0 2 0\r\n\
-                    vt 0 0\r\nvn 2 0 0\r\nusemtl\r\ng side\r\ns 1\r\n\
-                    f -4/1/-1 -3/1/-1 -2/1/-1 -1/1/-1\r\nl 1 2 3\r\np 1\r\n";
-        let file = TempObj::new("variations", text);
-        let mesh = load_obj(&file.0).unwrap();
-        assert_eq!(mesh.triangle_count(), 2);
-        assert_eq!(mesh.vertices.len(), 4);
-        assert_eq!(position(&mesh, mesh.indices[2]), Vec3::new(2.0, 2.0, 0.0));
-        assert!(mesh.vertices.iter().all(|v| v.normal == [1.0, 0.0, 0.0]));
-    }
-
-    #[test]
-    fn inputs_that_trouble_tobj_do_not_panic() {
-        // Each line is appended to a valid triangle; the load may succeed or fail, but must
-        // return. `f 1/-5 …` with one `vt` overflows inside tobj 4.0.5 (a debug-build panic).
-        let lines = [
-            "vt 0 0\nf 1/-5 2/-5 3/-5",
-            "vn 0 0 1\nf 1//-5 2//-5 3//-5",
-            "f 1/9223372036854775807 2 3",
-            "f 9223372036854775807 1 2",
-            "f -9223372036854775808 1 2",
-            "f 1//99999999999999999999 2 3",
-            "f 1/x 2 3",
-            "f",
-            "f //1 2 3",
-            "v",
-            "vn",
-            "v 1 2 3 4 5",
-            "usemtl",
-            "mtllib",
-            "o",
-            "g",
-            "\\",
-            "v 1 2 3 \\\n4 5 6",
-        ];
-        for (i, line) in lines.iter().enumerate() {
-            let file = TempObj::new(
-                &format!("nasty-{i}"),
-                format!("{TRIANGLE_OBJ}f 1 2 3\n{line}\n"),
-            );
-            if let Ok(mesh) = load_obj(&file.0) {
-                mesh.validate().unwrap();
-                assert_unit_normals(&mesh);
-            }
-        }
-    }
-}
+mod tests;

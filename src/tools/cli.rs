@@ -135,7 +135,7 @@ impl SceneArgs {
             MeshSource::File(path) => {
                 let mut mesh = mesh::load_obj(&path)?;
                 if !self.no_fit {
-                    mesh::fit_to_unit(&mut mesh);
+                    mesh::fit_to_unit(&mut mesh)?;
                 }
                 (mesh, CullMode::Back)
             }
