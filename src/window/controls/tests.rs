@@ -1,24 +1,25 @@
 //! The controls' unit tests: keys → actions → scene, without a window.
 
 use super::*;
+use crate::mesh;
 use crate::scene::{DebugView, ShadingModel};
-use crate::tools::cli::SceneArgs;
-use clap::Parser;
+use crate::scene::{SceneKind, SphereDetail};
 use winit::keyboard::SmolStr;
 
-#[derive(Parser)]
-struct Args {
-    #[command(flatten)]
-    scene: SceneArgs,
+/// The window's default scene (what `vkphong window` shows with no options: the 100 × 100
+/// sphere, back faces culled, the eye at (0, 0, 4)), changed by `edit`. Built from the
+/// renderer's own types: the controls do not depend on the command line.
+fn view_with(edit: impl FnOnce(&mut Scene)) -> ViewState {
+    let sphere = SphereDetail::default();
+    let mut scene = Scene::new(mesh::uv_sphere(sphere.segments, sphere.rings).unwrap());
+    scene.cull = CullMode::Back;
+    scene.camera.eye = Vec3::new(0.0, 0.0, 4.0);
+    edit(&mut scene);
+    ViewState::new(scene, MeshSource::Builtin(SceneKind::Sphere), sphere)
 }
 
-fn view(args: &[&str]) -> ViewState {
-    let args = Args::parse_from(std::iter::once("test").chain(args.iter().copied()));
-    ViewState::new(
-        args.scene.build().unwrap(),
-        args.scene.mesh_source(),
-        args.scene.sphere(),
-    )
+fn view() -> ViewState {
+    view_with(|_| {})
 }
 
 fn key(text: &str) -> Key {
@@ -27,7 +28,7 @@ fn key(text: &str) -> Key {
 
 #[test]
 fn number_keys_choose_the_terms() {
-    let mut state = view(&[]);
+    let mut state = view();
     for (text, terms) in [
         ("1", Terms::AMBIENT),
         ("2", Terms::DIFFUSE),
@@ -41,20 +42,20 @@ fn number_keys_choose_the_terms() {
 
 #[test]
 fn plus_and_minus_double_and_halve_the_shininess() {
-    let mut state = view(&["--shininess", "32"]);
+    let mut state = view_with(|s| s.material.shininess = 32.0);
     state.apply(action_for_key(&key("+")).unwrap()).unwrap();
     assert_eq!(state.scene.material.shininess, 64.0);
     state.apply(action_for_key(&key("-")).unwrap()).unwrap();
     state.apply(action_for_key(&key("-")).unwrap()).unwrap();
     assert_eq!(state.scene.material.shininess, 16.0);
-    let mut state = view(&["--shininess", "0"]);
+    let mut state = view_with(|s| s.material.shininess = 0.0);
     state.apply(Action::ScaleShininess(2.0)).unwrap();
     assert_eq!(state.scene.material.shininess, 1.0);
 }
 
 #[test]
 fn light_keys_move_along_the_screen_axes() {
-    let mut state = view(&[]);
+    let mut state = view();
     state
         .apply(action_for_key(&Key::Named(NamedKey::ArrowRight)).unwrap())
         .unwrap();
@@ -63,14 +64,14 @@ fn light_keys_move_along_the_screen_axes() {
     state.apply(action_for_key(&key("q")).unwrap()).unwrap();
     assert_eq!(state.scene.light.position, Vec3::new(2.25, 2.25, 2.25));
     // Seen from behind, "right" is world −X.
-    let mut state = view(&["--eye", "0,0,-4"]);
+    let mut state = view_with(|s| s.camera.eye = Vec3::new(0.0, 0.0, -4.0));
     state.apply(Action::MoveLight(Vec3::X)).unwrap();
     assert!((state.scene.light.position - Vec3::new(1.75, 2.0, 2.0)).length() < 1e-6);
 }
 
 #[test]
 fn zoom_moves_the_eye_along_the_view_direction_within_near_and_far() {
-    let mut state = view(&[]);
+    let mut state = view();
     state.apply(Action::Zoom(1.0)).unwrap();
     assert_eq!(state.scene.camera.eye, Vec3::new(0.0, 0.0, 3.6));
     state.apply(Action::Zoom(-100.0)).unwrap();
@@ -78,14 +79,17 @@ fn zoom_moves_the_eye_along_the_view_direction_within_near_and_far() {
     state.apply(Action::Zoom(100.0)).unwrap();
     assert!((state.scene.camera.eye.z - 0.2).abs() < 1e-5);
     // A near/far pair with no room between 2·near and 0.9·far does not panic.
-    let mut state = view(&["--near", "5", "--far", "6", "--eye", "0,0,5.5"]);
+    let mut state = view_with(|s| {
+        (s.camera.near, s.camera.far) = (5.0, 6.0);
+        s.camera.eye = Vec3::new(0.0, 0.0, 5.5);
+    });
     state.apply(Action::Zoom(1.0)).unwrap();
     assert!(state.scene.camera.eye.is_finite());
 }
 
 #[test]
 fn orbit_keeps_the_distance_and_stops_short_of_the_poles() {
-    let mut state = view(&[]);
+    let mut state = view();
     // A drag to the right by a quarter turn: the eye goes round to −X (the object
     // appears to turn right).
     state
@@ -112,7 +116,7 @@ fn orbit_keeps_the_distance_and_stops_short_of_the_poles() {
 
 #[test]
 fn n_cycles_the_scenes_and_their_culling() {
-    let mut state = view(&[]);
+    let mut state = view();
     assert_eq!(state.scene_name, "sphere");
     let names: Vec<String> = (0..4)
         .map(|_| {
@@ -131,7 +135,7 @@ fn n_cycles_the_scenes_and_their_culling() {
 
 #[test]
 fn the_title_shows_the_state() {
-    let mut state = view(&[]);
+    let mut state = view();
     state.apply(Action::SetTerms(Terms::SPECULAR)).unwrap();
     let title = state.title(4.0, None);
     assert!(title.contains("sphere") && title.contains("specular") && title.contains("n = 32"));
@@ -140,7 +144,7 @@ fn the_title_shows_the_state() {
 
 #[test]
 fn g_and_v_cycle_the_shading_models_and_views_and_the_title_says_which() {
-    let mut state = view(&[]);
+    let mut state = view();
     let title = state.title(4.0, None);
     assert!(title.contains("· phong · shaded view ·"), "{title}");
     let models: Vec<ShadingModel> = (0..4)
@@ -188,7 +192,7 @@ fn g_and_v_cycle_the_shading_models_and_views_and_the_title_says_which() {
 
 #[test]
 fn r_asks_for_a_reload_and_leaves_the_scene_alone() {
-    let mut state = view(&[]);
+    let mut state = view();
     let action = action_for_key(&key("R")).unwrap();
     assert_eq!(action, Action::ReloadShaders);
     assert_eq!(state.apply(action).unwrap(), Effect::None);
