@@ -5,8 +5,6 @@
 //! (`VK_VALIDATION_FEATURE_ENABLE_BEST_PRACTICES_EXT`) in the environment of `vkphong
 //! render`, which prints each validation message on stderr.
 
-#[path = "common/mod.rs"]
-#[allow(dead_code)]
 mod common;
 #[path = "common/window.rs"]
 #[allow(dead_code)]

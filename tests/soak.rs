@@ -3,8 +3,6 @@
 //! validation errors and 0 leaked allocations, having reloaded shaders both ways. Needs a
 //! display: `#[ignore]`d, `make test` runs it under Xvfb; without a display it fails and says so.
 
-#[path = "common/mod.rs"]
-#[allow(dead_code)]
 mod common;
 #[path = "common/window.rs"]
 #[allow(dead_code)]
