@@ -2,6 +2,7 @@
 //! PNG, `bench` to measure, `figure` for the docs, `info` about the Vulkan devices.
 
 mod args;
+mod messages;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -17,6 +18,8 @@ use vkphong::vulkan::{device, instance};
 use vkphong::window::script::Script;
 use vkphong::window::WindowOptions;
 use vkphong::Renderer;
+
+use messages::{count, describe, print_warnings};
 
 use args::{
     BenchArgs, Cli, Command, DefaultWindow, DeviceArgs, FigureArgs, RenderArgs, TimingsFormat,
@@ -48,30 +51,6 @@ fn main() -> ExitCode {
                 _ => ExitCode::FAILURE,
             }
         }
-    }
-}
-
-/// The error and its causes, each named once. Many errors (ours, `image`'s, `std::io`'s
-/// wrappers) put their cause in their own message *and* return it as `source()`; printing
-/// the chain with `{:#}` would then say it twice ("No such file or directory (os error 2):
-/// No such file or directory (os error 2)"). A cause already in the message is left out.
-fn describe(error: &anyhow::Error) -> String {
-    let mut message = error.to_string();
-    for cause in error.chain().skip(1) {
-        let cause = cause.to_string();
-        if !message.contains(&cause) {
-            message = format!("{message}: {cause}");
-        }
-    }
-    message
-}
-
-/// `1 triangle`, `2 triangles`.
-fn count(n: usize, noun: &str) -> String {
-    if n == 1 {
-        format!("1 {noun}")
-    } else {
-        format!("{n} {noun}s")
     }
 }
 
@@ -383,28 +362,4 @@ fn info(args: DeviceArgs) -> anyhow::Result<()> {
     })();
     vulkan.destroy();
     Ok(result?)
-}
-
-/// Prints the library's `log` warnings and errors (a mesh repaired on load, a cache not
-/// saved) on stderr as `vkphong: warning: …`.
-fn print_warnings() {
-    struct Stderr;
-    impl log::Log for Stderr {
-        fn enabled(&self, metadata: &log::Metadata) -> bool {
-            metadata.level() <= log::Level::Warn
-        }
-        fn log(&self, record: &log::Record) {
-            if self.enabled(record.metadata()) {
-                let level = match record.level() {
-                    log::Level::Error => "error",
-                    _ => "warning",
-                };
-                eprintln!("vkphong: {level}: {}", record.args());
-            }
-        }
-        fn flush(&self) {}
-    }
-    if log::set_logger(&Stderr).is_ok() {
-        log::set_max_level(log::LevelFilter::Warn);
-    }
 }
