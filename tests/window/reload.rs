@@ -75,49 +75,66 @@ fn editing_the_shaders_while_the_window_runs_reloads_them_and_an_error_keeps_the
         fixed_saved.display()
     );
     let stderr_path = dir.join("stderr.txt");
-    let mut child = vkphong()
-        .args([
-            "window",
-            "--sync-validate",
-            "--width",
-            "320",
-            "--height",
-            "240",
-        ])
-        .args(["--frames", "1", "--keys", &keys, "--shader-dir"])
-        .arg(&shaders)
-        .arg("--screenshot-dir")
-        .arg(&dir)
-        .stderr(std::fs::File::create(&stderr_path).unwrap())
-        .spawn()
-        .expect("vkphong starts");
     let stderr = || std::fs::read_to_string(&stderr_path).unwrap_or_default();
-    let edits = std::panic::catch_unwind(|| {
-        wait_for_file(&dir.join("vkphong-001.png"));
-        save(
-            &fragment,
-            &original.replace(statement, "FragColor = vec4(colour, 1.0);"),
-        );
-        std::fs::write(&broken_saved, "").unwrap();
-        wait_for_file(&dir.join("vkphong-002.png"));
-        let expected = format!("phong.frag:{line}: error: 'colour' : undeclared identifier");
-        assert!(stderr().contains(&expected), "{expected:?} not printed");
-        // While the window waits for the fix, its title names the error.
-        let title = format!("shader error: phong\\.frag:{line}: error: 'colour'");
-        assert!(window_titled(&title), "no window title matches {title:?}");
-        save(
-            &fragment,
-            &original.replace(statement, "FragColor = vec4(color.bgr, 1.0);"),
-        );
-        std::fs::write(&fixed_saved, "").unwrap();
-    });
-    let status = wait_for_exit_status(&mut child, Duration::from_secs(60));
-    let output = Output {
-        status,
-        stdout: Vec::new(),
-        stderr: stderr().into_bytes(),
+    // As in `harness::window`: a loaded Xvfb has been seen to refuse a connection outright;
+    // only that is retried (the whole run: the shaders are restored first), at most twice.
+    let mut attempt = 1;
+    let (edits, output) = loop {
+        std::fs::write(&fragment, &original).unwrap();
+        let _ = std::fs::remove_file(&broken_saved);
+        let _ = std::fs::remove_file(&fixed_saved);
+        for n in 1..=4 {
+            let _ = std::fs::remove_file(dir.join(format!("vkphong-{n:03}.png")));
+        }
+        let mut child = vkphong()
+            .args([
+                "window",
+                "--sync-validate",
+                "--width",
+                "320",
+                "--height",
+                "240",
+            ])
+            .args(["--frames", "1", "--keys", &keys, "--shader-dir"])
+            .arg(&shaders)
+            .arg("--screenshot-dir")
+            .arg(&dir)
+            .stderr(std::fs::File::create(&stderr_path).unwrap())
+            .spawn()
+            .expect("vkphong starts");
+        let edits = std::panic::catch_unwind(|| {
+            wait_for_file(&dir.join("vkphong-001.png"));
+            save(
+                &fragment,
+                &original.replace(statement, "FragColor = vec4(colour, 1.0);"),
+            );
+            std::fs::write(&broken_saved, "").unwrap();
+            wait_for_file(&dir.join("vkphong-002.png"));
+            let expected = format!("phong.frag:{line}: error: 'colour' : undeclared identifier");
+            assert!(stderr().contains(&expected), "{expected:?} not printed");
+            // While the window waits for the fix, its title names the error.
+            let title = format!("shader error: phong\\.frag:{line}: error: 'colour'");
+            assert!(window_titled(&title), "no window title matches {title:?}");
+            save(
+                &fragment,
+                &original.replace(statement, "FragColor = vec4(color.bgr, 1.0);"),
+            );
+            std::fs::write(&fixed_saved, "").unwrap();
+        });
+        let status = wait_for_exit_status(&mut child, Duration::from_secs(60));
+        let output = Output {
+            status,
+            stdout: Vec::new(),
+            stderr: stderr().into_bytes(),
+        };
+        eprintln!("{}", stderr());
+        if edits.is_err() && stderr().contains(X_REFUSED) && attempt < 3 {
+            eprintln!("--- the X server refused the connection; retrying (attempt {attempt} of 2)");
+            attempt += 1;
+            continue;
+        }
+        break (edits, output);
     };
-    eprintln!("{}", stderr());
     if let Err(panic) = edits {
         std::panic::resume_unwind(panic);
     }
