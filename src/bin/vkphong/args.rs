@@ -45,6 +45,38 @@ pub enum Command {
     Figure(FigureArgs),
     /// Time steady-state frames of the benchmark scenes (and readback, PNG encoding, start-up).
     Bench(Box<BenchArgs>),
+    /// Shader exercises that the CPU oracle checks: `exercise list`, `exercise check N`.
+    Exercise(ExerciseArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct ExerciseArgs {
+    #[command(subcommand)]
+    pub command: ExerciseCommand,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum ExerciseCommand {
+    /// List the exercises and the file each one asks you to edit.
+    List,
+    /// Draw exercise N with your shader and compare it with the CPU oracle: exit 0 when
+    /// every scene matches, 1 when not (with what is wrong, and PNGs of the difference).
+    Check(ExerciseCheckArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct ExerciseCheckArgs {
+    /// Which exercise (1, 2, …; see `vkphong exercise list`).
+    pub number: u32,
+    /// Your shader (default: exercises/N-NAME/FILE under the current directory). A folder
+    /// means the exercise's file in that folder.
+    #[arg(long, value_name = "PATH")]
+    pub shader: Option<PathBuf>,
+    /// Where the PNGs of a failing scene go (default: target/exercises/N-NAME).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub device: DeviceArgs,
 }
 
 #[derive(clap::Args, Debug)]

@@ -1,7 +1,9 @@
 //! The `vkphong` command: `window` (the default) to play with the Phong model, `render` to
-//! PNG, `bench` to measure, `figure` for the docs, `info` about the Vulkan devices.
+//! PNG, `bench` to measure, `figure` for the docs, `info` about the Vulkan devices, `exercise`
+//! to check a student's shader against the oracle.
 
 mod args;
+mod exercise;
 mod messages;
 
 use std::path::PathBuf;
@@ -39,6 +41,7 @@ fn main() -> ExitCode {
         Some(Command::Info(args)) => info(args),
         Some(Command::Figure(args)) => figure(args),
         Some(Command::Bench(args)) => run_bench(*args),
+        Some(Command::Exercise(args)) => exercise::run(args),
         None => window(DefaultWindow::parse_from(["vkphong"]).args, started),
     };
     match result {

@@ -306,8 +306,9 @@ fn write_failure_images(
     Ok(paths)
 }
 
-/// The picture of where two images differ, over the area they have in common.
-fn diff_image(actual: &RgbaImage, reference: &Reference, tolerance: Tolerance) -> RgbaImage {
+/// The picture of where two images differ, over the area they have in common: each channel
+/// the absolute difference ×16, Tie pixels tinted blue, failing pixels solid red.
+pub fn diff_image(actual: &RgbaImage, reference: &Reference, tolerance: Tolerance) -> RgbaImage {
     let expected = &reference.image;
     let width = actual.width().min(expected.width());
     let height = actual.height().min(expected.height());

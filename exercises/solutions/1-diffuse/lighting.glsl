@@ -1,0 +1,101 @@
+// Exercise 1: add the diffuse term (a solution).
+//
+// lighting() below adds the ambient and the specular term, but not the diffuse one:
+// I = Ia*ka + Ip*kd*(N.L) + Ip*ks*(R.V)^n. Add Ip*kd*(N.L) where the TODO is.
+//
+// Check it with `vkphong exercise check 1`. The rest of the file is the course's
+// shaders/lighting.glsl, unchanged.
+
+// Light, eye and material: one uniform buffer, std140 layout. Every vec3 starts on a 16-byte
+// boundary, so each is followed by 4 bytes of padding, except SpecularColor, whose padding
+// slot holds Shininess. The Rust mirror is `PhongUniforms` in src/uniforms.rs, with const
+// asserts on every offset below.
+layout(set = 0, binding = 0, std140) uniform PhongUniforms {
+    vec3 AmbientLightColor; // offset   0  Ia
+    vec3 LightPosition;     // offset  16
+    vec3 LightColor;        // offset  32  Ip
+    vec3 EyePosition;       // offset  48
+    vec3 AmbientColor;      // offset  64  ka
+    vec3 DiffuseColor;      // offset  80  kd
+    vec3 SpecularColor;     // offset  96  ks
+    float Shininess;        // offset 108  n
+    uint TermMask;          // offset 112  1 = ambient, 2 = diffuse, 4 = specular
+    float NearPlane;        // offset 116  the depth view's range
+    float FarPlane;         // offset 120
+};
+
+const uint AMBIENT = 1u;
+const uint DIFFUSE = 2u;
+const uint SPECULAR = 4u;
+
+// 1.0 when TermMask switches the term on, else 0.0. The terms are weighted, not skipped with
+// an `if` on TermMask: lavapipe (Mesa's "inline uniforms") recompiles a shader whose branches
+// depend on a uniform-buffer value, with that value baked in, every time the buffer is bound —
+// every frame. A branch on a fragment's own value (N·L > 0) is not affected. Multiplying by
+// 1.0 is exact, so the image is the same. A lavapipe workaround, not a Vulkan rule: an `if`
+// on a uniform is ordinary GLSL.
+float term(uint bit) {
+    return (TermMask & bit) != 0u ? 1.0 : 0.0;
+}
+
+// Specialization constants: fixed when the pipeline is created (VkSpecializationInfo), so the
+// driver compiles one shader per combination and folds every `if` on them away. The values
+// are `ShadingModel` and `DebugView` in src/scene.rs.
+layout(constant_id = 0) const uint SHADING_MODEL = 0u;
+const uint PHONG = 0u;
+const uint GOURAUD = 1u;
+const uint BLINN_PHONG = 2u;
+const uint FLAT = 3u;
+
+layout(constant_id = 1) const uint DEBUG_VIEW = 0u;
+const uint VIEW_SHADED = 0u;
+const uint VIEW_NORMAL = 1u;
+const uint VIEW_N_DOT_L = 2u;
+const uint VIEW_R_DOT_V = 3u;
+const uint VIEW_DEPTH = 4u;
+
+// The colour at surface point P with unit normal N, or the quantity DEBUG_VIEW asks for.
+// v scaled to length 1, as one reciprocal square root and three multiplies. GLSL's
+// `normalize` means the same, but lavapipe's SPIR-V path compiles it to a square root and three
+// divisions, and a division is several times the cost of a multiply on the CPU; OpenGL's
+// compiler on the same Mesa emits this form. With four normalisations per fragment the
+// difference shows in the frame time (`vkphong bench`). A lavapipe workaround, not a Vulkan
+// rule: GPU compilers usually emit this form for `normalize` themselves.
+vec3 unit(vec3 v) {
+    return v * inversesqrt(dot(v, v));
+}
+
+vec3 lighting(vec3 N, vec3 P) {
+    vec3 L = unit(LightPosition - P);
+    vec3 V = unit(EyePosition - P);
+    float NdotL = dot(N, L);
+
+    // The cosine the specular term raises to the power n.
+    float specular_cosine;
+    if (SHADING_MODEL == BLINN_PHONG) {
+        vec3 H = unit(L + V);
+        specular_cosine = dot(N, H);
+    } else {
+        vec3 R = unit(2.0 * NdotL * N - L);
+        specular_cosine = dot(R, V);
+    }
+
+    if (DEBUG_VIEW == VIEW_NORMAL) {
+        return 0.5 * N + 0.5;
+    }
+    if (DEBUG_VIEW == VIEW_N_DOT_L) {
+        return vec3(max(NdotL, 0.0));
+    }
+    if (DEBUG_VIEW == VIEW_R_DOT_V) {
+        return vec3(NdotL > 0.0 ? max(specular_cosine, 0.0) : 0.0);
+    }
+
+    vec3 color = term(AMBIENT) * AmbientLightColor * AmbientColor;
+    if (NdotL > 0.0) {
+        color += term(DIFFUSE) * LightColor * DiffuseColor * NdotL;
+        if (specular_cosine > 0.0) {
+            color += term(SPECULAR) * LightColor * SpecularColor * pow(specular_cosine, Shininess);
+        }
+    }
+    return color;
+}
