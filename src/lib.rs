@@ -26,7 +26,7 @@
 //! | | modules |
 //! |---|---|
 //! | the renderer | [`scene`] and [`mesh`] (what is drawn), [`uniforms`] (the shader blocks' bytes), [`shaders`] and [`shader_compiler`] (SPIR-V, built in or compiled at run time), [`vulkan`] (one Vulkan concept per module), [`renderer`] (offscreen: a `Scene` in, an image out), [`window`] (the same draw, presented), [`output`], [`error`] |
-//! | the tools built on it | [`tools`]: the command line's scene options, `vkphong bench`, animations to files, the documentation's figures, process set-up; the `vkphong` binary (`src/bin/vkphong/`) |
+//! | the tools built on it | [`tools`]: the command line's scene options, `vkphong bench`, animations to files, the documentation's figures, process set-up, the shader exercises the oracle checks; the `vkphong` binary (`src/bin/vkphong/`) |
 //! | the checks | [`check`]: [`check::oracle`] (the CPU reference renderer, with its own matrices) and [`check::compare`] (the image comparator) |
 //!
 //! # A tour

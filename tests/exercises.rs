@@ -264,3 +264,34 @@ fn a_shader_that_does_not_compile_is_named_by_file_and_line() {
         "scratch path shown: {stderr}"
     );
 }
+
+#[test]
+fn the_docs_figure_is_what_the_checker_writes_now() {
+    // docs/exercise-check.png is `vkphong exercise check 4 --width 320 --height 240`'s
+    // stretched-compare.png; regenerate it with that command when the check changes.
+    let e = Exercise::find(4).unwrap();
+    let options = CheckOptions {
+        width: 320,
+        height: 240,
+        ..CheckOptions::new(e.starting_shader(root()), scratch("figure"))
+    };
+    let report = with_renderer(|renderer| exercise::check(renderer, e, &options).unwrap());
+    let stretched = report
+        .outcomes
+        .iter()
+        .find(|o| o.name == "stretched")
+        .unwrap();
+    let images = stretched
+        .images
+        .as_ref()
+        .expect("the stretched sphere fails");
+    let fresh = image::open(&images.side_by_side).unwrap().to_rgba8();
+    let checked_in = image::open(root().join("docs/exercise-check.png"))
+        .unwrap()
+        .to_rgba8();
+    let difference = vkphong::check::compare::max_difference(&fresh, &checked_in);
+    assert!(
+        difference.is_some_and(|d| d <= 2),
+        "docs/exercise-check.png is stale (max difference {difference:?})"
+    );
+}

@@ -75,6 +75,12 @@ pub struct ExerciseCheckArgs {
     /// Where the PNGs of a failing scene go (default: target/exercises/N-NAME).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Width of each scene's image (the tests pin the default).
+    #[arg(long, default_value_t = 160)]
+    pub width: u32,
+    /// Height of each scene's image.
+    #[arg(long, default_value_t = 120)]
+    pub height: u32,
     #[command(flatten)]
     pub device: DeviceArgs,
 }

@@ -54,7 +54,11 @@ fn check(args: &ExerciseCheckArgs) -> anyhow::Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| Path::new("target/exercises").join(exercise.slug));
-    let options = CheckOptions::new(shader, out_dir);
+    let options = CheckOptions {
+        width: args.width,
+        height: args.height,
+        ..CheckOptions::new(shader, out_dir)
+    };
     let mut renderer = Renderer::new(&args.device.options())?;
     let report = exercise::check(&mut renderer, exercise, &options);
     let teardown = renderer.shutdown();
