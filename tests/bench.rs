@@ -17,7 +17,12 @@ fn steady_state_frame_then_readback_equals_a_render_and_the_oracle() {
     common::with_renderer(|renderer| {
         let work = FrameWork::Draw(FragmentShader::Phong);
         renderer.prepare(&scene, 160, 90, work).unwrap();
+        // Timestamps are written only when asked for.
         let gpu_ms = renderer.frame(&scene, work).unwrap();
+        assert_eq!(gpu_ms, None, "GPU time without set_gpu_time(true)");
+        renderer.set_gpu_time(true);
+        let gpu_ms = renderer.frame(&scene, work).unwrap();
+        renderer.set_gpu_time(false);
         assert!(gpu_ms.is_some_and(|ms| ms > 0.0), "no GPU time: {gpu_ms:?}");
         let read = renderer.read_back().unwrap();
         common::assert_image_matches_oracle("bench-sphere-20k", &read, &scene);
@@ -160,7 +165,7 @@ fn bench_json_has_the_documented_schema_and_positive_times() {
         .args([
             "bench", "--width", "64", "--height", "36", "--frames", "3", "--warmup", "1",
         ])
-        .args(["--scene", "sphere-20k,fullscreen", "--json"])
+        .args(["--scene", "sphere-20k,fullscreen", "--gpu-time", "--json"])
         .env("VKPHONG_VALIDATION", "1")
         .env("VKPHONG_PIPELINE_CACHE", "0")
         .env_remove("LP_NUM_THREADS");

@@ -2,7 +2,7 @@
 //!
 //! Owns a [`Context`] (instance, device, allocator), the
 //! [`ShadingResources`](crate::vulkan::shading::ShadingResources), a pipeline cache, a
-//! timestamp query pool, the uploaded mesh, and [`SLOTS`] frame slots (a command buffer with
+//! timestamp query pool (written only when [`Renderer::set_gpu_time`] asks), the uploaded mesh, and [`SLOTS`] frame slots (a command buffer with
 //! its fence and an offscreen target each), all in `renderer/parts.rs`. Everything is
 //! created once and reused across renders; a target is re-created only when the size
 //! changes, the mesh only when the scene holds another one. [`Renderer::shutdown`] (or `Drop`) destroys it all in reverse order:
@@ -171,10 +171,18 @@ impl Renderer {
             .prepare(scene, vk::Extent2D { width, height }, work)
     }
 
+    /// Turns GPU timestamps around each frame on or off (off at first). On lavapipe a
+    /// timestamp is not free: the end one flushes llvmpipe's binned scene and both are
+    /// commands its submit thread replays, so the renderer writes them only when asked
+    /// (`vkphong bench --gpu-time`; docs/performance.md has the measured cost).
+    pub fn set_gpu_time(&mut self, on: bool) {
+        self.parts().gpu_time = on;
+    }
+
     /// Draws one frame of the [`prepare`](Self::prepare)d mesh with `scene`'s uniforms into
     /// slot 0's target, without reading it back, and waits for it: the steady-state frame of
-    /// the benchmark. Returns the GPU time in milliseconds (from timestamps; `None` when the
-    /// queue has none).
+    /// the benchmark. Returns the GPU time in milliseconds (from timestamps; `None` unless
+    /// [`set_gpu_time`](Self::set_gpu_time) turned them on, or when the queue has none).
     pub fn frame(&mut self, scene: &Scene, work: FrameWork) -> Result<Option<f64>> {
         let parts = self.parts();
         parts.submit(0, scene, work, false)?;

@@ -38,6 +38,9 @@ pub(super) struct Parts {
     /// its buffers.
     pub(super) mesh: Option<(Arc<Mesh>, GpuMesh)>,
     pub(super) timestamps: Option<Timestamps>,
+    /// Whether frames write their GPU timestamps (off unless asked for: on lavapipe a
+    /// timestamp is not free, see [`super::Renderer::set_gpu_time`]).
+    pub(super) gpu_time: bool,
     pub(super) shading: ShadingResources,
     pub(super) pipeline_cache: PipelineCache,
     /// The pipeline of the last render: the one live reload builds first.
@@ -74,6 +77,7 @@ impl Parts {
             slots: Vec::with_capacity(SLOTS),
             mesh: None,
             timestamps: None,
+            gpu_time: false,
             shading,
             pipeline_cache,
             last_key: None,
@@ -173,11 +177,9 @@ impl Parts {
             }
             FrameWork::Clear => None,
         };
+        let timestamps = self.timestamps.as_ref().filter(|_| self.gpu_time);
         let cmd = self.slots[slot].commands.begin(device)?;
-        let start = self
-            .timestamps
-            .as_ref()
-            .map(|t| t.record_reset(device, cmd, slot as u32));
+        let start = timestamps.map(|t| t.record_reset(device, cmd, slot as u32));
         let b = scene.background;
         let clear_color = [b.x, b.y, b.z, 1.0];
         let draw_target = target.draw_target();
@@ -197,7 +199,7 @@ impl Parts {
                 draw::record_draw(device, cmd, &draw_target, &call, start);
             }
         }
-        if let Some(timestamps) = &self.timestamps {
+        if let Some(timestamps) = timestamps {
             timestamps.record_end(device, cmd, slot as u32);
         }
         if readback {
@@ -245,7 +247,7 @@ impl Parts {
     }
 
     pub(super) fn gpu_ms(&self, slot: usize) -> Result<Option<f64>> {
-        match &self.timestamps {
+        match self.timestamps.as_ref().filter(|_| self.gpu_time) {
             Some(timestamps) => timestamps
                 .read_ms(&self.context.device.device, slot as u32)
                 .map(Some),

@@ -162,6 +162,10 @@ pub struct BenchArgs {
     /// Override back-face culling (an experiment; the benchmark as specified culls back faces).
     #[arg(long, value_enum)]
     pub cull: Option<vkphong::CullMode>,
+    /// Also write GPU timestamps around each frame and report the GPU time (off by default:
+    /// on lavapipe the timestamps themselves cost a measurable part of a light frame).
+    #[arg(long)]
+    pub gpu_time: bool,
     /// Skip the readback and PNG-encode measurements.
     #[arg(long)]
     pub no_output: bool,

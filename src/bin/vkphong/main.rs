@@ -227,6 +227,7 @@ fn run_bench(args: BenchArgs) -> anyhow::Result<()> {
         warmup: args.warmup,
         frames: args.frames,
         cull: args.cull,
+        gpu_time: args.gpu_time,
         ..bench::BenchOptions::default()
     };
     if !args.scene.is_empty() {

@@ -29,7 +29,8 @@ pub struct Row {
     pub wall_min_ms: f64,
     /// Process CPU time (user + system, all threads) per frame, ms.
     pub cpu_ms_per_frame: f64,
-    /// Median GPU time from timestamps, ms (absent if the queue has no timestamps).
+    /// Median GPU time from timestamps, ms (absent without `--gpu-time`, or if the queue has
+    /// no timestamps).
     pub gpu_median_ms: Option<f64>,
 }
 

@@ -10,7 +10,8 @@
 //!
 //! A steady-state frame is: clear + draw into the offscreen target, submit, wait on the fence;
 //! no readback. For each, the wall time (median and min), the process CPU time per frame
-//! (`getrusage`, which includes the driver's threads) and the GPU time (timestamps) are taken.
+//! (`getrusage`, which includes the driver's threads) and, with `--gpu-time`, the GPU time
+//! (timestamps) are taken.
 
 //!
 //! | module | what |
@@ -57,6 +58,10 @@ pub struct BenchOptions {
     pub shadings: Vec<FragmentShader>,
     /// Override the scenes' back-face culling (an experiment: the spec'd bench culls).
     pub cull: Option<CullMode>,
+    /// Write GPU timestamps around each frame and report their median (`--gpu-time`). Off by
+    /// default: on lavapipe they cost a measurable part of the light frames
+    /// (docs/performance.md).
+    pub gpu_time: bool,
 }
 
 impl Default for BenchOptions {
@@ -69,6 +74,7 @@ impl Default for BenchOptions {
             scenes: BenchScene::ALL.to_vec(),
             shadings: vec![FragmentShader::Phong, FragmentShader::Flat],
             cull: None,
+            gpu_time: false,
         }
     }
 }
@@ -107,6 +113,7 @@ pub fn run(
             "--frames must be at least 1".to_string(),
         ));
     }
+    renderer.set_gpu_time(options.gpu_time);
     let aspect = options.width as f32 / options.height as f32;
     let floor_scene = BenchScene::Fullscreen.build(aspect)?;
     let clear = measure(
