@@ -359,3 +359,36 @@ fn captions_quote_the_printed_commands() {
     assert!(quoted >= 2, "found only {quoted} quoted panel commands");
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// Catches: `vkphong … | head -1` panicking ("failed printing to stdout: Broken pipe", exit
+/// 101) when the reader has closed the pipe. The program must end quietly instead, as Unix
+/// tools do: killed by SIGPIPE. The pipe's read end is closed before the program starts, so
+/// its first line already meets the closed pipe.
+#[test]
+fn a_closed_pipe_ends_the_program_quietly() {
+    use std::os::fd::FromRawFd;
+    use std::os::unix::process::ExitStatusExt;
+    let mut fds = [0; 2];
+    // SAFETY: `fds` has room for the two descriptors pipe(2) writes.
+    assert_eq!(unsafe { libc::pipe(fds.as_mut_ptr()) }, 0);
+    // SAFETY: fds[0] is the read end just created and owned by nothing else; fds[1] is the
+    // write end, handed to an OwnedFd that closes it.
+    let writer = unsafe {
+        libc::close(fds[0]);
+        std::os::fd::OwnedFd::from_raw_fd(fds[1])
+    };
+    let output = Command::new(env!("CARGO_BIN_EXE_vkphong"))
+        .args(["figure", "views", "--print-commands"])
+        .stdout(std::process::Stdio::from(writer))
+        .stderr(std::process::Stdio::piped())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(
+        output.status.signal(),
+        Some(libc::SIGPIPE),
+        "{:?}: {stderr}",
+        output.status
+    );
+}

@@ -21,7 +21,7 @@ use vkphong::window::script::Script;
 use vkphong::window::WindowOptions;
 use vkphong::Renderer;
 
-use messages::{count, describe, print_warnings};
+use messages::{count, describe, print_warnings, quiet_on_closed_pipe};
 
 use args::{
     BenchArgs, Cli, Command, DefaultWindow, DeviceArgs, FigureArgs, RenderArgs, TimingsFormat,
@@ -33,6 +33,7 @@ fn main() -> ExitCode {
     // Before any thread exists: glibc otherwise returns the driver's per-frame memory to the
     // kernel after every frame (see the function).
     vkphong::tools::process::keep_freed_heap_memory();
+    quiet_on_closed_pipe();
     print_warnings();
     let cli = Cli::parse();
     let result = match cli.command {

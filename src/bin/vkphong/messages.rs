@@ -48,3 +48,14 @@ pub fn print_warnings() {
         log::set_max_level(log::LevelFilter::Warn);
     }
 }
+
+/// A closed pipe (`vkphong info | head -1`) ends the program quietly, as it ends any Unix
+/// tool, instead of `println!` panicking on `EPIPE`: Rust ignores SIGPIPE by default, and
+/// this puts back the default action.
+pub fn quiet_on_closed_pipe() {
+    // SAFETY: called first thing in `main`, before any thread exists; SIG_DFL is a valid
+    // disposition for SIGPIPE.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
