@@ -67,16 +67,18 @@ fn message_ids(stderr: &str) -> Vec<String> {
 /// Runs `vkphong ARGS` with the best-practices checks on; returns the message ids it printed,
 /// failing on a validation error or an unsuccessful exit.
 fn run_checked(args: &[&str]) -> BTreeSet<String> {
-    let output = Command::new(env!("CARGO_BIN_EXE_vkphong"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env("VKPHONG_VALIDATION", "1")
-        .env(
-            "VK_LAYER_ENABLES",
-            "VK_VALIDATION_FEATURE_ENABLE_BEST_PRACTICES_EXT",
-        )
-        .output()
-        .expect("run vkphong");
+    let output = harness::output_retrying_refused(|| {
+        let mut command = Command::new(env!("CARGO_BIN_EXE_vkphong"));
+        command
+            .args(args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .env("VKPHONG_VALIDATION", "1")
+            .env(
+                "VK_LAYER_ENABLES",
+                "VK_VALIDATION_FEATURE_ENABLE_BEST_PRACTICES_EXT",
+            );
+        command
+    });
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(output.status.success(), "{args:?}: {stderr}");
     assert!(!stderr.contains("Validation Error"), "{args:?}: {stderr}");

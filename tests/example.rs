@@ -20,7 +20,7 @@ use glam::Vec3;
 use image::RgbaImage;
 use vkphong::{mesh, CullMode, Scene};
 
-use harness::{require_x11, INPUT_FOCUS, X_REFUSED};
+use harness::{output_retrying_refused, require_x11, INPUT_FOCUS, X_REFUSED};
 
 /// The example binary, rebuilt first so the test never runs a stale one. `cargo test` builds
 /// examples too, but `cargo test --test example` does not.
@@ -78,18 +78,12 @@ fn the_triangle_example_writes_what_the_oracle_draws() {
 /// (and only that) is retried, at most twice, as the window tests' harness does.
 fn window_example(args: &[&str]) -> Output {
     let _shared = INPUT_FOCUS.read();
-    let mut attempt = 1;
-    loop {
-        let output = Command::new(example_binary("window"))
-            .args(args)
-            .output()
-            .expect("run the window example");
-        if !(String::from_utf8_lossy(&output.stderr).contains(X_REFUSED) && attempt < 3) {
-            return output;
-        }
-        eprintln!("--- the X server refused the connection; retrying (attempt {attempt} of 2)");
-        attempt += 1;
-    }
+    let binary = example_binary("window");
+    output_retrying_refused(|| {
+        let mut command = Command::new(&binary);
+        command.args(args);
+        command
+    })
 }
 
 /// The example's scene at frame `frame`, built here from the parameters its doc comment
@@ -213,12 +207,6 @@ fn the_window_example_quits_on_escape() {
     let _display = require_x11();
     let binary = example_binary("window");
     let _exclusive = INPUT_FOCUS.write();
-    // No --frames: only Escape (or closing the window) ends it.
-    let mut child = Command::new(binary)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start the window example");
     let xdotool = |args: &[&str]| {
         let output = Command::new("xdotool")
             .args(args)
@@ -226,19 +214,34 @@ fn the_window_example_quits_on_escape() {
             .expect("xdotool is installed (.ci/install-deps)");
         String::from_utf8_lossy(&output.stdout).trim().to_string()
     };
-    let deadline = Instant::now() + Duration::from_secs(20);
-    let window = loop {
-        let found = xdotool(&["search", "--name", "^examples/window.rs$"]);
-        if let Some(id) = found.lines().next() {
-            break id.to_string();
+    // No --frames: only Escape (or closing the window) ends it. A start the X server refused
+    // (X_REFUSED, seen under load) is tried again, at most twice, as the harness does.
+    let mut attempt = 1;
+    let (mut child, window) = 'start: loop {
+        let mut child = Command::new(&binary)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("start the window example");
+        let deadline = Instant::now() + Duration::from_secs(20);
+        loop {
+            let found = xdotool(&["search", "--name", "^examples/window.rs$"]);
+            if let Some(id) = found.lines().next() {
+                break 'start (child, id.to_string());
+            }
+            if child.try_wait().expect("poll the example").is_some() || Instant::now() > deadline {
+                let _ = child.kill();
+                let output = child.wait_with_output().expect("the example's output");
+                let stderr = String::from_utf8_lossy(&output.stderr);
+                if stderr.contains(X_REFUSED) && attempt < 3 {
+                    eprintln!("--- the X server refused the connection; retrying (attempt {attempt} of 2)");
+                    attempt += 1;
+                    continue 'start;
+                }
+                panic!("the window never appeared ({}):\n{stderr}", output.status);
+            }
+            std::thread::sleep(Duration::from_millis(100));
         }
-        if child.try_wait().expect("poll the example").is_some() || Instant::now() > deadline {
-            let _ = child.kill();
-            let output = child.wait_with_output().expect("the example's output");
-            let stderr = String::from_utf8_lossy(&output.stderr);
-            panic!("the window never appeared ({}):\n{stderr}", output.status);
-        }
-        std::thread::sleep(Duration::from_millis(100));
     };
     // The window may exist before winit listens for keys: press Escape once a second until
     // the program ends, for at most 20 s.

@@ -32,10 +32,12 @@ fn soak_binary() -> PathBuf {
 fn a_short_window_soak_ends_clean() {
     let _display = harness::require_x11();
     // The integration test's own build made target/<profile>/vkphong, which the soak runs.
-    let output = Command::new(soak_binary())
-        .args(["200", "10", "7", "300"])
-        .output()
-        .expect("run the soak");
+    let binary = soak_binary();
+    let output = harness::output_retrying_refused(|| {
+        let mut command = Command::new(&binary);
+        command.args(["200", "10", "7", "300"]);
+        command
+    });
     let stdout = String::from_utf8_lossy(&output.stdout);
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(output.status.success(), "{stdout}\n{stderr}");

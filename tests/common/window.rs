@@ -162,34 +162,40 @@ pub fn vkphong() -> Command {
 /// What winit says when a loaded Xvfb refuses a connection outright.
 pub const X_REFUSED: &str = "Failed to open connection to X server";
 
-/// Runs `vkphong window ARGS` with synchronization validation to completion.
-///
-/// Under a heavily loaded CI machine, Xvfb has been seen to refuse a connection while a dozen
-/// test windows open at once ("Failed to open connection to X server", with the server up and
-/// answering). Such a run is retried, at most twice, and says so; any other failure is final.
-pub fn window(args: &[&str]) -> Output {
+/// Runs `command()` to completion; a run whose window the X server refused ([`X_REFUSED`],
+/// seen under load, with the server up and answering) is run again, at most twice, and says
+/// so. Every other outcome is returned as it is.
+pub fn output_retrying_refused(command: impl Fn() -> Command) -> Output {
     let mut attempt = 1;
     loop {
-        let mut command = vkphong();
-        if let Some(display) = Display::find() {
-            display.apply(&mut command);
-        }
-        let output = command
-            .arg("window")
-            .arg("--sync-validate")
-            .args(args)
-            .output()
-            .expect("vkphong runs");
-        let stderr = String::from_utf8_lossy(&output.stderr);
-        eprintln!("--- vkphong window {}\n{stderr}", args.join(" "));
-        let refused = stderr.contains(X_REFUSED);
-        if !(refused && attempt < 3 && Display::find().is_some()) {
+        let output = command().output().expect("the program runs");
+        let refused = String::from_utf8_lossy(&output.stderr).contains(X_REFUSED);
+        if !(refused && attempt < 3) {
             return output;
         }
         eprintln!("--- the X server refused the connection; retrying (attempt {attempt} of 2)");
         attempt += 1;
         std::thread::sleep(Duration::from_millis(500));
     }
+}
+
+/// Runs `vkphong window ARGS` with synchronization validation to completion.
+///
+/// Under a heavily loaded CI machine, Xvfb has been seen to refuse a connection while a dozen
+/// test windows open at once ("Failed to open connection to X server", with the server up and
+/// answering). Such a run is retried, at most twice, and says so; any other failure is final.
+pub fn window(args: &[&str]) -> Output {
+    let output = output_retrying_refused(|| {
+        let mut command = vkphong();
+        if let Some(display) = Display::find() {
+            display.apply(&mut command);
+        }
+        command.arg("window").arg("--sync-validate").args(args);
+        command
+    });
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    eprintln!("--- vkphong window {}\n{stderr}", args.join(" "));
+    output
 }
 
 /// The `key=value` pairs of the binary's summary line.
