@@ -162,20 +162,47 @@ pub fn vkphong() -> Command {
 /// What winit says when a loaded Xvfb refuses a connection outright.
 pub const X_REFUSED: &str = "Failed to open connection to X server";
 
-/// Runs `command()` to completion; a run whose window the X server refused ([`X_REFUSED`],
-/// seen under load, with the server up and answering) is run again, at most twice, and says
-/// so. Every other outcome is returned as it is.
+/// Whether a run whose stderr is `stderr` had its window refused by the X server
+/// ([`X_REFUSED`], seen under load with the server up and answering) and may be tried again:
+/// at most twice; says so when it retries.
+fn retry_refused(stderr: &[u8], attempt: &mut u32) -> bool {
+    let refused = String::from_utf8_lossy(stderr).contains(X_REFUSED);
+    if !(refused && *attempt < 3) {
+        return false;
+    }
+    eprintln!("--- the X server refused the connection; retrying (attempt {attempt} of 2)");
+    *attempt += 1;
+    std::thread::sleep(Duration::from_millis(500));
+    true
+}
+
+/// Runs `command()` to completion, again when the X server refused its window
+/// ([`retry_refused`]). Every other outcome is returned as it is.
 pub fn output_retrying_refused(command: impl Fn() -> Command) -> Output {
     let mut attempt = 1;
     loop {
         let output = command().output().expect("the program runs");
-        let refused = String::from_utf8_lossy(&output.stderr).contains(X_REFUSED);
-        if !(refused && attempt < 3) {
+        if !retry_refused(&output.stderr, &mut attempt) {
             return output;
         }
-        eprintln!("--- the X server refused the connection; retrying (attempt {attempt} of 2)");
-        attempt += 1;
-        std::thread::sleep(Duration::from_millis(500));
+    }
+}
+
+/// Runs `run` — one attempt that starts a window, drives it (the `Result` of catching the
+/// driver's panics) and returns the program's output — again when the driving failed and the
+/// X server had refused the window ([`retry_refused`]). Returns the output of the attempt
+/// that drove the window; any other failure's panic goes on.
+pub fn drive_retrying_refused(
+    mut run: impl FnMut() -> (std::thread::Result<()>, Output),
+) -> Output {
+    let mut attempt = 1;
+    loop {
+        let (driven, output) = run();
+        match driven {
+            Ok(()) => return output,
+            Err(_) if retry_refused(&output.stderr, &mut attempt) => {}
+            Err(panic) => std::panic::resume_unwind(panic),
+        }
     }
 }
 

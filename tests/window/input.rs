@@ -204,10 +204,7 @@ fn real_x11_keys_and_mouse_drive_the_window() {
     let _display = require_x11();
     let _exclusive = INPUT_FOCUS.write();
     let dir = scratch("xdotool");
-    // As in `harness::window`: a loaded Xvfb has been seen to refuse a connection outright
-    // ("Failed to open connection to X server"); only that is retried, at most twice.
-    let mut attempt = 1;
-    let output = loop {
+    let output = drive_retrying_refused(|| {
         let mut child = vkphong()
             .args([
                 "window",
@@ -222,21 +219,11 @@ fn real_x11_keys_and_mouse_drive_the_window() {
             .stderr(Stdio::piped())
             .spawn()
             .expect("vkphong starts");
-        let result = std::panic::catch_unwind(|| drive_with_xdotool(&dir));
+        let driven = std::panic::catch_unwind(|| drive_with_xdotool(&dir));
         let output = wait_for_exit(&mut child, Duration::from_secs(30));
-        let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
-        eprintln!("{stderr}");
-        match result {
-            Ok(()) => break output,
-            Err(_) if stderr.contains(X_REFUSED) && attempt < 3 => {
-                eprintln!(
-                    "--- the X server refused the connection; retrying (attempt {attempt} of 2)"
-                );
-                attempt += 1;
-            }
-            Err(panic) => std::panic::resume_unwind(panic),
-        }
-    };
+        eprintln!("{}", String::from_utf8_lossy(&output.stderr));
+        (driven, output)
+    });
     assert_clean(&output);
     assert_matches(
         &dir.join("vkphong-001.png"),

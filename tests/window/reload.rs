@@ -76,10 +76,9 @@ fn editing_the_shaders_while_the_window_runs_reloads_them_and_an_error_keeps_the
     );
     let stderr_path = dir.join("stderr.txt");
     let stderr = || std::fs::read_to_string(&stderr_path).unwrap_or_default();
-    // As in `harness::window`: a loaded Xvfb has been seen to refuse a connection outright;
-    // only that is retried (the whole run: the shaders are restored first), at most twice.
-    let mut attempt = 1;
-    let (edits, output) = loop {
+    // A window the X server refused is tried again (`drive_retrying_refused`): the whole
+    // run, with the shaders restored first.
+    let output = drive_retrying_refused(|| {
         std::fs::write(&fragment, &original).unwrap();
         let _ = std::fs::remove_file(&broken_saved);
         let _ = std::fs::remove_file(&fixed_saved);
@@ -128,16 +127,8 @@ fn editing_the_shaders_while_the_window_runs_reloads_them_and_an_error_keeps_the
             stderr: stderr().into_bytes(),
         };
         eprintln!("{}", stderr());
-        if edits.is_err() && stderr().contains(X_REFUSED) && attempt < 3 {
-            eprintln!("--- the X server refused the connection; retrying (attempt {attempt} of 2)");
-            attempt += 1;
-            continue;
-        }
-        break (edits, output);
-    };
-    if let Err(panic) = edits {
-        std::panic::resume_unwind(panic);
-    }
+        (edits, output)
+    });
     let summary = assert_clean(&output);
     // At start (--shader-dir), after the fix, and at `r`; the broken save failed once.
     assert_eq!(summary["shader_reloads"], 3.0, "{summary:?}");
