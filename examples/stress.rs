@@ -56,7 +56,7 @@ fn meshes() -> vkphong::Result<Vec<mesh::Mesh>> {
 /// period, so consecutive frames differ in several ways at once.
 fn frame(meshes: &[mesh::Mesh], i: usize) -> (Scene, u32, u32) {
     let mut scene = Scene::new(meshes[i % meshes.len()].clone());
-    scene.cull = if i % 2 == 0 {
+    scene.cull = if i.is_multiple_of(2) {
         CullMode::Back
     } else {
         CullMode::None
@@ -115,7 +115,7 @@ fn run() -> vkphong::Result<bool> {
         if done == warm_up {
             report(&renderer, "warm", done);
             (warm_resident, warm_live) = (resident_mib(), renderer.live_allocations());
-        } else if done % 500 == 0 {
+        } else if done.is_multiple_of(500) {
             report(&renderer, "", done);
         }
     }

@@ -145,7 +145,11 @@ fn run() -> Result<bool, String> {
     while child.try_wait().map_err(|e| e.to_string())?.is_none() {
         std::thread::sleep(Duration::from_millis(50));
         if last_write.elapsed() >= rewrite_every {
-            let source = if writes % 2 == 0 { &broken } else { &valid };
+            let source = if writes.is_multiple_of(2) {
+                &broken
+            } else {
+                &valid
+            };
             if std::fs::write(&shader, source).is_ok() {
                 writes += 1;
             }

@@ -107,7 +107,7 @@ proptest! {
 fn a_sample_of_loaded_meshes_renders_cleanly_on_the_gpu() {
     let strategy = (obj_text(true), valid_obj()).prop_map(|(text, (valid, _))| {
         // Half of the files are valid ones, so that most of the sample loads.
-        if text.len() % 2 == 0 {
+        if text.len().is_multiple_of(2) {
             valid
         } else {
             format!("{TRIANGLE}f 1 2 3\n{text}")

@@ -26,7 +26,7 @@ fn scenes(thread: usize) -> Vec<(Scene, u32, u32)> {
             let mut cube = Scene::new(mesh::cube());
             cube.cull = CullMode::Back;
             cube
-        } else if (i + thread) % 2 == 0 {
+        } else if (i + thread).is_multiple_of(2) {
             sphere.clone()
         } else {
             triangles.clone()

@@ -46,7 +46,7 @@ impl Mesh {
 
     /// Checks that the mesh can be drawn: at least one triangle, indices in range, finite data.
     pub fn validate(&self) -> Result<()> {
-        if self.indices.is_empty() || self.indices.len() % 3 != 0 {
+        if self.indices.is_empty() || !self.indices.len().is_multiple_of(3) {
             return Err(Error::InvalidInput(format!(
                 "mesh has no triangles ({} indices)",
                 self.indices.len()

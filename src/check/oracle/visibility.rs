@@ -61,7 +61,7 @@ impl<'a> Connectivity<'a> {
     }
 
     fn coplanar(&self, a: u32, b: u32) -> bool {
-        self.facets.as_ref().map_or(true, |facets| {
+        self.facets.as_ref().is_none_or(|facets| {
             let (na, nb) = (facets[a as usize], facets[b as usize]);
             na.dot(nb) > 1.0 - 1e-9
         })
