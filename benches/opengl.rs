@@ -13,7 +13,10 @@
 //! `vkphong::tools::bench::Report`, as under `"bench"` in `vkphong bench --json`), `VKPHONG_GL_ANY_RENDERER=1` (accept a GL renderer other than
 //! llvmpipe; by default anything else is an error, since the point is the same Mesa),
 //! `VKPHONG_BENCH_SCENES=fullscreen,sphere-20k` and `VKPHONG_BENCH_SHADING=phong` (measure
-//! only these rows, like `vkphong bench --scene`/`--shading`; the oracle check covers all).
+//! only these rows, like `vkphong bench --scene`/`--shading`; the oracle check covers all),
+//! `VKPHONG_BENCH_MESH=model.obj` (comma-separated: rows for OBJ files, loaded and framed as
+//! `vkphong bench --mesh` does; alone, without `VKPHONG_BENCH_SCENES`, only those rows; the
+//! oracle check does not cover them).
 //! `LP_NUM_THREADS` sets llvmpipe's rasteriser threads, as it does lavapipe's.
 //!
 //! **Same scene.** The meshes, camera, light and material are
@@ -149,6 +152,8 @@ fn measure(
         scene: name.to_string(),
         shading: shading.to_string(),
         triangles,
+        // glDrawElements of the whole mesh: GL culls back faces after shading the vertices.
+        drawn_triangles: triangles,
         frames,
         wall_median_ms: median(&mut wall.clone()),
         wall_min_ms: wall.iter().copied().fold(f64::INFINITY, f64::min),
@@ -221,7 +226,19 @@ fn run(
     };
     let mut rows = Vec::new();
     for &kind in &options.scenes {
-        rows.extend(measure_scene(gl, programs, kind, aspect, options)?);
+        let scene = kind.build(aspect)?;
+        rows.extend(measure_scene(
+            gl,
+            programs,
+            kind.name(),
+            &scene,
+            aspect,
+            options,
+        )?);
+    }
+    for path in &options.meshes {
+        let (name, scene) = bench::mesh_scene(path)?;
+        rows.extend(measure_scene(gl, programs, &name, &scene, aspect, options)?);
     }
     progress("glReadPixels");
     let output = measure_read_back(gl, programs, &target, options.frames)?;
@@ -236,27 +253,29 @@ fn run(
         clear,
         rows,
         output: None,
+        // GL draws each mesh as loaded.
+        orders: Vec::new(),
     };
     Ok((report, output))
 }
 
-/// Uploads `kind`'s mesh and measures it with the Phong and the flat program.
+/// Uploads `scene`'s mesh and measures it with the Phong and the flat program.
 fn measure_scene(
     gl: &glow::Context,
     programs: &Programs,
-    kind: BenchScene,
+    name: &str,
+    scene: &Scene,
     aspect: f32,
     options: &Options,
 ) -> Result<Vec<Row>> {
     let frames = options.frames;
-    let scene = kind.build(aspect)?;
     let mesh = GpuMesh::upload(gl, &scene.mesh)?;
     let mut rows = Vec::new();
     for &shading in &options.shadings {
         let work = FrameWork::Draw(shading);
-        progress(&format!("{} {}", kind.name(), shading_name(shading)));
-        prepare(gl, programs, &scene, &mesh, work, aspect);
-        rows.push(measure(gl, kind.name(), &scene, &mesh, work, frames)?);
+        progress(&format!("{name} {}", shading_name(shading)));
+        prepare(gl, programs, scene, &mesh, work, aspect);
+        rows.push(measure(gl, name, scene, &mesh, work, frames)?);
     }
     mesh.destroy(gl);
     Ok(rows)

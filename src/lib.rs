@@ -177,8 +177,8 @@ pub use error::{Error, Result};
 pub use mesh::{Mesh, Vertex};
 pub use renderer::Renderer;
 pub use scene::{
-    Camera, CullMode, DebugView, Light, Material, NormalMatrixMode, Scene, ShadingModel, Terms,
-    Transform,
+    Camera, ClusterCull, CullMode, DebugView, Light, Material, NormalMatrixMode, Scene,
+    ShadingModel, Terms, Transform,
 };
 pub use vulkan::context::{ContextOptions, TeardownReport};
 

@@ -179,6 +179,7 @@ fn bench_json_has_the_documented_schema_and_positive_times() {
             "scene: string",
             "shading: string",
             "triangles: integer",
+            "drawn_triangles: integer",
             "wall_median_ms: number",
             "wall_min_ms: number",
         ]
@@ -199,6 +200,13 @@ fn bench_json_has_the_documented_schema_and_positive_times() {
         ".bench.output.png_encode[]#: 3",
         ".bench.output.png_encode[][]: string",
         ".bench.rows#: 4",
+        ".bench.orders#: 2",
+        ".bench.orders[].scene: string",
+        ".bench.orders[].triangles: integer",
+        ".bench.orders[].clusters: integer",
+        ".bench.orders[].acmr_loaded: number",
+        ".bench.orders[].acmr_drawn: number",
+        ".bench.orders[].reorder_ms: number",
     ]
     .map(String::from)
     .into_iter()
@@ -361,4 +369,50 @@ fn the_pipeline_cache_file_is_written_and_reused() {
         "a foreign cache file was kept as if loaded"
     );
     std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// `vkphong bench --mesh PATH` times the user's mesh alone (no built-in scene without
+/// `--scene`), reports its drawing order, and a file that is not a mesh is an error.
+#[test]
+fn bench_times_a_mesh_file_and_rejects_a_bad_one() {
+    let teapot = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/models/teapot.obj");
+    let mut command = common::vkphong_command();
+    command
+        .args(["bench", "--width", "64", "--height", "36", "--frames", "2"])
+        .args(["--warmup", "1", "--no-output", "--json", "--mesh", teapot])
+        .args(["--shading", "phong", "--cluster-cull", "on"])
+        .env("VKPHONG_PIPELINE_CACHE", "0");
+    let output = run_ok(&mut command);
+    let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    let rows = json["bench"]["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 1, "{json:#}");
+    assert_eq!(rows[0]["scene"], "teapot.obj");
+    let triangles = rows[0]["triangles"].as_u64().unwrap();
+    let drawn = rows[0]["drawn_triangles"].as_u64().unwrap();
+    assert!(
+        triangles > 1000 && drawn < triangles,
+        "{triangles} triangles, {drawn} drawn"
+    );
+    let order = &json["bench"]["orders"][0];
+    assert!(
+        order["acmr_drawn"].as_f64() < order["acmr_loaded"].as_f64(),
+        "{order}"
+    );
+
+    let dir = std::env::temp_dir().join(format!("vkphong-bench-mesh-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.obj");
+    std::fs::write(&bad, "v 0 0 0\nf 1 2 3\n").unwrap();
+    let output = common::vkphong_command()
+        .args(["bench", "--frames", "1", "--no-output", "--mesh"])
+        .arg(&bad)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        !output.status.success() && stderr.contains("bad.obj"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    std::fs::remove_dir_all(&dir).unwrap();
 }

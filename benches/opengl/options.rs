@@ -14,6 +14,7 @@ pub struct Options {
     pub json: Option<std::path::PathBuf>,
     pub any_renderer: bool,
     pub scenes: Vec<BenchScene>,
+    pub meshes: Vec<std::path::PathBuf>,
     pub shadings: Vec<FragmentShader>,
 }
 
@@ -32,13 +33,23 @@ impl Options {
                 .ok_or_else(|| anyhow!("VKPHONG_BENCH_FRAMES={frames}: expected a count ≥ 1"))?,
             Err(_) => 30,
         };
+        let meshes: Vec<std::path::PathBuf> = std::env::var("VKPHONG_BENCH_MESH")
+            .map(|list| list.split(',').map(Into::into).collect())
+            .unwrap_or_default();
+        // As `vkphong bench --mesh`: a mesh alone means only its rows.
+        let scenes = if meshes.is_empty() || std::env::var_os("VKPHONG_BENCH_SCENES").is_some() {
+            parse_list("VKPHONG_BENCH_SCENES", &BenchScene::ALL)?
+        } else {
+            Vec::new()
+        };
         Ok(Self {
             width,
             height,
             frames,
             json: std::env::var_os("VKPHONG_BENCH_JSON").map(Into::into),
             any_renderer: std::env::var("VKPHONG_GL_ANY_RENDERER").is_ok_and(|v| v == "1"),
-            scenes: parse_list("VKPHONG_BENCH_SCENES", &BenchScene::ALL)?,
+            scenes,
+            meshes,
             shadings: parse_list("VKPHONG_BENCH_SHADING", FragmentShader::value_variants())?,
         })
     }

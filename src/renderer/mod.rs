@@ -121,6 +121,12 @@ impl Renderer {
         parts.context.allocator.generate_report().allocations.len()
     }
 
+    /// How many indices the last frame drew: the whole mesh's, or fewer when
+    /// [`crate::ClusterCull`] skipped the clusters that face away from the camera.
+    pub fn drawn_indices(&self) -> u32 {
+        self.parts_ref().drawn_indices
+    }
+
     /// The raw `ash::Device`, for code that wants to issue its own Vulkan calls (tests do, to
     /// provoke a validation error on purpose).
     pub fn raw_device(&self) -> &ash::Device {

@@ -11,6 +11,7 @@ use image::RgbaImage;
 
 use super::{FrameWork, SLOTS};
 use crate::error::{Error, Result};
+use crate::mesh::clusters::IndexRange;
 use crate::mesh::Mesh;
 use crate::scene::Scene;
 use crate::uniforms::PerDraw;
@@ -45,6 +46,10 @@ pub(super) struct Parts {
     pub(super) pipeline_cache: PipelineCache,
     /// The pipeline of the last render: the one live reload builds first.
     pub(super) last_key: Option<PipelineKey>,
+    /// The mesh's cluster ranges that can face the camera, rewritten every frame.
+    pub(super) visible: Vec<IndexRange>,
+    /// Indices the last frame drew (fewer than the mesh's when clusters were culled).
+    pub(super) drawn_indices: u32,
     // Declared last: destroyed after everything made from it.
     pub(super) context: Context,
 }
@@ -81,6 +86,8 @@ impl Parts {
             shading,
             pipeline_cache,
             last_key: None,
+            visible: Vec::new(),
+            drawn_indices: 0,
             context,
         };
         let created = (|| {
@@ -188,12 +195,17 @@ impl Parts {
             Some((pipeline, mesh)) => {
                 let aspect = draw_target.extent.width as f32 / draw_target.extent.height as f32;
                 let per_draw = PerDraw::new(scene, aspect);
+                let ranges = mesh.cull_clusters(scene, &mut self.visible);
+                self.drawn_indices = ranges.map_or(mesh.index_count, |ranges| {
+                    ranges.iter().map(|range| range.count).sum()
+                });
                 let call = DrawCall {
                     pipeline,
                     pipeline_layout: self.shading.layout.pipeline_layout,
                     descriptor_set: self.shading.frames[slot].descriptor_set,
                     push_constants: bytemuck::bytes_of(&per_draw),
                     mesh,
+                    ranges,
                     clear_color,
                 };
                 draw::record_draw(device, cmd, &draw_target, &call, start);

@@ -9,7 +9,7 @@
 //! | [`transform`] | [`Transform`]: the model matrix `T · Rz · Ry · Rx · S` |
 //! | [`material`] | [`Light`], [`Material`], [`Terms`] |
 //! | [`builtin`] | [`SceneKind`]: the built-in scenes' meshes and culling; [`MeshSource`] |
-//! | [`modes`] | [`CullMode`], [`NormalMatrixMode`], [`ShadingModel`], [`DebugView`] |
+//! | [`modes`] | [`CullMode`], [`ClusterCull`], [`NormalMatrixMode`], [`ShadingModel`], [`DebugView`] |
 
 pub mod builtin;
 pub mod camera;
@@ -24,7 +24,7 @@ use glam::{Mat3, Mat4, Vec3};
 pub use builtin::{MeshSource, SceneKind, SphereDetail};
 pub use camera::Camera;
 pub use material::{Light, Material, Terms};
-pub use modes::{CullMode, DebugView, NormalMatrixMode, ShadingModel};
+pub use modes::{ClusterCull, CullMode, DebugView, NormalMatrixMode, ShadingModel};
 pub use transform::Transform;
 
 use crate::error::{Error, Result};
@@ -49,6 +49,8 @@ pub struct Scene {
     pub terms: Terms,
     /// Face culling.
     pub cull: CullMode,
+    /// Whether back-facing clusters are skipped before the pipeline (same image, less work).
+    pub cluster_cull: ClusterCull,
     /// Clear colour, linear 0..1 (stored unconverted in the UNORM target).
     pub background: Vec3,
     /// Which normal matrix to use.
@@ -70,6 +72,7 @@ impl Scene {
             material: Material::default(),
             terms: Terms::ALL,
             cull: CullMode::None,
+            cluster_cull: ClusterCull::Auto,
             background: Vec3::new(0.05, 0.05, 0.08),
             normal_matrix_mode: NormalMatrixMode::InverseTranspose,
             shading_model: ShadingModel::Phong,

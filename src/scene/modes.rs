@@ -11,6 +11,36 @@ pub enum CullMode {
     Back,
 }
 
+/// Whether the renderer skips, on the CPU, clusters of triangles that all face away from the
+/// camera (`--cluster-cull`; [`crate::mesh::clusters`]). Only with [`CullMode::Back`]: the
+/// image is the same either way, only the work differs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum)]
+pub enum ClusterCull {
+    /// For meshes of at least [`ClusterCull::AUTO_TRIANGLES`] triangles, where it pays.
+    #[default]
+    Auto,
+    /// For every mesh.
+    On,
+    /// Never: every triangle goes to the pipeline, which culls back faces itself.
+    Off,
+}
+
+impl ClusterCull {
+    /// The mesh size from which `auto` culls clusters (docs/performance.md has the
+    /// measurements behind it).
+    pub const AUTO_TRIANGLES: usize = 50_000;
+
+    /// Whether to cull the clusters of a mesh of `triangles` triangles drawn with `cull`.
+    pub fn applies(self, cull: CullMode, triangles: usize) -> bool {
+        cull == CullMode::Back
+            && match self {
+                ClusterCull::Auto => triangles >= Self::AUTO_TRIANGLES,
+                ClusterCull::On => true,
+                ClusterCull::Off => false,
+            }
+    }
+}
+
 /// How normals are carried from model space to world space (`--normal-matrix`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum NormalMatrixMode {

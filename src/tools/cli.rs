@@ -15,8 +15,8 @@ use glam::Vec3;
 use crate::error::Result;
 use crate::mesh;
 use crate::scene::{
-    Camera, CullMode, DebugView, Light, Material, MeshSource, NormalMatrixMode, Scene, SceneKind,
-    ShadingModel, SphereDetail, Terms, Transform,
+    Camera, ClusterCull, CullMode, DebugView, Light, Material, MeshSource, NormalMatrixMode, Scene,
+    SceneKind, ShadingModel, SphereDetail, Terms, Transform,
 };
 
 /// Scene, camera, model, light and material options.
@@ -97,6 +97,10 @@ pub struct SceneArgs {
     /// Face culling (default: none for the triangle scenes, back for closed meshes).
     #[arg(long, value_enum)]
     pub cull: Option<CullMode>,
+    /// Skip, on the CPU, clusters of triangles that all face away (with --cull back only;
+    /// same image, less work): auto does it for meshes of 50,000 triangles or more.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub cluster_cull: ClusterCull,
 
     /// Shading model: Phong per fragment, Gouraud per vertex, Blinn-Phong half-vector
     /// specular, or flat (one normal per triangle).
@@ -169,6 +173,7 @@ impl SceneArgs {
             },
             terms: self.terms,
             cull: self.cull.unwrap_or(default_cull),
+            cluster_cull: self.cluster_cull,
             background: self.background,
             normal_matrix_mode: self.normal_matrix,
             shading_model: self.shading,

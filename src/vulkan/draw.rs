@@ -7,6 +7,7 @@
 
 use ash::vk;
 
+use crate::mesh::clusters::IndexRange;
 use crate::vulkan::barriers::{image_barrier, pipeline_barrier};
 use crate::vulkan::mesh::GpuMesh;
 use crate::vulkan::timestamps::StartTimestamp;
@@ -39,6 +40,9 @@ pub struct DrawCall<'a> {
     pub push_constants: &'a [u8],
     /// The mesh.
     pub mesh: &'a GpuMesh,
+    /// Which of its indices to draw: all (`None`), or these ranges
+    /// ([`GpuMesh::cull_clusters`]), one `vkCmdDrawIndexed` each.
+    pub ranges: Option<&'a [IndexRange]>,
     /// Clear colour, 0..1.
     pub clear_color: [f32; 4],
 }
@@ -94,8 +98,15 @@ pub fn record_draws(
         if i > 0 {
             bind_draw_state(device, cmd, draw);
         }
-        // SAFETY: inside the rendering pass begun above, with `draw`'s state bound.
-        unsafe { device.cmd_draw_indexed(cmd, draw.mesh.index_count, 1, 0, 0, 0) };
+        let whole = [IndexRange {
+            first: 0,
+            count: draw.mesh.index_count,
+        }];
+        for range in draw.ranges.unwrap_or(&whole) {
+            // SAFETY: inside the rendering pass begun above, with `draw`'s state bound; the
+            // range lies inside the bound index buffer.
+            unsafe { device.cmd_draw_indexed(cmd, range.count, 1, range.first, 0, 0) };
+        }
     }
     // SAFETY: inside the rendering pass begun above.
     unsafe { device.cmd_end_rendering(cmd) };

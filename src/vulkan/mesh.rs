@@ -1,4 +1,5 @@
-//! A mesh on the GPU: vertex and index buffers, filled through a staging buffer.
+//! A mesh on the GPU: vertex and index buffers, filled through a staging buffer, in the
+//! drawing order of [`GpuOrder`], with its clusters kept on the CPU for culling.
 //!
 //! Owns: two `GpuOnly` buffers. Destroyed by [`GpuMesh::destroy`]. The staging buffer lives
 //! only during [`GpuMesh::upload`].
@@ -8,7 +9,9 @@ use gpu_allocator::vulkan::Allocator;
 use gpu_allocator::MemoryLocation;
 
 use crate::error::Result;
+use crate::mesh::clusters::{visible_ranges, Cluster, GpuOrder, IndexRange};
 use crate::mesh::Mesh;
+use crate::scene::Scene;
 use crate::vulkan::memory::Buffer;
 use crate::vulkan::one_time::OneTimeCommands;
 
@@ -20,12 +23,15 @@ pub struct GpuMesh {
     pub indices: Buffer,
     /// Number of indices to draw.
     pub index_count: u32,
+    /// The clusters of the index buffer, for [`GpuMesh::cull_clusters`].
+    pub clusters: Vec<Cluster>,
 }
 
 impl GpuMesh {
-    /// Uploads `mesh`: copy into a host-visible staging buffer, then a GPU copy into
-    /// device-local buffers. On a discrete GPU device-local memory is not host-visible, so
-    /// this is the path real hardware needs (on lavapipe both are the same memory).
+    /// Uploads `mesh` in drawing order ([`GpuOrder`]): copy into a host-visible staging
+    /// buffer, then a GPU copy into device-local buffers. On a discrete GPU device-local
+    /// memory is not host-visible, so this is the path real hardware needs (on lavapipe both
+    /// are the same memory).
     pub fn upload(
         device: &ash::Device,
         allocator: &mut Allocator,
@@ -33,6 +39,7 @@ impl GpuMesh {
         queue: vk::Queue,
         mesh: &Mesh,
     ) -> Result<Self> {
+        let GpuOrder { mesh, clusters } = GpuOrder::new(mesh);
         let vertex_bytes: &[u8] = bytemuck::cast_slice(&mesh.vertices);
         let index_bytes: &[u8] = bytemuck::cast_slice(&mesh.indices);
         let total = (vertex_bytes.len() + index_bytes.len()) as vk::DeviceSize;
@@ -64,7 +71,31 @@ impl GpuMesh {
             vertices,
             indices,
             index_count: mesh.indices.len() as u32,
+            clusters,
         })
+    }
+
+    /// The index ranges to draw `scene` with: `None` for the whole mesh, or, when the
+    /// scene's [`crate::ClusterCull`] applies, the clusters that can face the camera, written
+    /// into `ranges` (reused from frame to frame, so the steady state allocates nothing).
+    ///
+    /// The cone test runs in model space, with the eye carried there by M⁻¹: whether a
+    /// triangle faces a point is unchanged by an affine map of positive determinant. A
+    /// mirroring model matrix (negative determinant) turns front faces into back faces on
+    /// screen; such a scene, rare, is drawn whole.
+    pub fn cull_clusters<'r>(
+        &self,
+        scene: &Scene,
+        ranges: &'r mut Vec<IndexRange>,
+    ) -> Option<&'r [IndexRange]> {
+        let triangles = self.index_count as usize / 3;
+        let model = scene.model.matrix();
+        if !scene.cluster_cull.applies(scene.cull, triangles) || model.determinant() <= 0.0 {
+            return None;
+        }
+        let eye = model.inverse().transform_point3(scene.camera.eye);
+        visible_ranges(&self.clusters, eye, ranges);
+        Some(ranges)
     }
 
     fn copy_from_staging(

@@ -194,6 +194,13 @@ pub struct BenchArgs {
     /// Scenes to run (default: all), comma-separated.
     #[arg(long, value_enum, value_delimiter = ',')]
     pub scene: Vec<bench::BenchScene>,
+    /// An OBJ file to time as a row of its own (loaded and fitted as `render --mesh` does,
+    /// back faces culled); repeatable. Without --scene, only these rows run.
+    #[arg(long, value_name = "PATH")]
+    pub mesh: Vec<PathBuf>,
+    /// Cluster culling in every row: auto (meshes of 50,000 triangles or more), on, off.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub cluster_cull: vkphong::ClusterCull,
     /// Pipelines to run (default: phong,flat), comma-separated.
     #[arg(long, value_enum, value_delimiter = ',')]
     pub shading: Vec<FragmentShader>,

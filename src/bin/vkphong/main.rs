@@ -232,10 +232,14 @@ fn run_bench(args: BenchArgs) -> anyhow::Result<()> {
         frames: args.frames,
         cull: args.cull,
         gpu_time: args.gpu_time,
+        meshes: args.mesh.clone(),
+        cluster_cull: args.cluster_cull,
         ..bench::BenchOptions::default()
     };
     if !args.scene.is_empty() {
         options.scenes = args.scene.clone();
+    } else if !args.mesh.is_empty() {
+        options.scenes.clear();
     }
     if !args.shading.is_empty() {
         options.shadings = args.shading.clone();

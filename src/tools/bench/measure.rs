@@ -19,8 +19,11 @@ pub struct Row {
     pub scene: String,
     /// "phong", "flat" or "clear".
     pub shading: String,
-    /// Triangles drawn (before culling).
+    /// Triangles of the mesh.
     pub triangles: usize,
+    /// Triangles submitted to the pipeline in the last frame: fewer than `triangles` when
+    /// cluster culling skipped some (the pipeline's back-face culling then discards more).
+    pub drawn_triangles: usize,
     /// Frames timed.
     pub frames: usize,
     /// Median wall time of a frame (record, submit, wait), ms.
@@ -58,6 +61,10 @@ pub fn measure(
         progress();
     }
     let cpu_ms = process_cpu_ms() - cpu_start;
+    let drawn_triangles = match work {
+        FrameWork::Clear => 0,
+        FrameWork::Draw(_) => renderer.drawn_indices() as usize / 3,
+    };
     Ok(Row {
         scene: name.to_string(),
         shading: match work {
@@ -70,6 +77,7 @@ pub fn measure(
         } else {
             scene.mesh.triangle_count()
         },
+        drawn_triangles,
         frames: wall.len(),
         wall_median_ms: median(&mut wall.clone()),
         wall_min_ms: wall.iter().copied().fold(f64::INFINITY, f64::min),

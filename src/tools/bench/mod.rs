@@ -33,12 +33,15 @@ use serde::Serialize;
 pub use animation::{animation, AnimationRun};
 pub use cold_start::{cold_start, ProcessRun};
 pub use measure::{measure, measure_output, median, process_cpu_ms, OutputCosts, Row};
-pub use scenes::BenchScene;
+pub use scenes::{mesh_scene, BenchScene};
 pub use tables::{animation_table, cold_start_table, table};
 
+use std::path::PathBuf;
+
 use crate::error::{Error, Result};
+use crate::mesh::clusters::{acmr, GpuOrder};
 use crate::renderer::{FrameWork, Renderer};
-use crate::scene::CullMode;
+use crate::scene::{ClusterCull, CullMode, Scene};
 use crate::shaders::FragmentShader;
 
 /// How to run the benchmark.
@@ -54,6 +57,11 @@ pub struct BenchOptions {
     pub frames: usize,
     /// Scenes to run.
     pub scenes: Vec<BenchScene>,
+    /// OBJ files to run as rows of their own, after the scenes (`--mesh`).
+    pub meshes: Vec<PathBuf>,
+    /// Cluster culling for every row (`--cluster-cull`; the default, auto, culls the big
+    /// meshes).
+    pub cluster_cull: ClusterCull,
     /// Pipelines to run each scene with.
     pub shadings: Vec<FragmentShader>,
     /// Override the scenes' back-face culling (an experiment: the spec'd bench culls).
@@ -72,6 +80,8 @@ impl Default for BenchOptions {
             warmup: 5,
             frames: 30,
             scenes: BenchScene::ALL.to_vec(),
+            meshes: Vec::new(),
+            cluster_cull: ClusterCull::Auto,
             shadings: vec![FragmentShader::Phong, FragmentShader::Flat],
             cull: None,
             gpu_time: false,
@@ -98,6 +108,39 @@ pub struct Report {
     pub rows: Vec<Row>,
     /// Readback and PNG encoding, when measured.
     pub output: Option<OutputCosts>,
+    /// Each row's mesh in the order it was loaded and in the order it is drawn.
+    pub orders: Vec<OrderRow>,
+}
+
+/// What reordering did to one mesh ([`GpuOrder`]).
+#[derive(Clone, Debug, Serialize)]
+pub struct OrderRow {
+    /// Scene name.
+    pub scene: String,
+    /// Triangles.
+    pub triangles: usize,
+    /// Clusters.
+    pub clusters: usize,
+    /// Vertices shaded per triangle (16-entry FIFO cache) as loaded.
+    pub acmr_loaded: f32,
+    /// The same in drawing order.
+    pub acmr_drawn: f32,
+    /// How long the reordering took, ms (once, when the mesh is uploaded).
+    pub reorder_ms: f64,
+}
+
+impl OrderRow {
+    fn new(scene: &str, mesh: &crate::mesh::Mesh) -> Self {
+        let (order, reorder_ms) = crate::renderer::timed(|| GpuOrder::new(mesh));
+        Self {
+            scene: scene.to_string(),
+            triangles: mesh.triangle_count(),
+            clusters: order.clusters.len(),
+            acmr_loaded: acmr(mesh),
+            acmr_drawn: acmr(&order.mesh),
+            reorder_ms,
+        }
+    }
 }
 
 /// Runs every configured scene and pipeline, the clear floor, and (if `output`) readback and
@@ -124,15 +167,24 @@ pub fn run(
         options,
         &mut || progress("clear"),
     )?;
-    let mut rows = Vec::new();
+    let mut scenes: Vec<(String, Scene)> = Vec::new();
     for &kind in &options.scenes {
-        let mut scene = kind.build(aspect)?;
+        scenes.push((kind.name().to_string(), kind.build(aspect)?));
+    }
+    for path in &options.meshes {
+        scenes.push(scenes::mesh_scene(path)?);
+    }
+    let mut rows = Vec::new();
+    let mut orders = Vec::new();
+    for (name, mut scene) in scenes {
         scene.cull = options.cull.unwrap_or(scene.cull);
+        scene.cluster_cull = options.cluster_cull;
+        orders.push(OrderRow::new(&name, &scene.mesh));
         for &shading in &options.shadings {
-            let label = format!("{} {shading:?}", kind.name()).to_lowercase();
+            let label = format!("{name} {shading:?}").to_lowercase();
             let row = measure(
                 renderer,
-                kind.name(),
+                &name,
                 &scene,
                 FrameWork::Draw(shading),
                 options,
@@ -157,6 +209,7 @@ pub fn run(
         clear,
         rows,
         output,
+        orders,
     })
 }
 

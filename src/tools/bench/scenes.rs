@@ -4,6 +4,8 @@ use clap::ValueEnum;
 use glam::Vec3;
 use serde::Serialize;
 
+use std::path::Path;
+
 use crate::error::Result;
 use crate::mesh::{self, Mesh, Vertex};
 use crate::scene::{CullMode, Scene};
@@ -56,6 +58,21 @@ impl BenchScene {
         scene.cull = CullMode::Back;
         Ok(scene)
     }
+}
+
+/// A user's mesh as a bench row (`vkphong bench --mesh PATH`): the OBJ file loaded and fitted
+/// to the unit cube, as `vkphong render --mesh` does, back faces culled, with the bench's
+/// camera, light and material. Returns the row's name (the file name) and the scene.
+pub fn mesh_scene(path: &Path) -> Result<(String, Scene)> {
+    let mut mesh = mesh::load_obj(path)?;
+    mesh::fit_to_unit(&mut mesh)?;
+    let mut scene = Scene::new(mesh);
+    scene.cull = CullMode::Back;
+    let name = path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    Ok((name, scene))
 }
 
 /// A quad in the z = 0 plane that covers the bench camera's whole view (with a 1% margin),

@@ -9,16 +9,25 @@ pub fn table(report: &Report) -> String {
         report.device, report.driver, report.width, report.height
     );
     out += &format!(
-        "{:<12} {:<6} {:>10} {:>10} {:>9} {:>10} {:>10} {:>8}\n",
-        "scene", "pipe", "triangles", "median ms", "min ms", "CPU ms/fr", "GPU ms", "÷ clear"
+        "{:<12} {:<6} {:>10} {:>10} {:>10} {:>9} {:>10} {:>10} {:>8}\n",
+        "scene",
+        "pipe",
+        "triangles",
+        "submitted",
+        "median ms",
+        "min ms",
+        "CPU ms/fr",
+        "GPU ms",
+        "÷ clear"
     );
     let floor = report.clear.wall_median_ms;
     for row in std::iter::once(&report.clear).chain(&report.rows) {
         out += &format!(
-            "{:<12} {:<6} {:>10} {:>10.2} {:>9.2} {:>10.2} {:>10} {:>8.1}\n",
+            "{:<12} {:<6} {:>10} {:>10} {:>10.2} {:>9.2} {:>10.2} {:>10} {:>8.1}\n",
             row.scene,
             row.shading,
             row.triangles,
+            row.drawn_triangles,
             row.wall_median_ms,
             row.wall_min_ms,
             row.cpu_ms_per_frame,
@@ -46,6 +55,21 @@ pub fn table(report: &Report) -> String {
         .collect();
     if !ratios.is_empty() {
         out += &format!("\n{}\n", ratios.join("\n"));
+    }
+    if !report.orders.is_empty() {
+        out +=
+            "\ndrawing order (meshoptimizer; ACMR: vertices shaded per triangle, 16-entry FIFO):\n";
+        for order in &report.orders {
+            out += &format!(
+                "{:<12} {:>9} triangles in {:>6} clusters: ACMR {:.3} as loaded → {:.3} drawn ({:.0} ms at upload)\n",
+                order.scene,
+                order.triangles,
+                order.clusters,
+                order.acmr_loaded,
+                order.acmr_drawn,
+                order.reorder_ms
+            );
+        }
     }
     if let Some(output) = &report.output {
         out += &format!(

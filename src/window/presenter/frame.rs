@@ -11,6 +11,7 @@ use gpu_allocator::vulkan::Allocator;
 
 use super::{FrameOutcome, FramePhases, FrameRequest, Parts};
 use crate::error::{Error, Result};
+use crate::mesh::clusters::IndexRange;
 use crate::scene::{CullMode, Scene};
 use crate::shaders::FragmentShader;
 use crate::uniforms::{NormalTransform, PerDraw, PhongUniforms};
@@ -45,6 +46,8 @@ struct Frame<'a> {
     shading: &'a mut ShadingResources,
     scene_mesh: Option<&'a GpuMesh>,
     marker_mesh: Option<&'a GpuMesh>,
+    /// The scene mesh's clusters that can face the camera, rewritten every frame.
+    visible: &'a mut Vec<IndexRange>,
     inject_sync_hazard: bool,
 }
 
@@ -62,6 +65,7 @@ impl Parts {
             shading: &mut self.shading,
             scene_mesh: self.scene_mesh.as_ref(),
             marker_mesh: self.marker_mesh.as_ref(),
+            visible: &mut self.visible,
             inject_sync_hazard: self.inject_sync_hazard,
         };
         frame.run(request, &mut self.frame_index)
@@ -165,7 +169,7 @@ impl Frame<'_> {
     /// Records the frame — the same draw as the offscreen renderer, then the way to
     /// presentation — and submits it.
     fn record_and_submit(
-        &self,
+        &mut self,
         index: u32,
         setup: &FrameSetup,
         request: &FrameRequest,
@@ -175,12 +179,14 @@ impl Frame<'_> {
             return Err(Error::InvalidInput("no mesh to draw".to_string()));
         };
         let b = request.scene.background;
+        let ranges = scene_mesh.cull_clusters(request.scene, self.visible);
         let scene_draw = DrawCall {
             pipeline: setup.scene_pipeline,
             pipeline_layout: self.shading.layout.pipeline_layout,
             descriptor_set: self.shading.frames[self.frame_index].descriptor_set,
             push_constants: bytemuck::bytes_of(&setup.scene_constants),
             mesh: scene_mesh,
+            ranges,
             clear_color: [b.x, b.y, b.z, 1.0],
         };
         let marker_draw = DrawCall {
@@ -188,6 +194,7 @@ impl Frame<'_> {
             descriptor_set: self.shading.frames[marker_set(self.frame_index)].descriptor_set,
             push_constants: bytemuck::bytes_of(&setup.marker_constants),
             mesh: marker_mesh,
+            ranges: None,
             ..scene_draw
         };
         let draws: &[DrawCall] = if request.light_marker {

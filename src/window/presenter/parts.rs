@@ -11,6 +11,7 @@
 use ash::vk;
 
 use crate::error::{Result, VkContext};
+use crate::mesh::clusters::IndexRange;
 use crate::vulkan::context::{Context, TeardownReport};
 use crate::vulkan::frames::{FrameInFlight, MAX_FRAMES_IN_FLIGHT};
 use crate::vulkan::mesh::GpuMesh;
@@ -29,6 +30,8 @@ pub(super) struct Parts {
     pub(super) frame_index: usize,
     pub(super) scene_mesh: Option<GpuMesh>,
     pub(super) marker_mesh: Option<GpuMesh>,
+    /// The scene mesh's visible cluster ranges, reused from frame to frame.
+    pub(super) visible: Vec<IndexRange>,
     pub(super) upload: OneTimeCommands,
     pub(super) shading: ShadingResources,
     pub(super) inject_sync_hazard: bool,
@@ -85,6 +88,7 @@ impl Parts {
             frame_index: 0,
             scene_mesh: None,
             marker_mesh: None,
+            visible: Vec::new(),
             upload: OneTimeCommands::default(),
             shading,
             inject_sync_hazard,
