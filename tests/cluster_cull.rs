@@ -94,7 +94,10 @@ fn culled_and_unculled_images_are_identical() {
                     assert_eq!(drawn_on, total, "{label}: --cull none culls nothing");
                 } else if drawn_on < total {
                     culled_somewhere += 1;
+                } else if name != "cube" && e == 0 {
+                    panic!("{label}: nothing culled from the default camera");
                 }
+                eprintln!("{label}: {drawn_on} of {total} indices drawn");
                 // Against the oracle too, except from far away (too few pixels for its tie
                 // budget) and from inside the closed meshes, where every face is a back face
                 // and the image is the background.
@@ -103,8 +106,10 @@ fn culled_and_unculled_images_are_identical() {
                 }
             }
         }
-        // Every closed mesh from outside (4 eyes × 5 meshes) culls something.
-        assert!(culled_somewhere >= 20, "culled in {culled_somewhere} cases");
+        // Every closed mesh but the cube (12 triangles: one cluster, whose normals point every
+        // way, so no cone holds them) culls something from the default camera, and most do
+        // from the other outside eyes (the spheres from all four).
+        assert!(culled_somewhere >= 14, "culled in {culled_somewhere} cases");
     });
 }
 

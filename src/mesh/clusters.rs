@@ -9,11 +9,15 @@
 //!    shaded, is reused by the next triangles while it is still in the post-transform cache.
 //!    A UV sphere built row by row reuses each vertex one whole row later, long after any
 //!    cache forgot it, so every vertex is shaded about twice; [`acmr`] measures it.
-//! 2. **Clusters** (`build_meshlets`): the triangles grouped into clusters of at most
-//!    [`CLUSTER_TRIANGLES`] neighbouring triangles, each cluster's triangles contiguous in the
-//!    index buffer, and for each cluster a *normal cone* (`compute_cluster_bounds`): an apex
-//!    and an axis such that, seen from any point inside the cone's mirror image, every
-//!    triangle of the cluster faces away.
+//! 2. **Clusters** (`build_meshlets_scan`): runs of consecutive triangles of that order, cut
+//!    wherever a run would exceed [`CLUSTER_TRIANGLES`] triangles or [`CLUSTER_VERTICES`]
+//!    vertices, so each cluster is a contiguous range of the index buffer; and for each a
+//!    *normal cone* (`compute_cluster_bounds`): an apex and an axis such that, seen from any
+//!    point inside the cone's mirror image, every triangle of the cluster faces away. The
+//!    vertex-cache order already keeps neighbours together; meshoptimizer's spatial builder
+//!    (`build_meshlets`) gave about the same culling on the bench spheres but took 3 s instead
+//!    of 0.13 s for 2M triangles, cut the cache order into ten times as many visible ranges
+//!    and raised the ACMR from 0.63 to 0.82.
 //! 3. **Vertex fetch** (`optimize_vertex_fetch`): vertices renumbered in the order the index
 //!    buffer first uses them, so vertex reads walk memory forwards.
 //!
@@ -82,15 +86,11 @@ impl GpuOrder {
     pub fn new(mesh: &Mesh) -> Self {
         let vertex_count = mesh.vertices.len();
         let cached = meshopt::optimize_vertex_cache(&mesh.indices, vertex_count);
-        let positions = position_adapter(&mesh.vertices);
-        let meshlets = meshopt::build_meshlets(
+        let meshlets = meshopt::build_meshlets_scan(
             &cached,
-            &positions,
+            vertex_count,
             CLUSTER_VERTICES,
             CLUSTER_TRIANGLES,
-            // Cone weight: 0 groups by locality only; higher values trade cluster compactness
-            // for tighter cones, i.e. more clusters that can be culled.
-            0.5,
         );
         let mut indices = Vec::with_capacity(mesh.indices.len());
         let mut ranges = Vec::with_capacity(meshlets.len());

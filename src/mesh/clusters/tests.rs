@@ -63,7 +63,7 @@ fn clusters_cover_the_index_buffer_in_order() {
 fn the_vertex_cache_order_shades_fewer_vertices_per_triangle() {
     let sphere = uv_sphere(316, 316).unwrap();
     let (before, after) = (acmr(&sphere), acmr(&GpuOrder::new(&sphere).mesh));
-    assert!(after < 0.85 * before, "ACMR {before} → {after}");
+    assert!(after < 0.7 * before, "ACMR {before} → {after}");
 }
 
 /// Whether a triangle's front side faces `eye`, in f64 from its corners.
