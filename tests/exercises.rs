@@ -295,3 +295,75 @@ fn the_docs_figure_is_what_the_checker_writes_now() {
         "docs/exercise-check.png is stale (max difference {difference:?})"
     );
 }
+
+/// `vkphong exercise watch`: checks at start, reports a shader that does not compile and keeps
+/// watching, checks again after each save, and with --exit-on-pass exits 0 once the saved
+/// file is a solution. Mistakes it catches: a watch that checks only once, that dies on a
+/// compile error, or that never notices a save.
+#[test]
+fn watch_checks_again_after_every_save() {
+    use std::io::{BufRead, BufReader};
+    use std::sync::mpsc;
+    use std::time::Duration;
+
+    let e = Exercise::find(1).unwrap();
+    let dir = scratch("watch");
+    std::fs::create_dir_all(&dir).unwrap();
+    let shader = dir.join("lighting.glsl");
+    std::fs::copy(e.starting_shader(root()), &shader).unwrap();
+    /// Kills the watch when the test fails, so no process outlives it.
+    struct Watch(std::process::Child);
+    impl Drop for Watch {
+        fn drop(&mut self) {
+            let _ = self.0.kill();
+            let _ = self.0.wait();
+        }
+    }
+    let mut child = vkphong_command()
+        .args([
+            "exercise",
+            "watch",
+            "1",
+            "--exit-on-pass",
+            "--poll-ms",
+            "50",
+            "--shader",
+        ])
+        .arg(&shader)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .env("VKPHONG_VALIDATION", "1")
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .map(Watch)
+        .unwrap();
+    let (lines, received) = mpsc::channel();
+    let stdout = child.0.stdout.take().unwrap();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+            if lines.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    let mut seen = String::new();
+    let mut wait_for = |needle: &str| {
+        while !seen.contains(needle) {
+            match received.recv_timeout(Duration::from_secs(60)) {
+                Ok(line) => seen += &(line + "\n"),
+                Err(_) => panic!("no {needle:?} within 60 s; output so far:\n{seen}"),
+            }
+        }
+    };
+    wait_for("FAIL: ");
+    wait_for("the diffuse term Ip·kd·(N·L) is missing");
+    // A save that does not compile: named by file and line, and the watch goes on.
+    std::fs::write(&shader, "this is not GLSL\n").unwrap();
+    wait_for("── check 2 ──");
+    wait_for("lighting.glsl:1: error");
+    std::fs::copy(e.solution(root()), &shader).unwrap();
+    wait_for("── check 3 ──");
+    wait_for("Solved. Exercise 1 passes.");
+    let status = child.0.wait().unwrap();
+    assert!(status.success(), "{status}; output:\n{seen}");
+}

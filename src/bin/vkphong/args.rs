@@ -62,6 +62,22 @@ pub enum ExerciseCommand {
     /// Draw exercise N with your shader and compare it with the CPU oracle: exit 0 when
     /// every scene matches, 1 when not (with what is wrong, and PNGs of the difference).
     Check(ExerciseCheckArgs),
+    /// Check exercise N again every time you save your shader: the verdict in the terminal,
+    /// and for each scene that differs, your image beside the oracle's and their difference
+    /// (the `*-compare.png` files) rewritten. Ctrl-C stops.
+    Watch(ExerciseWatchArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct ExerciseWatchArgs {
+    #[command(flatten)]
+    pub check: ExerciseCheckArgs,
+    /// Stop (exit 0) as soon as a check passes.
+    #[arg(long)]
+    pub exit_on_pass: bool,
+    /// How often to look at the file's modification time, in milliseconds.
+    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(10..=10_000))]
+    pub poll_ms: u64,
 }
 
 #[derive(clap::Args, Debug)]

@@ -1,12 +1,13 @@
-//! `vkphong exercise list` and `vkphong exercise check N`: the command line of
-//! [`vkphong::tools::exercise`].
+//! `vkphong exercise list`, `vkphong exercise check N` and `vkphong exercise watch N`: the
+//! command line of [`vkphong::tools::exercise`].
 
 use std::path::{Path, PathBuf};
+use std::time::{Duration, SystemTime};
 
 use vkphong::tools::exercise::{self, CheckOptions, Exercise, EXERCISES};
 use vkphong::Renderer;
 
-use crate::args::{ExerciseArgs, ExerciseCheckArgs, ExerciseCommand};
+use crate::args::{ExerciseArgs, ExerciseCheckArgs, ExerciseCommand, ExerciseWatchArgs};
 use crate::messages::count;
 
 pub fn run(args: ExerciseArgs) -> anyhow::Result<()> {
@@ -16,6 +17,7 @@ pub fn run(args: ExerciseArgs) -> anyhow::Result<()> {
             Ok(())
         }
         ExerciseCommand::Check(args) => check(&args),
+        ExerciseCommand::Watch(args) => watch(&args),
     }
 }
 
@@ -40,7 +42,8 @@ fn shader_path(exercise: &Exercise, given: Option<&Path>) -> PathBuf {
     }
 }
 
-fn check(args: &ExerciseCheckArgs) -> anyhow::Result<()> {
+/// The exercise and the options `check` and `watch` share, from the command line.
+fn check_options(args: &ExerciseCheckArgs) -> anyhow::Result<(&'static Exercise, CheckOptions)> {
     let exercise = Exercise::find(args.number)?;
     let shader = shader_path(exercise, args.shader.as_deref());
     if !shader.is_file() {
@@ -59,6 +62,11 @@ fn check(args: &ExerciseCheckArgs) -> anyhow::Result<()> {
         height: args.height,
         ..CheckOptions::new(shader, out_dir)
     };
+    Ok((exercise, options))
+}
+
+fn check(args: &ExerciseCheckArgs) -> anyhow::Result<()> {
+    let (exercise, options) = check_options(args)?;
     let mut renderer = Renderer::new(&args.device.options())?;
     let report = exercise::check(&mut renderer, exercise, &options);
     let teardown = renderer.shutdown();
@@ -75,6 +83,74 @@ fn check(args: &ExerciseCheckArgs) -> anyhow::Result<()> {
             "exercise {} is not solved yet; read the lines above, change {}, and check again",
             exercise.number,
             options.shader.display()
+        );
+    }
+    Ok(())
+}
+
+/// What identifies one saved version of a file: its modification time and length (`None`
+/// while it is missing, e.g. between an editor's delete and rename).
+fn version(path: &Path) -> Option<(SystemTime, u64)> {
+    let metadata = std::fs::metadata(path).ok()?;
+    Some((metadata.modified().ok()?, metadata.len()))
+}
+
+/// Checks once, then again after every save, with one renderer throughout. A shader that does
+/// not compile is reported (file:line) and the watch goes on; a validation error ends it.
+fn watch(args: &ExerciseWatchArgs) -> anyhow::Result<()> {
+    let (exercise, options) = check_options(&args.check)?;
+    let mut renderer = Renderer::new(&args.check.device.options())?;
+    let log = renderer.validation_log();
+    println!(
+        "watching {} for exercise {} ({}): save it to check again; Ctrl-C stops",
+        options.shader.display(),
+        exercise.number,
+        exercise.title
+    );
+    let mut checked = None;
+    let mut checks = 0;
+    let solved = loop {
+        let now = version(&options.shader);
+        if now.is_none() || now == checked {
+            std::thread::sleep(Duration::from_millis(args.poll_ms));
+            continue;
+        }
+        checked = now;
+        checks += 1;
+        println!("\n── check {checks} ──");
+        let passed = match exercise::check(&mut renderer, exercise, &options) {
+            Ok(report) => {
+                print!("{report}");
+                if !report.passed() {
+                    println!(
+                        "Not solved yet: each *-compare.png under {} shows your image, the \
+                         oracle's and their difference, side by side.",
+                        options.out_dir.display()
+                    );
+                }
+                report.passed()
+            }
+            // A compile error names file:line; the renderer kept its last good program.
+            Err(error) => {
+                println!("{error}");
+                false
+            }
+        };
+        if log.error_count() > 0 {
+            break false;
+        }
+        if passed {
+            println!("Solved. Exercise {} passes.", exercise.number);
+            if args.exit_on_pass {
+                break true;
+            }
+        }
+    };
+    let teardown = renderer.shutdown();
+    if teardown.validation_errors > 0 || !solved {
+        anyhow::bail!(
+            "{} (see above)",
+            count(teardown.validation_errors, "validation error")
         );
     }
     Ok(())
