@@ -86,6 +86,15 @@ pub enum Error {
         /// The Vulkan function that reported it.
         call: &'static str,
     },
+    /// A wait for the GPU gave up (`VK_TIMEOUT`): the GPU or its driver did not finish the
+    /// submitted work in time. The work may still finish; a later call waits for it again.
+    #[error("{call} timed out: the GPU did not finish its work within {timeout_ms} ms (a hung GPU or driver)")]
+    GpuTimeout {
+        /// The wait that gave up, e.g. `vkWaitForFences`.
+        call: &'static str,
+        /// How long it waited.
+        timeout_ms: u64,
+    },
     /// The window's surface is gone (`VK_ERROR_SURFACE_LOST_KHR`), e.g. the display server
     /// closed the window under us.
     #[error("{call} failed: the window's Vulkan surface was lost (the display server took the window away)")]
@@ -128,6 +137,18 @@ impl Error {
             result => Error::Vulkan { call, result },
         }
     }
+
+    /// The error for a wait `call` with a timeout of `timeout_ns` returning `result`:
+    /// `VK_TIMEOUT` becomes [`Error::GpuTimeout`], the rest as in [`Error::from_vk`].
+    pub fn from_wait(call: &'static str, result: vk::Result, timeout_ns: u64) -> Self {
+        match result {
+            vk::Result::TIMEOUT => Error::GpuTimeout {
+                call,
+                timeout_ms: timeout_ns / 1_000_000,
+            },
+            result => Error::from_vk(call, result),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -146,6 +167,11 @@ mod tests {
         let message =
             Error::from_vk("vkAcquireNextImageKHR", vk::Result::ERROR_SURFACE_LOST_KHR).to_string();
         assert!(message.contains("surface was lost"), "{message}");
+        let timeout = Error::from_wait("vkWaitForFences", vk::Result::TIMEOUT, 2_000_000_000);
+        assert_eq!(
+            timeout.to_string(),
+            "vkWaitForFences timed out: the GPU did not finish its work within 2000 ms (a hung GPU or driver)"
+        );
         let other = Error::from_vk("vkCreateImage", vk::Result::ERROR_OUT_OF_DEVICE_MEMORY);
         assert!(matches!(other, Error::Vulkan { .. }));
         assert!(Error::NoDisplay("x".into())

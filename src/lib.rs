@@ -175,7 +175,7 @@ pub mod check;
 
 pub use error::{Error, Result};
 pub use mesh::{Mesh, Vertex};
-pub use renderer::Renderer;
+pub use renderer::{CreationFailed, Renderer};
 pub use scene::{
     Camera, CullMode, DebugView, Light, Material, NormalMatrixMode, Scene, ShadingModel, Terms,
     Transform,

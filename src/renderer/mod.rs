@@ -72,6 +72,9 @@ pub enum FrameWork {
 /// time: tests/threads.rs does, and checks both threads' images against the oracle.
 pub struct Renderer {
     parts: Option<Parts>,
+    /// Set by the first `VK_ERROR_DEVICE_LOST` (the call that reported it): from then on
+    /// every call that would use the device says so instead.
+    lost: Option<&'static str>,
 }
 
 const _: () = {
@@ -82,15 +85,47 @@ const _: () = {
 impl Renderer {
     /// Creates instance, device, allocator, pipeline layout, command buffers and queries.
     pub fn new(options: &ContextOptions) -> Result<Self> {
-        let context = Context::new(options)?;
-        Parts::new(context, options).map(|parts| Self { parts: Some(parts) })
+        Self::new_reporting(options).map_err(|failed| failed.error)
     }
 
-    fn parts(&mut self) -> &mut Parts {
+    /// [`Renderer::new`], and when it fails after the device was created, the
+    /// [`TeardownReport`] of destroying what was built: what tests/faults.rs asserts to be
+    /// clean (no validation error, which includes leaked Vulkan objects, and no live
+    /// allocation) when an allocation inside `new` fails.
+    pub fn new_reporting(options: &ContextOptions) -> std::result::Result<Self, CreationFailed> {
+        let context = Context::new(options).map_err(|error| CreationFailed {
+            error,
+            teardown: None,
+        })?;
+        match Parts::new(context, options) {
+            Ok(parts) => Ok(Self {
+                parts: Some(parts),
+                lost: None,
+            }),
+            Err((error, teardown)) => Err(CreationFailed {
+                error,
+                teardown: Some(teardown),
+            }),
+        }
+    }
+
+    /// Runs `work` on the parts, after waiting for any submission an earlier call left
+    /// pending (its wait timed out). Unless the device was lost: then nothing runs and the
+    /// error says so. A `VK_ERROR_DEVICE_LOST` from `work` is remembered.
+    fn with_parts<T>(&mut self, work: impl FnOnce(&mut Parts) -> Result<T>) -> Result<T> {
+        if let Some(call) = self.lost {
+            return Err(Error::DeviceLost { call });
+        }
         // Only `shutdown` (which consumes self) and `drop` take the parts.
-        self.parts
+        let parts = self
+            .parts
             .as_mut()
-            .expect("renderer parts exist until shutdown")
+            .expect("renderer parts exist until shutdown");
+        let result = settle(parts).and_then(|()| work(parts));
+        if let Err(Error::DeviceLost { call }) = &result {
+            self.lost = Some(call);
+        }
+        result
     }
 
     fn parts_ref(&self) -> &Parts {
@@ -143,11 +178,12 @@ impl Renderer {
         fragment_shader: FragmentShader,
     ) -> Result<RgbaImage> {
         let work = FrameWork::Draw(fragment_shader);
-        self.prepare(scene, width, height, work)?;
-        let parts = self.parts();
-        parts.submit(0, scene, work, true)?;
-        parts.wait(0)?;
-        parts.image(0)
+        self.with_parts(|parts| {
+            prepare(parts, scene, width, height, work)?;
+            parts.submit(0, scene, work, true)?;
+            parts.wait(0)?;
+            parts.image(0)
+        })
     }
 
     /// Gets everything ready to draw `scene` at this size: validates it, checks the size
@@ -165,10 +201,7 @@ impl Renderer {
         height: u32,
         work: FrameWork,
     ) -> Result<()> {
-        scene.validate_parameters()?;
-        check_size(width, height, self.device_info().max_image_dimension_2d)?;
-        self.parts()
-            .prepare(scene, vk::Extent2D { width, height }, work)
+        self.with_parts(|parts| prepare(parts, scene, width, height, work))
     }
 
     /// Turns GPU timestamps around each frame on or off (off at first). On lavapipe a
@@ -176,7 +209,9 @@ impl Renderer {
     /// commands its submit thread replays, so the renderer writes them only when asked
     /// (`vkphong bench --gpu-time`; docs/performance.md has the measured cost).
     pub fn set_gpu_time(&mut self, on: bool) {
-        self.parts().gpu_time = on;
+        if let Some(parts) = self.parts.as_mut() {
+            parts.gpu_time = on;
+        }
     }
 
     /// Draws one frame of the [`prepare`](Self::prepare)d mesh with `scene`'s uniforms into
@@ -184,19 +219,21 @@ impl Renderer {
     /// the benchmark. Returns the GPU time in milliseconds (from timestamps; `None` unless
     /// [`set_gpu_time`](Self::set_gpu_time) turned them on, or when the queue has none).
     pub fn frame(&mut self, scene: &Scene, work: FrameWork) -> Result<Option<f64>> {
-        let parts = self.parts();
-        parts.submit(0, scene, work, false)?;
-        parts.wait(0)?;
-        parts.gpu_ms(0)
+        self.with_parts(|parts| {
+            parts.submit(0, scene, work, false)?;
+            parts.wait(0)?;
+            parts.gpu_ms(0)
+        })
     }
 
     /// Copies slot 0's last frame into the readback buffer and returns it as an image: the
     /// readback step of the benchmark, on its own.
     pub fn read_back(&mut self) -> Result<RgbaImage> {
-        let parts = self.parts();
-        parts.submit_copy_only(0)?;
-        parts.wait(0)?;
-        parts.image(0)
+        self.with_parts(|parts| {
+            parts.submit_copy_only(0)?;
+            parts.wait(0)?;
+            parts.image(0)
+        })
     }
 
     /// Renders every scene of `scenes` (all with the same mesh) at `width × height` and hands
@@ -219,27 +256,29 @@ impl Renderer {
             return Ok(());
         };
         let first = first.clone();
-        self.prepare(&first, width, height, work)?;
-        let mesh = first.mesh;
-        let mut in_flight: Option<(usize, usize)> = None; // (frame index, slot)
-        for (index, scene) in scenes {
-            // Clones of one scene share the mesh: the comparison is a pointer's.
-            if !Arc::ptr_eq(&scene.mesh, &mesh) && *scene.mesh != *mesh {
-                return Err(Error::InvalidInput(
-                    "every frame of a sequence must use the same mesh".to_string(),
-                ));
+        self.with_parts(|parts| {
+            prepare(parts, &first, width, height, work)?;
+            let mesh = first.mesh;
+            let mut in_flight: Option<(usize, usize)> = None; // (frame index, slot)
+            for (index, scene) in scenes {
+                // Clones of one scene share the mesh: the comparison is a pointer's.
+                if !Arc::ptr_eq(&scene.mesh, &mesh) && *scene.mesh != *mesh {
+                    return Err(Error::InvalidInput(
+                        "every frame of a sequence must use the same mesh".to_string(),
+                    ));
+                }
+                scene.validate_parameters()?;
+                let slot = index % SLOTS;
+                parts.submit(slot, &scene, work, true)?;
+                if let Some((previous, previous_slot)) = in_flight.replace((index, slot)) {
+                    sink(previous, parts.finish(previous_slot)?)?;
+                }
             }
-            scene.validate_parameters()?;
-            let slot = index % SLOTS;
-            self.parts().submit(slot, &scene, work, true)?;
-            if let Some((previous, previous_slot)) = in_flight.replace((index, slot)) {
-                sink(previous, self.parts().finish(previous_slot)?)?;
+            if let Some((last, slot)) = in_flight {
+                sink(last, parts.finish(slot)?)?;
             }
-        }
-        if let Some((last, slot)) = in_flight {
-            sink(last, self.parts().finish(slot)?)?;
-        }
-        Ok(())
+            Ok(())
+        })
     }
 
     /// The shader program renders use: the build-time one until [`Renderer::set_program`].
@@ -254,17 +293,24 @@ impl Renderer {
     /// from the new program at once, so an error shows up here, not at the next render; on
     /// error the renderer keeps its current program and pipelines and renders as before.
     pub fn set_program(&mut self, program: ShaderProgram) -> Result<()> {
-        let parts = self.parts();
-        let key = parts.last_key.unwrap_or(PipelineKey {
-            fragment_shader: FragmentShader::Phong,
-            model: Default::default(),
-            view: Default::default(),
-            cull: Default::default(),
-            color_format: OFFSCREEN_FORMAT,
-        });
-        let device = &parts.context.device.device;
-        parts.shading.set_program(device, program, key)?;
-        Ok(())
+        self.with_parts(|parts| {
+            let key = parts.last_key.unwrap_or(PipelineKey {
+                fragment_shader: FragmentShader::Phong,
+                model: Default::default(),
+                view: Default::default(),
+                cull: Default::default(),
+                color_format: OFFSCREEN_FORMAT,
+            });
+            let device = &parts.context.device.device;
+            parts.shading.set_program(device, program, key)?;
+            Ok(())
+        })
+    }
+
+    /// Whether a `VK_ERROR_DEVICE_LOST` ended this renderer's use of the device (it still
+    /// has to be shut down or dropped, which destroys everything as usual).
+    pub fn device_lost(&self) -> bool {
+        self.lost.is_some()
     }
 
     /// Destroys everything and reports validation errors and leaked allocations.
@@ -282,6 +328,42 @@ impl Drop for Renderer {
             parts.destroy();
         }
     }
+}
+
+/// Why [`Renderer::new_reporting`] failed, and what destroying the part-built renderer found.
+#[derive(Debug)]
+pub struct CreationFailed {
+    /// The error.
+    pub error: Error,
+    /// `None` when it failed before a device existed (nothing of ours to leak).
+    pub teardown: Option<TeardownReport>,
+}
+
+/// [`Renderer::prepare`]'s work: validate, check the size, then targets, mesh and pipeline.
+fn prepare(
+    parts: &mut Parts,
+    scene: &Scene,
+    width: u32,
+    height: u32,
+    work: FrameWork,
+) -> Result<()> {
+    scene.validate_parameters()?;
+    check_size(
+        width,
+        height,
+        parts.context.device.info.max_image_dimension_2d,
+    )?;
+    parts.prepare(scene, vk::Extent2D { width, height }, work)
+}
+
+/// Waits for every slot's submission that an earlier wait gave up on (a timeout), so that
+/// nothing the GPU may still be using is re-recorded, rewritten or destroyed.
+fn settle(parts: &Parts) -> Result<()> {
+    let device = &parts.context.device.device;
+    parts
+        .slots
+        .iter()
+        .try_for_each(|slot| slot.commands.wait(device))
 }
 
 /// Rejects sizes the device cannot render, before anything is allocated.

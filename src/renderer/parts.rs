@@ -50,7 +50,12 @@ pub(super) struct Parts {
 }
 
 impl Parts {
-    pub(super) fn new(mut context: Context, options: &ContextOptions) -> Result<Self> {
+    /// On error, everything (the context too) is destroyed, and the error comes back with
+    /// what that teardown found.
+    pub(super) fn new(
+        mut context: Context,
+        options: &ContextOptions,
+    ) -> std::result::Result<Self, (Error, TeardownReport)> {
         let device = context.device.device.clone();
         let info = context.device.info.clone();
         let cache_path = options
@@ -59,17 +64,13 @@ impl Parts {
             .map(|dir| pipeline_cache::file_for(dir, &info));
         let pipeline_cache = match PipelineCache::new(&device, &info, cache_path) {
             Ok(cache) => cache,
-            Err(error) => {
-                context.destroy();
-                return Err(error);
-            }
+            Err(error) => return Err((error, context.destroy())),
         };
         let mut shading = match ShadingResources::new(&device, &mut context.allocator, SLOTS) {
             Ok(shading) => shading,
             Err(error) => {
                 pipeline_cache.destroy(&device);
-                context.destroy();
-                return Err(error);
+                return Err((error, context.destroy()));
             }
         };
         shading.set_pipeline_cache(pipeline_cache.cache);
@@ -101,10 +102,7 @@ impl Parts {
         })();
         match created {
             Ok(()) => Ok(parts),
-            Err(error) => {
-                parts.destroy();
-                Err(error)
-            }
+            Err(error) => Err((error, parts.destroy())),
         }
     }
 

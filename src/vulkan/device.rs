@@ -219,6 +219,9 @@ impl Device {
         let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
             .dynamic_rendering(true)
             .synchronization2(true);
+        // Timeline semaphores (core in 1.2, which every device supports): only the fault
+        // tests use one, to hold a submission back (`faults::wait_before_next_submit`).
+        let mut features12 = vk::PhysicalDeviceVulkan12Features::default().timeline_semaphore(true);
         let mut extensions = Vec::new();
         if swapchain {
             extensions.push(khr::swapchain::NAME.as_ptr());
@@ -232,7 +235,8 @@ impl Device {
         let create_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_infos)
             .enabled_extension_names(&extensions)
-            .push_next(&mut features13);
+            .push_next(&mut features13)
+            .push_next(&mut features12);
         // SAFETY: the physical device belongs to `instance`; the create-info points at locals.
         let device = unsafe { instance.create_device(info.physical_device, &create_info, None) }
             .vk("vkCreateDevice")?;

@@ -14,7 +14,7 @@
 use ash::vk;
 
 use crate::error::{Error, Result, VkContext};
-use crate::vulkan::FENCE_TIMEOUT_NS;
+use crate::vulkan::faults;
 
 /// How many frames the CPU may run ahead of the GPU. Two: while the GPU draws one, the CPU
 /// records the next; more only adds latency.
@@ -82,11 +82,13 @@ impl FrameInFlight {
         Ok(())
     }
 
-    /// Blocks until the slot's previous submission has finished.
+    /// Blocks until the slot's previous submission has finished, or fails with
+    /// [`Error::GpuTimeout`] when the GPU takes longer than the timeout.
     pub fn wait(&self, device: &ash::Device) -> Result<()> {
+        let timeout = faults::fence_timeout_ns();
         // SAFETY: the fence is alive; waiting has no other requirement.
-        unsafe { device.wait_for_fences(&[self.in_flight], true, FENCE_TIMEOUT_NS) }
-            .vk("vkWaitForFences")
+        unsafe { device.wait_for_fences(&[self.in_flight], true, timeout) }
+            .map_err(|result| Error::from_wait("vkWaitForFences", result, timeout))
     }
 
     /// Resets the fence and the pool and begins recording the command buffer.

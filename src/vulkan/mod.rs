@@ -18,12 +18,14 @@
 //! | [`pipeline_cache`] | `VkPipelineCache` and its file |
 //! | [`surface`] | `VkSurfaceKHR` (the window's) |
 //! | [`swapchain`] | `VkSwapchainKHR`, its image views and render-finished semaphores, depth image |
+//! | [`faults`] | nothing: test-only hooks (a GPU that never finishes, lost device, lost surface) |
 //! | [`frames`] | per frame in flight: `VkCommandPool` + buffer, `VkFence`, image-available `VkSemaphore` |
 
 pub mod barriers;
 pub mod context;
 pub mod device;
 pub mod draw;
+pub mod faults;
 pub mod frames;
 pub mod instance;
 pub mod memory;

@@ -2,11 +2,18 @@
 //!
 //! Owns: the `VkCommandPool` (which owns the `VkCommandBuffer`) and the `VkFence` of a
 //! [`OneTimeCommands`]. Destroyed by [`OneTimeCommands::destroy`]: the fence, then the pool.
+//!
+//! Every wait has a timeout ([`faults::fence_timeout_ns`]): a GPU that never finishes is an
+//! [`Error::GpuTimeout`], not a hang. The submission then stays *pending*, and the next
+//! [`OneTimeCommands::begin`] or [`OneTimeCommands::wait`] waits for it again before the
+//! command buffer is reused, so a GPU that catches up later leaves nothing inconsistent.
+
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use ash::vk;
 
 use crate::error::{Error, Result, VkContext};
-use crate::vulkan::FENCE_TIMEOUT_NS;
+use crate::vulkan::faults;
 
 /// A command pool with one primary command buffer and a fence: record, submit, wait.
 /// `Default` is the empty one (null handles), which `destroy` skips.
@@ -18,6 +25,9 @@ pub struct OneTimeCommands {
     pub cmd: vk::CommandBuffer,
     /// Signalled when the last submission finished.
     pub fence: vk::Fence,
+    /// A submission was made and not yet waited for (an atomic, not a `Cell`, so that the
+    /// renderer stays `Sync`; every change happens under the owner's `&mut`-guarded calls).
+    pending: AtomicBool,
 }
 
 impl OneTimeCommands {
@@ -35,6 +45,7 @@ impl OneTimeCommands {
             pool,
             cmd: vk::CommandBuffer::null(),
             fence: vk::Fence::null(),
+            pending: AtomicBool::new(false),
         };
         if let Err(error) = commands.create_rest(device) {
             commands.destroy(device);
@@ -64,11 +75,12 @@ impl OneTimeCommands {
     }
 
     /// Resets the pool (and so its command buffer) and begins recording for a single
-    /// submission.
+    /// submission. Waits first for a submission whose earlier wait timed out.
     pub fn begin(&self, device: &ash::Device) -> Result<vk::CommandBuffer> {
+        self.wait(device)?;
         let info = vk::CommandBufferBeginInfo::default()
             .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
-        // SAFETY: the previous submission (if any) finished: `submit_and_wait` waited for it.
+        // SAFETY: the previous submission (if any) finished: `wait` just made sure.
         unsafe {
             device
                 .reset_command_pool(self.pool, vk::CommandPoolResetFlags::empty())
@@ -89,27 +101,56 @@ impl OneTimeCommands {
     /// Ends recording and submits to `queue`; the fence signals when the GPU is done.
     pub fn submit(&self, device: &ash::Device, queue: vk::Queue) -> Result<()> {
         let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(self.cmd)];
-        let submit = vk::SubmitInfo2::default().command_buffer_infos(&buffers);
-        // SAFETY: cmd is recording; the fence is unsignalled (reset after every wait).
+        // Empty, unless a test asked this submission to wait for a semaphore it holds
+        // (`faults::wait_before_next_submit`: a GPU that does not finish, for real).
+        let injected: Vec<_> = faults::take_wait_before_submit()
+            .map(|(semaphore, value)| {
+                vk::SemaphoreSubmitInfo::default()
+                    .semaphore(semaphore)
+                    .value(value)
+                    .stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS)
+            })
+            .into_iter()
+            .collect();
+        let submit = vk::SubmitInfo2::default()
+            .wait_semaphore_infos(&injected)
+            .command_buffer_infos(&buffers);
+        // SAFETY: cmd is recording; the fence is unsignalled (reset after every wait); an
+        // injected semaphore is a live timeline semaphore of this device (the hook's caller
+        // keeps it alive until the GPU is done).
         unsafe {
             device
                 .end_command_buffer(self.cmd)
                 .vk("vkEndCommandBuffer")?;
             device
                 .queue_submit2(queue, &[submit], self.fence)
-                .vk("vkQueueSubmit2")
+                .vk("vkQueueSubmit2")?;
         }
+        self.pending.store(true, Ordering::Release);
+        Ok(())
     }
 
     /// Blocks until the last submission finished, then resets the fence for the next one.
+    /// Returns at once when nothing is pending. On [`Error::GpuTimeout`] the submission
+    /// stays pending and the next call waits for it again.
     pub fn wait(&self, device: &ash::Device) -> Result<()> {
-        // SAFETY: the fence belongs to this device and was submitted with `submit`.
-        unsafe {
-            device
-                .wait_for_fences(&[self.fence], true, FENCE_TIMEOUT_NS)
-                .vk("vkWaitForFences")?;
-            device.reset_fences(&[self.fence]).vk("vkResetFences")
+        if !self.pending.load(Ordering::Acquire) {
+            return Ok(());
         }
+        let timeout = faults::fence_timeout_ns();
+        // SAFETY: the fence belongs to this device and was submitted with `submit`.
+        unsafe { device.wait_for_fences(&[self.fence], true, timeout) }
+            .map_err(|result| Error::from_wait("vkWaitForFences", result, timeout))?;
+        // SAFETY: the fence is signalled, so no queue operation uses it any more.
+        unsafe { device.reset_fences(&[self.fence]) }.vk("vkResetFences")?;
+        self.pending.store(false, Ordering::Release);
+        if faults::take_device_lost_at_wait() {
+            return Err(Error::from_vk(
+                "vkWaitForFences",
+                vk::Result::ERROR_DEVICE_LOST,
+            ));
+        }
+        Ok(())
     }
 
     /// Destroys the fence and the pool (which frees its command buffer). Null handles (from

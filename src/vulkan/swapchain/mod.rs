@@ -27,9 +27,9 @@ use gpu_allocator::vulkan::Allocator;
 use crate::error::{Error, Result, VkContext};
 use crate::vulkan::context::Context;
 use crate::vulkan::draw::DrawTarget;
+use crate::vulkan::faults::{self, SurfaceCall};
 use crate::vulkan::memory::{subresource_range, Image};
 use crate::vulkan::pipeline::DEPTH_FORMAT;
-use crate::vulkan::FENCE_TIMEOUT_NS;
 
 pub mod choose;
 
@@ -218,12 +218,20 @@ impl Swapchain {
     /// Asks for the next image to draw into; `image_available` is signalled when it is
     /// really free (the presentation engine may still be reading it when this returns).
     pub fn acquire(&self, image_available: vk::Semaphore) -> Result<Acquired> {
+        if faults::surface_lost_now(SurfaceCall::Acquire) {
+            // Injected (a test hook): as if the call had failed, without making it.
+            return Err(Error::from_vk(
+                "vkAcquireNextImageKHR",
+                vk::Result::ERROR_SURFACE_LOST_KHR,
+            ));
+        }
+        let timeout = faults::fence_timeout_ns();
         // SAFETY: the swapchain is alive; the semaphore is unsignalled with no pending
         // operation (its previous wait belonged to a submission whose fence we waited for).
         let result = unsafe {
             self.loader.acquire_next_image(
                 self.swapchain,
-                FENCE_TIMEOUT_NS,
+                timeout,
                 image_available,
                 vk::Fence::null(),
             )
@@ -231,7 +239,7 @@ impl Swapchain {
         match result {
             Ok((index, suboptimal)) => Ok(Acquired::Image { index, suboptimal }),
             Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(Acquired::OutOfDate),
-            Err(result) => Err(Error::from_vk("vkAcquireNextImageKHR", result)),
+            Err(result) => Err(Error::from_wait("vkAcquireNextImageKHR", result, timeout)),
         }
     }
 
@@ -245,7 +253,14 @@ impl Swapchain {
             .swapchains(&swapchains)
             .image_indices(&indices);
         // SAFETY: the image was acquired and a submission that signals `wait` was queued.
-        match unsafe { self.loader.queue_present(queue, &info) } {
+        let presented = unsafe { self.loader.queue_present(queue, &info) };
+        // Injected (a test hook): the present was made, its result replaced. A real
+        // SURFACE_LOST present still executes its semaphore wait, so this one is faithful.
+        let presented = match faults::surface_lost_now(SurfaceCall::Present) {
+            true => Err(vk::Result::ERROR_SURFACE_LOST_KHR),
+            false => presented,
+        };
+        match presented {
             Ok(false) => Ok(Presented::Fine),
             Ok(true) | Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(Presented::Stale),
             Err(result) => Err(Error::from_vk("vkQueuePresentKHR", result)),
