@@ -36,6 +36,8 @@ const WIDTH: u32 = 320;
 const HEIGHT: u32 = 240;
 /// 8 bits per channel, stored as round(255 · x) with no sRGB conversion.
 const FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
+/// How long to wait for the GPU: a hung driver becomes a `VK_TIMEOUT` error, not a hang.
+const GPU_TIMEOUT_NS: u64 = 60_000_000_000;
 
 fn main() -> Result<(), Box<dyn Error>> {
     let out = std::env::args()
@@ -541,7 +543,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         // thread uses the queue (Vulkan rule: a queue is externally synchronised).
         unsafe {
             device.queue_submit2(queue, &[submit], fence)?;
-            device.wait_for_fences(&[fence], true, u64::MAX)?;
+            device.wait_for_fences(&[fence], true, GPU_TIMEOUT_NS)?;
         }
         let pixels = readback.mapped()?.to_vec();
         let image = image::RgbaImage::from_raw(WIDTH, HEIGHT, pixels).ok_or("short readback")?;

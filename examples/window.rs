@@ -51,6 +51,9 @@ type Result<T> = std::result::Result<T, Box<dyn Error>>;
 /// CPU records the next; more only adds latency. (A choice, not a rule.)
 const MAX_FRAMES_IN_FLIGHT: usize = 2;
 const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+/// How long to wait for the GPU (fences, acquire): a hung driver becomes a `VK_TIMEOUT`
+/// error, not a hang.
+const GPU_TIMEOUT_NS: u64 = 60_000_000_000;
 /// The light turns this far about the view axis per frame (by frame number, not by clock,
 /// so that frame N looks the same on every machine: the test relies on it).
 const DEGREES_PER_FRAME: f32 = 3.0;
@@ -1040,7 +1043,7 @@ impl Vulkan {
         // 1. Wait until this slot's previous submission (two frames ago) has finished: then
         //    its command buffer, its uniform buffer and its acquire semaphore are free.
         // SAFETY: the fence belongs to this device; only this thread uses it.
-        unsafe { device.wait_for_fences(&[frame.in_flight], true, u64::MAX)? };
+        unsafe { device.wait_for_fences(&[frame.in_flight], true, GPU_TIMEOUT_NS)? };
 
         // 2. Acquire: which swapchain image to draw into. The call may return before the
         //    image is free; `image_available` is signalled when it is.
@@ -1049,7 +1052,7 @@ impl Vulkan {
         let acquired = unsafe {
             self.swapchain_loader.acquire_next_image(
                 self.swapchain.handle,
-                u64::MAX,
+                GPU_TIMEOUT_NS,
                 frame.image_available,
                 vk::Fence::null(),
             )
@@ -1460,7 +1463,7 @@ impl Vulkan {
             .ok_or("no screenshot was recorded")?;
         // SAFETY: the fence belongs to this device; only this thread uses it.
         unsafe {
-            (self.device).wait_for_fences(&[self.frames[shot.slot].in_flight], true, u64::MAX)?
+            (self.device).wait_for_fences(&[self.frames[shot.slot].in_flight], true, GPU_TIMEOUT_NS)?
         };
         let mut pixels = shot.buffer.mapped()?.to_vec();
         if shot.format == vk::Format::B8G8R8A8_UNORM {

@@ -14,6 +14,9 @@ use crate::error::{Error, Result, VkContext};
 thread_local! {
     /// The fault-injection hook's countdown (see [`fail_allocation_after`]).
     static FAIL_AFTER: std::cell::Cell<Option<usize>> = const { std::cell::Cell::new(None) };
+    /// The named hook's buffer or image name and countdown (see [`fail_allocation_named`]).
+    static FAIL_NAMED: std::cell::RefCell<Option<(String, usize)>> =
+        const { std::cell::RefCell::new(None) };
 }
 
 /// Test hook: makes the allocation `n` allocations from now (0: the next one) made on this
@@ -25,10 +28,18 @@ pub fn fail_allocation_after(n: Option<usize>) {
     FAIL_AFTER.set(n);
 }
 
-/// Allocates through gpu-allocator, unless the fault-injection hook says this one fails.
-/// Errors name the buffer or image and its size.
-fn allocate(allocator: &mut Allocator, desc: &AllocationCreateDesc) -> Result<Allocation> {
-    let injected = FAIL_AFTER.with(|left| match left.get() {
+/// Test hook: makes the allocation of the `n`-th next buffer or image named `name` (0: the
+/// next one; names as in the errors, e.g. `window depth`) on this thread fail as if the
+/// device were out of memory, then turns itself off; `None` turns it off at once. For sites
+/// whose position among all allocations varies (`vkphong window --inject-allocation-failure`).
+#[doc(hidden)]
+pub fn fail_allocation_named(at: Option<(String, usize)>) {
+    FAIL_NAMED.set(at);
+}
+
+/// Counts this allocation for both hooks and says whether one of them fails it.
+fn injected_failure(name: &str) -> bool {
+    let counted = FAIL_AFTER.with(|left| match left.get() {
         Some(0) => {
             left.set(None);
             true
@@ -39,7 +50,24 @@ fn allocate(allocator: &mut Allocator, desc: &AllocationCreateDesc) -> Result<Al
         }
         None => false,
     });
-    let result = if injected {
+    let named = FAIL_NAMED.with_borrow_mut(|hook| match hook {
+        Some((wanted, 0)) if wanted == name => {
+            *hook = None;
+            true
+        }
+        Some((wanted, n)) if wanted == name => {
+            *n -= 1;
+            false
+        }
+        _ => false,
+    });
+    counted || named
+}
+
+/// Allocates through gpu-allocator, unless a fault-injection hook says this one fails.
+/// Errors name the buffer or image and its size.
+fn allocate(allocator: &mut Allocator, desc: &AllocationCreateDesc) -> Result<Allocation> {
+    let result = if injected_failure(desc.name) {
         Err(gpu_allocator::AllocationError::OutOfMemory)
     } else {
         allocator.allocate(desc)

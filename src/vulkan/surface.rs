@@ -32,6 +32,8 @@ pub struct Surface {
     pub loader: khr::surface::Instance,
     /// The surface.
     pub surface: vk::SurfaceKHR,
+    /// Surfaces made by [`Surface::recreate`] (lost ones replaced).
+    recreated: u64,
 }
 
 impl Surface {
@@ -61,6 +63,7 @@ impl Surface {
         Ok(Self {
             loader: khr::surface::Instance::new(entry, instance),
             surface,
+            recreated: 0,
         })
     }
 
@@ -122,6 +125,36 @@ impl Surface {
             formats,
             present_modes,
         })
+    }
+
+    /// How many times [`Surface::recreate`] made a new surface.
+    pub fn recreated(&self) -> u64 {
+        self.recreated
+    }
+
+    /// Replaces a lost surface (`VK_ERROR_SURFACE_LOST_KHR`) with a new one of the same
+    /// window: destroys the old one, then creates the new. On error the handle is null,
+    /// which [`Surface::destroy`] skips.
+    ///
+    /// # Safety
+    /// As for [`Surface::new`]; and every swapchain made from the old surface must be
+    /// destroyed already.
+    pub unsafe fn recreate(
+        &mut self,
+        entry: &ash::Entry,
+        instance: &ash::Instance,
+        display: RawDisplayHandle,
+        window: RawWindowHandle,
+    ) -> Result<()> {
+        let old = std::mem::replace(&mut self.surface, vk::SurfaceKHR::null());
+        // SAFETY: the caller destroyed the old surface's swapchains; the instance is alive.
+        unsafe { self.loader.destroy_surface(old, None) };
+        // SAFETY: the caller guarantees the handles and the instance's extensions.
+        self.surface =
+            unsafe { ash_window::create_surface(entry, instance, display, window, None) }
+                .vk("vkCreate*SurfaceKHR")?;
+        self.recreated += 1;
+        Ok(())
     }
 
     /// Destroys the surface. Every swapchain made from it must be destroyed already.

@@ -106,6 +106,11 @@ impl App {
     pub fn finish(mut self) -> Result<RunReport> {
         self.shut_down();
         if let Some(error) = self.error.take() {
+            // A failed run was still torn down: say what that found (validation errors,
+            // leaks), since the caller only gets the error.
+            if let Some(teardown) = &self.teardown {
+                eprintln!("vkphong: summary {}", self.stats.summary(teardown));
+            }
             return Err(error);
         }
         Ok(RunReport {

@@ -133,13 +133,14 @@ impl RunStats {
             0.0
         };
         format!(
-            "frames={} redraws={} skipped={} rebuilds={} resize_events={} stale={} screenshots={} shader_reloads={} shader_errors={} startup_ms={:.1} frame_ms={:.3} fps={:.1} validation_errors={} leaked_allocations={}",
+            "frames={} redraws={} skipped={} rebuilds={} resize_events={} stale={} surfaces_recreated={} screenshots={} shader_reloads={} shader_errors={} startup_ms={:.1} frame_ms={:.3} fps={:.1} validation_errors={} leaked_allocations={}",
             self.frames_presented,
             self.redraws,
             self.resize.skipped_frames,
             self.resize.rebuilds,
             self.resize.resize_events,
             self.resize.stale_reports,
+            self.resize.surfaces_recreated,
             self.screenshots.len(),
             self.shader_reloads,
             self.shader_errors,

@@ -40,6 +40,7 @@ use crate::window::readback;
 use crate::window::resize::{Plan, ResizeCounters};
 
 mod frame;
+mod lost;
 mod parts;
 
 use parts::Parts;
@@ -117,8 +118,9 @@ impl Presenter {
             width: size.width,
             height: size.height,
         };
-        let (parts, messages) =
+        let (mut parts, messages) =
             Parts::new(context, surface, present_mode, inject_sync_hazard, extent)?;
+        parts.window_handles = Some((display, window_handle));
         Ok((Self { parts: Some(parts) }, messages))
     }
 
@@ -159,7 +161,10 @@ impl Presenter {
     pub fn counters(&self) -> ResizeCounters {
         self.parts
             .as_ref()
-            .map(|p| p.state.counters)
+            .map(|p| ResizeCounters {
+                surfaces_recreated: p.surface.recreated(),
+                ..p.state.counters
+            })
             .unwrap_or_default()
     }
 
@@ -218,9 +223,25 @@ impl Presenter {
         Ok(())
     }
 
-    /// Draws and presents one frame (or skips it, or finds the swapchain stale).
+    /// Draws and presents one frame (or skips it, or finds the swapchain stale). A lost
+    /// surface is replaced (with its swapchain) and the frame reported [`FrameOutcome::Stale`];
+    /// only when that fails, or the surface is lost again and again, is it an error.
     pub fn draw_frame(&mut self, request: &FrameRequest) -> Result<FrameOutcome> {
         let parts = self.parts()?;
+        match Self::plan_and_draw(parts, request) {
+            Err(lost @ Error::SurfaceLost { .. }) => {
+                parts.recreate_surface(lost)?;
+                Ok(FrameOutcome::Stale)
+            }
+            Ok(outcome @ FrameOutcome::Presented { .. }) => {
+                parts.losses_in_a_row = 0;
+                Ok(outcome)
+            }
+            other => other,
+        }
+    }
+
+    fn plan_and_draw(parts: &mut Parts, request: &FrameRequest) -> Result<FrameOutcome> {
         let query = parts::SurfaceQuery {
             surface: &parts.surface,
             physical_device: parts.context.device.info.physical_device,

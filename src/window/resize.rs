@@ -52,6 +52,9 @@ pub struct ResizeCounters {
     pub skipped_frames: u64,
     /// Times acquire or present said out of date or suboptimal.
     pub stale_reports: u64,
+    /// Lost surfaces (`VK_ERROR_SURFACE_LOST_KHR`) replaced by a new one (counted by the
+    /// surface itself, where it is created; the presenter fills it in).
+    pub surfaces_recreated: u64,
 }
 
 /// The window size we last heard of and whether the live swapchain still fits it.
@@ -87,6 +90,12 @@ impl SwapchainState {
     /// Acquire or present reported `VK_ERROR_OUT_OF_DATE_KHR` or `VK_SUBOPTIMAL_KHR`.
     pub fn stale(&mut self) {
         self.counters.stale_reports += 1;
+        self.stale = true;
+    }
+
+    /// The surface was replaced: its swapchain is gone, the next frame builds a new one.
+    pub fn surface_recreated(&mut self) {
+        self.live_extent = None;
         self.stale = true;
     }
 

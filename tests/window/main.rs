@@ -19,6 +19,7 @@ mod common;
 mod harness;
 
 mod exact;
+mod faults;
 mod input;
 mod reload;
 mod wayland;

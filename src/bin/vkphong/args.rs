@@ -10,6 +10,7 @@ use vkphong::output::PngCompression;
 use vkphong::shaders::FragmentShader;
 use vkphong::tools::bench;
 use vkphong::tools::cli::SceneArgs;
+use vkphong::vulkan::faults::SurfaceCall;
 use vkphong::vulkan::swapchain::PresentMode;
 use vkphong::window::CONTROLS;
 use vkphong::ContextOptions;
@@ -282,4 +283,34 @@ pub struct TestModeArgs {
     /// report a hazard. Proves the layer is really on.
     #[arg(long, hide = true)]
     pub inject_sync_hazard: bool,
+    /// Make call N (from 0) of vkAcquireNextImageKHR or vkQueuePresentKHR report
+    /// VK_ERROR_SURFACE_LOST_KHR (`acquire:N`, `present:N`): the window must recover.
+    #[arg(long, hide = true, value_name = "CALL:N", value_parser = parse_surface_loss)]
+    pub inject_surface_loss: Option<(SurfaceCall, u64)>,
+    /// Make allocation N (from 0) of the buffer or image NAME fail (`window depth:0`).
+    #[arg(long, hide = true, value_name = "NAME:N", value_parser = parse_allocation_failure)]
+    pub inject_allocation_failure: Option<(String, usize)>,
+}
+
+/// `acquire:N` or `present:N`.
+fn parse_surface_loss(text: &str) -> Result<(SurfaceCall, u64), String> {
+    let (call, n) = text
+        .split_once(':')
+        .ok_or_else(|| format!("expected acquire:N or present:N, got {text:?}"))?;
+    let call = match call {
+        "acquire" => SurfaceCall::Acquire,
+        "present" => SurfaceCall::Present,
+        other => return Err(format!("expected acquire or present, got {other:?}")),
+    };
+    let n = n.parse().map_err(|e| format!("{n:?}: {e}"))?;
+    Ok((call, n))
+}
+
+/// `NAME:N`, split at the last colon.
+fn parse_allocation_failure(text: &str) -> Result<(String, usize), String> {
+    let (name, n) = text
+        .rsplit_once(':')
+        .ok_or_else(|| format!("expected NAME:N, got {text:?}"))?;
+    let n = n.parse().map_err(|e| format!("{n:?}: {e}"))?;
+    Ok((name.to_string(), n))
 }

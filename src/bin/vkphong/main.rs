@@ -85,6 +85,9 @@ fn window(args: WindowArgs, started: Instant) -> anyhow::Result<()> {
         inject_sync_hazard: test.inject_sync_hazard,
         started,
     };
+    // Test hooks, thread-local: winit runs the window on this (the main) thread.
+    vkphong::vulkan::faults::lose_surface_at(test.inject_surface_loss);
+    vkphong::vulkan::memory::fail_allocation_named(test.inject_allocation_failure.clone());
     let report = vkphong::window::run(options)?;
     let stats = &report.stats;
     if let Some(ms) = stats.mean_frame_ms() {

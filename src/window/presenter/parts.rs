@@ -32,6 +32,12 @@ pub(super) struct Parts {
     pub(super) upload: OneTimeCommands,
     pub(super) shading: ShadingResources,
     pub(super) inject_sync_hazard: bool,
+    /// The present mode asked for, chosen again for a new surface.
+    pub(super) requested_present_mode: PresentMode,
+    /// The window's handles, to replace a lost surface (`presenter/lost.rs`).
+    pub(super) window_handles: Option<super::lost::WindowHandles>,
+    /// Surface losses since the last presented frame.
+    pub(super) losses_in_a_row: u32,
     pub(super) surface: Surface,
     // Declared last: destroyed after everything made from it.
     pub(super) context: Context,
@@ -88,6 +94,9 @@ impl Parts {
             upload: OneTimeCommands::default(),
             shading,
             inject_sync_hazard,
+            requested_present_mode: present_mode,
+            window_handles: None,
+            losses_in_a_row: 0,
             surface,
             context,
         };

@@ -1,0 +1,88 @@
+//! Faults in a real window, injected through `vkphong window`'s hidden `--inject-*` options
+//! (`vkphong::vulkan::faults` and the allocation hook): a lost surface is replaced and the
+//! window draws on, exactly as the offscreen renderer does; a failing swapchain depth image,
+//! at start or at a resize, is a clear error that leaves nothing behind.
+
+use crate::harness::*;
+
+#[test]
+#[ignore = "needs a display: `make test` runs it under Xvfb (cargo test -- --include-ignored)"]
+fn a_lost_surface_is_replaced_and_the_window_draws_on_exactly() {
+    let _display = require_display();
+    let _shared = INPUT_FOCUS.read();
+    let expected = offscreen(&["--shading", "blinn-phong"], 160, 120);
+    // Acquire: the call is not made. Present: it is made and its result replaced.
+    for call in ["acquire:2", "present:2"] {
+        let dir = scratch(&format!("surface-lost-{}", call.replace(':', "-")));
+        let shot = dir.join("after-loss.png");
+        let output = window(&[
+            "--shading",
+            "blinn-phong",
+            "--width",
+            "160",
+            "--height",
+            "120",
+            "--frames",
+            "6",
+            "--screenshot",
+            shot.to_str().unwrap(),
+            "--inject-surface-loss",
+            call,
+        ]);
+        let summary = assert_clean(&output);
+        assert_eq!(summary["surfaces_recreated"], 1.0, "{call}: {summary:?}");
+        // The first swapchain, and one for the new surface.
+        assert_eq!(summary["rebuilds"], 2.0, "{call}: {summary:?}");
+        assert_eq!(summary["frames"], 6.0, "{call}: {summary:?}");
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(
+            stderr.contains("surface was lost") && stderr.contains("created a new surface"),
+            "{call}: {stderr}"
+        );
+        assert_matches(&shot, &expected);
+    }
+}
+
+#[test]
+#[ignore = "needs a display: `make test` runs it under Xvfb (cargo test -- --include-ignored)"]
+fn a_failing_swapchain_depth_image_is_a_clear_error_and_leaves_nothing_behind() {
+    let _display = require_display();
+    let _shared = INPUT_FOCUS.read();
+    // The first depth image (window start), and the fourth (a resize of the storm).
+    for (nth, storm) in [("0", None), ("3", Some("20"))] {
+        let dir = scratch(&format!("depth-failure-{nth}"));
+        let shot = dir.join("never.png");
+        let failure = format!("window depth:{nth}");
+        let mut args = vec![
+            "--width",
+            "160",
+            "--height",
+            "120",
+            "--frames",
+            "5",
+            "--screenshot",
+            shot.to_str().unwrap(),
+            "--inject-allocation-failure",
+            &failure,
+        ];
+        if let Some(count) = storm {
+            args.extend(["--resize-storm", count]);
+        }
+        let output = window(&args);
+        assert!(!output.status.success(), "{failure}: the run must fail");
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(
+            stderr.contains("vkphong: error: GPU memory allocation failed for the window depth (")
+                && stderr.contains("bytes): Out of memory"),
+            "{failure}: {stderr}"
+        );
+        // Torn down all the same: no validation error (the layer reports leaked Vulkan
+        // objects as errors when the device is destroyed) and no live allocation.
+        let summary = summary(&output);
+        assert_eq!(summary["validation_errors"], 0.0, "{failure}: {summary:?}");
+        assert_eq!(summary["leaked_allocations"], 0.0, "{failure}: {summary:?}");
+        // The swapchains made before the failing one.
+        assert_eq!(summary["rebuilds"], nth.parse::<f64>().unwrap(), "{summary:?}");
+        assert!(!shot.exists(), "{failure}: no screenshot of a failed run");
+    }
+}
