@@ -1463,7 +1463,11 @@ impl Vulkan {
             .ok_or("no screenshot was recorded")?;
         // SAFETY: the fence belongs to this device; only this thread uses it.
         unsafe {
-            (self.device).wait_for_fences(&[self.frames[shot.slot].in_flight], true, GPU_TIMEOUT_NS)?
+            (self.device).wait_for_fences(
+                &[self.frames[shot.slot].in_flight],
+                true,
+                GPU_TIMEOUT_NS,
+            )?
         };
         let mut pixels = shot.buffer.mapped()?.to_vec();
         if shot.format == vk::Format::B8G8R8A8_UNORM {

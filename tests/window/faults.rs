@@ -82,7 +82,11 @@ fn a_failing_swapchain_depth_image_is_a_clear_error_and_leaves_nothing_behind() 
         assert_eq!(summary["validation_errors"], 0.0, "{failure}: {summary:?}");
         assert_eq!(summary["leaked_allocations"], 0.0, "{failure}: {summary:?}");
         // The swapchains made before the failing one.
-        assert_eq!(summary["rebuilds"], nth.parse::<f64>().unwrap(), "{summary:?}");
+        assert_eq!(
+            summary["rebuilds"],
+            nth.parse::<f64>().unwrap(),
+            "{summary:?}"
+        );
         assert!(!shot.exists(), "{failure}: no screenshot of a failed run");
     }
 }
