@@ -124,7 +124,19 @@ fn run() -> Result<bool, String> {
 
     let keys = random_keys(frames, &mut Random(seed));
     let frame_count = frames + resizes as usize;
-    let mut child = Command::new(binary)
+    // WINDOW_SOAK_WRAP="heaptrack -o FILE" runs the window under another program (the
+    // resident figures are then that program's, not the window's).
+    let wrap = std::env::var("WINDOW_SOAK_WRAP").unwrap_or_default();
+    let mut wrap = wrap.split_whitespace();
+    let mut child = match wrap.next() {
+        Some(program) => {
+            let mut command = Command::new(program);
+            command.args(wrap).arg(binary);
+            command
+        }
+        None => Command::new(binary),
+    };
+    let mut child = child
         .args(["window", "--validate", "--width", "320", "--height", "240"])
         .args(["--frames", &frame_count.to_string(), "--keys", &keys])
         .args([

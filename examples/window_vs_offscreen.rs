@@ -69,6 +69,7 @@ fn main() -> anyhow::Result<()> {
         shaders: vkphong::window::LiveShaders::Off,
         png_compression: PngCompression::Fast,
         inject_sync_hazard: false,
+        release_freed_memory: None,
         started,
     };
     let report = vkphong::window::run(options)?;

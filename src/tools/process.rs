@@ -34,3 +34,16 @@ pub fn keep_freed_heap_memory() {
         libc::mallopt(libc::M_TRIM_THRESHOLD, MALLOC_TRIM_THRESHOLD);
     }
 }
+
+/// Hands the freed memory of every glibc heap back to the kernel (`malloc_trim(0)`), for a
+/// moment after work that freed much at once, which [`keep_freed_heap_memory`] would keep
+/// resident for good. The window calls it once it has settled after creating pipelines or
+/// rebuilding its swapchain (`window::settle`). Costs a few milliseconds and the page
+/// faults of the next frame's per-frame memory, so not for every frame.
+pub fn release_freed_heap_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: malloc_trim only returns free pages of malloc's own heaps to the kernel.
+    unsafe {
+        libc::malloc_trim(0);
+    }
+}

@@ -38,6 +38,8 @@ pub struct ShadingResources {
     program: ShaderProgram,
     pipelines: HashMap<PipelineKey, Pipeline>,
     pipeline_cache: vk::PipelineCache,
+    /// Pipelines created so far (the first of each key, and again after a reload).
+    pipelines_created: u64,
     descriptor_pool: vk::DescriptorPool,
     /// One per frame in flight (one offscreen).
     pub frames: Vec<FrameUniforms>,
@@ -57,6 +59,7 @@ impl ShadingResources {
             program: ShaderProgram::embedded(),
             pipelines: HashMap::new(),
             pipeline_cache: vk::PipelineCache::null(),
+            pipelines_created: 0,
             descriptor_pool: vk::DescriptorPool::null(),
             frames: Vec::with_capacity(frame_count),
         };
@@ -168,7 +171,13 @@ impl ShadingResources {
         )?;
         let handle = pipeline.pipeline;
         self.pipelines.insert(key, pipeline);
+        self.pipelines_created += 1;
         Ok(handle)
+    }
+
+    /// How many pipelines were created so far: the driver's compiler ran that often.
+    pub fn pipelines_created(&self) -> u64 {
+        self.pipelines_created
     }
 
     /// The program every pipeline is built from.

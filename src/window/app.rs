@@ -26,6 +26,7 @@ use crate::window::controls::{Action, Effect, ViewState};
 use crate::window::presenter::{FrameOutcome, FrameRequest, Presenter};
 use crate::window::reload::{LiveReload, LiveShaders};
 use crate::window::script::Script;
+use crate::window::settle::Settle;
 use crate::window::{RunReport, RunStats, WindowOptions, CONTROLS};
 
 mod events;
@@ -62,6 +63,8 @@ pub struct App {
     wait_started: Option<Instant>,
     /// Test mode: frames drawn while `wait:` steps waited.
     waited_frames: u64,
+    /// When to hand freed heap memory back.
+    settle: Settle,
 }
 
 /// What the window says when it has no shader sources to reload.
@@ -83,6 +86,7 @@ impl App {
                 .map(|dir| LiveReload::new(dir.to_path_buf())),
             wait_started: None,
             waited_frames: 0,
+            settle: Settle::default(),
             title_frame_ms: 0.0,
             script_resizes: script.resize_count() > 0,
             script,
@@ -302,6 +306,14 @@ impl App {
             self.title.2 += ms;
         }
         self.last_present = Some(now);
+        let work = self.presenter.as_ref().map_or(0, Presenter::heavy_work);
+        if let (true, Some(release)) = (
+            self.settle.presented(work),
+            self.options.release_freed_memory,
+        ) {
+            release();
+            self.stats.memory_releases += 1;
+        }
         if (now - self.title.0).as_secs_f64() >= TITLE_PERIOD_S && self.title.1 > 0 {
             self.title_frame_ms = self.title.2 / f64::from(self.title.1);
             self.show_title();

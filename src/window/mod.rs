@@ -10,6 +10,7 @@
 //! | [`marker`] | nothing: the light marker's mesh |
 //! | [`reload`] | nothing Vulkan: which shader files changed, compiling them, the last error |
 //! | [`script`] | nothing: the test mode's per-frame input |
+//! | [`settle`] | nothing: when to hand freed heap memory back after heavy work |
 //!
 //! The Vulkan objects of the window path live in [`crate::vulkan::surface`],
 //! [`crate::vulkan::swapchain`] and [`crate::vulkan::frames`].
@@ -32,6 +33,7 @@ pub mod readback;
 pub mod reload;
 pub mod resize;
 pub mod script;
+pub mod settle;
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -84,6 +86,9 @@ pub struct WindowOptions {
     pub png_compression: PngCompression,
     /// Leave out one barrier on purpose (see [`readback::record_present_barriers`]).
     pub inject_sync_hazard: bool,
+    /// Called once the window has settled after heavy work ([`settle`]): the binary hands
+    /// freed heap memory back to the system here (`tools::process::release_freed_heap_memory`).
+    pub release_freed_memory: Option<fn()>,
     /// When the program started, for "startup to first frame".
     pub started: Instant,
 }
@@ -109,6 +114,8 @@ pub struct RunStats {
     pub shader_reloads: u64,
     /// Reloads that failed (the old program drew on).
     pub shader_errors: u64,
+    /// Times freed heap memory was handed back ([`WindowOptions::release_freed_memory`]).
+    pub memory_releases: u64,
 }
 
 /// Frames left out of the frame-time average: the first ones compile shaders and fill caches.
@@ -133,7 +140,7 @@ impl RunStats {
             0.0
         };
         format!(
-            "frames={} redraws={} skipped={} rebuilds={} resize_events={} stale={} surfaces_recreated={} screenshots={} shader_reloads={} shader_errors={} startup_ms={:.1} frame_ms={:.3} fps={:.1} validation_errors={} leaked_allocations={}",
+            "frames={} redraws={} skipped={} rebuilds={} resize_events={} stale={} surfaces_recreated={} screenshots={} shader_reloads={} shader_errors={} memory_releases={} startup_ms={:.1} frame_ms={:.3} fps={:.1} validation_errors={} leaked_allocations={}",
             self.frames_presented,
             self.redraws,
             self.resize.skipped_frames,
@@ -144,6 +151,7 @@ impl RunStats {
             self.screenshots.len(),
             self.shader_reloads,
             self.shader_errors,
+            self.memory_releases,
             self.startup_to_first_present.map_or(0.0, |d| d.as_secs_f64() * 1e3),
             frame_ms,
             fps,

@@ -168,6 +168,14 @@ impl Presenter {
             .unwrap_or_default()
     }
 
+    /// How much heavy work (swapchains built, pipelines created, meshes uploaded) was done so
+    /// far: what [`crate::window::settle::Settle`] watches.
+    pub fn heavy_work(&self) -> u64 {
+        self.parts.as_ref().map_or(0, |p| {
+            p.state.counters.rebuilds + p.shading.pipelines_created() + p.meshes_uploaded
+        })
+    }
+
     /// The live swapchain's size and the latest window size.
     pub fn sizes(&self) -> (Option<vk::Extent2D>, vk::Extent2D) {
         self.parts
@@ -192,6 +200,7 @@ impl Presenter {
         let allocator = &mut parts.context.allocator;
         let gpu = GpuMesh::upload(device, allocator, &parts.upload, queue, mesh)?;
         parts.scene_mesh = Some(gpu);
+        parts.meshes_uploaded += 1;
         Ok(())
     }
 

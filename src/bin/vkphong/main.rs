@@ -83,6 +83,7 @@ fn window(args: WindowArgs, started: Instant) -> anyhow::Result<()> {
         shaders: vkphong::window::LiveShaders::choose(args.shaders.clone()),
         png_compression: args.png_compression,
         inject_sync_hazard: test.inject_sync_hazard,
+        release_freed_memory: Some(vkphong::tools::process::release_freed_heap_memory),
         started,
     };
     // Test hooks, thread-local: winit runs the window on this (the main) thread.

@@ -38,6 +38,8 @@ pub(super) struct Parts {
     pub(super) window_handles: Option<super::lost::WindowHandles>,
     /// Surface losses since the last presented frame.
     pub(super) losses_in_a_row: u32,
+    /// Scene meshes uploaded so far.
+    pub(super) meshes_uploaded: u64,
     pub(super) surface: Surface,
     // Declared last: destroyed after everything made from it.
     pub(super) context: Context,
@@ -97,6 +99,7 @@ impl Parts {
             requested_present_mode: present_mode,
             window_handles: None,
             losses_in_a_row: 0,
+            meshes_uploaded: 0,
             surface,
             context,
         };
