@@ -60,3 +60,20 @@ fn a_short_window_soak_ends_clean() {
     );
     assert!(field("shader_errors") >= 1, "no failed reload: {summary}");
 }
+
+#[test]
+#[ignore = "needs a display: `make test` runs it under Xvfb (cargo test -- --include-ignored)"]
+fn a_settled_window_hands_freed_memory_back_once_per_burst_of_work() {
+    let _display = harness::require_display();
+    // Start-up (the first swapchain and pipelines), 40 light moves (no new pipeline), then
+    // `g` (the next shading model: a new pipeline), then quiet frames: two releases, each
+    // 30 quiet frames after its work.
+    let mut keys = vec!["a"; 40];
+    keys.push("g");
+    let keys = keys.join(",");
+    let output = harness::window(&[
+        "--width", "64", "--height", "48", "--frames", "100", "--keys", &keys,
+    ]);
+    let summary = harness::assert_clean(&output);
+    assert_eq!(summary["memory_releases"], 2.0, "{summary:?}");
+}

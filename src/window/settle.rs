@@ -54,6 +54,11 @@ mod tests {
         assert!((4..200).all(|work| !settle.presented(work)));
         let after: Vec<bool> = (0..100).map(|_| settle.presented(199)).collect();
         assert_eq!(after.iter().filter(|&&r| r).count(), 1);
+        // …counted from the end of the storm, not from the last release.
+        assert!(
+            after[usize::try_from(QUIET_FRAMES).unwrap() - 1],
+            "{after:?}"
+        );
         // Nothing new: nothing to release.
         assert!((0..1000).all(|_| !settle.presented(199)));
     }
