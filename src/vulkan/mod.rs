@@ -18,12 +18,14 @@
 //! | [`pipeline_cache`] | `VkPipelineCache` and its file |
 //! | [`surface`] | `VkSurfaceKHR` (the window's) |
 //! | [`swapchain`] | `VkSwapchainKHR`, its image views and render-finished semaphores, depth image |
+//! | [`faults`] | nothing: test-only hooks (a GPU that never finishes, lost device, lost surface) |
 //! | [`frames`] | per frame in flight: `VkCommandPool` + buffer, `VkFence`, image-available `VkSemaphore` |
 
 pub mod barriers;
 pub mod context;
 pub mod device;
 pub mod draw;
+pub mod faults;
 pub mod frames;
 pub mod instance;
 pub mod memory;
@@ -39,5 +41,6 @@ pub mod target;
 pub mod timestamps;
 
 /// How long to wait for the GPU before giving up with `VK_TIMEOUT`: a hung driver becomes an
-/// error message instead of a hang. Generous: the slowest frame we draw takes well under 1 s.
-pub const FENCE_TIMEOUT_NS: u64 = 60_000_000_000;
+/// error message instead of a hang. Generous: the slowest render the tests draw (4096×4096)
+/// takes ~3.5 s alone, and on a machine overloaded by parallel builds one took over 60 s.
+pub const FENCE_TIMEOUT_NS: u64 = 120_000_000_000;

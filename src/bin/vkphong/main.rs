@@ -83,8 +83,12 @@ fn window(args: WindowArgs, started: Instant) -> anyhow::Result<()> {
         shaders: vkphong::window::LiveShaders::choose(args.shaders.clone()),
         png_compression: args.png_compression,
         inject_sync_hazard: test.inject_sync_hazard,
+        release_freed_memory: Some(vkphong::tools::process::release_freed_heap_memory),
         started,
     };
+    // Test hooks, thread-local: winit runs the window on this (the main) thread.
+    vkphong::vulkan::faults::lose_surface_at(test.inject_surface_loss);
+    vkphong::vulkan::memory::fail_allocation_named(test.inject_allocation_failure.clone());
     let report = vkphong::window::run(options)?;
     let stats = &report.stats;
     if let Some(ms) = stats.mean_frame_ms() {

@@ -35,6 +35,14 @@ pub(super) struct Parts {
     pub(super) upload: OneTimeCommands,
     pub(super) shading: ShadingResources,
     pub(super) inject_sync_hazard: bool,
+    /// The present mode asked for, chosen again for a new surface.
+    pub(super) requested_present_mode: PresentMode,
+    /// The window's handles, to replace a lost surface (`presenter/lost.rs`).
+    pub(super) window_handles: Option<super::lost::WindowHandles>,
+    /// Surface losses since the last presented frame.
+    pub(super) losses_in_a_row: u32,
+    /// Scene meshes uploaded so far.
+    pub(super) meshes_uploaded: u64,
     pub(super) surface: Surface,
     // Declared last: destroyed after everything made from it.
     pub(super) context: Context,
@@ -92,6 +100,10 @@ impl Parts {
             upload: OneTimeCommands::default(),
             shading,
             inject_sync_hazard,
+            requested_present_mode: present_mode,
+            window_handles: None,
+            losses_in_a_row: 0,
+            meshes_uploaded: 0,
             surface,
             context,
         };
