@@ -221,3 +221,38 @@ fn a_lost_device_is_an_error_and_every_later_call_says_so_without_a_panic() {
         // `with_renderer` then shuts it down and asserts 0 validation errors and 0 leaks.
     });
 }
+
+/// A mesh upload the GPU does not finish in time: the render is a `GpuTimeout` error, the
+/// renderer draws on once the GPU catches up, and the upload's three buffers (staging,
+/// vertices, indices), which the GPU might still have been using, are leaked on purpose
+/// rather than freed: the teardown report counts exactly those three. Mistake it catches:
+/// destroying the staging buffer while the copy out of it is still pending (the report then
+/// shows fewer leaks, and on a real GPU the copy reads freed memory).
+#[test]
+fn a_mesh_upload_the_gpu_does_not_finish_leaks_its_buffers_instead_of_freeing_them() {
+    let mut renderer = Renderer::new(&options()).expect("create renderer");
+    let (first, width, height) = scene(0);
+    renderer.render(&first, width, height).expect("render");
+    let device = renderer.raw_device().clone();
+    let semaphore = timeline_semaphore(&device);
+    let (second, _, _) = scene(1);
+    faults::wait_before_next_submit(semaphore, 1);
+    faults::set_fence_timeout(Some(Duration::from_millis(300)));
+    let hung = renderer.render(&second, width, height);
+    faults::set_fence_timeout(None);
+    assert!(
+        matches!(hung, Err(Error::GpuTimeout { .. })),
+        "{:?}",
+        hung.map(|_| ())
+    );
+    let signal = vk::SemaphoreSignalInfo::default()
+        .semaphore(semaphore)
+        .value(1);
+    // SAFETY: a timeline semaphore of this device, signalled to a higher value.
+    unsafe { device.signal_semaphore(&signal) }.expect("vkSignalSemaphore");
+    assert_matches_oracle("after-upload-hang", &mut renderer, &second, width, height);
+    // SAFETY: the submission that waited on it has finished (the render above waited for it).
+    unsafe { device.destroy_semaphore(semaphore, None) };
+    let report = renderer.shutdown();
+    assert_eq!(report.leaked_allocations, 3, "{report:?}");
+}

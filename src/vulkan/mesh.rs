@@ -8,7 +8,7 @@ use ash::vk;
 use gpu_allocator::vulkan::Allocator;
 use gpu_allocator::MemoryLocation;
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::mesh::clusters::{visible_ranges, Cluster, GpuOrder, IndexRange};
 use crate::mesh::Mesh;
 use crate::scene::Scene;
@@ -65,7 +65,14 @@ impl GpuMesh {
                     index_bytes.len(),
                 )
             });
-        staging.destroy(device, allocator);
+        if matches!(result, Err(Error::GpuTimeout { .. })) {
+            // The copy is still pending on a GPU that did not finish it: destroying the
+            // staging buffer now could free memory it still reads. Leak it on purpose (the
+            // teardown report counts it) rather than risk that.
+            std::mem::forget(staging);
+        } else {
+            staging.destroy(device, allocator);
+        }
         let (vertices, indices) = result?;
         Ok(Self {
             vertices,
@@ -154,6 +161,11 @@ impl GpuMesh {
         });
         match copied {
             Ok(()) => Ok((vertices, indices)),
+            // Still pending: the GPU may yet write these; leaked on purpose, as the staging.
+            Err(error @ Error::GpuTimeout { .. }) => {
+                std::mem::forget((vertices, indices));
+                Err(error)
+            }
             Err(error) => {
                 vertices.destroy(device, allocator);
                 indices.destroy(device, allocator);
