@@ -62,6 +62,8 @@ fn main() -> anyhow::Result<()> {
         present_mode: args.present_mode,
         context: ContextOptions::default(),
         light_marker: true,
+        panel: true,
+        screenshot_panel: false,
         frames: Some(args.frames + WARMUP_FRAMES as u64 + 1),
         screenshot: None,
         screenshot_dir: ".".into(),

@@ -77,6 +77,20 @@ pub fn record_draws(
     draws: &[DrawCall],
     start: Option<StartTimestamp>,
 ) {
+    record_draws_then(device, cmd, target, draws, start, &mut |_| {});
+}
+
+/// [`record_draws`], then `last` records more into the same rendering pass, after the draws
+/// and before `vkCmdEndRendering`: the window's parameter panel is drawn this way, over the
+/// scene, into the same attachments. `last` binds its own pipeline and dynamic state.
+pub fn record_draws_then(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    target: &DrawTarget,
+    draws: &[DrawCall],
+    start: Option<StartTimestamp>,
+    last: &mut dyn FnMut(vk::CommandBuffer),
+) {
     let clear_color = draws
         .first()
         .map_or([0.0, 0.0, 0.0, 1.0], |d| d.clear_color);
@@ -97,6 +111,7 @@ pub fn record_draws(
         // SAFETY: inside the rendering pass begun above, with `draw`'s state bound.
         unsafe { device.cmd_draw_indexed(cmd, draw.mesh.index_count, 1, 0, 0, 0) };
     }
+    last(cmd);
     // SAFETY: inside the rendering pass begun above.
     unsafe { device.cmd_end_rendering(cmd) };
 }

@@ -26,6 +26,7 @@ use crate::window::controls::{Action, Effect, ViewState};
 use crate::window::presenter::{FrameOutcome, FrameRequest, Presenter};
 use crate::window::reload::{LiveReload, LiveShaders};
 use crate::window::script::Script;
+use crate::window::ui::Panel;
 use crate::window::{RunReport, RunStats, WindowOptions, CONTROLS};
 
 mod events;
@@ -44,6 +45,8 @@ pub struct App {
     script_resizes: bool,
     window: Option<Window>,
     presenter: Option<Presenter>,
+    /// The parameter panel (egui), made with the window.
+    panel: Option<Panel>,
     error: Option<Error>,
     teardown: Option<TeardownReport>,
     stats: RunStats,
@@ -90,6 +93,7 @@ impl App {
             options,
             window: None,
             presenter: None,
+            panel: None,
             error: None,
             teardown: None,
             stats: RunStats::default(),
@@ -130,6 +134,7 @@ impl App {
             self.stats.resize = presenter.counters();
             self.teardown = Some(presenter.shutdown());
         }
+        self.panel = None;
         self.window = None;
     }
 
@@ -170,6 +175,7 @@ impl App {
             None => eprintln!("{LIVE_RELOAD_OFF}"),
         }
         window.request_redraw();
+        self.panel = Some(Panel::new(&window, self.options.panel));
         self.window = Some(window);
         self.presenter = Some(presenter);
         // Shaders from a directory named on the command line are used from the start; by
@@ -209,6 +215,11 @@ impl App {
         match action {
             Action::Quit => event_loop.exit(),
             Action::ReloadShaders => self.reload_shaders(),
+            Action::TogglePanel => {
+                if let Some(panel) = self.panel.as_mut() {
+                    panel.toggle();
+                }
+            }
             Action::Screenshot => {
                 if self
                     .presenter
@@ -261,13 +272,30 @@ impl App {
             );
             return self.fail(event_loop, error);
         }
+        let screenshot = self.screenshot_pending || (last && self.options.screenshot.is_some());
+        let (Some(presenter), Some(window)) = (self.presenter.as_mut(), self.window.as_ref())
+        else {
+            return;
+        };
+        let mut panel = self
+            .panel
+            .as_mut()
+            .and_then(|panel| panel.update(window, &mut self.view.scene, self.title_frame_ms));
+        if let Some(frame) = panel.as_deref_mut() {
+            if let Err(error) = presenter.update_panel_textures(frame) {
+                return self.fail(event_loop, error);
+            }
+        }
+        // A screenshot shows the scene alone unless asked otherwise: that frame is drawn
+        // without the panel.
+        if screenshot && !self.options.screenshot_panel {
+            panel = None;
+        }
         let request = FrameRequest {
             scene: &self.view.scene,
             light_marker: self.options.light_marker,
-            screenshot: self.screenshot_pending || (last && self.options.screenshot.is_some()),
-        };
-        let Some(presenter) = self.presenter.as_mut() else {
-            return;
+            screenshot,
+            panel: panel.as_deref(),
         };
         self.stats.redraws += 1;
         match presenter.draw_frame(&request) {

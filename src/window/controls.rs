@@ -26,7 +26,10 @@ Controls:
   N                          next scene (triangle, triangles, sphere, cube)
   C                          back-face culling on / off
   R                          reload the shaders now (they also reload when a file changes)
-  P                          save a screenshot PNG of what the window shows
+  P                          save a screenshot PNG of the scene (the panel left out,
+                             unless the window was started with --screenshot-panel)
+  F1                         hide / show the parameter panel (sliders for the material,
+                             the light and the modes; the uniforms the shader receives)
   Esc                        quit (closing the window does too)";
 
 /// How far one light key press moves the light, in world units.
@@ -67,6 +70,8 @@ pub enum Action {
     ReloadShaders,
     /// Save a screenshot of the next frame.
     Screenshot,
+    /// Hide or show the parameter panel.
+    TogglePanel,
     /// Leave.
     Quit,
 }
@@ -83,6 +88,7 @@ pub fn action_for_key(key: &Key) -> Option<Action> {
             NamedKey::PageDown => light(0.0, 0.0, 1.0),
             NamedKey::PageUp => light(0.0, 0.0, -1.0),
             NamedKey::Escape => Some(Action::Quit),
+            NamedKey::F1 => Some(Action::TogglePanel),
             _ => None,
         },
         Key::Character(text) => match text.to_lowercase().as_str() {
@@ -180,7 +186,9 @@ impl ViewState {
             // frame picks (or builds) the pipeline for it.
             Action::NextShadingModel => scene.shading_model = scene.shading_model.next(),
             Action::NextView => scene.view = scene.view.next(),
-            Action::Screenshot | Action::ReloadShaders | Action::Quit => return Ok(Effect::None),
+            Action::Screenshot | Action::TogglePanel | Action::ReloadShaders | Action::Quit => {
+                return Ok(Effect::None)
+            }
         }
         Ok(Effect::Scene)
     }

@@ -10,6 +10,7 @@
 //! | [`marker`] | nothing: the light marker's mesh |
 //! | [`reload`] | nothing Vulkan: which shader files changed, compiling them, the last error |
 //! | [`script`] | nothing: the test mode's per-frame input |
+//! | [`ui`] | the parameter panel: egui's context and input; [`ui::renderer`] its Vulkan side |
 //!
 //! The Vulkan objects of the window path live in [`crate::vulkan::surface`],
 //! [`crate::vulkan::swapchain`] and [`crate::vulkan::frames`].
@@ -32,6 +33,7 @@ pub mod readback;
 pub mod reload;
 pub mod resize;
 pub mod script;
+pub mod ui;
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -69,6 +71,11 @@ pub struct WindowOptions {
     pub context: ContextOptions,
     /// Draw the light marker.
     pub light_marker: bool,
+    /// Start with the parameter panel shown (F1 toggles it).
+    pub panel: bool,
+    /// Screenshots (`P`, `--screenshot`) show the panel too, as the window does; by default
+    /// they hold the scene alone.
+    pub screenshot_panel: bool,
     /// Test mode: stop after this many presented frames (and the script).
     pub frames: Option<u64>,
     /// Test mode: save the last frame here.

@@ -12,8 +12,9 @@
 //! One frame, in [`Presenter::draw_frame`]: plan (draw / rebuild / skip, see
 //! [`SwapchainState`]), then the steps in `presenter/frame.rs`: wait for this frame slot's
 //! fence → acquire an image → record the same draw as the offscreen renderer
-//! ([`crate::vulkan::draw::record_draws`]) plus the barrier to `PRESENT_SRC_KHR` (or a
-//! copy into a readback buffer first, for a screenshot) → submit → present.
+//! ([`crate::vulkan::draw::record_draws_then`]), with the parameter panel's triangles last in
+//! the same rendering pass, plus the barrier to `PRESENT_SRC_KHR` (or a copy into a readback
+//! buffer first, for a screenshot) → submit → present.
 //!
 //! [`ShadingResources`]: crate::vulkan::shading::ShadingResources
 //! [`OneTimeCommands`]: crate::vulkan::one_time::OneTimeCommands
@@ -38,6 +39,7 @@ use crate::vulkan::surface::Surface;
 use crate::vulkan::swapchain::PresentMode;
 use crate::window::readback;
 use crate::window::resize::{Plan, ResizeCounters};
+use crate::window::ui::PanelFrame;
 
 mod frame;
 mod parts;
@@ -69,6 +71,8 @@ pub struct FrameRequest<'a> {
     pub light_marker: bool,
     /// Read the presented image back.
     pub screenshot: bool,
+    /// The parameter panel, drawn over the scene in the same pass (`None`: not this frame).
+    pub panel: Option<&'a PanelFrame>,
 }
 
 /// What became of a frame.
@@ -216,6 +220,16 @@ impl Presenter {
             return Err(error);
         }
         Ok(())
+    }
+
+    /// Uploads the panel's new textures (the font atlas, new glyphs) before a frame draws it.
+    pub fn update_panel_textures(&mut self, panel: &mut PanelFrame) -> Result<()> {
+        let parts = self.parts()?;
+        let (device, queue) = (&parts.context.device.device, parts.context.device.queue);
+        match parts.ui.as_mut() {
+            Some(ui) => ui.update_textures(device, queue, panel),
+            None => Ok(()),
+        }
     }
 
     /// Draws and presents one frame (or skips it, or finds the swapchain stale).

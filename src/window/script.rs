@@ -36,6 +36,15 @@ pub enum Step {
     Restore,
     /// Hold the script, drawing on, until this file exists.
     Wait(PathBuf),
+    /// A click on the parameter panel's widget of this name, at this fraction of its width
+    /// from the left (0.5 unless given): egui gets a synthetic press, and a release in its
+    /// next run. Held until the panel has been laid out once.
+    Ui {
+        /// The widget's name (`kd.g`, `n`, `specular`, `gouraud`, …; see `window::ui`).
+        widget: String,
+        /// Where across it, 0 (left edge) to 1 (right edge).
+        fraction: f32,
+    },
 }
 
 /// A queue of steps.
@@ -50,9 +59,9 @@ pub const STORM_RESIZES_PER_FRAME: usize = 3;
 pub const STORM_MINIMISE_EVERY: usize = 60;
 
 impl Script {
-    /// Parses `--keys`: comma-separated key names (`1`, `+`, `n`, `left`, `pageup`, `esc`, …),
-    /// plus `drag:DX:DY`, `wheel:N` and `wait:PATH` (a path without commas). One entry per
-    /// frame.
+    /// Parses `--keys`: comma-separated key names (`1`, `+`, `n`, `left`, `pageup`, `f1`,
+    /// `esc`, …), plus `drag:DX:DY`, `wheel:N`, `ui:NAME[:FRACTION]` and `wait:PATH` (a path
+    /// without commas). One entry per frame.
     pub fn parse_keys(text: &str) -> Result<Self> {
         let mut script = Script::default();
         for token in text.split(',').map(str::trim).filter(|t| !t.is_empty()) {
@@ -130,6 +139,17 @@ fn parse_token(token: &str) -> Result<Step> {
     if let Some(rest) = token.strip_prefix("wheel:") {
         return Ok(Step::Wheel(number(rest)?));
     }
+    if let Some(rest) = token.strip_prefix("ui:") {
+        let (widget, fraction) = match rest.rsplit_once(':') {
+            Some((widget, fraction)) => (widget, number(fraction)?),
+            None => (rest, 0.5),
+        };
+        if widget.is_empty() || !(0.0..=1.0).contains(&fraction) {
+            return Err(invalid());
+        }
+        let widget = widget.to_string();
+        return Ok(Step::Ui { widget, fraction });
+    }
     if let Some(rest) = token.strip_prefix("wait:") {
         if rest.is_empty() {
             return Err(invalid());
@@ -144,6 +164,7 @@ fn parse_token(token: &str) -> Result<Step> {
         "pageup" => Some(NamedKey::PageUp),
         "pagedown" => Some(NamedKey::PageDown),
         "esc" | "escape" => Some(NamedKey::Escape),
+        "f1" => Some(NamedKey::F1),
         _ => None,
     };
     match named {
@@ -177,8 +198,10 @@ mod tests {
 
     #[test]
     fn keys_parse_into_steps() {
-        let mut script =
-            Script::parse_keys("1, +,left,N,drag:10:-5,wheel:2,wait:/tmp/a:b,esc").unwrap();
+        let mut script = Script::parse_keys(
+            "1, +,left,N,drag:10:-5,wheel:2,wait:/tmp/a:b,ui:kd.g:1,ui:n,f1,esc",
+        )
+        .unwrap();
         assert_eq!(
             script.next_step(),
             Some(Step::Key(Key::Character(SmolStr::new("1"))))
@@ -202,11 +225,25 @@ mod tests {
             script.next_step(),
             Some(Step::Wait(PathBuf::from("/tmp/a:b")))
         );
+        let ui = |widget: &str, fraction| {
+            Some(Step::Ui {
+                widget: widget.to_string(),
+                fraction,
+            })
+        };
+        assert_eq!(script.next_step(), ui("kd.g", 1.0));
+        assert_eq!(script.next_step(), ui("n", 0.5));
+        assert_eq!(
+            script.next_step(),
+            Some(Step::Key(Key::Named(NamedKey::F1)))
+        );
         assert_eq!(
             script.next_step(),
             Some(Step::Key(Key::Named(NamedKey::Escape)))
         );
         assert!(script.is_empty());
+        assert!(Script::parse_keys("ui:").is_err());
+        assert!(Script::parse_keys("ui:kd.g:2").is_err());
         assert!(Script::parse_keys("shift").is_err());
         assert!(Script::parse_keys("drag:1").is_err());
         assert!(Script::parse_keys("wheel:nan").is_err());

@@ -213,6 +213,8 @@ fn real_x11_keys_and_mouse_drive_the_window() {
                 "320",
                 "--height",
                 "240",
+                // At 320 px the panel would cover the drag (panel.rs drags beside it).
+                "--no-ui",
                 "--screenshot-dir",
             ])
             .arg(&dir)

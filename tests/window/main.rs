@@ -11,7 +11,7 @@
 //! chosen in one place, `harness::Display::find`.
 //!
 //! Files: `exact.rs` (the window's image), `input.rs` (scripted and real input),
-//! `reload.rs` (live reload); the harness is `tests/common/window.rs`.
+//! `reload.rs` (live reload), `panel.rs` (the parameter panel); the harness is `tests/common/window.rs`.
 
 #[path = "../common/mod.rs"]
 mod common;
@@ -20,5 +20,6 @@ mod harness;
 
 mod exact;
 mod input;
+mod panel;
 mod reload;
 mod wayland;

@@ -237,6 +237,13 @@ pub struct WindowArgs {
     /// Do not draw the small marker at the light's position.
     #[arg(long)]
     pub no_light_marker: bool,
+    /// Start without the parameter panel (F1 shows it).
+    #[arg(long)]
+    pub no_ui: bool,
+    /// Screenshots (P, --screenshot) save what the window shows, the panel included; by
+    /// default they hold the scene alone.
+    #[arg(long)]
+    pub screenshot_panel: bool,
     /// Where `P` saves screenshots (vkphong-001.png, vkphong-002.png, …).
     #[arg(long, value_name = "DIR", default_value = ".")]
     pub screenshot_dir: PathBuf,
@@ -266,8 +273,9 @@ pub struct TestModeArgs {
     #[arg(long, value_name = "PATH.png", requires = "frames")]
     pub screenshot: Option<PathBuf>,
     /// Scripted input, one entry per frame, comma-separated: key names (1 2 3 4 + - g v n c
-    /// r p w a s d q e left right up down pageup pagedown esc), drag:DX:DY (pixels), wheel:N,
-    /// wait:PATH (hold the script, drawing on, until PATH exists: a test edits shaders, then
+    /// r p w a s d q e left right up down pageup pagedown f1 esc), drag:DX:DY (pixels),
+    /// wheel:N, ui:NAME[:FRACTION] (a click on the panel's widget NAME, e.g. kd.g, n,
+    /// specular, gouraud; FRACTION 0..1 across it, 0.5 by default), wait:PATH (hold the script, drawing on, until PATH exists: a test edits shaders, then
     /// creates PATH, and the entries after it see the edit).
     #[arg(long, value_name = "LIST")]
     pub keys: Option<String>,

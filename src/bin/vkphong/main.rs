@@ -76,6 +76,8 @@ fn window(args: WindowArgs, started: Instant) -> anyhow::Result<()> {
         present_mode: args.present_mode,
         context: args.device.options(),
         light_marker: !args.no_light_marker,
+        panel: !args.no_ui,
+        screenshot_panel: args.screenshot_panel,
         frames: test.frames,
         screenshot: test.screenshot.clone(),
         screenshot_dir: args.screenshot_dir.clone(),

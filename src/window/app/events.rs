@@ -18,6 +18,12 @@ impl ApplicationHandler for App {
     }
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        // The panel sees every event first; what it uses (a click or drag on a widget, the
+        // wheel over it, typing into a number) does not also move the camera or the light.
+        let used_by_panel = match (self.panel.as_mut(), self.window.as_ref()) {
+            (Some(panel), Some(window)) => panel.on_window_event(window, &event),
+            _ => false,
+        };
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::Resized(size) => self.resized(size),
@@ -27,6 +33,11 @@ impl ApplicationHandler for App {
                 ..
             } if event.state == ElementState::Pressed => {
                 match controls::action_for_key(&event.logical_key) {
+                    // F1 hides the panel even while one of its fields has the keyboard.
+                    Some(Action::TogglePanel) if !event.repeat => {
+                        self.act(event_loop, Action::TogglePanel)
+                    }
+                    _ if used_by_panel => {}
                     // Holding a key repeats it: fine for moving the light, not for toggles.
                     Some(action @ Action::MoveLight(_)) => self.act(event_loop, action),
                     Some(action) if !event.repeat => self.act(event_loop, action),
@@ -38,16 +49,17 @@ impl ApplicationHandler for App {
                 button: MouseButton::Left,
                 ..
             } => {
-                self.dragging = state == ElementState::Pressed;
+                // A press on the panel starts no orbit; a release anywhere ends one.
+                self.dragging = state == ElementState::Pressed && !used_by_panel;
             }
             WindowEvent::CursorMoved { position, .. } => {
-                if let (true, Some(last)) = (self.dragging, self.cursor) {
+                if let (true, false, Some(last)) = (self.dragging, used_by_panel, self.cursor) {
                     let (dx, dy) = ((position.x - last.x) as f32, (position.y - last.y) as f32);
                     self.act(event_loop, Action::Orbit { dx, dy });
                 }
                 self.cursor = Some(position);
             }
-            WindowEvent::MouseWheel { delta, .. } => {
+            WindowEvent::MouseWheel { delta, .. } if !used_by_panel => {
                 let notches = match delta {
                     MouseScrollDelta::LineDelta(_, y) => y,
                     MouseScrollDelta::PixelDelta(position) => {

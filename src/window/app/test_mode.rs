@@ -31,6 +31,16 @@ impl App {
                 return self.keep_waiting(event_loop, &path);
             }
         }
+        // A click on the panel waits until the panel was laid out (its widgets have places).
+        if let Some(Step::Ui { .. }) = self.script.peek() {
+            if self
+                .panel
+                .as_ref()
+                .is_some_and(|p| p.visible() && p.runs == 0)
+            {
+                return;
+            }
+        }
         let Some(step) = self.script.next_step() else {
             return;
         };
@@ -61,6 +71,15 @@ impl App {
                 }
             }
             Step::Wait(_) => self.wait_started = None,
+            Step::Ui { widget, fraction } => {
+                let clicked = match self.panel.as_mut() {
+                    Some(panel) => panel.click(&widget, fraction),
+                    None => Ok(()),
+                };
+                if let Err(error) = clicked {
+                    self.fail(event_loop, error);
+                }
+            }
         }
     }
 

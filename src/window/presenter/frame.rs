@@ -23,6 +23,7 @@ use crate::vulkan::swapchain::{Acquired, Presented, Swapchain};
 use crate::window::marker;
 use crate::window::readback::{self, Readback};
 use crate::window::resize::SwapchainState;
+use crate::window::ui::renderer::UiRenderer;
 
 /// What [`Frame::prepare`] set up for this frame's draws.
 struct FrameSetup {
@@ -45,6 +46,7 @@ struct Frame<'a> {
     shading: &'a mut ShadingResources,
     scene_mesh: Option<&'a GpuMesh>,
     marker_mesh: Option<&'a GpuMesh>,
+    ui: Option<&'a mut UiRenderer>,
     inject_sync_hazard: bool,
 }
 
@@ -62,6 +64,7 @@ impl Parts {
             shading: &mut self.shading,
             scene_mesh: self.scene_mesh.as_ref(),
             marker_mesh: self.marker_mesh.as_ref(),
+            ui: self.ui.as_mut(),
             inject_sync_hazard: self.inject_sync_hazard,
         };
         frame.run(request, &mut self.frame_index)
@@ -162,10 +165,10 @@ impl Frame<'_> {
         .map(Some)
     }
 
-    /// Records the frame — the same draw as the offscreen renderer, then the way to
-    /// presentation — and submits it.
+    /// Records the frame — the same draw as the offscreen renderer, the panel in the same
+    /// pass, then the way to presentation — and submits it.
     fn record_and_submit(
-        &self,
+        &mut self,
         index: u32,
         setup: &FrameSetup,
         request: &FrameRequest,
@@ -197,7 +200,16 @@ impl Frame<'_> {
         };
         let (device, swapchain) = (self.device, self.swapchain);
         let cmd = self.slot.begin(device)?;
-        draw::record_draws(device, cmd, &swapchain.draw_target(index), draws, None);
+        // The panel last, inside the scene's pass: over the scene, into the same image.
+        let mut panel_recorded = Ok(());
+        let mut panel = |cmd| {
+            if let (Some(ui), Some(panel)) = (self.ui.as_deref_mut(), request.panel) {
+                panel_recorded = ui.record(cmd, swapchain.extent, panel);
+            }
+        };
+        let target = swapchain.draw_target(index);
+        draw::record_draws_then(device, cmd, &target, draws, None, &mut panel);
+        panel_recorded?;
         readback::record_present_barriers(
             device,
             cmd,

@@ -20,6 +20,7 @@ use crate::vulkan::surface::Surface;
 use crate::vulkan::swapchain::{PresentMode, Swapchain, SwapchainConfig};
 use crate::window::marker;
 use crate::window::resize::{CapabilitySource, SwapchainState};
+use crate::window::ui::renderer::UiRenderer;
 
 pub(super) struct Parts {
     pub(super) state: SwapchainState,
@@ -31,6 +32,8 @@ pub(super) struct Parts {
     pub(super) marker_mesh: Option<GpuMesh>,
     pub(super) upload: OneTimeCommands,
     pub(super) shading: ShadingResources,
+    /// The parameter panel's renderer, with its own allocator (see `window::ui::renderer`).
+    pub(super) ui: Option<UiRenderer>,
     pub(super) inject_sync_hazard: bool,
     pub(super) surface: Surface,
     // Declared last: destroyed after everything made from it.
@@ -87,6 +90,7 @@ impl Parts {
             marker_mesh: None,
             upload: OneTimeCommands::default(),
             shading,
+            ui: None,
             inject_sync_hazard,
             surface,
             context,
@@ -111,6 +115,8 @@ impl Parts {
         for _ in 0..MAX_FRAMES_IN_FLIGHT {
             self.frames.push(FrameInFlight::new(device, family)?);
         }
+        // The swapchain's format is chosen already, before the first swapchain exists.
+        self.ui = Some(UiRenderer::new(&self.context, self.config.format.format)?);
         Ok(())
     }
 
@@ -160,7 +166,10 @@ impl Parts {
         }
         self.upload.destroy(device);
         self.shading.destroy(device, allocator);
+        let ui_leaks = self.ui.map_or(0, |ui| ui.destroy(device));
         self.surface.destroy();
-        context.destroy()
+        let mut report = context.destroy();
+        report.leaked_allocations += ui_leaks;
+        report
     }
 }

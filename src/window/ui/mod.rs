@@ -1,0 +1,247 @@
+//! The parameter panel: egui widgets over the scene, for the material, the light and the
+//! modes, with a readout of the uniforms as the shader receives them.
+//!
+//! Owns, on the host: the [`egui::Context`] (widget state, fonts), the `egui_winit::State`
+//! that turns winit events into egui input, and the panel's last tessellated triangles
+//! ([`PanelFrame`]). On the device: nothing here; [`renderer::UiRenderer`] (owned by the
+//! presenter) records those triangles into the scene's rendering pass.
+//!
+//! Data flow of a frame with the panel shown: winit events → [`Panel::on_window_event`] (egui
+//! sees them first; what it consumes never reaches the camera) → [`Panel::update`] runs the
+//! widgets against the [`Scene`] (they edit it in place, as the keys do) and tessellates →
+//! the presenter records the scene's draws, then the panel's, in the same pass.
+//!
+//! egui is run only when something could have changed what it shows: an input event, a
+//! repaint egui asked for (an animation), or a change of the numbers it displays. Otherwise
+//! the last frame's triangles are drawn again, with no layout or tessellation.
+
+pub mod renderer;
+mod widgets;
+
+use std::collections::HashMap;
+use std::time::{Duration, Instant};
+
+use egui::epaint::ClippedPrimitive;
+use egui::{Pos2, Rect, TexturesDelta, ViewportId};
+use winit::event::WindowEvent;
+use winit::window::Window;
+
+use crate::error::{Error, Result};
+use crate::scene::Scene;
+use crate::uniforms::PhongUniforms;
+
+/// What the panel displays besides the scene: compared frame to frame to know whether egui
+/// must run again.
+#[derive(Clone, Copy, PartialEq)]
+struct Shown {
+    uniforms: [u8; std::mem::size_of::<PhongUniforms>()],
+    modes: (u8, u8, u8, u8),
+    frame_ms: f64,
+    screen: (u32, u32),
+}
+
+impl Shown {
+    fn new(scene: &Scene, frame_ms: f64, window: &Window) -> Self {
+        let size = window.inner_size();
+        Self {
+            uniforms: bytemuck::cast(PhongUniforms::new(scene)),
+            modes: (
+                scene.shading_model as u8,
+                scene.view as u8,
+                scene.normal_matrix_mode as u8,
+                scene.cull as u8,
+            ),
+            frame_ms,
+            screen: (size.width, size.height),
+        }
+    }
+}
+
+/// The panel's triangles for the presenter, and the texture changes to apply before drawing
+/// them (the font atlas at first, new glyphs later).
+#[derive(Default)]
+pub struct PanelFrame {
+    /// egui's tessellated output, in points.
+    pub primitives: Vec<ClippedPrimitive>,
+    /// Physical pixels per point.
+    pub pixels_per_point: f32,
+    /// Textures to upload (and free) before the next frame that draws the panel.
+    pub textures: TexturesDelta,
+}
+
+/// The panel's host side: egui and its input.
+pub struct Panel {
+    context: egui::Context,
+    input: egui_winit::State,
+    /// Shown (drawn, and given input) or hidden (F1 toggles).
+    visible: bool,
+    frame: PanelFrame,
+    /// Something egui must see happened since it last ran.
+    dirty: bool,
+    /// What the last run displayed.
+    shown: Option<Shown>,
+    /// When egui asked to run again (an animation), if it did.
+    repaint_at: Option<Instant>,
+    /// Where each named widget was in the last run, for the test mode's clicks.
+    rects: HashMap<String, Rect>,
+    /// A scripted click's release, sent in the egui run after its press.
+    release: Option<(Pos2, bool)>,
+    /// egui runs so far (a scripted click waits for the first).
+    pub runs: u64,
+}
+
+impl Panel {
+    /// A panel for `window`, shown or not.
+    pub fn new(window: &Window, visible: bool) -> Self {
+        let context = egui::Context::default();
+        let input = egui_winit::State::new(
+            context.clone(),
+            ViewportId::ROOT,
+            window,
+            Some(window.scale_factor() as f32),
+            None,
+            None,
+        );
+        Self {
+            context,
+            input,
+            visible,
+            frame: PanelFrame::default(),
+            dirty: true,
+            shown: None,
+            repaint_at: None,
+            rects: HashMap::new(),
+            release: None,
+            runs: 0,
+        }
+    }
+
+    /// Whether the panel is drawn.
+    pub fn visible(&self) -> bool {
+        self.visible
+    }
+
+    /// Shows a hidden panel, hides a shown one.
+    pub fn toggle(&mut self) {
+        self.visible = !self.visible;
+        self.dirty = true;
+    }
+
+    /// Gives `event` to egui first. Returns whether egui used it (a click or drag on a
+    /// widget, typing into a field): then it must not also move the camera.
+    pub fn on_window_event(&mut self, window: &Window, event: &WindowEvent) -> bool {
+        if !self.visible {
+            return false;
+        }
+        let response = self.input.on_window_event(window, event);
+        self.dirty |= response.repaint;
+        response.consumed
+    }
+
+    /// Whether the pointer is over the panel or dragging one of its widgets (then a press
+    /// there does not start an orbit).
+    pub fn wants_pointer(&self) -> bool {
+        self.visible && self.context.egui_wants_pointer_input()
+    }
+
+    /// Runs the widgets against `scene` if anything egui shows could have changed, and
+    /// returns the triangles to draw this frame (`None` when hidden).
+    pub fn update(
+        &mut self,
+        window: &Window,
+        scene: &mut Scene,
+        frame_ms: f64,
+    ) -> Option<&mut PanelFrame> {
+        if !self.visible {
+            return None;
+        }
+        if let Some((pos, true)) = self.release {
+            self.input.egui_input_mut().events.push(pointer(pos, false));
+            self.release = None;
+            self.dirty = true;
+        }
+        let shown = Shown::new(scene, frame_ms, window);
+        let due = self.repaint_at.is_some_and(|at| Instant::now() >= at);
+        if self.dirty || due || self.shown != Some(shown) {
+            self.run(window, scene, frame_ms);
+            // What the widgets changed shows in the next run: compare against that.
+            self.shown = Some(Shown::new(scene, frame_ms, window));
+            if let Some((pos, false)) = self.release {
+                self.release = Some((pos, true));
+            }
+        }
+        Some(&mut self.frame)
+    }
+
+    fn run(&mut self, window: &Window, scene: &mut Scene, frame_ms: f64) {
+        let raw = self.input.take_egui_input(window);
+        let rects = &mut self.rects;
+        let output = self
+            .context
+            .run_ui(raw, |ui| widgets::show(ui, scene, frame_ms, rects));
+        self.input
+            .handle_platform_output(window, output.platform_output);
+        let delay = output
+            .viewport_output
+            .get(&ViewportId::ROOT)
+            .map_or(Duration::MAX, |v| v.repaint_delay);
+        self.repaint_at = Instant::now().checked_add(delay);
+        self.frame.primitives = self
+            .context
+            .tessellate(output.shapes, output.pixels_per_point);
+        self.frame.pixels_per_point = output.pixels_per_point;
+        self.frame.textures.append(output.textures_delta);
+        self.dirty = false;
+        self.runs += 1;
+    }
+
+    /// Test mode: a click (press, then release in the next egui run) on the widget `name`, at
+    /// `fraction` of its width from the left (a slider's ends give its range's ends).
+    pub fn click(&mut self, name: &str, fraction: f32) -> Result<()> {
+        if !self.visible {
+            return Err(Error::InvalidInput(format!(
+                "test mode: ui:{name} — the panel is hidden"
+            )));
+        }
+        let Some(rect) = self.rects.get(name) else {
+            let mut known: Vec<&str> = self.rects.keys().map(String::as_str).collect();
+            known.sort_unstable();
+            return Err(Error::InvalidInput(format!(
+                "test mode: ui:{name} — no such widget on the panel (it has: {})",
+                known.join(", ")
+            )));
+        };
+        // One point inside the widget's edges, so that both ends are reachable.
+        let x = (rect.left() + fraction.clamp(0.0, 1.0) * rect.width())
+            .clamp(rect.left() + 1.0, rect.right() - 1.0);
+        let pos = Pos2::new(x, rect.center().y);
+        if !self.context.content_rect().contains(pos) {
+            return Err(Error::InvalidInput(format!(
+                "test mode: ui:{name} — the widget is outside the window (at {pos:?}); make the window taller"
+            )));
+        }
+        let events = &mut self.input.egui_input_mut().events;
+        events.push(egui::Event::PointerMoved(pos));
+        events.push(pointer(pos, true));
+        self.release = Some((pos, false));
+        self.dirty = true;
+        Ok(())
+    }
+}
+
+impl Drop for Panel {
+    fn drop(&mut self) {
+        // Textures egui made that no frame drew are dropped with the window (egui asserts in
+        // debug builds that every texture change was applied or cleared on purpose).
+        self.frame.textures.clear();
+    }
+}
+
+fn pointer(pos: Pos2, pressed: bool) -> egui::Event {
+    egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers: egui::Modifiers::default(),
+    }
+}

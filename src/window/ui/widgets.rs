@@ -1,0 +1,226 @@
+//! The panel's contents: what a student can change, and the numbers the shader receives.
+//!
+//! Owns nothing. [`show`] lays the panel out against the [`Scene`] and edits it in place,
+//! exactly as the keys do (`controls::ViewState::apply`): the next frame writes the uniforms
+//! and picks the pipeline from the scene, whoever changed it. Each slider's rectangle is
+//! recorded under a name (`kd.g`, `n`, `light.x`, …) for the test mode's `ui:NAME` clicks.
+//!
+//! The sliders only clamp what they edit ([`SliderClamping::Edits`]): a light colour of 2
+//! given on the command line stays 2 until the slider is touched, so the window keeps drawing
+//! what `vkphong render` draws.
+
+use std::collections::HashMap;
+use std::ops::RangeInclusive;
+
+use egui::{Color32, DragValue, Rect, RichText, Slider, SliderClamping, Ui};
+use glam::Vec3;
+
+use crate::scene::{CullMode, DebugView, NormalMatrixMode, Scene, ShadingModel};
+use crate::uniforms::PhongUniforms;
+
+/// The panel's width in points.
+pub const WIDTH: f32 = 250.0;
+
+/// The whole panel: a fixed-width column on the left, scrolling when the window is short.
+pub fn show(ui: &mut Ui, scene: &mut Scene, frame_ms: f64, rects: &mut HashMap<String, Rect>) {
+    egui::Panel::left("vkphong-parameters")
+        .resizable(false)
+        .exact_size(WIDTH)
+        .show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                ui.label(RichText::new("F1 hides this panel").weak());
+                let fps = if frame_ms > 0.0 { 1e3 / frame_ms } else { 0.0 };
+                ui.label(format!("frame time {frame_ms:.2} ms ({fps:.0} fps)"));
+                let mut rows = Rows { ui, rects };
+                rows.material(scene);
+                rows.light(scene);
+                rows.modes(scene);
+                readout(rows.ui, &PhongUniforms::new(scene));
+            });
+        });
+}
+
+/// Adds rows to the panel, recording the sliders' rectangles.
+struct Rows<'a> {
+    ui: &'a mut Ui,
+    rects: &'a mut HashMap<String, Rect>,
+}
+
+impl Rows<'_> {
+    fn material(&mut self, scene: &mut Scene) {
+        self.ui.heading("Material");
+        let material = &mut scene.material;
+        self.color("ka (AmbientColor)", "ka", &mut material.ambient);
+        self.color("kd (DiffuseColor)", "kd", &mut material.diffuse);
+        self.color("ks (SpecularColor)", "ks", &mut material.specular);
+        self.ui.label("n (Shininess)");
+        let shininess = SliderRange {
+            text: "n",
+            slider: 0.0..=1024.0,
+            typed: 0.0..=1e6,
+            logarithmic: true,
+            speed: 0.5,
+        };
+        self.slider("n", &mut material.shininess, shininess);
+    }
+
+    fn light(&mut self, scene: &mut Scene) {
+        self.ui.heading("Light");
+        let light = &mut scene.light;
+        self.ui.label("LightPosition (world)");
+        for (axis, value) in ["x", "y", "z"].into_iter().zip(light.position.as_mut()) {
+            let range = SliderRange {
+                text: axis,
+                slider: -10.0..=10.0,
+                typed: -1e3..=1e3,
+                logarithmic: false,
+                speed: 0.02,
+            };
+            self.slider(&format!("light.{axis}"), value, range);
+        }
+        self.color("Ip (LightColor)", "light", &mut light.color);
+        self.color("Ia (AmbientLightColor)", "ambient", &mut light.ambient);
+    }
+
+    fn modes(&mut self, scene: &mut Scene) {
+        let ui = &mut *self.ui;
+        ui.heading("Terms");
+        ui.horizontal(|ui| {
+            for (on, name) in [
+                (&mut scene.terms.ambient, "ambient"),
+                (&mut scene.terms.diffuse, "diffuse"),
+                (&mut scene.terms.specular, "specular"),
+            ] {
+                let response = ui.checkbox(on, name);
+                self.rects.insert(name.to_string(), response.rect);
+            }
+        });
+        ui.heading("Shading model");
+        ui.horizontal_wrapped(|ui| {
+            for model in ShadingModel::ALL {
+                let response = ui.selectable_value(&mut scene.shading_model, model, model.name());
+                self.rects.insert(model.name().to_string(), response.rect);
+            }
+        });
+        ui.heading("Debug view");
+        ui.horizontal_wrapped(|ui| {
+            for view in DebugView::ALL {
+                let response = ui.selectable_value(&mut scene.view, view, view.name());
+                self.rects.insert(view.name().to_string(), response.rect);
+            }
+        });
+        ui.heading("Normal matrix");
+        let modes = [
+            (NormalMatrixMode::InverseTranspose, "inverse-transpose"),
+            (NormalMatrixMode::Model, "mat3(model)"),
+        ];
+        ui.horizontal(|ui| {
+            for (mode, name) in modes {
+                let response = ui.selectable_value(&mut scene.normal_matrix_mode, mode, name);
+                self.rects.insert(name.to_string(), response.rect);
+            }
+        });
+        ui.heading("Culling");
+        ui.horizontal(|ui| {
+            for (mode, name) in [(CullMode::None, "none"), (CullMode::Back, "back")] {
+                let response = ui.selectable_value(&mut scene.cull, mode, name);
+                self.rects.insert(format!("cull.{name}"), response.rect);
+            }
+        });
+    }
+
+    /// A colour: a picker and one slider per channel, 0..1.
+    fn color(&mut self, label: &str, name: &str, color: &mut Vec3) {
+        self.ui.horizontal(|ui| {
+            ui.label(label);
+            // The scene's colours are the bytes the UNORM swapchain holds, i.e. sRGB-encoded
+            // already: the picker must show them as such, not as linear values.
+            let mut bytes = (color.clamp(Vec3::ZERO, Vec3::ONE) * 255.0)
+                .round()
+                .to_array();
+            let mut srgb = bytes.map(|v| v as u8);
+            if ui.color_edit_button_srgb(&mut srgb).changed() {
+                bytes = srgb.map(f32::from);
+                *color = Vec3::from_array(bytes) / 255.0;
+            }
+        });
+        for (channel, value) in ["r", "g", "b"].into_iter().zip(color.as_mut()) {
+            self.slider(
+                &format!("{name}.{channel}"),
+                value,
+                SliderRange::channel(channel),
+            );
+        }
+    }
+
+    /// A slider without its own number box (its rectangle is then the rail alone, so that a
+    /// scripted click at an end gives the range's end), and beside it an editable number that
+    /// accepts values in `typed`, beyond the slider's range.
+    fn slider(&mut self, name: &str, value: &mut f32, range: SliderRange) {
+        self.ui.horizontal(|ui| {
+            ui.label(range.text);
+            let slider = Slider::new(value, range.slider)
+                .show_value(false)
+                .logarithmic(range.logarithmic)
+                .clamping(SliderClamping::Edits);
+            let response = ui.add(slider);
+            self.rects.insert(name.to_string(), response.rect);
+            let number = DragValue::new(value)
+                .speed(range.speed)
+                .range(range.typed)
+                .clamp_existing_to_range(false)
+                .max_decimals(3);
+            ui.add(number);
+        });
+    }
+}
+
+/// A slider's ranges and label.
+struct SliderRange {
+    text: &'static str,
+    /// What the slider spans.
+    slider: RangeInclusive<f32>,
+    /// What may be typed into the number beside it.
+    typed: RangeInclusive<f32>,
+    logarithmic: bool,
+    /// Change per dragged pixel on the number.
+    speed: f32,
+}
+
+impl SliderRange {
+    fn channel(text: &'static str) -> Self {
+        Self {
+            text,
+            slider: 0.0..=1.0,
+            typed: 0.0..=1e3,
+            logarithmic: false,
+            speed: 0.005,
+        }
+    }
+}
+
+/// The uniform block as the fragment shader reads it (`PhongUniforms` in lighting.glsl).
+fn readout(ui: &mut Ui, uniforms: &PhongUniforms) {
+    ui.heading("Uniforms (as the shader gets them)");
+    let vec3 = |v: [f32; 3]| format!("{:.3} {:.3} {:.3}", v[0], v[1], v[2]);
+    let rows = [
+        ("AmbientLightColor", vec3(uniforms.ambient_light_color)),
+        ("LightPosition", vec3(uniforms.light_position)),
+        ("LightColor", vec3(uniforms.light_color)),
+        ("EyePosition", vec3(uniforms.eye_position)),
+        ("AmbientColor", vec3(uniforms.ambient_color)),
+        ("DiffuseColor", vec3(uniforms.diffuse_color)),
+        ("SpecularColor", vec3(uniforms.specular_color)),
+        ("Shininess", format!("{}", uniforms.shininess)),
+        ("TermMask", format!("{:03b}", uniforms.term_mask)),
+        ("NearPlane", format!("{}", uniforms.near_plane)),
+        ("FarPlane", format!("{}", uniforms.far_plane)),
+    ];
+    egui::Grid::new("uniforms").striped(true).show(ui, |ui| {
+        for (name, value) in rows {
+            ui.label(RichText::new(name).monospace());
+            ui.label(RichText::new(value).monospace().color(Color32::LIGHT_GRAY));
+            ui.end_row();
+        }
+    });
+}

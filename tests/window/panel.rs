@@ -1,0 +1,253 @@
+//! The parameter panel: scripted clicks on its widgets change the scene as the offscreen
+//! renderer and the oracle predict; hidden, it leaves the window equal to the offscreen
+//! render; shown, it covers its own column and nothing else; a drag that starts on it does
+//! not orbit the camera.
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use crate::common::assert_image_matches_oracle;
+use crate::harness::*;
+
+/// Wide enough for the panel's column (250 points at scale 1) and the scene beside it.
+const WIDTH: u32 = 640;
+const HEIGHT: u32 = 480;
+/// Where the panel's column ends, with a margin for its separator line.
+const PANEL_RIGHT: u32 = 260;
+/// A window in which the whole panel but its readout fits.
+const TALL: u32 = 900;
+
+#[test]
+#[ignore = "needs a display: `make test` runs it under Xvfb (cargo test -- --include-ignored)"]
+fn clicks_on_the_panel_change_the_material_as_the_offscreen_renderer_and_the_oracle_predict() {
+    let _display = require_display();
+    let _shared = INPUT_FOCUS.read();
+    let dir = scratch("panel-clicks");
+    // kd.g's slider at its right end gives kd = (0.8, 1, 0.2); then specular off; then the
+    // shininess slider at its left end gives n = 0 (no visible change without specular, so
+    // specular comes back on before the third screenshot).
+    let keys = "p,ui:kd.g:1,p,ui:specular,p,ui:specular,ui:n:0,p";
+    // Tall enough for the term toggles (the panel scrolls in shorter windows).
+    let size = ["--width", &WIDTH.to_string(), "--height", &TALL.to_string()].map(str::to_string);
+    let mut args: Vec<&str> = size.iter().map(String::as_str).collect();
+    args.extend([
+        "--no-light-marker",
+        "--frames",
+        "1",
+        "--keys",
+        keys,
+        "--screenshot-dir",
+        dir.to_str().unwrap(),
+    ]);
+    let summary = assert_clean(&window(&args));
+    assert_eq!(summary["screenshots"], 4.0);
+    // What each `p` should hold, stated independently of the panel's code.
+    let expected: [&[&str]; 4] = [
+        &[],
+        &["--diffuse", "0.8,1,0.2"],
+        &["--diffuse", "0.8,1,0.2", "--terms", "ambient,diffuse"],
+        &["--diffuse", "0.8,1,0.2", "--shininess", "0"],
+    ];
+    let mut previous = None;
+    for (number, scene_args) in expected.iter().enumerate() {
+        let path = dir.join(format!("vkphong-{:03}.png", number + 1));
+        // P saves the scene without the panel: the whole image is the offscreen render's.
+        assert_matches(&path, &offscreen(scene_args, WIDTH, TALL));
+        let image = load(&path);
+        assert_image_matches_oracle(
+            &format!("panel-click-{}", number + 1),
+            &image,
+            &scene(scene_args),
+        );
+        if let Some(previous) = &previous {
+            assert!(
+                max_difference(previous, &image) > TOLERANCE,
+                "{} did not change the image",
+                path.display()
+            );
+        }
+        previous = Some(image);
+    }
+}
+
+#[test]
+#[ignore = "needs a display: `make test` runs it under Xvfb (cargo test -- --include-ignored)"]
+fn the_hidden_panel_leaves_the_window_exactly_the_offscreen_render() {
+    let _display = require_display();
+    let _shared = INPUT_FOCUS.read();
+    let dir = scratch("panel-hidden");
+    let expected = offscreen(&[], WIDTH, HEIGHT);
+    // Hidden from the start, and hidden with F1 after it was drawn; the screenshot is what
+    // the window shows (--screenshot-panel), so a panel drawn while hidden would be in it.
+    for (name, keys) in [("no-ui", None), ("f1", Some("f1"))] {
+        let shot = dir.join(format!("{name}.png"));
+        let size = (WIDTH.to_string(), HEIGHT.to_string());
+        let mut args = vec![
+            "--width",
+            &size.0,
+            "--height",
+            &size.1,
+            "--screenshot-panel",
+            "--frames",
+            "3",
+            "--screenshot",
+            shot.to_str().unwrap(),
+        ];
+        match keys {
+            Some(keys) => args.extend(["--keys", keys]),
+            None => args.push("--no-ui"),
+        }
+        assert_clean(&window(&args));
+        let image = load(&shot);
+        assert_eq!(
+            max_difference(&image, &expected),
+            0,
+            "{name}: the window with the panel hidden must equal the offscreen render exactly"
+        );
+    }
+}
+
+#[test]
+#[ignore = "needs a display: `make test` runs it under Xvfb (cargo test -- --include-ignored)"]
+fn the_shown_panel_covers_its_column_and_leaves_the_scene_beside_it_exact() {
+    let _display = require_display();
+    let _shared = INPUT_FOCUS.read();
+    let dir = scratch("panel-shown");
+    let shot = dir.join("shown.png");
+    let size = (WIDTH.to_string(), HEIGHT.to_string());
+    assert_clean(&window(&[
+        "--width",
+        &size.0,
+        "--height",
+        &size.1,
+        "--screenshot-panel",
+        "--frames",
+        "3",
+        "--screenshot",
+        shot.to_str().unwrap(),
+    ]));
+    let image = load(&shot);
+    let expected = offscreen(&[], WIDTH, HEIGHT);
+    let column = |x0: u32, x1: u32| {
+        let mut differing = 0usize;
+        for y in 0..HEIGHT {
+            for x in x0..x1 {
+                differing += usize::from(image.get_pixel(x, y) != expected.get_pixel(x, y));
+            }
+        }
+        differing as f64 / f64::from((x1 - x0) * HEIGHT)
+    };
+    assert!(
+        column(0, PANEL_RIGHT - 20) > 0.5,
+        "the panel is drawn over the left of the scene"
+    );
+    assert_eq!(
+        column(PANEL_RIGHT, WIDTH),
+        0.0,
+        "right of the panel the window is exactly the scene"
+    );
+}
+
+#[test]
+#[ignore = "needs a display: `make test` runs it under Xvfb (cargo test -- --include-ignored)"]
+fn a_real_drag_on_the_panel_does_not_orbit_but_one_beside_it_does() {
+    let _display = require_x11();
+    let _exclusive = INPUT_FOCUS.write();
+    let dir = scratch("panel-xdotool");
+    let output = drive_retrying_refused(|| {
+        let mut child = vkphong()
+            .args([
+                "window",
+                "--sync-validate",
+                "--width",
+                &WIDTH.to_string(),
+                "--height",
+                &HEIGHT.to_string(),
+                "--no-light-marker",
+                "--screenshot-dir",
+            ])
+            .arg(&dir)
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("vkphong starts");
+        let driven = std::panic::catch_unwind(|| drag_on_and_beside_the_panel(&dir));
+        let output = wait_for_exit(&mut child, Duration::from_secs(30));
+        eprintln!("{}", String::from_utf8_lossy(&output.stderr));
+        (driven, output)
+    });
+    assert_clean(&output);
+    // The drag over the panel's empty lower part moved nothing.
+    assert_matches(&dir.join("vkphong-001.png"), &offscreen(&[], WIDTH, HEIGHT));
+    // 100 px right beside the panel: 1 rad about the up axis.
+    let eye = format!("{},0,{}", -4.0 * 1f32.sin(), 4.0 * 1f32.cos());
+    let expected = offscreen(&["--eye", &eye], WIDTH, HEIGHT);
+    assert!(differing_fraction(&load(&dir.join("vkphong-002.png")), &expected) < 0.002);
+}
+
+/// Drags 100 px on the panel, presses P, drags 100 px beside it, presses P, then Esc.
+fn drag_on_and_beside_the_panel(dir: &Path) {
+    let xdotool = |args: &[&str]| {
+        let output = Command::new("xdotool")
+            .args(args)
+            .output()
+            .expect("xdotool is installed (.ci/install-deps)");
+        assert!(
+            output.status.success(),
+            "xdotool {args:?}: {}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+    };
+    let deadline = Instant::now() + Duration::from_secs(20);
+    let window = loop {
+        let found = Command::new("xdotool")
+            .args(["search", "--name", "^vkphong"])
+            .output()
+            .expect("xdotool runs");
+        if let Some(id) = String::from_utf8_lossy(&found.stdout).lines().next() {
+            break id.to_string();
+        }
+        assert!(Instant::now() < deadline, "the window never appeared");
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    let wait_for = |name: &str| {
+        let path = dir.join(name);
+        let deadline = Instant::now() + Duration::from_secs(20);
+        while !path.exists() {
+            assert!(
+                Instant::now() < deadline,
+                "{} never appeared",
+                path.display()
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    };
+    let drag = |from: u32, y: u32| {
+        xdotool(&[
+            "mousemove",
+            "--window",
+            &window,
+            &from.to_string(),
+            &y.to_string(),
+        ]);
+        std::thread::sleep(Duration::from_millis(200));
+        xdotool(&["mousedown", "1"]);
+        for step in 1..=4 {
+            let x = (from + 25 * step).to_string();
+            xdotool(&["mousemove", "--window", &window, &x, &y.to_string()]);
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        xdotool(&["mouseup", "1"]);
+        std::thread::sleep(Duration::from_millis(200));
+    };
+    xdotool(&["windowfocus", "--sync", &window]);
+    // On the panel, along its "Material" heading (no widget there, but the panel's area:
+    // egui has the pointer).
+    drag(20, 48);
+    xdotool(&["key", "p"]);
+    wait_for("vkphong-001.png");
+    drag(400, 240);
+    xdotool(&["key", "p"]);
+    wait_for("vkphong-002.png");
+    xdotool(&["key", "Escape"]);
+}
