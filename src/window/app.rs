@@ -291,6 +291,7 @@ impl App {
         if screenshot && !self.options.screenshot_panel {
             panel = None;
         }
+        let drew_panel = panel.is_some();
         let request = FrameRequest {
             scene: &self.view.scene,
             light_marker: self.options.light_marker,
@@ -300,7 +301,7 @@ impl App {
         self.stats.redraws += 1;
         match presenter.draw_frame(&request) {
             Ok(FrameOutcome::Presented { screenshot, phases }) => {
-                self.presented();
+                self.presented(drew_panel);
                 self.stats.frame_phases.push(phases);
                 if let Err(error) = self.after_present(event_loop, last, screenshot) {
                     self.fail(event_loop, error);
@@ -312,7 +313,7 @@ impl App {
     }
 
     /// Frame statistics and the title.
-    fn presented(&mut self) {
+    fn presented(&mut self, drew_panel: bool) {
         let now = Instant::now();
         self.stats.frames_presented += 1;
         if self.stats.startup_to_first_present.is_none() {
@@ -321,6 +322,7 @@ impl App {
         if let Some(last) = self.last_present {
             let ms = (now - last).as_secs_f64() * 1e3;
             self.stats.frame_intervals_ms.push(ms);
+            self.stats.frame_drew_panel.push(drew_panel);
             self.title.1 += 1;
             self.title.2 += ms;
         }

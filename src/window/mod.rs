@@ -106,6 +106,8 @@ pub struct RunStats {
     pub startup_to_first_present: Option<Duration>,
     /// Intervals between consecutive presents, milliseconds.
     pub frame_intervals_ms: Vec<f64>,
+    /// For each interval: whether the frame that ended it drew the parameter panel.
+    pub frame_drew_panel: Vec<bool>,
     /// Each presented frame's host-side steps, in order.
     pub frame_phases: Vec<FramePhases>,
     /// Swapchain bookkeeping.
@@ -131,6 +133,20 @@ impl RunStats {
         Some(steady.iter().sum::<f64>() / steady.len() as f64)
     }
 
+    /// Mean interval after the warm-up frames of the frames that drew the panel (`true`) or
+    /// did not (`false`): a run that toggles it (F1) compares the two on the same machine.
+    pub fn mean_frame_ms_with_panel(&self, drew_panel: bool) -> Option<f64> {
+        let steady: Vec<f64> = self
+            .frame_intervals_ms
+            .iter()
+            .zip(&self.frame_drew_panel)
+            .skip(WARMUP_FRAMES)
+            .filter(|&(_, &drew)| drew == drew_panel)
+            .map(|(&ms, _)| ms)
+            .collect();
+        (!steady.is_empty()).then(|| steady.iter().sum::<f64>() / steady.len() as f64)
+    }
+
     /// One `key=value` line that tests and scripts can read.
     pub fn summary(&self, teardown: &TeardownReport) -> String {
         let frame_ms = self.mean_frame_ms().unwrap_or(0.0);
@@ -140,7 +156,7 @@ impl RunStats {
             0.0
         };
         format!(
-            "frames={} redraws={} skipped={} rebuilds={} resize_events={} stale={} screenshots={} shader_reloads={} shader_errors={} startup_ms={:.1} frame_ms={:.3} fps={:.1} validation_errors={} leaked_allocations={}",
+            "frames={} redraws={} skipped={} rebuilds={} resize_events={} stale={} screenshots={} shader_reloads={} shader_errors={} startup_ms={:.1} frame_ms={:.3} fps={:.1} frame_ms_panel_shown={:.3} frame_ms_panel_hidden={:.3} validation_errors={} leaked_allocations={}",
             self.frames_presented,
             self.redraws,
             self.resize.skipped_frames,
@@ -153,6 +169,8 @@ impl RunStats {
             self.startup_to_first_present.map_or(0.0, |d| d.as_secs_f64() * 1e3),
             frame_ms,
             fps,
+            self.mean_frame_ms_with_panel(true).unwrap_or(0.0),
+            self.mean_frame_ms_with_panel(false).unwrap_or(0.0),
             teardown.validation_errors,
             teardown.leaked_allocations,
         )

@@ -10,11 +10,11 @@ use std::time::{Duration, Instant};
 use crate::common::assert_image_matches_oracle;
 use crate::harness::*;
 
-/// Wide enough for the panel's column (250 points at scale 1) and the scene beside it.
+/// Wide enough for the panel's column (300 points at scale 1) and the scene beside it.
 const WIDTH: u32 = 640;
 const HEIGHT: u32 = 480;
 /// Where the panel's column ends, with a margin for its separator line.
-const PANEL_RIGHT: u32 = 260;
+const PANEL_RIGHT: u32 = 310;
 /// A window in which the whole panel but its readout fits.
 const TALL: u32 = 900;
 

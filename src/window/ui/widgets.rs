@@ -19,7 +19,7 @@ use crate::scene::{CullMode, DebugView, NormalMatrixMode, Scene, ShadingModel};
 use crate::uniforms::PhongUniforms;
 
 /// The panel's width in points.
-pub const WIDTH: f32 = 250.0;
+pub const WIDTH: f32 = 300.0;
 
 /// The whole panel: a fixed-width column on the left, scrolling when the window is short.
 pub fn show(ui: &mut Ui, scene: &mut Scene, frame_ms: f64, rects: &mut HashMap<String, Rect>) {
