@@ -130,7 +130,9 @@ impl Panel {
     /// Gives `event` to egui first. Returns whether egui used it (a click or drag on a
     /// widget, typing into a field): then it must not also move the camera.
     pub fn on_window_event(&mut self, window: &Window, event: &WindowEvent) -> bool {
-        if !self.visible {
+        // egui-winit asks for a repaint on every RedrawRequested; the panel redraws its last
+        // triangles instead, and runs egui only when something egui sees has changed.
+        if !self.visible || matches!(event, WindowEvent::RedrawRequested) {
             return false;
         }
         let response = self.input.on_window_event(window, event);
