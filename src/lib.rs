@@ -132,6 +132,11 @@
 //! hands the new program to [`window::presenter::Presenter::set_program`], which waits for
 //! the frames in flight and calls [`vulkan::shading::ShadingResources::set_program`].
 //!
+//! The window's parameter panel ([`window::ui`]) edits the same [`Scene`] the keys do; egui's
+//! triangles are recorded after the scene's draws, in the same rendering pass
+//! ([`vulkan::draw::record_draws_then`]), with memory from their own gpu-allocator
+//! ([`window::ui::renderer`]).
+//!
 //! ## Testing
 //!
 //! [`check::oracle`] renders the same [`Scene`] on the CPU — its own f64 matrices, lighting,

@@ -182,10 +182,11 @@ fn a_real_drag_on_the_panel_does_not_orbit_but_one_beside_it_does() {
     // 100 px right beside the panel: 1 rad about the up axis.
     let eye = format!("{},0,{}", -4.0 * 1f32.sin(), 4.0 * 1f32.cos());
     let expected = offscreen(&["--eye", &eye], WIDTH, HEIGHT);
-    assert!(differing_fraction(&load(&dir.join("vkphong-002.png")), &expected) < 0.002);
+    assert!(differing_fraction(&load(&dir.join("vkphong-003.png")), &expected) < 0.002);
 }
 
-/// Drags 100 px on the panel, presses P, drags 100 px beside it, presses P, then Esc.
+/// Presses P, drags 100 px on the panel, presses P, drags 100 px beside it, presses P, then
+/// Esc.
 fn drag_on_and_beside_the_panel(dir: &Path) {
     let xdotool = |args: &[&str]| {
         let output = Command::new("xdotool")
@@ -241,13 +242,16 @@ fn drag_on_and_beside_the_panel(dir: &Path) {
         std::thread::sleep(Duration::from_millis(200));
     };
     xdotool(&["windowfocus", "--sync", &window]);
+    // A first screenshot: the window has drawn (and laid out the panel) before the drags.
+    xdotool(&["key", "p"]);
+    wait_for("vkphong-001.png");
     // On the panel, along its "Material" heading (no widget there, but the panel's area:
     // egui has the pointer).
     drag(20, 48);
     xdotool(&["key", "p"]);
-    wait_for("vkphong-001.png");
+    wait_for("vkphong-002.png");
     drag(400, 240);
     xdotool(&["key", "p"]);
-    wait_for("vkphong-002.png");
+    wait_for("vkphong-003.png");
     xdotool(&["key", "Escape"]);
 }

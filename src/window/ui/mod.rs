@@ -88,6 +88,8 @@ pub struct Panel {
     release: Option<(Pos2, bool)>,
     /// egui runs so far (a scripted click waits for the first).
     pub runs: u64,
+    /// The cursor, in points, as the latest event put it.
+    cursor: Option<Pos2>,
 }
 
 impl Panel {
@@ -113,6 +115,7 @@ impl Panel {
             rects: HashMap::new(),
             release: None,
             runs: 0,
+            cursor: None,
         }
     }
 
@@ -137,7 +140,31 @@ impl Panel {
         }
         let response = self.input.on_window_event(window, event);
         self.dirty |= response.repaint;
-        response.consumed
+        match event {
+            WindowEvent::CursorMoved { position, .. } => {
+                let scale = window.scale_factor();
+                self.cursor = Some(Pos2::new(
+                    (position.x / scale) as f32,
+                    (position.y / scale) as f32,
+                ));
+            }
+            WindowEvent::CursorLeft { .. } => self.cursor = None,
+            _ => {}
+        }
+        // egui judges a press by where the pointer was in its last run, which may be a frame
+        // behind the cursor: a press is also the panel's when it lands on the panel as last
+        // laid out.
+        let pressed_on_panel = matches!(
+            event,
+            WindowEvent::MouseInput {
+                state: winit::event::ElementState::Pressed,
+                ..
+            }
+        ) && self
+            .cursor
+            .zip(self.rects.get(widgets::PANEL))
+            .is_some_and(|(pos, panel)| panel.contains(pos));
+        response.consumed || pressed_on_panel
     }
 
     /// Whether the pointer is over the panel or dragging one of its widgets (then a press

@@ -21,9 +21,12 @@ use crate::uniforms::PhongUniforms;
 /// The panel's width in points.
 pub const WIDTH: f32 = 300.0;
 
+/// The name of the whole panel's rectangle among the widgets'.
+pub const PANEL: &str = "panel";
+
 /// The whole panel: a fixed-width column on the left, scrolling when the window is short.
 pub fn show(ui: &mut Ui, scene: &mut Scene, frame_ms: f64, rects: &mut HashMap<String, Rect>) {
-    egui::Panel::left("vkphong-parameters")
+    let panel = egui::Panel::left("vkphong-parameters")
         .resizable(false)
         .exact_size(WIDTH)
         .show(ui, |ui| {
@@ -38,6 +41,7 @@ pub fn show(ui: &mut Ui, scene: &mut Scene, frame_ms: f64, rects: &mut HashMap<S
                 readout(rows.ui, &PhongUniforms::new(scene));
             });
         });
+    rects.insert(PANEL.to_string(), panel.response.rect);
 }
 
 /// Adds rows to the panel, recording the sliders' rectangles.
