@@ -17,7 +17,10 @@
 //!
 //! Data flow of a frame: winit event → [`controls::action_for_key`] (or a mouse action) →
 //! [`controls::ViewState::apply`] changes the [`crate::Scene`] → `RedrawRequested` →
-//! [`presenter::Presenter::draw_frame`] → the title shows the frame time.
+//! [`presenter::Presenter::draw_frame`] → the title shows the frame time. With the parameter
+//! panel shown, each event goes to [`ui::Panel::on_window_event`] first (what it uses goes no
+//! further), and before drawing [`ui::Panel::update`] lets the widgets edit the same scene and
+//! hands the presenter the triangles it records last in the scene's pass.
 //!
 //! Live shader reload, once per frame before drawing: [`reload::LiveReload::poll`] sees a
 //! shader source change (or `R` asks) → [`crate::shader_compiler::compile_program`] →
