@@ -167,12 +167,6 @@ impl Panel {
         response.consumed || pressed_on_panel
     }
 
-    /// Whether the pointer is over the panel or dragging one of its widgets (then a press
-    /// there does not start an orbit).
-    pub fn wants_pointer(&self) -> bool {
-        self.visible && self.context.egui_wants_pointer_input()
-    }
-
     /// Runs the widgets against `scene` if anything egui shows could have changed, and
     /// returns the triangles to draw this frame (`None` when hidden).
     pub fn update(
@@ -193,7 +187,7 @@ impl Panel {
         let due = self.repaint_at.is_some_and(|at| Instant::now() >= at);
         if self.dirty || due || self.shown != Some(shown) {
             self.run(window, scene, frame_ms);
-            // What the widgets changed shows in the next run: compare against that.
+            // The widgets may have changed the scene; this run already drew the new values.
             self.shown = Some(Shown::new(scene, frame_ms, window));
             if let Some((pos, false)) = self.release {
                 self.release = Some((pos, true));
