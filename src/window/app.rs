@@ -27,6 +27,7 @@ use crate::window::presenter::{FrameOutcome, FrameRequest, Presenter};
 use crate::window::reload::{LiveReload, LiveShaders};
 use crate::window::script::Script;
 use crate::window::settle::Settle;
+use crate::window::ui::Panel;
 use crate::window::{RunReport, RunStats, WindowOptions, CONTROLS};
 
 mod events;
@@ -45,6 +46,8 @@ pub struct App {
     script_resizes: bool,
     window: Option<Window>,
     presenter: Option<Presenter>,
+    /// The parameter panel (egui), made with the window.
+    panel: Option<Panel>,
     error: Option<Error>,
     teardown: Option<TeardownReport>,
     stats: RunStats,
@@ -94,6 +97,7 @@ impl App {
             options,
             window: None,
             presenter: None,
+            panel: None,
             error: None,
             teardown: None,
             stats: RunStats::default(),
@@ -139,6 +143,7 @@ impl App {
             self.stats.resize = presenter.counters();
             self.teardown = Some(presenter.shutdown());
         }
+        self.panel = None;
         self.window = None;
     }
 
@@ -179,6 +184,7 @@ impl App {
             None => eprintln!("{LIVE_RELOAD_OFF}"),
         }
         window.request_redraw();
+        self.panel = Some(Panel::new(&window, self.options.panel));
         self.window = Some(window);
         self.presenter = Some(presenter);
         // Shaders from a directory named on the command line are used from the start; by
@@ -218,6 +224,11 @@ impl App {
         match action {
             Action::Quit => event_loop.exit(),
             Action::ReloadShaders => self.reload_shaders(),
+            Action::TogglePanel => {
+                if let Some(panel) = self.panel.as_mut() {
+                    panel.toggle();
+                }
+            }
             Action::Screenshot => {
                 if self
                     .presenter
@@ -270,18 +281,36 @@ impl App {
             );
             return self.fail(event_loop, error);
         }
+        let screenshot = self.screenshot_pending || (last && self.options.screenshot.is_some());
+        let (Some(presenter), Some(window)) = (self.presenter.as_mut(), self.window.as_ref())
+        else {
+            return;
+        };
+        let mut panel = self
+            .panel
+            .as_mut()
+            .and_then(|panel| panel.update(window, &mut self.view.scene, self.title_frame_ms));
+        if let Some(frame) = panel.as_deref_mut() {
+            if let Err(error) = presenter.update_panel_textures(frame) {
+                return self.fail(event_loop, error);
+            }
+        }
+        // A screenshot shows the scene alone unless asked otherwise: that frame is drawn
+        // without the panel.
+        if screenshot && !self.options.screenshot_panel {
+            panel = None;
+        }
+        let drew_panel = panel.is_some();
         let request = FrameRequest {
             scene: &self.view.scene,
             light_marker: self.options.light_marker,
-            screenshot: self.screenshot_pending || (last && self.options.screenshot.is_some()),
-        };
-        let Some(presenter) = self.presenter.as_mut() else {
-            return;
+            screenshot,
+            panel: panel.as_deref(),
         };
         self.stats.redraws += 1;
         match presenter.draw_frame(&request) {
             Ok(FrameOutcome::Presented { screenshot, phases }) => {
-                self.presented();
+                self.presented(drew_panel);
                 self.stats.frame_phases.push(phases);
                 if let Err(error) = self.after_present(event_loop, last, screenshot) {
                     self.fail(event_loop, error);
@@ -293,7 +322,7 @@ impl App {
     }
 
     /// Frame statistics and the title.
-    fn presented(&mut self) {
+    fn presented(&mut self, drew_panel: bool) {
         let now = Instant::now();
         self.stats.frames_presented += 1;
         if self.stats.startup_to_first_present.is_none() {
@@ -302,6 +331,7 @@ impl App {
         if let Some(last) = self.last_present {
             let ms = (now - last).as_secs_f64() * 1e3;
             self.stats.frame_intervals_ms.push(ms);
+            self.stats.frame_drew_panel.push(drew_panel);
             self.title.1 += 1;
             self.title.2 += ms;
         }

@@ -11,13 +11,17 @@
 //! | [`reload`] | nothing Vulkan: which shader files changed, compiling them, the last error |
 //! | [`script`] | nothing: the test mode's per-frame input |
 //! | [`settle`] | nothing: when to hand freed heap memory back after heavy work |
+//! | [`ui`] | the parameter panel: egui's context and input; [`ui::renderer`] its Vulkan side |
 //!
 //! The Vulkan objects of the window path live in [`crate::vulkan::surface`],
 //! [`crate::vulkan::swapchain`] and [`crate::vulkan::frames`].
 //!
 //! Data flow of a frame: winit event → [`controls::action_for_key`] (or a mouse action) →
 //! [`controls::ViewState::apply`] changes the [`crate::Scene`] → `RedrawRequested` →
-//! [`presenter::Presenter::draw_frame`] → the title shows the frame time.
+//! [`presenter::Presenter::draw_frame`] → the title shows the frame time. With the parameter
+//! panel shown, each event goes to [`ui::Panel::on_window_event`] first (what it uses goes no
+//! further), and before drawing [`ui::Panel::update`] lets the widgets edit the same scene and
+//! hands the presenter the triangles it records last in the scene's pass.
 //!
 //! Live shader reload, once per frame before drawing: [`reload::LiveReload::poll`] sees a
 //! shader source change (or `R` asks) → [`crate::shader_compiler::compile_program`] →
@@ -34,6 +38,7 @@ pub mod reload;
 pub mod resize;
 pub mod script;
 pub mod settle;
+pub mod ui;
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -71,6 +76,11 @@ pub struct WindowOptions {
     pub context: ContextOptions,
     /// Draw the light marker.
     pub light_marker: bool,
+    /// Start with the parameter panel shown (F1 toggles it).
+    pub panel: bool,
+    /// Screenshots (`P`, `--screenshot`) show the panel too, as the window does; by default
+    /// they hold the scene alone.
+    pub screenshot_panel: bool,
     /// Test mode: stop after this many presented frames (and the script).
     pub frames: Option<u64>,
     /// Test mode: save the last frame here.
@@ -104,6 +114,8 @@ pub struct RunStats {
     pub startup_to_first_present: Option<Duration>,
     /// Intervals between consecutive presents, milliseconds.
     pub frame_intervals_ms: Vec<f64>,
+    /// For each interval: whether the frame that ended it drew the parameter panel.
+    pub frame_drew_panel: Vec<bool>,
     /// Each presented frame's host-side steps, in order.
     pub frame_phases: Vec<FramePhases>,
     /// Swapchain bookkeeping.
@@ -131,6 +143,20 @@ impl RunStats {
         Some(steady.iter().sum::<f64>() / steady.len() as f64)
     }
 
+    /// Mean interval after the warm-up frames of the frames that drew the panel (`true`) or
+    /// did not (`false`): a run that toggles it (F1) compares the two on the same machine.
+    pub fn mean_frame_ms_with_panel(&self, drew_panel: bool) -> Option<f64> {
+        let steady: Vec<f64> = self
+            .frame_intervals_ms
+            .iter()
+            .zip(&self.frame_drew_panel)
+            .skip(WARMUP_FRAMES)
+            .filter(|&(_, &drew)| drew == drew_panel)
+            .map(|(&ms, _)| ms)
+            .collect();
+        (!steady.is_empty()).then(|| steady.iter().sum::<f64>() / steady.len() as f64)
+    }
+
     /// One `key=value` line that tests and scripts can read.
     pub fn summary(&self, teardown: &TeardownReport) -> String {
         let frame_ms = self.mean_frame_ms().unwrap_or(0.0);
@@ -140,7 +166,7 @@ impl RunStats {
             0.0
         };
         format!(
-            "frames={} redraws={} skipped={} rebuilds={} resize_events={} stale={} surfaces_recreated={} screenshots={} shader_reloads={} shader_errors={} memory_releases={} startup_ms={:.1} frame_ms={:.3} fps={:.1} validation_errors={} leaked_allocations={}",
+            "frames={} redraws={} skipped={} rebuilds={} resize_events={} stale={} surfaces_recreated={} screenshots={} shader_reloads={} shader_errors={} memory_releases={} startup_ms={:.1} frame_ms={:.3} fps={:.1} frame_ms_panel_shown={:.3} frame_ms_panel_hidden={:.3} validation_errors={} leaked_allocations={}",
             self.frames_presented,
             self.redraws,
             self.resize.skipped_frames,
@@ -155,6 +181,8 @@ impl RunStats {
             self.startup_to_first_present.map_or(0.0, |d| d.as_secs_f64() * 1e3),
             frame_ms,
             fps,
+            self.mean_frame_ms_with_panel(true).unwrap_or(0.0),
+            self.mean_frame_ms_with_panel(false).unwrap_or(0.0),
             teardown.validation_errors,
             teardown.leaked_allocations,
         )

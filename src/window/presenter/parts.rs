@@ -21,6 +21,7 @@ use crate::vulkan::surface::Surface;
 use crate::vulkan::swapchain::{PresentMode, Swapchain, SwapchainConfig};
 use crate::window::marker;
 use crate::window::resize::{CapabilitySource, SwapchainState};
+use crate::window::ui::renderer::UiRenderer;
 
 pub(super) struct Parts {
     pub(super) state: SwapchainState,
@@ -34,6 +35,8 @@ pub(super) struct Parts {
     pub(super) visible: Vec<IndexRange>,
     pub(super) upload: OneTimeCommands,
     pub(super) shading: ShadingResources,
+    /// The parameter panel's renderer, with its own allocator (see `window::ui::renderer`).
+    pub(super) ui: Option<UiRenderer>,
     pub(super) inject_sync_hazard: bool,
     /// The present mode asked for, chosen again for a new surface.
     pub(super) requested_present_mode: PresentMode,
@@ -99,6 +102,7 @@ impl Parts {
             visible: Vec::new(),
             upload: OneTimeCommands::default(),
             shading,
+            ui: None,
             inject_sync_hazard,
             requested_present_mode: present_mode,
             window_handles: None,
@@ -127,6 +131,8 @@ impl Parts {
         for _ in 0..MAX_FRAMES_IN_FLIGHT {
             self.frames.push(FrameInFlight::new(device, family)?);
         }
+        // The swapchain's format is chosen already, before the first swapchain exists.
+        self.ui = Some(UiRenderer::new(&self.context, self.config.format.format)?);
         Ok(())
     }
 
@@ -176,7 +182,10 @@ impl Parts {
         }
         self.upload.destroy(device);
         self.shading.destroy(device, allocator);
+        let ui_leaks = self.ui.map_or(0, |ui| ui.destroy(device));
         self.surface.destroy();
-        context.destroy()
+        let mut report = context.destroy();
+        report.leaked_allocations += ui_leaks;
+        report
     }
 }
