@@ -341,3 +341,33 @@ pub fn wait_for_exit_status(child: &mut Child, timeout: Duration) -> std::proces
     }
     child.wait().expect("child status")
 }
+
+/// The X window id of the first window titled `vkphong…`, as `xdotool search` finds it
+/// (within 20 s, or the test fails).
+pub fn xdotool_window_id() -> String {
+    let deadline = Instant::now() + Duration::from_secs(20);
+    loop {
+        let found = Command::new("xdotool")
+            .args(["search", "--name", "^vkphong"])
+            .output()
+            .expect("xdotool runs");
+        if let Some(id) = String::from_utf8_lossy(&found.stdout).lines().next() {
+            return id.to_string();
+        }
+        assert!(Instant::now() < deadline, "the window never appeared");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+/// Waits (at most 20 s, or the test fails) until `path` exists, e.g. a screenshot.
+pub fn wait_for_file(path: &Path) {
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while !path.exists() {
+        assert!(
+            Instant::now() < deadline,
+            "{} never appeared",
+            path.display()
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}

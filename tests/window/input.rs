@@ -3,7 +3,7 @@
 
 use std::path::Path;
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use image::RgbaImage;
 
@@ -253,30 +253,8 @@ fn drive_with_xdotool(dir: &Path) {
         );
         String::from_utf8_lossy(&output.stdout).trim().to_string()
     };
-    let deadline = Instant::now() + Duration::from_secs(20);
-    let window = loop {
-        let found = Command::new("xdotool")
-            .args(["search", "--name", "^vkphong"])
-            .output()
-            .expect("xdotool runs");
-        if let Some(id) = String::from_utf8_lossy(&found.stdout).lines().next() {
-            break id.to_string();
-        }
-        assert!(Instant::now() < deadline, "the window never appeared");
-        std::thread::sleep(Duration::from_millis(100));
-    };
-    let wait_for = |name: &str| {
-        let path = dir.join(name);
-        let deadline = Instant::now() + Duration::from_secs(20);
-        while !path.exists() {
-            assert!(
-                Instant::now() < deadline,
-                "{} never appeared",
-                path.display()
-            );
-            std::thread::sleep(Duration::from_millis(50));
-        }
-    };
+    let window = xdotool_window_id();
+    let wait_for = |name: &str| wait_for_file(&dir.join(name));
     xdotool(&["windowfocus", "--sync", &window]);
     xdotool(&["key", "--delay", "100", "1", "p"]);
     wait_for("vkphong-001.png");

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use crate::common::assert_image_matches_oracle;
 use crate::harness::*;
@@ -199,30 +199,8 @@ fn drag_on_and_beside_the_panel(dir: &Path) {
             String::from_utf8_lossy(&output.stderr)
         );
     };
-    let deadline = Instant::now() + Duration::from_secs(20);
-    let window = loop {
-        let found = Command::new("xdotool")
-            .args(["search", "--name", "^vkphong"])
-            .output()
-            .expect("xdotool runs");
-        if let Some(id) = String::from_utf8_lossy(&found.stdout).lines().next() {
-            break id.to_string();
-        }
-        assert!(Instant::now() < deadline, "the window never appeared");
-        std::thread::sleep(Duration::from_millis(100));
-    };
-    let wait_for = |name: &str| {
-        let path = dir.join(name);
-        let deadline = Instant::now() + Duration::from_secs(20);
-        while !path.exists() {
-            assert!(
-                Instant::now() < deadline,
-                "{} never appeared",
-                path.display()
-            );
-            std::thread::sleep(Duration::from_millis(50));
-        }
-    };
+    let window = xdotool_window_id();
+    let wait_for = |name: &str| wait_for_file(&dir.join(name));
     let drag = |from: u32, y: u32| {
         xdotool(&[
             "mousemove",
