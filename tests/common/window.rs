@@ -359,9 +359,9 @@ pub fn xdotool_window_id() -> String {
     }
 }
 
-/// Waits (at most 20 s, or the test fails) until `path` exists, e.g. a screenshot.
-pub fn wait_for_file(path: &Path) {
-    let deadline = Instant::now() + Duration::from_secs(20);
+/// Waits (at most `timeout`, or the test fails) until `path` exists, e.g. a screenshot.
+pub fn wait_for_file(path: &Path, timeout: Duration) {
+    let deadline = Instant::now() + timeout;
     while !path.exists() {
         assert!(
             Instant::now() < deadline,

@@ -254,7 +254,7 @@ fn drive_with_xdotool(dir: &Path) {
         String::from_utf8_lossy(&output.stdout).trim().to_string()
     };
     let window = xdotool_window_id();
-    let wait_for = |name: &str| wait_for_file(&dir.join(name));
+    let wait_for = |name: &str| wait_for_file(&dir.join(name), Duration::from_secs(20));
     xdotool(&["windowfocus", "--sync", &window]);
     xdotool(&["key", "--delay", "100", "1", "p"]);
     wait_for("vkphong-001.png");

@@ -200,7 +200,7 @@ fn drag_on_and_beside_the_panel(dir: &Path) {
         );
     };
     let window = xdotool_window_id();
-    let wait_for = |name: &str| wait_for_file(&dir.join(name));
+    let wait_for = |name: &str| wait_for_file(&dir.join(name), Duration::from_secs(20));
     let drag = |from: u32, y: u32| {
         xdotool(&[
             "mousemove",

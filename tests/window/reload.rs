@@ -2,7 +2,7 @@
 
 use std::path::Path;
 use std::process::Output;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use image::RgbaImage;
 
@@ -14,19 +14,6 @@ fn save(path: &Path, text: &str) {
     let temporary = path.with_extension("saving");
     std::fs::write(&temporary, text).expect("write the new version");
     std::fs::rename(&temporary, path).expect("rename it over the old one");
-}
-
-/// Waits (at most 30 s) for `path` to exist.
-fn wait_for_file(path: &Path) {
-    let deadline = Instant::now() + Duration::from_secs(30);
-    while !path.exists() {
-        assert!(
-            Instant::now() < deadline,
-            "{} never appeared",
-            path.display()
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
 }
 
 /// Red and blue swapped wherever `image` is not `background`.
@@ -102,13 +89,13 @@ fn editing_the_shaders_while_the_window_runs_reloads_them_and_an_error_keeps_the
             .spawn()
             .expect("vkphong starts");
         let edits = std::panic::catch_unwind(|| {
-            wait_for_file(&dir.join("vkphong-001.png"));
+            wait_for_file(&dir.join("vkphong-001.png"), Duration::from_secs(30));
             save(
                 &fragment,
                 &original.replace(statement, "FragColor = vec4(colour, 1.0);"),
             );
             std::fs::write(&broken_saved, "").unwrap();
-            wait_for_file(&dir.join("vkphong-002.png"));
+            wait_for_file(&dir.join("vkphong-002.png"), Duration::from_secs(30));
             let expected = format!("phong.frag:{line}: error: 'colour' : undeclared identifier");
             assert!(stderr().contains(&expected), "{expected:?} not printed");
             // While the window waits for the fix, its title names the error.
