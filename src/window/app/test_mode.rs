@@ -31,12 +31,13 @@ impl App {
                 return self.keep_waiting(event_loop, &path);
             }
         }
-        // A click on the panel waits until the panel was laid out (its widgets have places).
+        // A click on the panel waits until the panel was laid out (its widgets have places)
+        // and the click before it was released.
         if let Some(Step::Ui { .. }) = self.script.peek() {
             if self
                 .panel
                 .as_ref()
-                .is_some_and(|p| p.visible() && p.runs == 0)
+                .is_some_and(|p| p.visible() && (p.runs == 0 || p.clicking()))
             {
                 return;
             }

@@ -218,6 +218,14 @@ impl Panel {
         self.runs += 1;
     }
 
+    /// Test mode: whether a scripted click's release has not reached egui yet. The next
+    /// click waits for it: egui folds the events of one run together, so a release and the
+    /// next click's move and press in the same run would drag the first widget to the second
+    /// one's place.
+    pub fn clicking(&self) -> bool {
+        self.release.is_some()
+    }
+
     /// Test mode: a click (press, then release in the next egui run) on the widget `name`, at
     /// `fraction` of its width from the left (a slider's ends give its range's ends).
     pub fn click(&mut self, name: &str, fraction: f32) -> Result<()> {
