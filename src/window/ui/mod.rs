@@ -199,9 +199,9 @@ impl Panel {
     fn run(&mut self, window: &Window, scene: &mut Scene, frame_ms: f64) {
         let raw = self.input.take_egui_input(window);
         let rects = &mut self.rects;
-        let output = self
-            .context
-            .run_ui(raw, |ui| widgets::show(ui, scene, frame_ms, rects));
+        let output = self.context.run(raw, |context| {
+            widgets::show(context, scene, frame_ms, rects)
+        });
         self.input
             .handle_platform_output(window, output.platform_output);
         let delay = output

@@ -26,8 +26,7 @@ use std::mem::ManuallyDrop;
 use std::sync::{Arc, Mutex};
 
 use ash::vk;
-use egui_ash_renderer::allocator::GpuAllocator;
-use egui_ash_renderer::{DynamicRendering, Options, RenderMode, Renderer, RendererError};
+use egui_ash_renderer::{DynamicRendering, Options, Renderer, RendererError};
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 use gpu_allocator::AllocationSizes;
 
@@ -43,7 +42,7 @@ const BLOCK_BYTES: u64 = 4 << 20;
 
 /// egui's renderer, its allocator and its upload command pool.
 pub struct UiRenderer {
-    renderer: Option<Renderer<GpuAllocator>>,
+    renderer: Option<Renderer>,
     allocator: ManuallyDrop<Arc<Mutex<Allocator>>>,
     command_pool: vk::CommandPool,
 }
@@ -79,11 +78,10 @@ impl UiRenderer {
             allocator: ManuallyDrop::new(allocator),
             command_pool,
         };
-        let mode = RenderMode::DynamicRendering(DynamicRendering {
+        let mode = DynamicRendering {
             color_attachment_format: color_format,
             depth_attachment_format: Some(DEPTH_FORMAT),
-            stencil_attachment_format: None,
-        });
+        };
         let options = Options {
             in_flight_frames: MAX_FRAMES_IN_FLIGHT,
             enable_depth_test: false,
@@ -126,17 +124,10 @@ impl UiRenderer {
         let idle = unsafe { device.device_wait_idle() }.vk("vkDeviceWaitIdle");
         let pool = self.command_pool;
         let applied = idle.and_then(|()| {
-            for (id, images) in delta.set.drain() {
-                for image in &images {
-                    renderer
-                        .set_texture(queue, pool, id, image)
-                        .map_err(renderer_error)?;
-                }
-            }
-            for id in delta.free.drain() {
-                renderer.free_texture(id).map_err(renderer_error)?;
-            }
-            Ok(())
+            renderer
+                .set_textures(queue, pool, &delta.set)
+                .and_then(|()| renderer.free_textures(&delta.free))
+                .map_err(renderer_error)
         });
         // What an error left unapplied is dropped with it (egui asserts that it was handled).
         delta.clear();

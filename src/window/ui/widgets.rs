@@ -25,11 +25,16 @@ pub const WIDTH: f32 = 300.0;
 pub const PANEL: &str = "panel";
 
 /// The whole panel: a fixed-width column on the left, scrolling when the window is short.
-pub fn show(ui: &mut Ui, scene: &mut Scene, frame_ms: f64, rects: &mut HashMap<String, Rect>) {
-    let panel = egui::Panel::left("vkphong-parameters")
+pub fn show(
+    context: &egui::Context,
+    scene: &mut Scene,
+    frame_ms: f64,
+    rects: &mut HashMap<String, Rect>,
+) {
+    let panel = egui::SidePanel::left("vkphong-parameters")
         .resizable(false)
-        .exact_size(WIDTH)
-        .show(ui, |ui| {
+        .exact_width(WIDTH)
+        .show(context, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
                 ui.label(RichText::new("F1 hides this panel").weak());
                 let fps = if frame_ms > 0.0 { 1e3 / frame_ms } else { 0.0 };
