@@ -71,6 +71,7 @@ fn main() -> anyhow::Result<()> {
         shaders: vkphong::window::LiveShaders::Off,
         png_compression: PngCompression::Fast,
         inject_sync_hazard: false,
+        panel_redraw: false,
         release_freed_memory: None,
         started,
     };

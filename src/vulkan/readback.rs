@@ -8,32 +8,60 @@ use ash::vk;
 
 use crate::vulkan::barriers::{image_barrier, pipeline_barrier};
 
-/// Records the copy of a whole colour image, just drawn (in `COLOR_ATTACHMENT_OPTIMAL`), into
-/// a tightly packed buffer: the barrier that makes the colour writes available to the copy
-/// and moves the image to `TRANSFER_SRC_OPTIMAL`, the copy, and the barrier that makes the
-/// bytes visible to the host after the fence. The image is left in `TRANSFER_SRC_OPTIMAL`.
+/// How a colour image was last written, and the layout that left it in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LastWrite {
+    /// Drawn into by a rendering pass: `COLOR_ATTACHMENT_OPTIMAL`.
+    ColorAttachment,
+    /// Copied into (the window's panel column): `TRANSFER_DST_OPTIMAL`.
+    Copy,
+}
+
+impl LastWrite {
+    /// The stage and access of that write, for a barrier's first scope.
+    pub fn scope(self) -> (vk::PipelineStageFlags2, vk::AccessFlags2) {
+        match self {
+            Self::ColorAttachment => (
+                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+                vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+            ),
+            Self::Copy => (
+                vk::PipelineStageFlags2::COPY,
+                vk::AccessFlags2::TRANSFER_WRITE,
+            ),
+        }
+    }
+
+    /// The layout the write left the image in.
+    pub fn layout(self) -> vk::ImageLayout {
+        match self {
+            Self::ColorAttachment => vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+            Self::Copy => vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+        }
+    }
+}
+
+/// Records the copy of a whole colour image, just written as `written` says, into a tightly
+/// packed buffer: the barrier that makes the writes available to the copy and moves the image
+/// to `TRANSFER_SRC_OPTIMAL`, the copy, and the barrier that makes the bytes visible to the
+/// host after the fence. The image is left in `TRANSFER_SRC_OPTIMAL`.
 pub fn record_copy_to_readback(
     device: &ash::Device,
     cmd: vk::CommandBuffer,
     image: vk::Image,
     extent: vk::Extent2D,
     buffer: vk::Buffer,
+    written: LastWrite,
 ) {
     let to_copy = image_barrier(
         image,
         vk::ImageAspectFlags::COLOR,
-        (
-            vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
-            vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
-        ),
+        written.scope(),
         (
             vk::PipelineStageFlags2::COPY,
             vk::AccessFlags2::TRANSFER_READ,
         ),
-        (
-            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-        ),
+        (written.layout(), vk::ImageLayout::TRANSFER_SRC_OPTIMAL),
     );
     pipeline_barrier(device, cmd, &[to_copy]);
     let region = vk::BufferImageCopy::default()

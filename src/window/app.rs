@@ -184,7 +184,11 @@ impl App {
             None => eprintln!("{LIVE_RELOAD_OFF}"),
         }
         window.request_redraw();
-        self.panel = Some(Panel::new(&window, self.options.panel));
+        self.panel = Some(Panel::new(
+            &window,
+            self.options.panel,
+            !self.options.panel_redraw,
+        ));
         self.window = Some(window);
         self.presenter = Some(presenter);
         // Shaders from a directory named on the command line are used from the start; by

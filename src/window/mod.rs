@@ -96,6 +96,9 @@ pub struct WindowOptions {
     pub png_compression: PngCompression,
     /// Leave out one barrier on purpose (see [`readback::record_present_barriers`]).
     pub inject_sync_hazard: bool,
+    /// Draw the panel's triangles every frame instead of copying its kept column (tests
+    /// compare the two; see `ui::renderer`).
+    pub panel_redraw: bool,
     /// Called once the window has settled after heavy work ([`settle`]): the binary hands
     /// freed heap memory back to the system here (`tools::process::release_freed_heap_memory`).
     pub release_freed_memory: Option<fn()>,

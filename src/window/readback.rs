@@ -17,7 +17,7 @@ use image::RgbaImage;
 use crate::error::{Error, Result};
 use crate::vulkan::barriers::{self, image_barrier};
 use crate::vulkan::memory::Buffer;
-use crate::vulkan::readback;
+use crate::vulkan::readback::{self, LastWrite};
 
 /// Whether screenshots of images of `format` can be turned into an RGBA PNG: 8 bits per
 /// channel, in RGBA or BGRA order.
@@ -85,8 +85,9 @@ impl Readback {
     }
 }
 
-/// After `draw::record_draws`: moves the swapchain image from `COLOR_ATTACHMENT_OPTIMAL`
-/// to `PRESENT_SRC_KHR`, copying it into `readback` on the way when a screenshot is wanted.
+/// After `draw::record_draws` (and the panel's copy, if any: `written`): moves the swapchain
+/// image to `PRESENT_SRC_KHR`, copying it into `readback` on the way when a screenshot is
+/// wanted.
 ///
 /// `inject_sync_hazard` records the screenshot's last barrier without its source stage: the
 /// layout transition (a write) is then not ordered after the copy that reads the image, a
@@ -99,13 +100,10 @@ pub fn record_present_barriers(
     image: vk::Image,
     extent: vk::Extent2D,
     readback: Option<&Readback>,
+    written: LastWrite,
     inject_sync_hazard: bool,
 ) {
     let color = vk::ImageAspectFlags::COLOR;
-    let color_written = (
-        vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
-        vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
-    );
     // Presentation is not a pipeline stage: the semaphore that vkQueuePresentKHR waits on
     // makes the writes visible to it, so the barrier's second scope is empty.
     let presented = (vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE);
@@ -113,17 +111,14 @@ pub fn record_present_barriers(
         let to_present = image_barrier(
             image,
             color,
-            color_written,
+            written.scope(),
             presented,
-            (
-                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-                vk::ImageLayout::PRESENT_SRC_KHR,
-            ),
+            (written.layout(), vk::ImageLayout::PRESENT_SRC_KHR),
         );
         barriers::pipeline_barrier(device, cmd, &[to_present]);
         return;
     };
-    readback::record_copy_to_readback(device, cmd, image, extent, readback.buffer.buffer);
+    readback::record_copy_to_readback(device, cmd, image, extent, readback.buffer.buffer, written);
     // The copy only reads the image: the layout transition after it needs an execution
     // dependency (write-after-read), no memory dependency.
     let copy_done = if inject_sync_hazard {

@@ -7,6 +7,8 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::Duration;
 
+use image::RgbaImage;
+
 use crate::common::assert_image_matches_oracle;
 use crate::harness::*;
 
@@ -17,6 +19,9 @@ const HEIGHT: u32 = 480;
 const PANEL_RIGHT: u32 = 310;
 /// A window in which the whole panel but its readout fits.
 const TALL: u32 = 900;
+/// The rows of the panel's second line, "frame time … ms": it shows the run's own timing, so
+/// two runs of the same script differ there.
+const FRAME_TIME_ROWS: std::ops::Range<u32> = 16..40;
 
 #[test]
 #[ignore = "needs a display: `make test` runs it under Xvfb (cargo test -- --include-ignored)"]
@@ -147,6 +152,81 @@ fn the_shown_panel_covers_its_column_and_leaves_the_scene_beside_it_exact() {
         0.0,
         "right of the panel the window is exactly the scene"
     );
+}
+
+/// The window keeps the panel's pixels between egui runs and copies them over the scene
+/// (`ui::renderer`); `--panel-redraw` draws its triangles over the scene every frame instead,
+/// as before. Both must show the same bytes, but for the frame-time line: after a click that
+/// changes what the panel shows (a kept column that is not drawn again would show the old
+/// number), and with a colour picker open, which reaches over the scene (the copy must give
+/// way to drawing, or the picker would be cut off at the column's edge).
+#[test]
+#[ignore = "needs a display: `make test` runs it under Xvfb (cargo test -- --include-ignored)"]
+fn the_kept_panel_shows_what_drawing_it_every_frame_shows() {
+    let _display = require_display();
+    let _shared = INPUT_FOCUS.read();
+    let dir = scratch("panel-kept");
+    let size = [WIDTH.to_string(), HEIGHT.to_string()];
+    // Thirty more frames: egui's animations (the picker fades in) come to rest.
+    let settle = ",x".repeat(30);
+    let shot = |name: &str, keys: &str, extra: &[&str]| {
+        let path = dir.join(format!("{name}.png"));
+        let keys = format!("{keys}{settle}");
+        let mut args = vec![
+            "--width",
+            &size[0],
+            "--height",
+            &size[1],
+            "--screenshot-panel",
+            "--frames",
+            "3",
+            "--keys",
+            &keys,
+            "--screenshot",
+            path.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        assert_clean(&window(&args));
+        load(&path)
+    };
+    let differences = |a: &RgbaImage, b: &RgbaImage| -> Vec<(u32, u32)> {
+        a.enumerate_pixels()
+            .filter(|&(x, y, pixel)| pixel != b.get_pixel(x, y))
+            .map(|(x, y, _)| (x, y))
+            .collect()
+    };
+    let untouched = shot("untouched", "x", &[]);
+    for (name, click) in [("changed", "ui:kd.g:1"), ("picker", "ui:kd")] {
+        let kept = shot(&format!("{name}-kept"), click, &[]);
+        let redrawn = shot(&format!("{name}-redrawn"), click, &["--panel-redraw"]);
+        let outside: Vec<_> = differences(&kept, &redrawn)
+            .into_iter()
+            .filter(|&(x, y)| !(FRAME_TIME_ROWS.contains(&y) && x < PANEL_RIGHT))
+            .collect();
+        assert!(
+            outside.is_empty(),
+            "{name}: the kept panel and the redrawn one differ at {} pixels beyond the frame-time line, first {:?}",
+            outside.len(),
+            &outside[..outside.len().min(5)]
+        );
+        // What the case is about did happen.
+        let changed = differences(&untouched, &kept);
+        let beyond_column = changed.iter().filter(|&&(x, _)| x >= PANEL_RIGHT).count();
+        let in_column = changed
+            .iter()
+            .filter(|&&(x, y)| x < PANEL_RIGHT && !FRAME_TIME_ROWS.contains(&y))
+            .count();
+        assert!(
+            in_column > 50,
+            "{name}: the click changed the panel ({in_column} pixels)"
+        );
+        if name == "picker" {
+            assert!(
+                beyond_column > 1000,
+                "the open picker is drawn over the scene ({beyond_column} pixels right of the panel)"
+            );
+        }
+    }
 }
 
 #[test]

@@ -318,6 +318,10 @@ pub struct TestModeArgs {
     /// VK_ERROR_SURFACE_LOST_KHR (`acquire:N`, `present:N`): the window must recover.
     #[arg(long, hide = true, value_name = "CALL:N", value_parser = parse_surface_loss)]
     pub inject_surface_loss: Option<(SurfaceCall, u64)>,
+    /// Draw the panel's triangles over the scene every frame instead of copying its kept
+    /// column: the comparison a test makes between the two.
+    #[arg(long, hide = true)]
+    pub panel_redraw: bool,
     /// Make allocation N (from 0) of the buffer or image NAME fail (`window depth:0`).
     #[arg(long, hide = true, value_name = "NAME:N", value_parser = parse_allocation_failure)]
     pub inject_allocation_failure: Option<(String, usize)>,

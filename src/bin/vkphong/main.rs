@@ -85,6 +85,7 @@ fn window(args: WindowArgs, started: Instant) -> anyhow::Result<()> {
         shaders: vkphong::window::LiveShaders::choose(args.shaders.clone()),
         png_compression: args.png_compression,
         inject_sync_hazard: test.inject_sync_hazard,
+        panel_redraw: test.panel_redraw,
         release_freed_memory: Some(vkphong::tools::process::release_freed_heap_memory),
         started,
     };

@@ -120,8 +120,14 @@ pub fn choose_image_count(capabilities: &vk::SurfaceCapabilitiesKHR) -> u32 {
 pub fn choose_usage(capabilities: &vk::SurfaceCapabilitiesKHR) -> vk::ImageUsageFlags {
     let supported = capabilities.supported_usage_flags;
     let mut usage = vk::ImageUsageFlags::COLOR_ATTACHMENT;
-    if supported.contains(vk::ImageUsageFlags::TRANSFER_SRC) {
-        usage |= vk::ImageUsageFlags::TRANSFER_SRC;
+    // Screenshots copy out of the image; the window's panel is copied into it.
+    for optional in [
+        vk::ImageUsageFlags::TRANSFER_SRC,
+        vk::ImageUsageFlags::TRANSFER_DST,
+    ] {
+        if supported.contains(optional) {
+            usage |= optional;
+        }
     }
     usage
 }
@@ -261,5 +267,8 @@ mod tests {
         );
         capabilities.supported_usage_flags |= vk::ImageUsageFlags::TRANSFER_SRC;
         assert!(choose_usage(&capabilities).contains(vk::ImageUsageFlags::TRANSFER_SRC));
+        assert!(!choose_usage(&capabilities).contains(vk::ImageUsageFlags::TRANSFER_DST));
+        capabilities.supported_usage_flags |= vk::ImageUsageFlags::TRANSFER_DST;
+        assert!(choose_usage(&capabilities).contains(vk::ImageUsageFlags::TRANSFER_DST));
     }
 }

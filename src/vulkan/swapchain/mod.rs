@@ -82,6 +82,9 @@ pub struct Swapchain {
     pub format: vk::Format,
     /// Whether the images were created with `TRANSFER_SRC` (screenshots possible).
     pub can_read_back: bool,
+    /// Whether the images were created with `TRANSFER_DST` (the panel's kept column can be
+    /// copied in).
+    pub can_copy_in: bool,
 }
 
 impl Swapchain {
@@ -183,6 +186,7 @@ impl Swapchain {
             extent,
             format: config.format.format,
             can_read_back: usage.contains(vk::ImageUsageFlags::TRANSFER_SRC),
+            can_copy_in: usage.contains(vk::ImageUsageFlags::TRANSFER_DST),
         };
         if let Err(error) = created.create_per_image(device) {
             created.destroy(device, allocator);

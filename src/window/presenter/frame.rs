@@ -19,6 +19,7 @@ use crate::vulkan::draw::{self, DrawCall};
 use crate::vulkan::frames::{FrameInFlight, MAX_FRAMES_IN_FLIGHT};
 use crate::vulkan::mesh::GpuMesh;
 use crate::vulkan::pipeline::PipelineKey;
+use crate::vulkan::readback::LastWrite;
 use crate::vulkan::shading::ShadingResources;
 use crate::vulkan::swapchain::{Acquired, Presented, Swapchain};
 use crate::window::marker;
@@ -207,22 +208,40 @@ impl Frame<'_> {
         };
         let (device, swapchain) = (self.device, self.swapchain);
         let cmd = self.slot.begin(device)?;
-        // The panel last, inside the scene's pass: over the scene, into the same image.
+        let target = swapchain.draw_target(index);
+        let image = swapchain.images[index as usize];
+        // The panel: its kept column, drawn again only when egui ran since, then copied over
+        // the scene after the pass; or, when it reaches over the scene (a colour picker is
+        // open), its triangles drawn last inside the scene's pass, into the same image.
+        let kept = match (self.ui.as_deref_mut(), request.panel) {
+            (Some(ui), Some(panel)) if swapchain.can_copy_in => match panel.column {
+                Some(column) => {
+                    ui.record_kept(device, cmd, &target, swapchain.format, panel, column)?;
+                    true
+                }
+                None => false,
+            },
+            _ => false,
+        };
         let mut panel_recorded = Ok(());
         let mut panel = |cmd| {
-            if let (Some(ui), Some(panel)) = (self.ui.as_deref_mut(), request.panel) {
+            if let (Some(ui), Some(panel), false) = (self.ui.as_deref_mut(), request.panel, kept) {
                 panel_recorded = ui.record(cmd, swapchain.extent, panel);
             }
         };
-        let target = swapchain.draw_target(index);
         draw::record_draws_then(device, cmd, &target, draws, None, &mut panel);
         panel_recorded?;
+        let written = match self.ui.as_deref() {
+            Some(ui) if kept => ui.record_copy(device, cmd, image),
+            _ => LastWrite::ColorAttachment,
+        };
         readback::record_present_barriers(
             device,
             cmd,
-            swapchain.images[index as usize],
+            image,
             swapchain.extent,
             readback,
+            written,
             self.inject_sync_hazard,
         );
         // Signals the semaphore of *this image*: see the swapchain module for why.

@@ -9,7 +9,9 @@
 //! Data flow of a frame with the panel shown: winit events → [`Panel::on_window_event`] (egui
 //! sees them first; what it consumes never reaches the camera) → [`Panel::update`] runs the
 //! widgets against the [`Scene`] (they edit it in place, as the keys do) and tessellates →
-//! the presenter records the scene's draws, then the panel's, in the same pass.
+//! the presenter copies the panel's kept pixels over the scene after its pass, drawing them
+//! again first if egui ran since (or, when the panel reaches over the scene, records the
+//! panel's triangles after the scene's draws in the same pass: `renderer`).
 //!
 //! egui is run only when something could have changed what it shows: an input event, a
 //! repaint egui asked for (an animation), or a change of the numbers it displays. Otherwise
@@ -67,6 +69,40 @@ pub struct PanelFrame {
     pub pixels_per_point: f32,
     /// Textures to upload (and free) before the next frame that draws the panel.
     pub textures: TexturesDelta,
+    /// Which egui run made `primitives` (a new run, new triangles): the presenter keeps the
+    /// panel's pixels from one run to the next (`renderer::UiRenderer`).
+    pub generation: u64,
+    /// The panel's column in physical pixels, from the left edge, when everything egui drew
+    /// lies inside it and is opaque there, so that its pixels can be kept and copied; `None`
+    /// when something reaches over the scene (an open colour picker, a tooltip) or the column
+    /// does not end on a pixel edge: then the triangles are drawn over the scene every frame.
+    pub column: Option<u32>,
+}
+
+impl PanelFrame {
+    /// [`PanelFrame::column`] for `primitives` in a panel whose rectangle is `panel` (points).
+    fn column_of(
+        primitives: &[ClippedPrimitive],
+        panel: Rect,
+        pixels_per_point: f32,
+    ) -> Option<u32> {
+        let right = panel.right() * pixels_per_point;
+        let whole_pixels = right.fract() == 0.0 && right >= 1.0 && panel.left() <= 0.0;
+        // egui's anti-aliasing feathers every edge half a pixel outwards, to zero coverage:
+        // geometry that far outside the column leaves the pixels beyond it unchanged.
+        let feathered = panel.expand(0.5 / pixels_per_point);
+        let inside = primitives.iter().all(|clipped| {
+            let drawn = match &clipped.primitive {
+                egui::epaint::Primitive::Mesh(mesh) => mesh.calc_bounds(),
+                // A paint callback could draw anywhere: not kept.
+                egui::epaint::Primitive::Callback(_) => return false,
+            };
+            // Drawn only where the geometry and its clip rectangle meet.
+            let drawn = drawn.intersect(clipped.clip_rect);
+            !drawn.is_positive() || feathered.contains_rect(drawn)
+        });
+        (whole_pixels && inside).then_some(right as u32)
+    }
 }
 
 /// The panel's host side: egui and its input.
@@ -90,11 +126,14 @@ pub struct Panel {
     pub runs: u64,
     /// The cursor, in points, as the latest event put it.
     cursor: Option<Pos2>,
+    /// Whether [`PanelFrame::column`] may be set.
+    keep_pixels: bool,
 }
 
 impl Panel {
-    /// A panel for `window`, shown or not.
-    pub fn new(window: &Window, visible: bool) -> Self {
+    /// A panel for `window`, shown or not; `keep_pixels`: its column may be kept and copied
+    /// ([`PanelFrame::column`]) rather than drawn every frame.
+    pub fn new(window: &Window, visible: bool, keep_pixels: bool) -> Self {
         let context = egui::Context::default();
         let input = egui_winit::State::new(
             context.clone(),
@@ -116,6 +155,7 @@ impl Panel {
             release: None,
             runs: 0,
             cursor: None,
+            keep_pixels,
         }
     }
 
@@ -213,6 +253,15 @@ impl Panel {
             .context
             .tessellate(output.shapes, output.pixels_per_point);
         self.frame.pixels_per_point = output.pixels_per_point;
+        self.frame.generation += 1;
+        let keep = self.keep_pixels;
+        self.frame.column = self
+            .rects
+            .get(widgets::PANEL)
+            .filter(|_| keep)
+            .and_then(|&panel| {
+                PanelFrame::column_of(&self.frame.primitives, panel, output.pixels_per_point)
+            });
         self.frame.textures.append(output.textures_delta);
         self.dirty = false;
         self.runs += 1;

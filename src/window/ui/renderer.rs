@@ -15,6 +15,16 @@
 //! crate's default allocator would call it once per buffer), memory blocks sized for a panel,
 //! and its leaks added to the teardown report.
 //!
+//! Kept pixels: lavapipe fills egui's blended, texture-sampled triangles at about the cost of
+//! a Phong pixel, several layers deep, so drawing the panel every frame cost ~7 ms at
+//! 800×600. When everything egui drew lies in the panel's column ([`PanelFrame::column`]),
+//! [`UiRenderer::record_kept`] draws it into an image of its own (window-sized, so that
+//! egui's triangles land on exactly the same pixels) only when egui ran since the last time,
+//! and every frame [`UiRenderer::record_copy`] copies the column into the swapchain image
+//! after the scene's pass. egui paints the column opaque, so the copy gives the same bytes as
+//! drawing over the scene (`tests/window/panel.rs` compares the two). Otherwise (an open
+//! colour picker, a tooltip) [`UiRenderer::record`] draws the triangles in the scene's pass.
+//!
 //! Synchronisation: [`UiRenderer::record`] writes this frame's vertex buffer from the host.
 //! The renderer rotates through [`MAX_FRAMES_IN_FLIGHT`] buffers, one per call, and a call
 //! only happens after the frame slot's fence was waited for, so the buffer it writes was last
@@ -31,9 +41,13 @@ use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 use gpu_allocator::AllocationSizes;
 
 use crate::error::{Error, Result, VkContext};
+use crate::vulkan::barriers::{image_barrier, pipeline_barrier};
 use crate::vulkan::context::Context;
+use crate::vulkan::draw::{self, DrawTarget};
 use crate::vulkan::frames::MAX_FRAMES_IN_FLIGHT;
+use crate::vulkan::memory::Image;
 use crate::vulkan::pipeline::DEPTH_FORMAT;
+use crate::vulkan::readback::LastWrite;
 use crate::window::ui::PanelFrame;
 
 /// The panel's memory blocks: a few MiB (the font atlas is about 1 MiB; vertices of a full
@@ -43,9 +57,17 @@ const BLOCK_BYTES: u64 = 4 << 20;
 /// egui's renderer, its allocator and its upload command pool.
 pub struct UiRenderer {
     renderer: Option<Renderer>,
+    /// The panel as last drawn (window-sized), which egui run it shows, and how many pixel
+    /// columns from the left are the panel's.
+    kept: Option<(Image, u64, u32)>,
     allocator: ManuallyDrop<Arc<Mutex<Allocator>>>,
     command_pool: vk::CommandPool,
 }
+
+/// The usage of the kept column: drawn into, copied from.
+const KEPT_USAGE: vk::ImageUsageFlags = vk::ImageUsageFlags::from_raw(
+    vk::ImageUsageFlags::COLOR_ATTACHMENT.as_raw() | vk::ImageUsageFlags::TRANSFER_SRC.as_raw(),
+);
 
 fn renderer_error(error: RendererError) -> Error {
     Error::Window(format!("the parameter panel's renderer: {error}"))
@@ -75,6 +97,7 @@ impl UiRenderer {
             unsafe { device.create_command_pool(&info, None) }.vk("vkCreateCommandPool")?;
         let mut ui = Self {
             renderer: None,
+            kept: None,
             allocator: ManuallyDrop::new(allocator),
             command_pool,
         };
@@ -150,9 +173,183 @@ impl UiRenderer {
             .map_err(renderer_error)
     }
 
+    /// Before the scene's pass: makes the kept column show `frame` — `column` pixels wide, as
+    /// tall as `target` — drawing it again only if egui ran since it was last drawn (or the
+    /// size changed). `target` is the frame's swapchain target (of `format`): its depth image
+    /// serves the column's pass too (the render area is the column, inside it). Call once per
+    /// frame that
+    /// copies the column, after the frame slot's fence was waited for.
+    pub fn record_kept(
+        &mut self,
+        device: &ash::Device,
+        cmd: vk::CommandBuffer,
+        target: &DrawTarget,
+        format: vk::Format,
+        frame: &PanelFrame,
+        column: u32,
+    ) -> Result<()> {
+        // As large as the window, although only the column is copied: egui's projection and
+        // viewport then are the window's, so its triangles cover exactly the pixels they
+        // cover when drawn over the scene (a column-sized image gave ±1 differences at
+        // anti-aliased edges).
+        let extent = target.extent;
+        let current = self
+            .kept
+            .as_ref()
+            .filter(|(image, ..)| image.extent == extent && image.format == format);
+        if current.is_some_and(|&(_, generation, _)| generation == frame.generation) {
+            return Ok(());
+        }
+        if current.is_none() {
+            self.replace_kept(device, extent, format)?;
+        }
+        let (Some(renderer), Some((image, generation, columns))) =
+            (self.renderer.as_mut(), &mut self.kept)
+        else {
+            return Ok(());
+        };
+        // The copy of an earlier frame (earlier in this queue) may still read the old column:
+        // wait for it before the pass's clear overwrites it.
+        // An execution dependency (a write after a read needs no memory dependency), which the
+        // pass's own layout transition (at the colour-output stage) continues.
+        let copies_done = [vk::MemoryBarrier2::default()
+            .src_stage_mask(vk::PipelineStageFlags2::COPY)
+            .dst_stage_mask(vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT)];
+        let dependency = vk::DependencyInfo::default().memory_barriers(&copies_done);
+        // SAFETY: cmd is recording, outside a rendering pass.
+        unsafe { device.cmd_pipeline_barrier2(cmd, &dependency) };
+        let column_target = DrawTarget {
+            color_image: image.image,
+            color_view: image.view,
+            extent,
+            ..*target
+        };
+        let mut drawn = Ok(());
+        draw::record_draws_then(device, cmd, &column_target, &[], None, &mut |cmd| {
+            drawn = renderer.cmd_draw(cmd, extent, frame.pixels_per_point, &frame.primitives);
+        });
+        drawn.map_err(renderer_error)?;
+        *columns = column.min(extent.width);
+        let to_copy = image_barrier(
+            image.image,
+            vk::ImageAspectFlags::COLOR,
+            (
+                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+                vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+            ),
+            (
+                vk::PipelineStageFlags2::COPY,
+                vk::AccessFlags2::TRANSFER_READ,
+            ),
+            (
+                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            ),
+        );
+        pipeline_barrier(device, cmd, &[to_copy]);
+        *generation = frame.generation;
+        Ok(())
+    }
+
+    /// A new kept column of `extent`; the old one (which a frame in flight may still copy
+    /// from) goes once the device is idle. Happens when the window's height or the panel's
+    /// width changes.
+    fn replace_kept(
+        &mut self,
+        device: &ash::Device,
+        extent: vk::Extent2D,
+        format: vk::Format,
+    ) -> Result<()> {
+        let mut allocator = self
+            .allocator
+            .lock()
+            .map_err(|_| Error::Window("the panel's allocator was poisoned".to_string()))?;
+        if let Some((old, ..)) = self.kept.take() {
+            // SAFETY: vkDeviceWaitIdle needs the device's queues externally synchronised: the
+            // presenter calls this under `&mut`, and it owns the only queue.
+            unsafe { device.device_wait_idle() }.vk("vkDeviceWaitIdle")?;
+            old.destroy(device, &mut allocator);
+        }
+        let image = Image::new(
+            device,
+            &mut allocator,
+            "panel column",
+            extent,
+            format,
+            KEPT_USAGE,
+            vk::ImageAspectFlags::COLOR,
+        )?;
+        // Generation 0: no egui run made it (runs count from 1), so the next call draws.
+        self.kept = Some((image, 0, 0));
+        Ok(())
+    }
+
+    /// After the scene's pass: copies the kept column over the left of `image` (a swapchain
+    /// image in `COLOR_ATTACHMENT_OPTIMAL`, written by the pass), leaving `image` in
+    /// `TRANSFER_DST_OPTIMAL` after a copy write. Call after [`UiRenderer::record_kept`].
+    /// Returns how `image` was last written: by the copy, or (no column kept) by the pass.
+    pub fn record_copy(
+        &self,
+        device: &ash::Device,
+        cmd: vk::CommandBuffer,
+        image: vk::Image,
+    ) -> LastWrite {
+        let Some((kept, _, columns)) = &self.kept else {
+            return LastWrite::ColorAttachment;
+        };
+        let to_copy = image_barrier(
+            image,
+            vk::ImageAspectFlags::COLOR,
+            (
+                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+                vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+            ),
+            (
+                vk::PipelineStageFlags2::COPY,
+                vk::AccessFlags2::TRANSFER_WRITE,
+            ),
+            (
+                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            ),
+        );
+        pipeline_barrier(device, cmd, &[to_copy]);
+        let layers = vk::ImageSubresourceLayers::default()
+            .aspect_mask(vk::ImageAspectFlags::COLOR)
+            .layer_count(1);
+        let region = vk::ImageCopy::default()
+            .src_subresource(layers)
+            .dst_subresource(layers)
+            .extent(vk::Extent3D {
+                width: *columns,
+                height: kept.extent.height,
+                depth: 1,
+            });
+        // SAFETY: cmd is recording; both images are alive, in the layouts named, of the same
+        // format, and the region lies inside both (the column is at most the window's size).
+        unsafe {
+            device.cmd_copy_image(
+                cmd,
+                kept.image,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                image,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &[region],
+            );
+        }
+        LastWrite::Copy
+    }
+
     /// Destroys everything; returns the allocations still alive when the allocator went.
     /// The device must be idle.
     pub fn destroy(mut self, device: &ash::Device) -> usize {
+        if let Some((kept, ..)) = self.kept.take() {
+            match self.allocator.lock() {
+                Ok(mut allocator) => kept.destroy(device, &mut allocator),
+                // Left to the leak count below.
+                Err(_) => log::error!("the panel's allocator was poisoned"),
+            }
+        }
         // The renderer frees its buffers and images into the allocator as it drops.
         drop(self.renderer.take());
         // SAFETY: taken exactly once; `self` is consumed.

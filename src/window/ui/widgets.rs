@@ -138,7 +138,8 @@ impl Rows<'_> {
         });
     }
 
-    /// A colour: a picker and one slider per channel, 0..1.
+    /// A colour: a picker (its button named `name`, the sliders `name.r` …) and one slider
+    /// per channel, 0..1.
     fn color(&mut self, label: &str, name: &str, color: &mut Vec3) {
         self.ui.horizontal(|ui| {
             ui.label(label);
@@ -148,7 +149,9 @@ impl Rows<'_> {
                 .round()
                 .to_array();
             let mut srgb = bytes.map(|v| v as u8);
-            if ui.color_edit_button_srgb(&mut srgb).changed() {
+            let response = ui.color_edit_button_srgb(&mut srgb);
+            self.rects.insert(name.to_string(), response.rect);
+            if response.changed() {
                 bytes = srgb.map(f32::from);
                 *color = Vec3::from_array(bytes) / 255.0;
             }
