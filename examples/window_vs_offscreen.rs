@@ -72,6 +72,7 @@ fn main() -> anyhow::Result<()> {
         png_compression: PngCompression::Fast,
         inject_sync_hazard: false,
         panel_redraw: false,
+        panel_frame_time: true,
         release_freed_memory: None,
         started,
     };

@@ -290,10 +290,14 @@ impl App {
         else {
             return;
         };
+        let frame_ms = match self.options.panel_frame_time {
+            true => self.title_frame_ms,
+            false => 0.0,
+        };
         let mut panel = self
             .panel
             .as_mut()
-            .and_then(|panel| panel.update(window, &mut self.view.scene, self.title_frame_ms));
+            .and_then(|panel| panel.update(window, &mut self.view.scene, frame_ms));
         if let Some(frame) = panel.as_deref_mut() {
             if let Err(error) = presenter.update_panel_textures(frame) {
                 return self.fail(event_loop, error);

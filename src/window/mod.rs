@@ -99,6 +99,8 @@ pub struct WindowOptions {
     /// Draw the panel's triangles every frame instead of copying its kept column (tests
     /// compare the two; see `ui::renderer`).
     pub panel_redraw: bool,
+    /// Show the frame time on the panel (tests turn it off to compare two runs).
+    pub panel_frame_time: bool,
     /// Called once the window has settled after heavy work ([`settle`]): the binary hands
     /// freed heap memory back to the system here (`tools::process::release_freed_heap_memory`).
     pub release_freed_memory: Option<fn()>,

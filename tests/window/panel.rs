@@ -19,9 +19,6 @@ const HEIGHT: u32 = 480;
 const PANEL_RIGHT: u32 = 310;
 /// A window in which the whole panel but its readout fits.
 const TALL: u32 = 900;
-/// The rows of the panel's second line, "frame time … ms": it shows the run's own timing, so
-/// two runs of the same script differ there.
-const FRAME_TIME_ROWS: std::ops::Range<u32> = 16..40;
 
 #[test]
 #[ignore = "needs a display: `make test` runs it under Xvfb (cargo test -- --include-ignored)"]
@@ -156,7 +153,8 @@ fn the_shown_panel_covers_its_column_and_leaves_the_scene_beside_it_exact() {
 
 /// The window keeps the panel's pixels between egui runs and copies them over the scene
 /// (`ui::renderer`); `--panel-redraw` draws its triangles over the scene every frame instead,
-/// as before. Both must show the same bytes, but for the frame-time line: after a click that
+/// as before. Both must show the same bytes (the frame-time line, which would show each run's
+/// own timing, held at 0 in both: hidden `--panel-without-frame-time`): after a click that
 /// changes what the panel shows (a kept column that is not drawn again would show the old
 /// number), and with a colour picker open, which reaches over the scene (the copy must give
 /// way to drawing, or the picker would be cut off at the column's edge).
@@ -178,6 +176,7 @@ fn the_kept_panel_shows_what_drawing_it_every_frame_shows() {
             "--height",
             &size[1],
             "--screenshot-panel",
+            "--panel-without-frame-time",
             "--frames",
             "3",
             "--keys",
@@ -199,23 +198,17 @@ fn the_kept_panel_shows_what_drawing_it_every_frame_shows() {
     for (name, click) in [("changed", "ui:kd.g:1"), ("picker", "ui:kd")] {
         let kept = shot(&format!("{name}-kept"), click, &[]);
         let redrawn = shot(&format!("{name}-redrawn"), click, &["--panel-redraw"]);
-        let outside: Vec<_> = differences(&kept, &redrawn)
-            .into_iter()
-            .filter(|&(x, y)| !(FRAME_TIME_ROWS.contains(&y) && x < PANEL_RIGHT))
-            .collect();
+        let differing = differences(&kept, &redrawn);
         assert!(
-            outside.is_empty(),
-            "{name}: the kept panel and the redrawn one differ at {} pixels beyond the frame-time line, first {:?}",
-            outside.len(),
-            &outside[..outside.len().min(5)]
+            differing.is_empty(),
+            "{name}: the kept panel and the redrawn one differ at {} pixels, first {:?}",
+            differing.len(),
+            &differing[..differing.len().min(5)]
         );
         // What the case is about did happen.
         let changed = differences(&untouched, &kept);
         let beyond_column = changed.iter().filter(|&&(x, _)| x >= PANEL_RIGHT).count();
-        let in_column = changed
-            .iter()
-            .filter(|&&(x, y)| x < PANEL_RIGHT && !FRAME_TIME_ROWS.contains(&y))
-            .count();
+        let in_column = changed.iter().filter(|&&(x, _)| x < PANEL_RIGHT).count();
         assert!(
             in_column > 50,
             "{name}: the click changed the panel ({in_column} pixels)"

@@ -322,6 +322,10 @@ pub struct TestModeArgs {
     /// column: the comparison a test makes between the two.
     #[arg(long, hide = true)]
     pub panel_redraw: bool,
+    /// The panel's frame-time line stays at 0: two runs of one script then show the same
+    /// panel, byte for byte.
+    #[arg(long, hide = true)]
+    pub panel_without_frame_time: bool,
     /// Make allocation N (from 0) of the buffer or image NAME fail (`window depth:0`).
     #[arg(long, hide = true, value_name = "NAME:N", value_parser = parse_allocation_failure)]
     pub inject_allocation_failure: Option<(String, usize)>,

@@ -86,6 +86,7 @@ fn window(args: WindowArgs, started: Instant) -> anyhow::Result<()> {
         png_compression: args.png_compression,
         inject_sync_hazard: test.inject_sync_hazard,
         panel_redraw: test.panel_redraw,
+        panel_frame_time: !test.panel_without_frame_time,
         release_freed_memory: Some(vkphong::tools::process::release_freed_heap_memory),
         started,
     };
