@@ -38,6 +38,9 @@ struct Args {
     /// The window's present mode.
     #[arg(long, value_enum, default_value = "fifo")]
     present_mode: PresentMode,
+    /// Without the parameter panel (the offscreen render never has it).
+    #[arg(long)]
+    no_ui: bool,
     /// Measure this many times, each in a fresh process (winit allows one event loop per
     /// process), and print the median of the rounds' window/offscreen ratios: on a shared
     /// machine one round can be an outlier.
@@ -62,7 +65,7 @@ fn main() -> anyhow::Result<()> {
         present_mode: args.present_mode,
         context: ContextOptions::default(),
         light_marker: true,
-        panel: true,
+        panel: !args.no_ui,
         screenshot_panel: false,
         frames: Some(args.frames + WARMUP_FRAMES as u64 + 1),
         screenshot: None,

@@ -218,10 +218,17 @@ impl UiRenderer {
         let dependency = vk::DependencyInfo::default().memory_barriers(&copies_done);
         // SAFETY: cmd is recording, outside a rendering pass.
         unsafe { device.cmd_pipeline_barrier2(cmd, &dependency) };
+        // The pass covers the column and one pixel more (egui's anti-aliasing fringe ends on
+        // that pixel's centre, at zero coverage): nothing else is drawn, so nothing else needs
+        // clearing. egui's viewport stays the window's.
+        let columns_drawn = column.saturating_add(1).min(extent.width);
         let column_target = DrawTarget {
             color_image: image.image,
             color_view: image.view,
-            extent,
+            extent: vk::Extent2D {
+                width: columns_drawn,
+                ..extent
+            },
             ..*target
         };
         let mut drawn = Ok(());
