@@ -21,7 +21,7 @@ use crate::vulkan::mesh::GpuMesh;
 use crate::vulkan::one_time::OneTimeCommands;
 use crate::vulkan::pipeline::PipelineKey;
 use crate::vulkan::pipeline_cache::{self, PipelineCache};
-use crate::vulkan::readback::{record_copy_to_readback, LastWrite};
+use crate::vulkan::readback::{record_copy_to_readback, ImageUse};
 use crate::vulkan::shading::ShadingResources;
 use crate::vulkan::target::{OffscreenTarget, OFFSCREEN_FORMAT};
 use crate::vulkan::timestamps::Timestamps;
@@ -219,7 +219,7 @@ impl Parts {
                 target.color.image,
                 target.extent(),
                 target.readback.buffer,
-                LastWrite::ColorAttachment,
+                ImageUse::ColorAttachment,
             );
         }
         self.slots[slot]
@@ -242,7 +242,7 @@ impl Parts {
             target.color.image,
             target.extent(),
             target.readback.buffer,
-            LastWrite::ColorAttachment,
+            ImageUse::ColorAttachment,
         );
         self.slots[slot]
             .commands

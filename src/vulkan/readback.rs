@@ -8,40 +8,46 @@ use ash::vk;
 
 use crate::vulkan::barriers::{image_barrier, pipeline_barrier};
 
-/// How a colour image was last written, and the layout that left it in.
+/// How a colour image was last used in the command buffer, and the layout that left it in:
+/// what the next barrier on it must wait for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum LastWrite {
+pub enum ImageUse {
     /// Drawn into by a rendering pass: `COLOR_ATTACHMENT_OPTIMAL`.
     ColorAttachment,
     /// Copied into (the window's panel column): `TRANSFER_DST_OPTIMAL`.
-    Copy,
+    CopyDestination,
+    /// Copied from (a screenshot's readback): `TRANSFER_SRC_OPTIMAL`.
+    CopySource,
 }
 
-impl LastWrite {
-    /// The stage and access of that write, for a barrier's first scope.
+impl ImageUse {
+    /// The stage and access of that use, for a barrier's first scope. A read needs no memory
+    /// dependency before a later write, only the execution dependency on its stage.
     pub fn scope(self) -> (vk::PipelineStageFlags2, vk::AccessFlags2) {
         match self {
             Self::ColorAttachment => (
                 vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
                 vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
             ),
-            Self::Copy => (
+            Self::CopyDestination => (
                 vk::PipelineStageFlags2::COPY,
                 vk::AccessFlags2::TRANSFER_WRITE,
             ),
+            Self::CopySource => (vk::PipelineStageFlags2::COPY, vk::AccessFlags2::NONE),
         }
     }
 
-    /// The layout the write left the image in.
+    /// The layout that use left the image in.
     pub fn layout(self) -> vk::ImageLayout {
         match self {
             Self::ColorAttachment => vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-            Self::Copy => vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            Self::CopyDestination => vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            Self::CopySource => vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
         }
     }
 }
 
-/// Records the copy of a whole colour image, just written as `written` says, into a tightly
+/// Records the copy of a whole colour image, last used as `written` says, into a tightly
 /// packed buffer: the barrier that makes the writes available to the copy and moves the image
 /// to `TRANSFER_SRC_OPTIMAL`, the copy, and the barrier that makes the bytes visible to the
 /// host after the fence. The image is left in `TRANSFER_SRC_OPTIMAL`.
@@ -51,7 +57,7 @@ pub fn record_copy_to_readback(
     image: vk::Image,
     extent: vk::Extent2D,
     buffer: vk::Buffer,
-    written: LastWrite,
+    written: ImageUse,
 ) {
     let to_copy = image_barrier(
         image,

@@ -303,22 +303,26 @@ impl App {
                 return self.fail(event_loop, error);
             }
         }
-        // A screenshot shows the scene alone unless asked otherwise: that frame is drawn
-        // without the panel.
-        if screenshot && !self.options.screenshot_panel {
-            panel = None;
-        }
-        let drew_panel = panel.is_some();
+        let asked_panel = panel.is_some();
         let request = FrameRequest {
             scene: &self.view.scene,
             light_marker: self.options.light_marker,
             screenshot,
+            // Unless asked otherwise a screenshot holds the scene alone.
+            screenshot_panel: self.options.screenshot_panel,
             panel: panel.as_deref(),
         };
         self.stats.redraws += 1;
         match presenter.draw_frame(&request) {
-            Ok(FrameOutcome::Presented { screenshot, phases }) => {
-                self.presented(drew_panel);
+            Ok(FrameOutcome::Presented {
+                screenshot,
+                phases,
+                panel_shown,
+            }) => {
+                if asked_panel && !panel_shown {
+                    self.stats.panel_left_out += 1;
+                }
+                self.presented(panel_shown);
                 self.stats.frame_phases.push(phases);
                 if let Err(error) = self.after_present(event_loop, last, screenshot) {
                     self.fail(event_loop, error);

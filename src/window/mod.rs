@@ -133,6 +133,10 @@ pub struct RunStats {
     pub shader_errors: u64,
     /// Times freed heap memory was handed back ([`WindowOptions::release_freed_memory`]).
     pub memory_releases: u64,
+    /// Frames drawn without the shown panel, for a screenshot of the scene alone (only while
+    /// the panel reaches over the scene; otherwise the scene is read back before the panel
+    /// is copied in).
+    pub panel_left_out: u64,
 }
 
 /// Frames left out of the frame-time average: the first ones compile shaders and fill caches.
@@ -171,7 +175,7 @@ impl RunStats {
             0.0
         };
         format!(
-            "frames={} redraws={} skipped={} rebuilds={} resize_events={} stale={} surfaces_recreated={} screenshots={} shader_reloads={} shader_errors={} memory_releases={} startup_ms={:.1} frame_ms={:.3} fps={:.1} frame_ms_panel_shown={:.3} frame_ms_panel_hidden={:.3} validation_errors={} leaked_allocations={}",
+            "frames={} redraws={} skipped={} rebuilds={} resize_events={} stale={} surfaces_recreated={} screenshots={} shader_reloads={} shader_errors={} memory_releases={} panel_left_out={} startup_ms={:.1} frame_ms={:.3} fps={:.1} frame_ms_panel_shown={:.3} frame_ms_panel_hidden={:.3} validation_errors={} leaked_allocations={}",
             self.frames_presented,
             self.redraws,
             self.resize.skipped_frames,
@@ -183,6 +187,7 @@ impl RunStats {
             self.shader_reloads,
             self.shader_errors,
             self.memory_releases,
+            self.panel_left_out,
             self.startup_to_first_present.map_or(0.0, |d| d.as_secs_f64() * 1e3),
             frame_ms,
             fps,

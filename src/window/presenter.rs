@@ -72,7 +72,10 @@ pub struct FrameRequest<'a> {
     pub light_marker: bool,
     /// Read the presented image back.
     pub screenshot: bool,
-    /// The parameter panel, drawn over the scene in the same pass (`None`: not this frame).
+    /// The screenshot holds the panel too, as the window shows it; otherwise the scene
+    /// alone (read back before the panel is copied in, or from a frame drawn without it).
+    pub screenshot_panel: bool,
+    /// The parameter panel (`None`: not this frame).
     pub panel: Option<&'a PanelFrame>,
 }
 
@@ -84,6 +87,9 @@ pub enum FrameOutcome {
         screenshot: Option<RgbaImage>,
         /// Where the host spent the frame.
         phases: FramePhases,
+        /// Whether the panel is in the image shown (asked for, and not left out for a
+        /// screenshot of the scene alone).
+        panel_shown: bool,
     },
     /// Nothing drawn: the window has no area.
     Skipped,

@@ -17,7 +17,7 @@ use image::RgbaImage;
 use crate::error::{Error, Result};
 use crate::vulkan::barriers::{self, image_barrier};
 use crate::vulkan::memory::Buffer;
-use crate::vulkan::readback::{self, LastWrite};
+use crate::vulkan::readback::{self, ImageUse};
 
 /// Whether screenshots of images of `format` can be turned into an RGBA PNG: 8 bits per
 /// channel, in RGBA or BGRA order.
@@ -79,6 +79,25 @@ impl Readback {
             .ok_or_else(|| Error::InvalidInput("screenshot buffer too small".to_string()))
     }
 
+    /// Records the copy of `image` (last used as `last_use`) into this buffer, leaving the
+    /// image in `TRANSFER_SRC_OPTIMAL` ([`readback::record_copy_to_readback`]).
+    pub fn record_copy(
+        &self,
+        device: &ash::Device,
+        cmd: vk::CommandBuffer,
+        image: vk::Image,
+        last_use: ImageUse,
+    ) {
+        readback::record_copy_to_readback(
+            device,
+            cmd,
+            image,
+            self.extent,
+            self.buffer.buffer,
+            last_use,
+        );
+    }
+
     /// Frees the buffer. The frame that copied into it must have finished.
     pub fn destroy(self, device: &ash::Device, allocator: &mut Allocator) {
         self.buffer.destroy(device, allocator);
@@ -98,9 +117,8 @@ pub fn record_present_barriers(
     device: &ash::Device,
     cmd: vk::CommandBuffer,
     image: vk::Image,
-    extent: vk::Extent2D,
     readback: Option<&Readback>,
-    written: LastWrite,
+    written: ImageUse,
     inject_sync_hazard: bool,
 ) {
     let color = vk::ImageAspectFlags::COLOR;
@@ -118,7 +136,7 @@ pub fn record_present_barriers(
         barriers::pipeline_barrier(device, cmd, &[to_present]);
         return;
     };
-    readback::record_copy_to_readback(device, cmd, image, extent, readback.buffer.buffer, written);
+    readback.record_copy(device, cmd, image, written);
     // The copy only reads the image: the layout transition after it needs an execution
     // dependency (write-after-read), no memory dependency.
     let copy_done = if inject_sync_hazard {

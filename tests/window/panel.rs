@@ -44,6 +44,9 @@ fn clicks_on_the_panel_change_the_material_as_the_offscreen_renderer_and_the_ora
     ]);
     let summary = assert_clean(&window(&args));
     assert_eq!(summary["screenshots"], 4.0);
+    // Each `p` read the scene back before the kept panel was copied in: the window showed the
+    // panel in every frame, those included.
+    assert_eq!(summary["panel_left_out"], 0.0);
     // What each `p` should hold, stated independently of the panel's code.
     let expected: [&[&str]; 4] = [
         &[],
@@ -220,6 +223,28 @@ fn the_kept_panel_shows_what_drawing_it_every_frame_shows() {
             );
         }
     }
+    // `P` with the picker open: the panel is drawn in the scene's pass then, so the frame
+    // read back for the scene alone is drawn without it — once.
+    let shots = dir.join("picker-p");
+    std::fs::create_dir_all(&shots).unwrap();
+    let keys = format!("ui:kd{settle},p");
+    let summary = assert_clean(&window(&[
+        "--width",
+        &size[0],
+        "--height",
+        &size[1],
+        "--frames",
+        "3",
+        "--keys",
+        &keys,
+        "--screenshot-dir",
+        shots.to_str().unwrap(),
+    ]));
+    assert_eq!(summary["panel_left_out"], 1.0);
+    assert_matches(
+        &shots.join("vkphong-001.png"),
+        &offscreen(&[], WIDTH, HEIGHT),
+    );
 }
 
 #[test]

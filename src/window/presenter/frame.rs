@@ -19,7 +19,7 @@ use crate::vulkan::draw::{self, DrawCall};
 use crate::vulkan::frames::{FrameInFlight, MAX_FRAMES_IN_FLIGHT};
 use crate::vulkan::mesh::GpuMesh;
 use crate::vulkan::pipeline::PipelineKey;
-use crate::vulkan::readback::LastWrite;
+use crate::vulkan::readback::ImageUse;
 use crate::vulkan::shading::ShadingResources;
 use crate::vulkan::swapchain::{Acquired, Presented, Swapchain};
 use crate::window::marker;
@@ -93,7 +93,8 @@ impl Frame<'_> {
         let readback = self.create_readback(request.screenshot)?;
         let submitted = self.record_and_submit(index, &setup, request, readback.as_ref());
         let submit_ms = clock.lap();
-        let outcome = submitted.and_then(|()| self.present_and_read_back(index, readback.as_ref()));
+        let panel_shown = matches!(submitted, Ok(true));
+        let outcome = submitted.and_then(|_| self.present_and_read_back(index, readback.as_ref()));
         let phases = FramePhases {
             wait_ms,
             acquire_ms,
@@ -114,6 +115,7 @@ impl Frame<'_> {
         Ok(FrameOutcome::Presented {
             screenshot: outcome?,
             phases,
+            panel_shown,
         })
     }
 
@@ -170,15 +172,15 @@ impl Frame<'_> {
         .map(Some)
     }
 
-    /// Records the frame — the same draw as the offscreen renderer, the panel in the same
-    /// pass, then the way to presentation — and submits it.
+    /// Records the frame — the same draw as the offscreen renderer, the panel, then the way
+    /// to presentation — and submits it. Returns whether the panel is in the image shown.
     fn record_and_submit(
         &mut self,
         index: u32,
         setup: &FrameSetup,
         request: &FrameRequest,
         readback: Option<&Readback>,
-    ) -> Result<()> {
+    ) -> Result<bool> {
         let (Some(scene_mesh), Some(marker_mesh)) = (self.scene_mesh, self.marker_mesh) else {
             return Err(Error::InvalidInput("no mesh to draw".to_string()));
         };
@@ -223,30 +225,45 @@ impl Frame<'_> {
             },
             _ => false,
         };
+        // A screenshot of the scene alone: read back before the kept panel is copied in, or,
+        // when the panel is drawn in the scene's pass, from a frame drawn without it. (The
+        // hook that leaves out a barrier lives in the readback before presentation.)
+        let scene_only = readback.is_some() && !request.screenshot_panel;
+        let read_before_panel = scene_only && kept && !self.inject_sync_hazard;
+        let draw_panel = !kept && !scene_only;
         let mut panel_recorded = Ok(());
         let mut panel = |cmd| {
-            if let (Some(ui), Some(panel), false) = (self.ui.as_deref_mut(), request.panel, kept) {
+            if let (Some(ui), Some(panel), true) =
+                (self.ui.as_deref_mut(), request.panel, draw_panel)
+            {
                 panel_recorded = ui.record(cmd, swapchain.extent, panel);
             }
         };
         draw::record_draws_then(device, cmd, &target, draws, None, &mut panel);
         panel_recorded?;
-        let written = match self.ui.as_deref() {
-            Some(ui) if kept => ui.record_copy(device, cmd, image),
-            _ => LastWrite::ColorAttachment,
-        };
+        let mut last_use = ImageUse::ColorAttachment;
+        let mut readback = readback;
+        if let (true, Some(early)) = (read_before_panel, readback) {
+            early.record_copy(device, cmd, image, last_use);
+            last_use = ImageUse::CopySource;
+            readback = None;
+        }
+        let copy_panel = kept && (read_before_panel || !scene_only);
+        if let (Some(ui), true) = (self.ui.as_deref(), copy_panel) {
+            last_use = ui.record_copy(device, cmd, image, last_use);
+        }
         readback::record_present_barriers(
             device,
             cmd,
             image,
-            swapchain.extent,
             readback,
-            written,
+            last_use,
             self.inject_sync_hazard,
         );
         // Signals the semaphore of *this image*: see the swapchain module for why.
         let render_finished = swapchain.render_finished[index as usize];
-        self.slot.submit(device, self.queue, render_finished)
+        self.slot.submit(device, self.queue, render_finished)?;
+        Ok(request.panel.is_some() && (copy_panel || draw_panel))
     }
 
     /// Queues the image for display; for a screenshot, waits for the frame and reads it.

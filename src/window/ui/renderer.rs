@@ -47,7 +47,7 @@ use crate::vulkan::draw::{self, DrawTarget};
 use crate::vulkan::frames::MAX_FRAMES_IN_FLIGHT;
 use crate::vulkan::memory::Image;
 use crate::vulkan::pipeline::DEPTH_FORMAT;
-use crate::vulkan::readback::LastWrite;
+use crate::vulkan::readback::ImageUse;
 use crate::window::ui::PanelFrame;
 
 /// The panel's memory blocks: a few MiB (the font atlas is about 1 MiB; vertices of a full
@@ -292,33 +292,29 @@ impl UiRenderer {
     }
 
     /// After the scene's pass: copies the kept column over the left of `image` (a swapchain
-    /// image in `COLOR_ATTACHMENT_OPTIMAL`, written by the pass), leaving `image` in
-    /// `TRANSFER_DST_OPTIMAL` after a copy write. Call after [`UiRenderer::record_kept`].
-    /// Returns how `image` was last written: by the copy, or (no column kept) by the pass.
+    /// image, last used as `from` says: drawn by the pass, or read back for a screenshot of
+    /// the scene alone), leaving `image` in `TRANSFER_DST_OPTIMAL` after a copy write. Call
+    /// after [`UiRenderer::record_kept`]. Returns how `image` was last used: by the copy, or
+    /// (no column kept) still `from`.
     pub fn record_copy(
         &self,
         device: &ash::Device,
         cmd: vk::CommandBuffer,
         image: vk::Image,
-    ) -> LastWrite {
+        from: ImageUse,
+    ) -> ImageUse {
         let Some((kept, _, columns)) = &self.kept else {
-            return LastWrite::ColorAttachment;
+            return from;
         };
         let to_copy = image_barrier(
             image,
             vk::ImageAspectFlags::COLOR,
-            (
-                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
-                vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
-            ),
+            from.scope(),
             (
                 vk::PipelineStageFlags2::COPY,
                 vk::AccessFlags2::TRANSFER_WRITE,
             ),
-            (
-                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-            ),
+            (from.layout(), vk::ImageLayout::TRANSFER_DST_OPTIMAL),
         );
         pipeline_barrier(device, cmd, &[to_copy]);
         let layers = vk::ImageSubresourceLayers::default()
@@ -344,7 +340,7 @@ impl UiRenderer {
                 &[region],
             );
         }
-        LastWrite::Copy
+        ImageUse::CopyDestination
     }
 
     /// Destroys everything; returns the allocations still alive when the allocator went.
