@@ -157,12 +157,21 @@ impl App {
         let window = event_loop
             .create_window(attributes)
             .map_err(|e| Error::Window(format!("creating the window failed: {e}")))?;
-        let (mut presenter, messages) = Presenter::new(
+        let created = Presenter::new(
             &window,
             &self.options.context,
             self.options.present_mode,
             self.options.inject_sync_hazard,
-        )?;
+        );
+        // A failure leaves a teardown report, said in the summary line with the error (see
+        // `finish`).
+        let (mut presenter, messages) = match created {
+            Ok(created) => created,
+            Err(failed) => {
+                self.teardown = failed.teardown;
+                return Err(failed.error);
+            }
+        };
         for message in messages {
             eprintln!("vkphong: {message}");
         }
@@ -173,7 +182,11 @@ impl App {
                 info.type_name()
             );
         }
-        presenter.set_mesh(&self.view.scene.mesh)?;
+        if let Err(error) = presenter.set_mesh(&self.view.scene.mesh) {
+            // Shut down while the window it draws into still exists.
+            self.teardown = Some(presenter.shutdown());
+            return Err(error);
+        }
         eprintln!("{CONTROLS}");
         match &self.live_reload {
             Some(live_reload) => eprintln!(

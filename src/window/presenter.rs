@@ -30,6 +30,7 @@ use winit::window::Window;
 
 use crate::error::{Error, Result, VkContext};
 use crate::mesh::Mesh;
+use crate::renderer::CreationFailed;
 use crate::scene::Scene;
 use crate::shaders::ShaderProgram;
 use crate::vulkan::context::{Context, ContextOptions, TeardownReport};
@@ -103,7 +104,8 @@ pub struct Presenter {
 }
 
 impl Presenter {
-    /// Creates instance, device, surface and per-frame objects for `window`. The swapchain
+    /// Creates instance, device, surface and per-frame objects for `window` (on failure, with
+    /// the teardown report of what had been built). The swapchain
     /// is created by the first frame. Returns messages worth showing (e.g. a present-mode
     /// fallback). `inject_sync_hazard` leaves out one barrier on purpose (see
     /// [`readback::record_present_barriers`]), to prove that synchronization validation is on.
@@ -112,24 +114,40 @@ impl Presenter {
         options: &ContextOptions,
         present_mode: PresentMode,
         inject_sync_hazard: bool,
-    ) -> Result<(Self, Vec<String>)> {
+    ) -> std::result::Result<(Self, Vec<String>), CreationFailed> {
+        let before_device = |error| CreationFailed {
+            error,
+            teardown: None,
+        };
         let handle_error = |e: raw_window_handle::HandleError| Error::Window(e.to_string());
-        let display = window.display_handle().map_err(handle_error)?.as_raw();
-        let window_handle = window.window_handle().map_err(handle_error)?.as_raw();
-        let extensions = Surface::required_extensions(display)?;
+        let display = window
+            .display_handle()
+            .map_err(|e| before_device(handle_error(e)))?
+            .as_raw();
+        let window_handle = window
+            .window_handle()
+            .map_err(|e| before_device(handle_error(e)))?
+            .as_raw();
+        let extensions = Surface::required_extensions(display).map_err(before_device)?;
         let (context, surface) = Context::with_surface(options, extensions, |instance| {
             // SAFETY: the handles come from a live winit window, which the caller keeps
             // alive until this presenter is shut down; the instance has the surface
             // extensions.
             unsafe { Surface::new(&instance.entry, &instance.instance, display, window_handle) }
-        })?;
+        })
+        .map_err(before_device)?;
         let size = window.inner_size();
         let extent = vk::Extent2D {
             width: size.width,
             height: size.height,
         };
         let (mut parts, messages) =
-            Parts::new(context, surface, present_mode, inject_sync_hazard, extent)?;
+            Parts::new(context, surface, present_mode, inject_sync_hazard, extent).map_err(
+                |(error, teardown)| CreationFailed {
+                    error,
+                    teardown: Some(teardown),
+                },
+            )?;
         parts.window_handles = Some((display, window_handle));
         Ok((Self { parts: Some(parts) }, messages))
     }

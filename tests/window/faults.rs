@@ -43,6 +43,48 @@ fn a_lost_surface_is_replaced_and_the_window_draws_on_exactly() {
     }
 }
 
+/// Allocations made while the window starts, before its first frame: in the presenter's
+/// creation (uniform buffers: the first, and the last of the four sets; the light marker's
+/// mesh), in the upload of the scene's mesh after it, and the panel's kept image in the first
+/// frame. Each failure is a clear error and a non-zero exit, and the summary line still
+/// reports the teardown of what had been built: no validation error, no leak.
+#[test]
+#[ignore = "needs a display: `make test` runs it under Xvfb (cargo test -- --include-ignored)"]
+fn a_failing_allocation_while_the_window_starts_is_reported_with_its_teardown() {
+    let _display = require_display();
+    let _shared = INPUT_FOCUS.read();
+    for (failure, what) in [
+        ("PhongUniforms:0", "PhongUniforms (128 bytes)"),
+        ("NormalTransform:3", "NormalTransform (48 bytes)"),
+        ("vertices:0", "vertices (144 bytes)"),
+        ("indices:1", "indices ("),
+        ("panel column:0", "panel column ("),
+    ] {
+        let output = window(&[
+            "--width",
+            "320",
+            "--height",
+            "240",
+            "--frames",
+            "3",
+            "--inject-allocation-failure",
+            failure,
+        ]);
+        assert!(!output.status.success(), "{failure}: the run must fail");
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(
+            stderr.contains(&format!(
+                "vkphong: error: GPU memory allocation failed for the {what}"
+            )),
+            "{failure}: {stderr}"
+        );
+        let summary = summary(&output);
+        assert_eq!(summary["validation_errors"], 0.0, "{failure}: {summary:?}");
+        assert_eq!(summary["leaked_allocations"], 0.0, "{failure}: {summary:?}");
+        assert_eq!(summary["frames"], 0.0, "{failure}: nothing was presented");
+    }
+}
+
 #[test]
 #[ignore = "needs a display: `make test` runs it under Xvfb (cargo test -- --include-ignored)"]
 fn a_failing_swapchain_depth_image_is_a_clear_error_and_leaves_nothing_behind() {

@@ -10,7 +10,7 @@
 
 use ash::vk;
 
-use crate::error::{Result, VkContext};
+use crate::error::{Error, Result, VkContext};
 use crate::mesh::clusters::IndexRange;
 use crate::vulkan::context::{Context, TeardownReport};
 use crate::vulkan::frames::{FrameInFlight, MAX_FRAMES_IN_FLIGHT};
@@ -66,14 +66,15 @@ impl CapabilitySource for SurfaceQuery<'_> {
 impl Parts {
     /// Chooses the swapchain configuration and builds every object that does not depend on
     /// the window's size. Returns the messages worth showing (e.g. a present-mode fallback).
-    /// On error everything given or built is destroyed.
+    /// On error everything given or built is destroyed, and the error comes with what that
+    /// teardown found (validation errors, leaked allocations).
     pub(super) fn new(
         mut context: Context,
         surface: Surface,
         present_mode: PresentMode,
         inject_sync_hazard: bool,
         extent: vk::Extent2D,
-    ) -> Result<(Self, Vec<String>)> {
+    ) -> std::result::Result<(Self, Vec<String>), (Error, TeardownReport)> {
         let physical_device = context.device.info.physical_device;
         let device = &context.device.device;
         // Two descriptor sets per frame in flight: the scene's and the light marker's.
@@ -86,8 +87,7 @@ impl Parts {
             Ok(built) => built,
             Err(error) => {
                 surface.destroy();
-                context.destroy();
-                return Err(error);
+                return Err((error, context.destroy()));
             }
         };
         let (config, messages) = SwapchainConfig::choose(&support, present_mode);
@@ -113,10 +113,7 @@ impl Parts {
         };
         match parts.create_rest() {
             Ok(()) => Ok((parts, messages)),
-            Err(error) => {
-                parts.destroy();
-                Err(error)
-            }
+            Err(error) => Err((error, parts.destroy())),
         }
     }
 
