@@ -76,6 +76,7 @@ fn main() -> anyhow::Result<()> {
         inject_sync_hazard: false,
         panel_redraw: false,
         panel_frame_time: true,
+        inject_gpu_hang: None,
         release_freed_memory: None,
         started,
     };

@@ -104,3 +104,53 @@ pub(crate) fn surface_lost_now(call: SurfaceCall) -> bool {
         _ => false,
     }
 }
+
+/// Test hook of the window: the GPU held back for a while. A timeline semaphore that the
+/// next submission on this thread waits for ([`wait_before_next_submit`]), signalled from
+/// the host by a thread after `hold`: a GPU that does not finish for `hold`, then catches up.
+/// [`HeldGpu::release`] destroys the semaphore once the device is idle.
+pub struct HeldGpu {
+    semaphore: vk::Semaphore,
+    signaller: Option<std::thread::JoinHandle<()>>,
+}
+
+impl HeldGpu {
+    /// Holds back the next submission on this thread for `hold`.
+    pub fn new(device: &ash::Device, hold: Duration) -> crate::error::Result<Self> {
+        use crate::error::VkContext;
+        let mut timeline = vk::SemaphoreTypeCreateInfo::default()
+            .semaphore_type(vk::SemaphoreType::TIMELINE)
+            .initial_value(0);
+        let info = vk::SemaphoreCreateInfo::default().push_next(&mut timeline);
+        // SAFETY: `device` is live, with timeline semaphores enabled (device.rs).
+        let semaphore = unsafe { device.create_semaphore(&info, None) }.vk("vkCreateSemaphore")?;
+        let signal_device = device.clone();
+        let signaller = std::thread::spawn(move || {
+            std::thread::sleep(hold);
+            let signal = vk::SemaphoreSignalInfo::default()
+                .semaphore(semaphore)
+                .value(1);
+            // SAFETY: the semaphore lives until `release` has joined this thread.
+            if let Err(error) = unsafe { signal_device.signal_semaphore(&signal) } {
+                log::error!("vkSignalSemaphore: {error}");
+            }
+        });
+        wait_before_next_submit(semaphore, 1);
+        Ok(Self {
+            semaphore,
+            signaller: Some(signaller),
+        })
+    }
+
+    /// Waits for the signal, then destroys the semaphore. Call after `vkDeviceWaitIdle`
+    /// (which returns once the signal was given and the held submission ran).
+    pub fn release(mut self, device: &ash::Device) {
+        if let Some(signaller) = self.signaller.take() {
+            let _ = signaller.join();
+        }
+        // Armed but never taken by a submission: disarm, the semaphore goes.
+        let _ = take_wait_before_submit();
+        // SAFETY: the device is idle, so no queue operation waits on the semaphore.
+        unsafe { device.destroy_semaphore(self.semaphore, None) };
+    }
+}

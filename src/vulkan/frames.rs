@@ -117,10 +117,19 @@ impl FrameInFlight {
         queue: vk::Queue,
         render_finished: vk::Semaphore,
     ) -> Result<()> {
-        let waits = [vk::SemaphoreSubmitInfo::default()
+        let mut waits = vec![vk::SemaphoreSubmitInfo::default()
             .semaphore(self.image_available)
             // Only the colour writes need the image; vertex work may start before it is free.
             .stage_mask(vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT)];
+        // A test holding the GPU back (`faults::HeldGpu`): wait for its semaphore too.
+        if let Some((semaphore, value)) = faults::take_wait_before_submit() {
+            waits.push(
+                vk::SemaphoreSubmitInfo::default()
+                    .semaphore(semaphore)
+                    .value(value)
+                    .stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS),
+            );
+        }
         let signals = [vk::SemaphoreSubmitInfo::default()
             .semaphore(render_finished)
             // Everything, including a screenshot copy, happens before presentation.

@@ -316,6 +316,11 @@ impl App {
                 return self.fail(event_loop, error);
             }
         }
+        if self.options.inject_gpu_hang == Some(self.stats.frames_presented) {
+            if let Err(error) = presenter.hold_gpu(super::GPU_HOLD) {
+                return self.fail(event_loop, error);
+            }
+        }
         let asked_panel = panel.is_some();
         let request = FrameRequest {
             scene: &self.view.scene,

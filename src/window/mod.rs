@@ -101,6 +101,8 @@ pub struct WindowOptions {
     pub panel_redraw: bool,
     /// Show the frame time on the panel (tests turn it off to compare two runs).
     pub panel_frame_time: bool,
+    /// Test mode: hold the GPU back for [`GPU_HOLD`] from this frame on (counted from 0).
+    pub inject_gpu_hang: Option<u64>,
     /// Called once the window has settled after heavy work ([`settle`]): the binary hands
     /// freed heap memory back to the system here (`tools::process::release_freed_heap_memory`).
     pub release_freed_memory: Option<fn()>,
@@ -139,6 +141,10 @@ pub struct RunStats {
     pub panel_left_out: u64,
 }
 
+/// How long `--inject-gpu-hang` holds the GPU back: longer than the window's fence timeout
+/// in that test (`faults::set_fence_timeout`), so that the wait times out before it ends.
+pub const GPU_HOLD: std::time::Duration = std::time::Duration::from_secs(3);
+
 /// Frames left out of the frame-time average: the first ones compile shaders and fill caches.
 pub const WARMUP_FRAMES: usize = 10;
 
@@ -175,7 +181,7 @@ impl RunStats {
             0.0
         };
         format!(
-            "frames={} redraws={} skipped={} rebuilds={} resize_events={} stale={} surfaces_recreated={} screenshots={} shader_reloads={} shader_errors={} memory_releases={} panel_left_out={} startup_ms={:.1} frame_ms={:.3} fps={:.1} frame_ms_panel_shown={:.3} frame_ms_panel_hidden={:.3} validation_errors={} leaked_allocations={}",
+            "frames={} redraws={} skipped={} rebuilds={} resize_events={} stale={} surfaces_recreated={} screenshots={} shader_reloads={} shader_errors={} memory_releases={} panel_left_out={} startup_ms={:.1} frame_ms={:.3} fps={:.1} longest_frame_ms={:.1} frame_ms_panel_shown={:.3} frame_ms_panel_hidden={:.3} validation_errors={} leaked_allocations={}",
             self.frames_presented,
             self.redraws,
             self.resize.skipped_frames,
@@ -191,6 +197,8 @@ impl RunStats {
             self.startup_to_first_present.map_or(0.0, |d| d.as_secs_f64() * 1e3),
             frame_ms,
             fps,
+            // Every interval, the warm-up's too: a stall anywhere shows.
+            self.frame_intervals_ms.iter().copied().fold(0.0, f64::max),
             self.mean_frame_ms_with_panel(true).unwrap_or(0.0),
             self.mean_frame_ms_with_panel(false).unwrap_or(0.0),
             teardown.validation_errors,

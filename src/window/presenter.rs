@@ -35,6 +35,7 @@ use crate::scene::Scene;
 use crate::shaders::ShaderProgram;
 use crate::vulkan::context::{Context, ContextOptions, TeardownReport};
 use crate::vulkan::device::DeviceInfo;
+use crate::vulkan::faults::HeldGpu;
 use crate::vulkan::mesh::GpuMesh;
 use crate::vulkan::surface::Surface;
 use crate::vulkan::swapchain::PresentMode;
@@ -263,6 +264,16 @@ impl Presenter {
     /// Draws and presents one frame (or skips it, or finds the swapchain stale). A lost
     /// surface is replaced (with its swapchain) and the frame reported [`FrameOutcome::Stale`];
     /// only when that fails, or the surface is lost again and again, is it an error.
+    /// Test mode: the next frame's submission waits, on the GPU, until a thread signals
+    /// after `hold` (`faults::HeldGpu`): a GPU that does not finish for a while. Once.
+    pub fn hold_gpu(&mut self, hold: std::time::Duration) -> Result<()> {
+        let parts = self.parts()?;
+        if parts.held.is_none() {
+            parts.held = Some(HeldGpu::new(&parts.context.device.device, hold)?);
+        }
+        Ok(())
+    }
+
     /// Uploads the panel's new textures (the font atlas, new glyphs) before a frame draws it.
     pub fn update_panel_textures(&mut self, panel: &mut PanelFrame) -> Result<()> {
         let parts = self.parts()?;

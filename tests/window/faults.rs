@@ -1,7 +1,8 @@
 //! Faults in a real window, injected through `vkphong window`'s hidden `--inject-*` options
 //! (`vkphong::vulkan::faults` and the allocation hook): a lost surface is replaced and the
-//! window draws on, exactly as the offscreen renderer does; a failing swapchain depth image,
-//! at start or at a resize, is a clear error that leaves nothing behind.
+//! window draws on, exactly as the offscreen renderer does; a GPU that holds a frame back
+//! stalls the window, which then draws on; a failing allocation at start, or a failing
+//! swapchain depth image at start or at a resize, is a clear error that leaves nothing behind.
 
 use crate::harness::*;
 
@@ -41,6 +42,44 @@ fn a_lost_surface_is_replaced_and_the_window_draws_on_exactly() {
         );
         assert_matches(&shot, &expected);
     }
+}
+
+/// A window frame whose submission the GPU does not finish for 3 s (`--inject-gpu-hang 3`:
+/// it waits for a timeline semaphore a thread signals after 3 s), with the window's fence
+/// waits timing out after 1 s. On lavapipe the window never reaches its own wait: Mesa's
+/// software WSI waits for the frame inside `vkQueuePresentKHR`, with no timeout, so the
+/// window stalls there for the 3 s and then draws on. What this proves: a long stall breaks
+/// nothing — the frames after it are exact, synchronization validation finds nothing, every
+/// allocation is freed. What it cannot: that a frame the GPU never finishes ends in the
+/// window's timeout error on this driver (docs/reliability.md).
+#[test]
+#[ignore = "needs a display: `make test` runs it under Xvfb (cargo test -- --include-ignored)"]
+fn a_window_frame_the_gpu_holds_back_stalls_the_window_then_it_draws_on_exactly() {
+    let _display = require_display();
+    let _shared = INPUT_FOCUS.read();
+    let expected = offscreen(&[], 160, 120);
+    let dir = scratch("gpu-hold");
+    let shot = dir.join("after-hold.png");
+    let output = window(&[
+        "--width",
+        "160",
+        "--height",
+        "120",
+        "--frames",
+        "8",
+        "--screenshot",
+        shot.to_str().unwrap(),
+        "--inject-gpu-hang",
+        "3",
+    ]);
+    let summary = assert_clean(&output);
+    assert_eq!(summary["frames"], 8.0, "{summary:?}");
+    // The hold was real, and inside the frames: one frame took the 3 s.
+    assert!(
+        summary["longest_frame_ms"] >= 2900.0,
+        "no frame was held back: {summary:?}"
+    );
+    assert_matches(&shot, &expected);
 }
 
 /// Allocations made while the window starts, before its first frame: in the presenter's

@@ -326,6 +326,10 @@ pub struct TestModeArgs {
     /// panel, byte for byte.
     #[arg(long, hide = true)]
     pub panel_without_frame_time: bool,
+    /// Hold the GPU back from frame N (from 0) for 3 s, with fence waits timing out after
+    /// 1 s: the window must stop with a clear error and a clean teardown.
+    #[arg(long, hide = true, value_name = "N")]
+    pub inject_gpu_hang: Option<u64>,
     /// Make allocation N (from 0) of the buffer or image NAME fail (`window depth:0`).
     #[arg(long, hide = true, value_name = "NAME:N", value_parser = parse_allocation_failure)]
     pub inject_allocation_failure: Option<(String, usize)>,

@@ -87,11 +87,15 @@ fn window(args: WindowArgs, started: Instant) -> anyhow::Result<()> {
         inject_sync_hazard: test.inject_sync_hazard,
         panel_redraw: test.panel_redraw,
         panel_frame_time: !test.panel_without_frame_time,
+        inject_gpu_hang: test.inject_gpu_hang,
         release_freed_memory: Some(vkphong::tools::process::release_freed_heap_memory),
         started,
     };
     // Test hooks, thread-local: winit runs the window on this (the main) thread.
     vkphong::vulkan::faults::lose_surface_at(test.inject_surface_loss);
+    if test.inject_gpu_hang.is_some() {
+        vkphong::vulkan::faults::set_fence_timeout(Some(std::time::Duration::from_secs(1)));
+    }
     vkphong::vulkan::memory::fail_allocation_named(test.inject_allocation_failure.clone());
     let report = vkphong::window::run(options)?;
     let stats = &report.stats;

@@ -13,6 +13,7 @@ use ash::vk;
 use crate::error::{Error, Result, VkContext};
 use crate::mesh::clusters::IndexRange;
 use crate::vulkan::context::{Context, TeardownReport};
+use crate::vulkan::faults::HeldGpu;
 use crate::vulkan::frames::{FrameInFlight, MAX_FRAMES_IN_FLIGHT};
 use crate::vulkan::mesh::GpuMesh;
 use crate::vulkan::one_time::OneTimeCommands;
@@ -46,6 +47,8 @@ pub(super) struct Parts {
     pub(super) losses_in_a_row: u32,
     /// Scene meshes uploaded so far.
     pub(super) meshes_uploaded: u64,
+    /// Test mode: a GPU held back (`--inject-gpu-hang`), released at teardown.
+    pub(super) held: Option<HeldGpu>,
     pub(super) surface: Surface,
     // Declared last: destroyed after everything made from it.
     pub(super) context: Context,
@@ -108,6 +111,7 @@ impl Parts {
             window_handles: None,
             losses_in_a_row: 0,
             meshes_uploaded: 0,
+            held: None,
             surface,
             context,
         };
@@ -168,6 +172,9 @@ impl Parts {
         // `destroy` consumes the presenter's parts, which own the only queue. Afterwards
         // nothing is pending.
         let _ = unsafe { device.device_wait_idle() };
+        if let Some(held) = self.held {
+            held.release(device);
+        }
         if let Some(swapchain) = self.swapchain {
             swapchain.destroy(device, allocator);
         }
