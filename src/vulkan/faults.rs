@@ -7,9 +7,10 @@
 //! event loop.
 //!
 //! What is real and what is injected (docs/reliability.md says the same):
-//! - [`wait_before_next_submit`]: the next [`OneTimeCommands`] submission really waits on a
-//!   timeline semaphore the caller holds, so the GPU really does not finish and the fence
-//!   wait really times out after [`set_fence_timeout`]'s limit. Only the cause is staged.
+//! - [`wait_before_next_submit`]: the next [`OneTimeCommands`] or window-frame
+//!   ([`FrameInFlight`]) submission really waits on a timeline semaphore the caller holds
+//!   ([`HeldGpu`] for the window), so the GPU really does not finish and the fence wait really
+//!   times out after [`set_fence_timeout`]'s limit. Only the cause is staged.
 //! - [`report_device_lost_at_next_wait`]: the next fence wait of a [`OneTimeCommands`]
 //!   completes, and then reports `VK_ERROR_DEVICE_LOST` although the device is fine. The
 //!   error and what the caller does with it are real; the loss is not.
@@ -18,6 +19,7 @@
 //!   while the surface is fine.
 //!
 //! [`OneTimeCommands`]: crate::vulkan::one_time::OneTimeCommands
+//! [`FrameInFlight`]: crate::vulkan::frames::FrameInFlight
 
 use std::cell::Cell;
 use std::time::Duration;
@@ -57,7 +59,8 @@ pub fn fence_timeout_ns() -> u64 {
 }
 
 /// Test hook: the next submission of a
-/// [`OneTimeCommands`](crate::vulkan::one_time::OneTimeCommands) on this thread waits (at
+/// [`OneTimeCommands`](crate::vulkan::one_time::OneTimeCommands) or window frame
+/// ([`FrameInFlight`](crate::vulkan::frames::FrameInFlight)) on this thread waits (at
 /// `ALL_COMMANDS`) until the timeline `semaphore` reaches `value`. The semaphore is the
 /// caller's: it signals it (`vkSignalSemaphore`) and destroys it once the GPU is done.
 #[doc(hidden)]

@@ -303,9 +303,10 @@ impl App {
         else {
             return;
         };
-        let frame_ms = match self.options.panel_frame_time {
-            true => self.title_frame_ms,
-            false => 0.0,
+        let frame_ms = if self.options.panel_frame_time {
+            self.title_frame_ms
+        } else {
+            0.0
         };
         let mut panel = self
             .panel

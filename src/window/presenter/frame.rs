@@ -230,7 +230,8 @@ impl Frame<'_> {
         // hook that leaves out a barrier lives in the readback before presentation.)
         let scene_only = readback.is_some() && !request.screenshot_panel;
         let read_before_panel = scene_only && kept && !self.inject_sync_hazard;
-        let draw_panel = !kept && !scene_only;
+        let leave_out_panel = scene_only && !read_before_panel;
+        let draw_panel = !kept && !leave_out_panel;
         let mut panel_recorded = Ok(());
         let mut panel = |cmd| {
             if let (Some(ui), Some(panel), true) =
@@ -248,8 +249,7 @@ impl Frame<'_> {
             last_use = ImageUse::CopySource;
             readback = None;
         }
-        let copy_panel = kept && (read_before_panel || !scene_only);
-        if let (Some(ui), true) = (self.ui.as_deref(), copy_panel) {
+        if let (Some(ui), true) = (self.ui.as_deref(), kept && !leave_out_panel) {
             last_use = ui.record_copy(device, cmd, image, last_use);
         }
         readback::record_present_barriers(
@@ -263,7 +263,7 @@ impl Frame<'_> {
         // Signals the semaphore of *this image*: see the swapchain module for why.
         let render_finished = swapchain.render_finished[index as usize];
         self.slot.submit(device, self.queue, render_finished)?;
-        Ok(request.panel.is_some() && (copy_panel || draw_panel))
+        Ok(request.panel.is_some() && !leave_out_panel)
     }
 
     /// Queues the image for display; for a screenshot, waits for the frame and reads it.

@@ -57,11 +57,20 @@ const BLOCK_BYTES: u64 = 4 << 20;
 /// egui's renderer, its allocator and its upload command pool.
 pub struct UiRenderer {
     renderer: Option<Renderer>,
-    /// The panel as last drawn (window-sized), which egui run it shows, and how many pixel
-    /// columns from the left are the panel's.
-    kept: Option<(Image, u64, u32)>,
+    /// The panel as last drawn, to copy from.
+    kept: Option<Kept>,
     allocator: ManuallyDrop<Arc<Mutex<Allocator>>>,
     command_pool: vk::CommandPool,
+}
+
+/// The panel's pixels, kept between egui runs.
+struct Kept {
+    /// Window-sized; only the panel's column is drawn and copied.
+    image: Image,
+    /// The egui run ([`PanelFrame::generation`]) it shows; 0: none yet.
+    generation: u64,
+    /// How many pixel columns from the left are the panel's.
+    columns: u32,
 }
 
 /// The usage of the kept column: drawn into, copied from.
@@ -177,8 +186,7 @@ impl UiRenderer {
     /// tall as `target` — drawing it again only if egui ran since it was last drawn (or the
     /// size changed). `target` is the frame's swapchain target (of `format`): its depth image
     /// serves the column's pass too (the render area is the column, inside it). Call once per
-    /// frame that
-    /// copies the column, after the frame slot's fence was waited for.
+    /// frame that copies the column, after the frame slot's fence was waited for.
     pub fn record_kept(
         &mut self,
         device: &ash::Device,
@@ -196,22 +204,21 @@ impl UiRenderer {
         let current = self
             .kept
             .as_ref()
-            .filter(|(image, ..)| image.extent == extent && image.format == format);
-        if current.is_some_and(|&(_, generation, _)| generation == frame.generation) {
+            .filter(|kept| kept.image.extent == extent && kept.image.format == format);
+        if current.is_some_and(|kept| kept.generation == frame.generation) {
             return Ok(());
         }
         if current.is_none() {
             self.replace_kept(device, extent, format)?;
         }
-        let (Some(renderer), Some((image, generation, columns))) =
-            (self.renderer.as_mut(), &mut self.kept)
-        else {
+        let (Some(renderer), Some(kept)) = (self.renderer.as_mut(), &mut self.kept) else {
             return Ok(());
         };
+        let image = &kept.image;
         // The copy of an earlier frame (earlier in this queue) may still read the old column:
-        // wait for it before the pass's clear overwrites it.
-        // An execution dependency (a write after a read needs no memory dependency), which the
-        // pass's own layout transition (at the colour-output stage) continues.
+        // wait for it before the pass's clear overwrites it. An execution dependency (a write
+        // after a read needs no memory dependency), which the pass's own layout transition
+        // (at the colour-output stage) continues.
         let copies_done = [vk::MemoryBarrier2::default()
             .src_stage_mask(vk::PipelineStageFlags2::COPY)
             .dst_stage_mask(vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT)];
@@ -236,7 +243,7 @@ impl UiRenderer {
             drawn = renderer.cmd_draw(cmd, extent, frame.pixels_per_point, &frame.primitives);
         });
         drawn.map_err(renderer_error)?;
-        *columns = column.min(extent.width);
+        kept.columns = column.min(extent.width);
         let to_copy = image_barrier(
             image.image,
             vk::ImageAspectFlags::COLOR,
@@ -254,7 +261,7 @@ impl UiRenderer {
             ),
         );
         pipeline_barrier(device, cmd, &[to_copy]);
-        *generation = frame.generation;
+        kept.generation = frame.generation;
         Ok(())
     }
 
@@ -271,11 +278,11 @@ impl UiRenderer {
             .allocator
             .lock()
             .map_err(|_| Error::Window("the panel's allocator was poisoned".to_string()))?;
-        if let Some((old, ..)) = self.kept.take() {
+        if let Some(old) = self.kept.take() {
             // SAFETY: vkDeviceWaitIdle needs the device's queues externally synchronised: the
             // presenter calls this under `&mut`, and it owns the only queue.
             unsafe { device.device_wait_idle() }.vk("vkDeviceWaitIdle")?;
-            old.destroy(device, &mut allocator);
+            old.image.destroy(device, &mut allocator);
         }
         let image = Image::new(
             device,
@@ -287,7 +294,11 @@ impl UiRenderer {
             vk::ImageAspectFlags::COLOR,
         )?;
         // Generation 0: no egui run made it (runs count from 1), so the next call draws.
-        self.kept = Some((image, 0, 0));
+        self.kept = Some(Kept {
+            image,
+            generation: 0,
+            columns: 0,
+        });
         Ok(())
     }
 
@@ -303,7 +314,12 @@ impl UiRenderer {
         image: vk::Image,
         from: ImageUse,
     ) -> ImageUse {
-        let Some((kept, _, columns)) = &self.kept else {
+        let Some(Kept {
+            image: kept,
+            columns,
+            ..
+        }) = &self.kept
+        else {
             return from;
         };
         let to_copy = image_barrier(
@@ -346,9 +362,9 @@ impl UiRenderer {
     /// Destroys everything; returns the allocations still alive when the allocator went.
     /// The device must be idle.
     pub fn destroy(mut self, device: &ash::Device) -> usize {
-        if let Some((kept, ..)) = self.kept.take() {
+        if let Some(kept) = self.kept.take() {
             match self.allocator.lock() {
-                Ok(mut allocator) => kept.destroy(device, &mut allocator),
+                Ok(mut allocator) => kept.image.destroy(device, &mut allocator),
                 // Left to the leak count below.
                 Err(_) => log::error!("the panel's allocator was poisoned"),
             }
