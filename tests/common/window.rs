@@ -273,6 +273,19 @@ pub fn load(path: &Path) -> RgbaImage {
         .to_rgba8()
 }
 
+/// In a sequence of screenshots: asserts that `image` (saved at `path`) differs from the one
+/// before it, if there was one, by more than [`TOLERANCE`] — the step between them did
+/// something.
+pub fn assert_changed_from(previous: Option<&RgbaImage>, image: &RgbaImage, path: &Path) {
+    if let Some(previous) = previous {
+        assert!(
+            max_difference(previous, image) > TOLERANCE,
+            "{} did not change the image",
+            path.display()
+        );
+    }
+}
+
 /// Asserts `actual` equals `expected` within [`TOLERANCE`]; on failure writes both and a
 /// difference image next to `actual`.
 pub fn assert_matches(actual_path: &Path, expected: &RgbaImage) {

@@ -62,13 +62,7 @@ fn scripted_keys_change_the_image_as_the_offscreen_renderer_predicts() {
         let path = dir.join(format!("vkphong-{:03}.png", number + 1));
         assert_matches(&path, &offscreen(args, 320, 240));
         let image = load(&path);
-        if let Some(previous) = &previous {
-            assert!(
-                max_difference(previous, &image) > TOLERANCE,
-                "{} did not change the image",
-                path.display()
-            );
-        }
+        assert_changed_from(previous.as_ref(), &image, &path);
         previous = Some(image);
     }
 }

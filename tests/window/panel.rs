@@ -65,15 +65,30 @@ fn clicks_on_the_panel_change_the_material_as_the_offscreen_renderer_and_the_ora
             &image,
             &scene(scene_args),
         );
-        if let Some(previous) = &previous {
-            assert!(
-                max_difference(previous, &image) > TOLERANCE,
-                "{} did not change the image",
-                path.display()
-            );
-        }
+        assert_changed_from(previous.as_ref(), &image, &path);
         previous = Some(image);
     }
+}
+
+/// Runs the window at `WIDTH`×`HEIGHT` for three frames with `extra` arguments, saving what
+/// it shows (the panel included: `--screenshot-panel`) to `path`; asserts a clean run and
+/// returns the screenshot.
+fn panel_screenshot(path: &Path, extra: &[&str]) -> RgbaImage {
+    let size = [WIDTH.to_string(), HEIGHT.to_string()];
+    let mut args = vec![
+        "--width",
+        &size[0],
+        "--height",
+        &size[1],
+        "--screenshot-panel",
+        "--frames",
+        "3",
+        "--screenshot",
+        path.to_str().unwrap(),
+    ];
+    args.extend(extra);
+    assert_clean(&window(&args));
+    load(path)
 }
 
 #[test]
@@ -85,26 +100,8 @@ fn the_hidden_panel_leaves_the_window_exactly_the_offscreen_render() {
     let expected = offscreen(&[], WIDTH, HEIGHT);
     // Hidden from the start, and hidden with F1 after it was drawn; the screenshot is what
     // the window shows (--screenshot-panel), so a panel drawn while hidden would be in it.
-    for (name, keys) in [("no-ui", None), ("f1", Some("f1"))] {
-        let shot = dir.join(format!("{name}.png"));
-        let size = (WIDTH.to_string(), HEIGHT.to_string());
-        let mut args = vec![
-            "--width",
-            &size.0,
-            "--height",
-            &size.1,
-            "--screenshot-panel",
-            "--frames",
-            "3",
-            "--screenshot",
-            shot.to_str().unwrap(),
-        ];
-        match keys {
-            Some(keys) => args.extend(["--keys", keys]),
-            None => args.push("--no-ui"),
-        }
-        assert_clean(&window(&args));
-        let image = load(&shot);
+    for (name, hide) in [("no-ui", &["--no-ui"][..]), ("f1", &["--keys", "f1"][..])] {
+        let image = panel_screenshot(&dir.join(format!("{name}.png")), hide);
         assert_eq!(
             max_difference(&image, &expected),
             0,
@@ -119,20 +116,7 @@ fn the_shown_panel_covers_its_column_and_leaves_the_scene_beside_it_exact() {
     let _display = require_display();
     let _shared = INPUT_FOCUS.read();
     let dir = scratch("panel-shown");
-    let shot = dir.join("shown.png");
-    let size = (WIDTH.to_string(), HEIGHT.to_string());
-    assert_clean(&window(&[
-        "--width",
-        &size.0,
-        "--height",
-        &size.1,
-        "--screenshot-panel",
-        "--frames",
-        "3",
-        "--screenshot",
-        shot.to_str().unwrap(),
-    ]));
-    let image = load(&shot);
+    let image = panel_screenshot(&dir.join("shown.png"), &[]);
     let expected = offscreen(&[], WIDTH, HEIGHT);
     let column = |x0: u32, x1: u32| {
         let mut differing = 0usize;
@@ -171,25 +155,10 @@ fn the_kept_panel_shows_what_drawing_it_every_frame_shows() {
     // Thirty more frames: egui's animations (the picker fades in) come to rest.
     let settle = ",x".repeat(30);
     let shot = |name: &str, keys: &str, extra: &[&str]| {
-        let path = dir.join(format!("{name}.png"));
         let keys = format!("{keys}{settle}");
-        let mut args = vec![
-            "--width",
-            &size[0],
-            "--height",
-            &size[1],
-            "--screenshot-panel",
-            "--panel-without-frame-time",
-            "--frames",
-            "3",
-            "--keys",
-            &keys,
-            "--screenshot",
-            path.to_str().unwrap(),
-        ];
+        let mut args = vec!["--panel-without-frame-time", "--keys", &keys];
         args.extend(extra);
-        assert_clean(&window(&args));
-        load(&path)
+        panel_screenshot(&dir.join(format!("{name}.png")), &args)
     };
     let differences = |a: &RgbaImage, b: &RgbaImage| -> Vec<(u32, u32)> {
         a.enumerate_pixels()
