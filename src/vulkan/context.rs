@@ -13,6 +13,7 @@ use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 
 use crate::error::{Error, Result};
 use crate::vulkan::device::{self, Device, DeviceInfo};
+use crate::vulkan::gpu::Gpu;
 use crate::vulkan::instance::{Instance, InstanceOptions, ValidationLog};
 use crate::vulkan::surface::Surface;
 
@@ -213,6 +214,14 @@ impl Context {
                     cause: error,
                 })
             }
+        }
+    }
+
+    /// What device objects are destroyed with: this context's device and allocator.
+    pub fn gpu(&mut self) -> Gpu<'_> {
+        Gpu {
+            device: &self.device.device,
+            allocator: &mut self.allocator,
         }
     }
 

@@ -5,6 +5,7 @@
 //! | [`instance`] | `VkInstance`, `VkDebugUtilsMessengerEXT` |
 //! | [`device`] | physical-device choice, `VkDevice`, `VkQueue` |
 //! | [`context`] | instance + device + gpu-allocator `Allocator` |
+//! | [`gpu`] | nothing: the [`gpu::Destroy`] trait, its [`gpu::Gpu`] argument, the [`gpu::Live`] guard |
 //! | [`memory`] | `VkBuffer`, `VkImage`, `VkImageView` and their allocations |
 //! | [`mesh`] | vertex and index buffers, staged upload |
 //! | [`pipeline`] | shader modules, `VkDescriptorSetLayout`, `VkPipelineLayout`, `VkPipeline` |
@@ -32,6 +33,7 @@ pub mod device;
 pub mod draw;
 pub mod faults;
 pub mod frames;
+pub mod gpu;
 pub mod instance;
 pub mod memory;
 pub mod mesh;
