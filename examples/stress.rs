@@ -77,8 +77,12 @@ fn resident_mib() -> f64 {
         .nth(1)
         .and_then(|field| field.parse().ok())
         .unwrap_or(f64::NAN);
+    #[cfg(unix)]
     // SAFETY: sysconf only reads a system constant.
     let page_size = unsafe { libc::sysconf(libc::_SC_PAGESIZE) } as f64;
+    // Linux only, like /proc: elsewhere the size reads as not measured.
+    #[cfg(not(unix))]
+    let page_size = f64::NAN;
     pages * page_size / (1024.0 * 1024.0)
 }
 

@@ -68,8 +68,12 @@ fn random_keys(frames: usize, random: &mut Random) -> String {
 fn resident_mib(pid: u32) -> Option<f64> {
     let statm = std::fs::read_to_string(format!("/proc/{pid}/statm")).ok()?;
     let pages: f64 = statm.split_whitespace().nth(1)?.parse().ok()?;
+    #[cfg(unix)]
     // SAFETY: sysconf only reads a system constant.
     let page_size = unsafe { libc::sysconf(libc::_SC_PAGESIZE) } as f64;
+    // Linux only, like /proc: elsewhere the size reads as not measured.
+    #[cfg(not(unix))]
+    let page_size = f64::NAN;
     Some(pages * page_size / (1024.0 * 1024.0))
 }
 

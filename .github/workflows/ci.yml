@@ -24,3 +24,18 @@ jobs:
           echo "$HOME/.cargo/bin" >> "$GITHUB_PATH"
       - name: .ci/run
         run: CI=true bash .ci/run
+
+  # Windows and macOS: compile checks of the library, the binary and the examples (the tests
+  # need lavapipe and Xvfb, which are Linux's). What runs on them is the README's claim:
+  # it builds there; it is not tested there.
+  other-platforms:
+    strategy:
+      fail-fast: false
+      matrix:
+        os: [windows-latest, macos-latest]
+    runs-on: ${{ matrix.os }}
+    timeout-minutes: 60
+    steps:
+      - uses: actions/checkout@v4
+      - name: cargo check (lib, bins, examples)
+        run: cargo check --release --lib --bins --examples

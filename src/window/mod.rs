@@ -235,6 +235,12 @@ pub fn run(options: WindowOptions) -> Result<RunReport> {
 }
 
 /// Fails early, with a clear message, when no display server is named in the environment.
+/// Only where X11 and Wayland are the display servers: Windows and macOS have one always,
+/// and no such variables.
+#[cfg(all(
+    unix,
+    not(any(target_os = "macos", target_os = "ios", target_os = "android"))
+))]
 fn check_display_variables() -> Result<()> {
     let set = |name| std::env::var_os(name).is_some_and(|v| !v.is_empty());
     if set("DISPLAY") || set("WAYLAND_DISPLAY") || set("WAYLAND_SOCKET") {
@@ -244,4 +250,13 @@ fn check_display_variables() -> Result<()> {
             "neither DISPLAY nor WAYLAND_DISPLAY is set".to_string(),
         ))
     }
+}
+
+/// Windows and macOS: the system's own display server is always there.
+#[cfg(not(all(
+    unix,
+    not(any(target_os = "macos", target_os = "ios", target_os = "android"))
+)))]
+fn check_display_variables() -> Result<()> {
+    Ok(())
 }

@@ -90,8 +90,9 @@ fn log_line(
 
 /// A closed pipe (`vkphong info | head -1`) ends the program quietly, as it ends any Unix
 /// tool, instead of `println!` panicking on `EPIPE`: Rust ignores SIGPIPE by default, and
-/// this puts back the default action.
+/// this puts back the default action. Unix only: other systems have no SIGPIPE.
 pub fn quiet_on_closed_pipe() {
+    #[cfg(unix)]
     // SAFETY: called first thing in `main`, before any thread exists; SIG_DFL is a valid
     // disposition for SIGPIPE.
     unsafe {

@@ -152,6 +152,8 @@ pub fn median(values: &mut [f64]) -> f64 {
 }
 
 /// User + system CPU time of the whole process (every thread, the driver's too), ms.
+/// Unix only (`getrusage`); elsewhere NaN, and the tables show `NaN` for it.
+#[cfg(unix)]
 pub fn process_cpu_ms() -> f64 {
     let mut usage = std::mem::MaybeUninit::<libc::rusage>::zeroed();
     // SAFETY: getrusage writes a rusage into the pointer we pass; RUSAGE_SELF is valid.
@@ -163,6 +165,12 @@ pub fn process_cpu_ms() -> f64 {
     let usage = unsafe { usage.assume_init() };
     let ms = |t: libc::timeval| t.tv_sec as f64 * 1e3 + t.tv_usec as f64 / 1e3;
     ms(usage.ru_utime) + ms(usage.ru_stime)
+}
+
+/// User + system CPU time of the whole process: not measured on this platform (NaN).
+#[cfg(not(unix))]
+pub fn process_cpu_ms() -> f64 {
+    f64::NAN
 }
 
 #[cfg(test)]
