@@ -40,7 +40,7 @@ pub trait Destroy {
     ///
     /// The caller guarantees that:
     /// - the GPU has finished every command that uses the object (the fence of the last
-    ///   submission that used it has signalled, or [`super::device::wait_idle`] returned
+    ///   submission that used it has signalled, or the whole-device wait `device::wait_idle` returned
     ///   after it), and no other thread uses it;
     /// - the object was created from `gpu.device`, and its memory came from `gpu.allocator`.
     unsafe fn destroy(self, gpu: &mut Gpu<'_>);
