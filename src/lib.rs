@@ -168,6 +168,7 @@ pub mod shader_compiler;
 pub mod shaders;
 pub mod uniforms;
 pub mod vulkan;
+#[cfg(feature = "window")]
 pub mod window;
 
 // The tools built on it.

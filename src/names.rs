@@ -76,6 +76,7 @@ mod tests {
     use crate::output::PngCompression;
     use crate::scene::{ClusterCull, CullMode, DebugView, NormalMatrixMode, SceneKind};
     use crate::shaders::FragmentShader;
+    #[cfg(feature = "window")]
     use crate::vulkan::swapchain::PresentMode;
     use crate::ShadingModel;
 
@@ -107,6 +108,7 @@ mod tests {
         check::<ShadingModel>();
         check::<DebugView>();
         check::<FragmentShader>();
+        #[cfg(feature = "window")]
         check::<PresentMode>();
     }
 
@@ -152,8 +154,11 @@ mod tests {
         follows_the_declaration::<DebugView>(modes, "DebugView");
         let shaders = include_str!("shaders.rs");
         follows_the_declaration::<FragmentShader>(shaders, "FragmentShader");
-        let choose = include_str!("vulkan/swapchain/choose.rs");
-        follows_the_declaration::<PresentMode>(choose, "PresentMode");
+        #[cfg(feature = "window")]
+        follows_the_declaration::<PresentMode>(
+            include_str!("vulkan/swapchain/choose.rs"),
+            "PresentMode",
+        );
     }
 
     #[test]

@@ -39,3 +39,24 @@ jobs:
       - uses: actions/checkout@v4
       - name: cargo check (lib, bins, examples)
         run: cargo check --release --lib --bins --examples
+
+  # The oldest Rust that vkphong supports (Cargo.toml's rust-version) builds every target.
+  msrv:
+    runs-on: ubuntu-latest
+    container: debian:12
+    timeout-minutes: 60
+    steps:
+      - name: Base tools
+        run: |
+          apt-get update -q
+          DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
+            ca-certificates curl git build-essential libshaderc-dev
+      - uses: actions/checkout@v4
+      - name: Rust at the MSRV
+        run: |
+          msrv=$(sed -n 's/^rust-version = "\(.*\)"/\1/p' Cargo.toml)
+          curl --proto '=https' --tlsv1.2 -sSf https://sh.rustup.rs |
+            sh -s -- -y --profile minimal --default-toolchain "$msrv"
+          echo "$HOME/.cargo/bin" >> "$GITHUB_PATH"
+      - name: cargo check at the MSRV
+        run: ./.ci/choose-shaderc && cargo check --release --all-targets

@@ -13,7 +13,8 @@ use crate::renderer::Renderer;
 use crate::scene::{CullMode, DebugView, NormalMatrixMode, Scene, ShadingModel, Terms};
 
 /// Which figure.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Figure {
     /// Ambient, diffuse, specular, and their sum, on the sphere (the course report's figure).
     Terms,

@@ -15,6 +15,7 @@
 
 pub mod animation;
 pub mod bench;
+#[cfg(feature = "cli")]
 pub mod cli;
 pub mod exercise;
 pub mod figures;

@@ -15,7 +15,13 @@ use crate::error::{Error, Result};
 use crate::vulkan::device::{self, Device, DeviceInfo};
 use crate::vulkan::gpu::Gpu;
 use crate::vulkan::instance::{Instance, InstanceOptions, ValidationLog};
+#[cfg(feature = "window")]
 use crate::vulkan::surface::Surface;
+
+/// Without the `window` feature there is no surface type: an `Option<&Surface>` is then
+/// always `None`, and the device choice below needs no present check.
+#[cfg(not(feature = "window"))]
+enum Surface {}
 
 /// How to set up Vulkan.
 #[derive(Clone, Debug, Default)]
@@ -118,6 +124,7 @@ impl Context {
         }
     }
 
+    #[cfg(feature = "window")]
     /// For a window, in the order Vulkan needs: the instance with `surface_extensions`, then
     /// the surface (`create_surface`, an instance-level object), then a device whose
     /// graphics queue can present to that surface — present support is a selection
@@ -256,6 +263,7 @@ impl Context {
 
 /// Marks every device whose graphics queue cannot present to `surface` as unsupported, with
 /// the reason, so that [`device::pick_physical_device`] passes over it.
+#[cfg(feature = "window")]
 fn mark_unable_to_present(devices: &mut [DeviceInfo], surface: &Surface) -> Result<()> {
     for info in devices.iter_mut().filter(|d| d.unsupported.is_none()) {
         let Some(family) = info.graphics_queue_family else {
@@ -266,4 +274,9 @@ fn mark_unable_to_present(devices: &mut [DeviceInfo], surface: &Surface) -> Resu
         }
     }
     Ok(())
+}
+
+#[cfg(not(feature = "window"))]
+fn mark_unable_to_present(_: &mut [DeviceInfo], surface: &Surface) -> Result<()> {
+    match *surface {}
 }

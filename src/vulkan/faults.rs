@@ -94,6 +94,7 @@ pub fn lose_surface_at(at: Option<(SurfaceCall, u64)>) {
 }
 
 /// Counts one call of `call` and says whether [`lose_surface_at`] picked it.
+#[cfg(feature = "window")]
 pub(crate) fn surface_lost_now(call: SurfaceCall) -> bool {
     match SURFACE_LOST.get() {
         Some((wanted, 0)) if wanted == call => {

@@ -42,7 +42,9 @@ pub mod pipeline;
 pub mod pipeline_cache;
 pub mod readback;
 pub mod shading;
+#[cfg(feature = "window")]
 pub mod surface;
+#[cfg(feature = "window")]
 pub mod swapchain;
 pub mod target;
 pub mod timestamps;

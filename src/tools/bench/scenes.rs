@@ -1,6 +1,5 @@
 //! The benchmark's scenes: spheres of 20k, 200k and 2M triangles and a full-screen quad.
 
-use clap::ValueEnum;
 use glam::Vec3;
 use serde::Serialize;
 
@@ -11,17 +10,18 @@ use crate::mesh::{self, Mesh, Vertex};
 use crate::scene::{CullMode, Scene};
 
 /// The benchmark scenes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum BenchScene {
     /// UV sphere, S = R = 100: 20,000 triangles.
-    #[value(name = "sphere-20k")]
+    #[cfg_attr(feature = "cli", value(name = "sphere-20k"))]
     Sphere20k,
     /// UV sphere, S = R = 316: 199,712 triangles.
-    #[value(name = "sphere-200k")]
+    #[cfg_attr(feature = "cli", value(name = "sphere-200k"))]
     Sphere200k,
     /// UV sphere, S = R = 1000: 2,000,000 triangles.
-    #[value(name = "sphere-2m")]
+    #[cfg_attr(feature = "cli", value(name = "sphere-2m"))]
     Sphere2m,
     /// Two triangles covering the whole target.
     Fullscreen,
