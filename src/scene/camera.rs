@@ -48,15 +48,21 @@ impl Default for Camera {
 impl Camera {
     /// World → eye space (right-handed, looking down −Z).
     pub fn view(&self) -> Mat4 {
-        Mat4::look_at_rh(self.eye, self.target, self.up)
+        glam::camera::rh::view::look_at_mat4(self.eye, self.target, self.up)
     }
 
     /// Eye → clip space, with Vulkan's depth range 0..1 and OpenGL's y-up NDC.
     ///
     /// The renderer flips y with a negative viewport height (core since Vulkan 1.1), so the
     /// same matrix works for the GPU and for the CPU oracle, and counter-clockwise triangles
-    /// are front faces as in OpenGL.
+    /// are front faces as in OpenGL. That pair — depth 0..1, y up — is what glam files under
+    /// its DirectX convention; its `vulkan` one flips y in the matrix instead.
     pub fn projection(&self, aspect: f32) -> Mat4 {
-        Mat4::perspective_rh(self.fov_y_degrees.to_radians(), aspect, self.near, self.far)
+        glam::camera::rh::proj::directx::perspective(
+            self.fov_y_degrees.to_radians(),
+            aspect,
+            self.near,
+            self.far,
+        )
     }
 }
