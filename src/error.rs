@@ -23,6 +23,7 @@ use crate::shaders::ShaderError;
 
 /// Everything that can go wrong while building a scene or rendering it.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     /// A Vulkan entry point returned an error code.
     #[error("{call} failed: {result}")]
@@ -139,6 +140,7 @@ pub enum Error {
 
 /// Whose fault an [`Error`] is: who can do something about it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Fault {
     /// The caller's parameters, files or shaders: change them.
     Input,

@@ -187,6 +187,14 @@ pub use scene::{
 };
 pub use vulkan::context::{ContextOptions, TeardownReport};
 
+// The crates whose types vkphong's API uses (`glam::Vec3` in a scene, `ash::vk::Result` and
+// `&ash::Device` in the Vulkan layer, `image::RgbaImage` from a render, gpu-allocator's
+// errors): a user names them through vkphong and gets the versions vkphong was built with.
+pub use ash;
+pub use glam;
+pub use gpu_allocator;
+pub use image;
+
 /// The Rust snippets of `README.md` and `docs/tour.md`, compiled as doctests so they keep
 /// building.
 #[cfg(doctest)]

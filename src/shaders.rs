@@ -193,6 +193,7 @@ impl fmt::Display for Diagnostic {
 /// Why a shader could not be compiled. Nothing here is fatal: live reload prints it and
 /// keeps drawing with the last good pipeline.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum ShaderError {
     /// The compiler binary could not be started.
     #[error("cannot run the GLSL compiler {compiler:?} ({source}); install it, e.g. `apt-get install glslc`, or set VKPHONG_GLSLC")]
