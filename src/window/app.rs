@@ -308,15 +308,10 @@ impl App {
         } else {
             0.0
         };
-        let mut panel = self
+        let panel = self
             .panel
             .as_mut()
             .and_then(|panel| panel.update(window, &mut self.view.scene, frame_ms));
-        if let Some(frame) = panel.as_deref_mut() {
-            if let Err(error) = presenter.update_panel_textures(frame) {
-                return self.fail(event_loop, error);
-            }
-        }
         if self.options.inject_gpu_hang == Some(self.stats.frames_presented) {
             if let Err(error) = presenter.hold_gpu(super::GPU_HOLD) {
                 return self.fail(event_loop, error);
@@ -329,10 +324,10 @@ impl App {
             screenshot,
             // Unless asked otherwise a screenshot holds the scene alone.
             screenshot_panel: self.options.screenshot_panel,
-            panel: panel.as_deref(),
+            panel,
         };
         self.stats.redraws += 1;
-        match presenter.draw_frame(&request) {
+        match presenter.draw_frame(request) {
             Ok(FrameOutcome::Presented {
                 screenshot,
                 phases,

@@ -77,8 +77,9 @@ pub struct FrameRequest<'a> {
     /// The screenshot holds the panel too, as the window shows it; otherwise the scene
     /// alone (read back before the panel is copied in, or from a frame drawn without it).
     pub screenshot_panel: bool,
-    /// The parameter panel (`None`: not this frame).
-    pub panel: Option<&'a PanelFrame>,
+    /// The parameter panel (`None`: not this frame); its texture changes are applied, and
+    /// cleared, by [`Presenter::draw_frame`].
+    pub panel: Option<&'a mut PanelFrame>,
 }
 
 /// What became of a frame.
@@ -269,22 +270,18 @@ impl Presenter {
         Ok(())
     }
 
-    /// Uploads the panel's new textures (the font atlas, new glyphs) before a frame draws it.
-    pub fn update_panel_textures(&mut self, panel: &mut PanelFrame) -> Result<()> {
+    /// Draws and presents one frame (or skips it, or finds the swapchain stale), after
+    /// uploading the panel's new textures (the font atlas, new glyphs; they stay uploaded
+    /// whatever becomes of the frame). A lost surface is replaced (with its swapchain) and the
+    /// frame reported [`FrameOutcome::Stale`]; only when that fails, or the surface is lost
+    /// again and again, is it an error.
+    pub fn draw_frame(&mut self, mut request: FrameRequest) -> Result<FrameOutcome> {
         let parts = self.parts()?;
-        let (device, queue) = (&parts.context.device.device, parts.context.device.queue);
-        match parts.ui.as_mut() {
-            Some(ui) => ui.update_textures(device, queue, panel),
-            None => Ok(()),
+        if let (Some(ui), Some(panel)) = (parts.ui.as_mut(), request.panel.as_deref_mut()) {
+            let device = &parts.context.device;
+            ui.update_textures(&device.device, device.queue, panel)?;
         }
-    }
-
-    /// Draws and presents one frame (or skips it, or finds the swapchain stale). A lost
-    /// surface is replaced (with its swapchain) and the frame reported [`FrameOutcome::Stale`];
-    /// only when that fails, or the surface is lost again and again, is it an error.
-    pub fn draw_frame(&mut self, request: &FrameRequest) -> Result<FrameOutcome> {
-        let parts = self.parts()?;
-        match Self::plan_and_draw(parts, request) {
+        match Self::plan_and_draw(parts, &request) {
             Err(lost @ Error::SurfaceLost { .. }) => {
                 parts.recreate_surface(lost)?;
                 Ok(FrameOutcome::Stale)

@@ -26,7 +26,9 @@ use crate::vulkan::swapchain::{Acquired, Presented, Swapchain};
 use crate::window::marker;
 use crate::window::readback::{self, Readback};
 use crate::window::resize::SwapchainState;
+use crate::window::ui::kept::{PanelDraw, Screenshot, Target};
 use crate::window::ui::renderer::UiRenderer;
+use crate::window::ui::PanelFrame;
 
 /// What [`Frame::prepare`] set up for this frame's draws.
 struct FrameSetup {
@@ -77,7 +79,7 @@ impl Parts {
     }
 }
 
-impl Frame<'_> {
+impl<'a> Frame<'a> {
     /// wait → acquire → uniforms → record → submit → present. Once the frame was submitted
     /// (or its submission failed), `frame_index` moves on to the next slot.
     fn run(&mut self, request: &FrameRequest, frame_index: &mut usize) -> Result<FrameOutcome> {
@@ -170,8 +172,8 @@ impl Frame<'_> {
         .map(Some)
     }
 
-    /// Records the frame — the same draw as the offscreen renderer, the panel, then the way
-    /// to presentation — and submits it. Returns whether the panel is in the image shown.
+    /// Records the frame — the scene, the panel, the way to presentation — and submits it.
+    /// Returns whether the panel is in the image shown.
     fn record_and_submit(
         &mut self,
         index: u32,
@@ -179,6 +181,30 @@ impl Frame<'_> {
         request: &FrameRequest,
         readback: Option<&Readback>,
     ) -> Result<bool> {
+        let meshes = self.meshes()?;
+        let screenshot = self.screenshot(request, readback.is_some());
+        let panel = self.decide_panel(request.panel.as_deref(), screenshot);
+        let cmd = self.slot.begin(self.device)?;
+        self.record_scene(cmd, index, setup, request, meshes, panel)?;
+        let (last_use, readback) =
+            self.record_kept_panel(cmd, index, request, panel, screenshot, readback)?;
+        let image = self.swapchain.images[index as usize];
+        readback::record_present_barriers(
+            self.device,
+            cmd,
+            image,
+            readback,
+            last_use,
+            self.inject_sync_hazard,
+        );
+        // Signals the semaphore of *this image*: see the swapchain module for why.
+        let render_finished = self.swapchain.render_finished[index as usize];
+        self.slot.submit(self.device, self.queue, render_finished)?;
+        Ok(panel.shown())
+    }
+
+    /// The scene's mesh and the light marker's.
+    fn meshes(&self) -> Result<(&'a GpuMesh, &'a GpuMesh)> {
         let Some(scene_mesh) = self.scene_mesh else {
             return Err(Error::InvalidInput(
                 "Presenter::draw_frame needs a successful Presenter::set_mesh first: there is no mesh to draw"
@@ -189,6 +215,45 @@ impl Frame<'_> {
         let marker_mesh = self
             .marker_mesh
             .ok_or(Error::Internal("the presenter has no light marker mesh"))?;
+        Ok((scene_mesh, marker_mesh))
+    }
+
+    /// What this frame's screenshot, if any, asks of the panel: a screenshot of the scene
+    /// alone is read before a kept panel is copied in, unless the test hook that leaves out a
+    /// barrier is on, which lives in the readback at the frame's end.
+    fn screenshot(&self, request: &FrameRequest, readback: bool) -> Screenshot {
+        match (readback, request.screenshot_panel, self.inject_sync_hazard) {
+            (false, _, _) | (true, true, _) => Screenshot::NoneOrAsShown,
+            (true, false, false) => Screenshot::SceneAlone,
+            (true, false, true) => Screenshot::SceneAloneAtEnd,
+        }
+    }
+
+    /// How this frame shows the panel ([`crate::window::ui::kept::KeptPanel::decide`]).
+    fn decide_panel(&mut self, panel: Option<&PanelFrame>, screenshot: Screenshot) -> PanelDraw {
+        let swapchain = self.swapchain;
+        let target = Target {
+            extent: swapchain.extent,
+            format: swapchain.format,
+            can_copy_in: swapchain.can_copy_in,
+        };
+        self.ui
+            .as_deref_mut()
+            .map_or(PanelDraw::Hidden, |ui| ui.decide(panel, target, screenshot))
+    }
+
+    /// The scene's pass: the same draws as the offscreen renderer, the light marker if asked
+    /// for, and, when the panel is drawn over the scene ([`PanelDraw::DrawOver`]: it reaches
+    /// over it, a colour picker is open), the panel's triangles last, into the same image.
+    fn record_scene(
+        &mut self,
+        cmd: vk::CommandBuffer,
+        index: u32,
+        setup: &FrameSetup,
+        request: &FrameRequest,
+        (scene_mesh, marker_mesh): (&GpuMesh, &GpuMesh),
+        panel: PanelDraw,
+    ) -> Result<()> {
         let b = request.scene.background;
         let ranges = scene_mesh.cull_clusters(request.scene, self.visible);
         let scene_draw = DrawCall {
@@ -213,62 +278,56 @@ impl Frame<'_> {
         } else {
             &[scene_draw]
         };
-        let (device, swapchain) = (self.device, self.swapchain);
-        let cmd = self.slot.begin(device)?;
-        let target = swapchain.draw_target(index);
-        let image = swapchain.images[index as usize];
-        // The panel: its kept column, drawn again only when egui ran since, then copied over
-        // the scene after the pass; or, when it reaches over the scene (a colour picker is
-        // open), its triangles drawn last inside the scene's pass, into the same image.
-        let kept = match (self.ui.as_deref_mut(), request.panel) {
-            (Some(ui), Some(panel)) if swapchain.can_copy_in => match panel.column {
-                Some(column) => {
-                    ui.record_kept(device, cmd, &target, swapchain.format, panel, column)?;
-                    true
-                }
-                None => false,
-            },
-            _ => false,
-        };
-        // A screenshot of the scene alone: read back before the kept panel is copied in, or,
-        // when the panel is drawn in the scene's pass, from a frame drawn without it. (The
-        // hook that leaves out a barrier lives in the readback before presentation.)
-        let scene_only = readback.is_some() && !request.screenshot_panel;
-        let read_before_panel = scene_only && kept && !self.inject_sync_hazard;
-        let leave_out_panel = scene_only && !read_before_panel;
-        let draw_panel = !kept && !leave_out_panel;
+        let target = self.swapchain.draw_target(index);
+        let (mut ui, frame) = (self.ui.as_deref_mut(), request.panel.as_deref());
         let mut panel_recorded = Ok(());
-        let mut panel = |cmd| {
-            if let (Some(ui), Some(panel), true) =
-                (self.ui.as_deref_mut(), request.panel, draw_panel)
+        let mut over_the_scene = |cmd| {
+            if let (PanelDraw::DrawOver, Some(ui), Some(frame)) = (panel, ui.as_deref_mut(), frame)
             {
-                panel_recorded = ui.record(cmd, swapchain.extent, panel);
+                panel_recorded = ui.record(cmd, target.extent, frame);
             }
         };
-        draw::record_draws_then(device, cmd, &target, draws, None, &mut panel);
-        panel_recorded?;
-        let mut last_use = ImageUse::ColorAttachment;
-        let mut readback = readback;
-        if let (true, Some(early)) = (read_before_panel, readback) {
-            early.record_copy(device, cmd, image, last_use);
-            last_use = ImageUse::CopySource;
-            readback = None;
+        draw::record_draws_then(self.device, cmd, &target, draws, None, &mut over_the_scene);
+        panel_recorded
+    }
+
+    /// After the scene's pass, for a kept panel ([`PanelDraw::Keep`], [`PanelDraw::Redraw`]):
+    /// a screenshot of the scene alone is read back first (so the window still shows the
+    /// panel in this frame); the kept image is drawn again if egui ran since; its column is
+    /// copied over the scene. Returns how the swapchain image was last used, and the readback
+    /// still to record at the frame's end.
+    fn record_kept_panel<'r>(
+        &mut self,
+        cmd: vk::CommandBuffer,
+        index: u32,
+        request: &FrameRequest,
+        panel: PanelDraw,
+        screenshot: Screenshot,
+        readback: Option<&'r Readback>,
+    ) -> Result<(ImageUse, Option<&'r Readback>)> {
+        let drawn = ImageUse::ColorAttachment;
+        let (Some(columns), Some(ui), Some(frame)) = (
+            panel.copied_columns(),
+            self.ui.as_deref_mut(),
+            request.panel.as_deref(),
+        ) else {
+            return Ok((drawn, readback));
+        };
+        let (device, swapchain) = (self.device, self.swapchain);
+        let image = swapchain.images[index as usize];
+        let (last_use, readback) = match (screenshot, readback) {
+            (Screenshot::SceneAlone, Some(early)) => {
+                early.record_copy(device, cmd, image, drawn);
+                (ImageUse::CopySource, None)
+            }
+            (_, readback) => (drawn, readback),
+        };
+        if let PanelDraw::Redraw { .. } = panel {
+            let target = swapchain.draw_target(index);
+            ui.record_kept(device, cmd, &target, swapchain.format, frame, columns)?;
         }
-        if let (Some(ui), true) = (self.ui.as_deref(), kept && !leave_out_panel) {
-            last_use = ui.record_copy(device, cmd, image, last_use);
-        }
-        readback::record_present_barriers(
-            device,
-            cmd,
-            image,
-            readback,
-            last_use,
-            self.inject_sync_hazard,
-        );
-        // Signals the semaphore of *this image*: see the swapchain module for why.
-        let render_finished = swapchain.render_finished[index as usize];
-        self.slot.submit(device, self.queue, render_finished)?;
-        Ok(request.panel.is_some() && !leave_out_panel)
+        let last_use = ui.record_copy(device, cmd, image, last_use, columns);
+        Ok((last_use, readback))
     }
 
     /// Queues the image for display; for a screenshot, waits for the frame and reads it.

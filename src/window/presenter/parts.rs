@@ -16,6 +16,7 @@ use crate::vulkan::context::{Context, TeardownReport};
 use crate::vulkan::device::wait_idle;
 use crate::vulkan::faults::HeldGpu;
 use crate::vulkan::frames::{FrameInFlight, MAX_FRAMES_IN_FLIGHT};
+use crate::vulkan::gpu::{Destroy, Gpu};
 use crate::vulkan::mesh::GpuMesh;
 use crate::vulkan::one_time::OneTimeCommands;
 use crate::vulkan::shading::ShadingResources;
@@ -182,10 +183,11 @@ impl Parts {
         }
         self.upload.destroy(device);
         self.shading.destroy(device, allocator);
-        let ui_leaks = self.ui.map_or(0, |ui| ui.destroy(device));
+        if let Some(ui) = self.ui {
+            // SAFETY: the device is idle (above); the panel was made from this device.
+            unsafe { ui.destroy(&mut Gpu { device, allocator }) };
+        }
         self.surface.destroy();
-        let mut report = context.destroy();
-        report.leaked_allocations += ui_leaks;
-        report
+        context.destroy()
     }
 }

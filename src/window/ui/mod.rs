@@ -4,7 +4,8 @@
 //! Owns, on the host: the [`egui::Context`] (widget state, fonts), the `egui_winit::State`
 //! that turns winit events into egui input, and the panel's last tessellated triangles
 //! ([`PanelFrame`]). On the device: nothing here; [`renderer::UiRenderer`] (owned by the
-//! presenter) records those triangles into the scene's rendering pass.
+//! presenter) records those triangles into the scene's rendering pass, or keeps them drawn
+//! in an image of its own, as [`kept::KeptPanel`] decides each frame.
 //!
 //! Data flow of a frame with the panel shown: winit events → [`Panel::on_window_event`] (egui
 //! sees them first; what it consumes never reaches the camera) → [`Panel::update`] runs the
@@ -17,6 +18,7 @@
 //! repaint egui asked for (an animation), or a change of the numbers it displays. Otherwise
 //! the last frame's triangles are drawn again, with no layout or tessellation.
 
+pub mod kept;
 pub mod renderer;
 mod widgets;
 
@@ -67,7 +69,8 @@ pub struct PanelFrame {
     pub primitives: Vec<ClippedPrimitive>,
     /// Physical pixels per point.
     pub pixels_per_point: f32,
-    /// Textures to upload (and free) before the next frame that draws the panel.
+    /// Textures to upload (and free) before the panel is drawn: the presenter's next
+    /// `draw_frame` applies and clears them.
     pub textures: TexturesDelta,
     /// Which egui run made `primitives` (a new run, new triangles): the presenter keeps the
     /// panel's pixels from one run to the next (`renderer::UiRenderer`).

@@ -2,23 +2,29 @@
 //!
 //! Owns: an `egui_ash_renderer::Renderer` (its pipeline for dynamic rendering, descriptor
 //! pool, the font atlas and other egui textures, one vertex and index buffer per frame in
-//! flight), the gpu-allocator `Allocator` all of those get their memory from, and a command
-//! pool for the texture uploads. [`UiRenderer::destroy`] drops the renderer (freeing its
-//! allocations), then the allocator (counting what is left), then the pool; the presenter
-//! calls it after waiting for the device and before the context is destroyed.
+//! flight), the kept image (below), the gpu-allocator `Allocator` all of those get their
+//! memory from, and a command pool for the texture uploads. [`UiRenderer`] is destroyed
+//! through [`Destroy`] like every device object: the kept image, the renderer (which frees its
+//! allocations as it drops), the allocator, the pool; an allocation still in the allocator
+//! then is reported as a forgotten destroy is ([`crate::vulkan::gpu`]).
 //!
-//! Why a second allocator: egui-ash-renderer's gpu-allocator support wants an
-//! `Arc<Mutex<Allocator>>` it can lock whenever it creates a buffer, while the [`Context`]
-//! owns its allocator directly and every other module borrows it `&mut`. Sharing one would
-//! turn every allocation site of the renderer into a lock. So the panel gets its own
-//! gpu-allocator on the same device: still no `vkAllocateMemory` outside gpu-allocator (the
-//! crate's default allocator would call it once per buffer), memory blocks sized for a panel,
-//! and its leaks added to the teardown report.
+//! Why the panel has an allocator of its own: egui-ash-renderer's gpu-allocator support wants
+//! an `Arc<Mutex<Allocator>>` that it locks inside `set_textures` and `cmd_draw`, while the
+//! [`Context`] owns its allocator directly and every other module borrows it `&mut` through a
+//! [`Gpu`]. Sharing one would put a lock on every allocation in the renderer; and the window's
+//! frame borrows the allocator for its whole length (for a screenshot's buffer), so it would
+//! hold that lock while it records the panel, where egui's own lock would deadlock
+//! (`std::sync::Mutex` is not re-entrant) unless every call into egui were kept outside the
+//! frame's guard. A second
+//! gpu-allocator on the same device keeps the two apart: still no `vkAllocateMemory` outside
+//! gpu-allocator (the crate's default allocator would call it once per buffer), and memory
+//! blocks sized for a panel.
 //!
 //! Kept pixels: lavapipe fills egui's blended, texture-sampled triangles at about the cost of
 //! a Phong pixel, several layers deep, so drawing the panel every frame costs several
 //! milliseconds of every frame (docs/performance.md#numbers-behind-code-comments). When
-//! everything egui drew lies in the panel's column ([`PanelFrame::column`]),
+//! everything egui drew lies in the panel's column ([`PanelFrame::column`]), the frame's
+//! [`PanelDraw`] (decided by [`super::kept::KeptPanel`]) is to keep it:
 //! [`UiRenderer::record_kept`] draws it into an image of its own (window-sized, so that
 //! egui's triangles land on exactly the same pixels) only when egui ran since the last time,
 //! and every frame [`UiRenderer::record_copy`] copies the column into the swapchain image
@@ -33,8 +39,7 @@
 //! (rare: the font atlas at start, new glyphs) wait for the device before they touch an image
 //! a frame in flight may sample.
 
-use std::mem::ManuallyDrop;
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, PoisonError};
 
 use ash::vk;
 use egui_ash_renderer::{DynamicRendering, Options, Renderer, RendererError};
@@ -47,32 +52,29 @@ use crate::vulkan::context::Context;
 use crate::vulkan::device::wait_idle;
 use crate::vulkan::draw::{self, DrawTarget};
 use crate::vulkan::frames::MAX_FRAMES_IN_FLIGHT;
+use crate::vulkan::gpu::{Destroy, Gpu, Live};
 use crate::vulkan::memory::Image;
 use crate::vulkan::pipeline::DEPTH_FORMAT;
 use crate::vulkan::readback::ImageUse;
+use crate::window::ui::kept::{KeptPanel, PanelDraw, Screenshot, Target};
 use crate::window::ui::PanelFrame;
 
 /// The panel's memory blocks: a few MiB (the font atlas is about 1 MiB; vertices of a full
 /// panel some hundred KiB), instead of gpu-allocator's default 256 MiB device blocks.
 const BLOCK_BYTES: u64 = 4 << 20;
 
-/// egui's renderer, its allocator and its upload command pool.
+/// egui's renderer, the kept image, their allocator and the upload command pool.
 pub struct UiRenderer {
-    renderer: Option<Renderer>,
-    /// The panel as last drawn, to copy from.
-    kept: Option<Kept>,
-    allocator: ManuallyDrop<Arc<Mutex<Allocator>>>,
+    // Before the allocator: dropped without `destroy`, it still frees its allocations first.
+    renderer: Renderer,
+    /// The panel as last drawn, to copy from: window-sized; only the panel's column is drawn
+    /// and copied. Made by the first frame that keeps the panel.
+    kept_image: Option<Image>,
+    /// What `kept_image` shows, and the frame's decision made from it.
+    kept: KeptPanel,
+    allocator: Arc<Mutex<Allocator>>,
     command_pool: vk::CommandPool,
-}
-
-/// The panel's pixels, kept between egui runs.
-struct Kept {
-    /// Window-sized; only the panel's column is drawn and copied.
-    image: Image,
-    /// The egui run ([`PanelFrame::generation`]) it shows; 0: none yet.
-    generation: u64,
-    /// How many pixel columns from the left are the panel's.
-    columns: u32,
+    live: Live,
 }
 
 /// The usage of the kept column: drawn into, copied from.
@@ -101,6 +103,8 @@ impl UiRenderer {
     /// dynamic-rendering pass must name the pass's formats).
     pub fn new(context: &Context, color_format: vk::Format) -> Result<Self> {
         let device = &context.device.device;
+        // Built in order; on an error, `?` drops what was built so far (allocator and renderer
+        // clean up after themselves when dropped, and none of it was used yet).
         let allocator = Allocator::new(&AllocatorCreateDesc {
             instance: context.instance.instance.clone(),
             device: device.clone(),
@@ -115,19 +119,6 @@ impl UiRenderer {
             cause,
         })?;
         let allocator = Arc::new(Mutex::new(allocator));
-        // TRANSIENT: the renderer allocates a command buffer per texture upload and frees it.
-        let info = vk::CommandPoolCreateInfo::default()
-            .flags(vk::CommandPoolCreateFlags::TRANSIENT)
-            .queue_family_index(context.device.queue_family);
-        // SAFETY: `device` is live and the queue family is one of its families.
-        let command_pool =
-            unsafe { device.create_command_pool(&info, None) }.vk("vkCreateCommandPool")?;
-        let mut ui = Self {
-            renderer: None,
-            kept: None,
-            allocator: ManuallyDrop::new(allocator),
-            command_pool,
-        };
         let mode = DynamicRendering {
             color_attachment_format: color_format,
             depth_attachment_format: Some(DEPTH_FORMAT),
@@ -140,21 +131,28 @@ impl UiRenderer {
             // egui's shader then encodes its colours itself.
             srgb_framebuffer: false,
         };
-        match Renderer::with_gpu_allocator(Arc::clone(&ui.allocator), device.clone(), mode, options)
-        {
-            Ok(renderer) => {
-                ui.renderer = Some(renderer);
-                Ok(ui)
-            }
-            Err(error) => {
-                ui.destroy(device);
-                Err(renderer_error(error))
-            }
-        }
+        let renderer =
+            Renderer::with_gpu_allocator(Arc::clone(&allocator), device.clone(), mode, options)
+                .map_err(renderer_error)?;
+        // TRANSIENT: the renderer allocates a command buffer per texture upload and frees it.
+        let info = vk::CommandPoolCreateInfo::default()
+            .flags(vk::CommandPoolCreateFlags::TRANSIENT)
+            .queue_family_index(context.device.queue_family);
+        // SAFETY: `device` is live and the queue family is one of its families.
+        let command_pool =
+            unsafe { device.create_command_pool(&info, None) }.vk("vkCreateCommandPool")?;
+        Ok(Self {
+            renderer,
+            kept_image: None,
+            kept: KeptPanel::default(),
+            allocator,
+            command_pool,
+            live: Live::new("UiRenderer"),
+        })
     }
 
     /// Uploads (and frees) the textures `frame` asks for, waiting for the device first if
-    /// there are any.
+    /// there are any. The presenter calls it for every frame it is given, before drawing.
     pub fn update_textures(
         &mut self,
         device: &ash::Device,
@@ -165,13 +163,8 @@ impl UiRenderer {
         if delta.is_empty() {
             return Ok(());
         }
-        let Some(renderer) = self.renderer.as_mut() else {
-            delta.clear();
-            return Ok(());
-        };
-        let idle = wait_idle(device);
-        let pool = self.command_pool;
-        let applied = idle.and_then(|()| {
+        let (renderer, pool) = (&mut self.renderer, self.command_pool);
+        let applied = wait_idle(device).and_then(|()| {
             renderer
                 .set_textures(queue, pool, &delta.set)
                 .and_then(|()| renderer.free_textures(&delta.free))
@@ -182,27 +175,34 @@ impl UiRenderer {
         applied
     }
 
-    /// Records the panel's triangles into `cmd`, inside the scene's rendering pass. Call once
-    /// per frame that draws the panel, after the frame slot's fence was waited for.
+    /// How this frame shows `panel` (`None`: not this frame) in `target`: see
+    /// [`KeptPanel::decide`]. Once per frame, before recording.
+    pub fn decide(
+        &mut self,
+        panel: Option<&PanelFrame>,
+        target: Target,
+        screenshot: Screenshot,
+    ) -> PanelDraw {
+        self.kept.decide(panel, target, screenshot)
+    }
+
+    /// For a [`PanelDraw::DrawOver`]: records the panel's triangles into `cmd`, inside the
+    /// scene's rendering pass. Call after the frame slot's fence was waited for.
     pub fn record(
         &mut self,
         cmd: vk::CommandBuffer,
         extent: vk::Extent2D,
         frame: &PanelFrame,
     ) -> Result<()> {
-        let Some(renderer) = self.renderer.as_mut() else {
-            return Ok(());
-        };
-        renderer
+        self.renderer
             .cmd_draw(cmd, extent, frame.pixels_per_point, &frame.primitives)
             .map_err(renderer_error)
     }
 
-    /// Before the scene's pass: makes the kept column show `frame` — `column` pixels wide, as
-    /// tall as `target` — drawing it again only if egui ran since it was last drawn (or the
-    /// size changed). `target` is the frame's swapchain target (of `format`): its depth image
-    /// serves the column's pass too (the render area is the column, inside it). Call once per
-    /// frame that copies the column, after the frame slot's fence was waited for.
+    /// For a [`PanelDraw::Redraw`], before the scene's pass: draws `frame` into the kept
+    /// image, `columns` wide and as tall as `target`. `target` is the frame's swapchain target
+    /// (of `format`): its depth image serves the kept image's pass too (the render area is
+    /// the column, inside it). Call after the frame slot's fence was waited for.
     pub fn record_kept(
         &mut self,
         device: &ash::Device,
@@ -210,27 +210,14 @@ impl UiRenderer {
         target: &DrawTarget,
         format: vk::Format,
         frame: &PanelFrame,
-        column: u32,
+        columns: u32,
     ) -> Result<()> {
         // As large as the window, although only the column is copied: egui's projection and
         // viewport then are the window's, so its triangles cover exactly the pixels they
         // cover when drawn over the scene (a column-sized image gave ±1 differences at
         // anti-aliased edges).
         let extent = target.extent;
-        let current = self
-            .kept
-            .as_ref()
-            .filter(|kept| kept.image.extent == extent && kept.image.format == format);
-        if current.is_some_and(|kept| kept.generation == frame.generation) {
-            return Ok(());
-        }
-        if current.is_none() {
-            self.replace_kept(device, extent, format)?;
-        }
-        let (Some(renderer), Some(kept)) = (self.renderer.as_mut(), &mut self.kept) else {
-            return Ok(());
-        };
-        let image = &kept.image;
+        let image = self.take_kept_image(device, extent, format)?;
         // The copy of an earlier frame (earlier in this queue) may still read the old column:
         // wait for it before the pass's clear overwrites it. An execution dependency (a write
         // after a read needs no memory dependency), which the pass's own layout transition
@@ -244,7 +231,7 @@ impl UiRenderer {
         // The pass covers the column and one pixel more (egui's anti-aliasing fringe ends on
         // that pixel's centre, at zero coverage): nothing else is drawn, so nothing else needs
         // clearing. egui's viewport stays the window's.
-        let columns_drawn = column.saturating_add(1).min(extent.width);
+        let columns_drawn = columns.saturating_add(1).min(extent.width);
         let column_target = DrawTarget {
             color_image: image.image,
             color_view: image.view,
@@ -254,12 +241,15 @@ impl UiRenderer {
             },
             ..*target
         };
+        let renderer = &mut self.renderer;
         let mut drawn = Ok(());
         draw::record_draws_then(device, cmd, &column_target, &[], None, &mut |cmd| {
             drawn = renderer.cmd_draw(cmd, extent, frame.pixels_per_point, &frame.primitives);
         });
-        drawn.map_err(renderer_error)?;
-        kept.columns = column.min(extent.width);
+        if let Err(error) = drawn {
+            self.kept_image = Some(image);
+            return Err(renderer_error(error));
+        }
         let to_copy = image_barrier(
             image.image,
             vk::ImageAspectFlags::COLOR,
@@ -277,28 +267,32 @@ impl UiRenderer {
             ),
         );
         pipeline_barrier(device, cmd, &[to_copy]);
-        kept.generation = frame.generation;
+        self.kept_image = Some(image);
         Ok(())
     }
 
-    /// A new kept column of `extent`; the old one (which a frame in flight may still copy
-    /// from) goes once the device is idle. Happens when the window's height or the panel's
-    /// width changes.
-    fn replace_kept(
+    /// The kept image, taken out to draw into: the one there if it has this `extent` and
+    /// `format`, else a new one. The old one (which a frame in flight may still copy from)
+    /// goes once the device is idle: when the window's size or the swapchain's format changes.
+    fn take_kept_image(
         &mut self,
         device: &ash::Device,
         extent: vk::Extent2D,
         format: vk::Format,
-    ) -> Result<()> {
+    ) -> Result<Image> {
+        let old = match self.kept_image.take() {
+            Some(image) if image.extent == extent && image.format == format => return Ok(image),
+            old => old,
+        };
         let mut allocator = self
             .allocator
             .lock()
             .map_err(|_| Error::Internal("a thread panicked holding the panel's allocator"))?;
-        if let Some(old) = self.kept.take() {
+        if let Some(old) = old {
             wait_idle(device)?;
-            old.image.destroy(device, &mut allocator);
+            old.destroy(device, &mut allocator);
         }
-        let image = Image::new(
+        Image::new(
             device,
             &mut allocator,
             "panel column",
@@ -306,34 +300,23 @@ impl UiRenderer {
             format,
             KEPT_USAGE,
             vk::ImageAspectFlags::COLOR,
-        )?;
-        // Generation 0: no egui run made it (runs count from 1), so the next call draws.
-        self.kept = Some(Kept {
-            image,
-            generation: 0,
-            columns: 0,
-        });
-        Ok(())
+        )
     }
 
-    /// After the scene's pass: copies the kept column over the left of `image` (a swapchain
+    /// For a [`PanelDraw::Keep`] or [`PanelDraw::Redraw`], after the scene's pass: copies the
+    /// first `columns` pixel columns of the kept image over the left of `image` (a swapchain
     /// image, last used as `from` says: drawn by the pass, or read back for a screenshot of
-    /// the scene alone), leaving `image` in `TRANSFER_DST_OPTIMAL` after a copy write. Call
-    /// after [`UiRenderer::record_kept`]. Returns how `image` was last used: by the copy, or
-    /// (no column kept) still `from`.
+    /// the scene alone), leaving `image` in `TRANSFER_DST_OPTIMAL` after a copy write. Returns
+    /// how `image` was last used: by the copy, or (no image kept yet) still `from`.
     pub fn record_copy(
         &self,
         device: &ash::Device,
         cmd: vk::CommandBuffer,
         image: vk::Image,
         from: ImageUse,
+        columns: u32,
     ) -> ImageUse {
-        let Some(Kept {
-            image: kept,
-            columns,
-            ..
-        }) = &self.kept
-        else {
+        let Some(kept) = &self.kept_image else {
             return from;
         };
         let to_copy = image_barrier(
@@ -354,7 +337,7 @@ impl UiRenderer {
             .src_subresource(layers)
             .dst_subresource(layers)
             .extent(vk::Extent3D {
-                width: *columns,
+                width: columns.min(kept.extent.width),
                 height: kept.extent.height,
                 depth: 1,
             });
@@ -372,28 +355,61 @@ impl UiRenderer {
         }
         ImageUse::CopyDestination
     }
+}
 
-    /// Destroys everything; returns the allocations still alive when the allocator went.
-    /// The device must be idle.
-    pub fn destroy(mut self, device: &ash::Device) -> usize {
-        if let Some(kept) = self.kept.take() {
-            match self.allocator.lock() {
-                Ok(mut allocator) => kept.image.destroy(device, &mut allocator),
-                // Left to the leak count below.
-                Err(_) => log::error!("the panel's allocator was poisoned"),
-            }
+impl Destroy for UiRenderer {
+    /// Destroys the kept image, the renderer, the panel's allocator and the upload pool. The
+    /// panel's memory comes from its own allocator (see the module's header), so
+    /// `gpu.allocator` is not used; an allocation still in the panel's allocator is reported
+    /// as a forgotten destroy.
+    unsafe fn destroy(self, gpu: &mut Gpu<'_>) {
+        let Self {
+            renderer,
+            kept_image,
+            allocator,
+            command_pool,
+            live,
+            ..
+        } = self;
+        let device = gpu.device;
+        if let Some(image) = kept_image {
+            let mut allocator = allocator.lock().unwrap_or_else(PoisonError::into_inner);
+            image.destroy(device, &mut allocator);
         }
         // The renderer frees its buffers and images into the allocator as it drops.
-        drop(self.renderer.take());
-        // SAFETY: taken exactly once; `self` is consumed.
-        let allocator = unsafe { ManuallyDrop::take(&mut self.allocator) };
-        let leaked = match Arc::try_unwrap(allocator).map(Mutex::into_inner) {
-            Ok(Ok(allocator)) => allocator.generate_report().allocations.len(),
-            // Still shared (cannot happen once the renderer is gone) or poisoned: count it.
-            _ => 1,
-        };
-        // SAFETY: the device is idle, so no command buffer from the pool is pending.
-        unsafe { device.destroy_command_pool(self.command_pool, None) };
-        leaked
+        drop(renderer);
+        report_leftovers(allocator);
+        // SAFETY: the caller guarantees that the GPU is done with the panel, so no command
+        // buffer from the pool is pending.
+        unsafe { device.destroy_command_pool(command_pool, None) };
+        live.destroyed();
+    }
+}
+
+/// Drops the panel's allocator, reporting each allocation still in it the way a forgotten
+/// destroy is reported: an error line naming it, and one more object in the count of
+/// undestroyed objects that teardown reports (a [`Live`] token dropped without `destroyed`
+/// is that count's one way in).
+fn report_leftovers(allocator: Arc<Mutex<Allocator>>) {
+    let leftovers = match Arc::try_unwrap(allocator) {
+        Ok(allocator) => {
+            let allocator = allocator
+                .into_inner()
+                .unwrap_or_else(PoisonError::into_inner);
+            let report = allocator.generate_report();
+            report
+                .allocations
+                .into_iter()
+                .map(|allocation| format!("{:?} ({} bytes)", allocation.name, allocation.size))
+                .collect()
+        }
+        // Only the renderer holds another reference, and it is gone.
+        Err(_) => vec!["the allocator itself, still shared".to_string()],
+    };
+    for leftover in leftovers {
+        log::error!(
+            "the panel's allocator still holds {leftover} as it is destroyed (this is a vkphong bug)"
+        );
+        drop(Live::new("panel allocation"));
     }
 }
