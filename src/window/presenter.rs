@@ -9,12 +9,13 @@
 //! [`Presenter::shutdown`] (or `Drop`) waits for the device and destroys them in reverse
 //! order; the swapchain goes before the surface, the surface before the instance.
 //!
-//! One frame, in [`Presenter::draw_frame`]: plan (draw / rebuild / skip, see
-//! [`SwapchainState`]), then the steps in `presenter/frame.rs`: wait for this frame slot's
-//! fence → acquire an image → record the same draw as the offscreen renderer
-//! ([`crate::vulkan::draw::record_draws_then`]), with the parameter panel's triangles last in
-//! the same rendering pass, plus the barrier to `PRESENT_SRC_KHR` (or a copy into a readback
-//! buffer first, for a screenshot) → submit → present.
+//! One frame, in [`Presenter::draw_frame`]: upload the parameter panel's new textures, plan
+//! (draw / rebuild / skip, see [`SwapchainState`]), then the steps in `presenter/frame.rs`:
+//! wait for this frame slot's fence → acquire an image → record the same draw as the
+//! offscreen renderer ([`crate::vulkan::draw::record_draws_then`]), then the panel (its kept
+//! pixels copied in after the pass, or its triangles last in the same pass, as
+//! [`crate::window::ui::kept`] decides), plus the barrier to `PRESENT_SRC_KHR` (or a copy
+//! into a readback buffer first, for a screenshot) → submit → present.
 //!
 //! [`ShadingResources`]: crate::vulkan::shading::ShadingResources
 //! [`OneTimeCommands`]: crate::vulkan::one_time::OneTimeCommands

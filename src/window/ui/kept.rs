@@ -31,7 +31,7 @@ pub enum PanelDraw {
         columns: u32,
     },
     /// egui ran since the kept image was drawn (or the size or format changed): draw it
-    /// again before the scene's pass, then copy it as [`PanelDraw::Keep`] does.
+    /// again after the scene's pass, then copy it as [`PanelDraw::Keep`] does.
     Redraw {
         /// Pixel columns from the left edge.
         columns: u32,

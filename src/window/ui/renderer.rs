@@ -199,10 +199,11 @@ impl UiRenderer {
             .map_err(renderer_error)
     }
 
-    /// For a [`PanelDraw::Redraw`], before the scene's pass: draws `frame` into the kept
+    /// For a [`PanelDraw::Redraw`], after the scene's pass: draws `frame` into the kept
     /// image, `columns` wide and as tall as `target`. `target` is the frame's swapchain target
-    /// (of `format`): its depth image serves the kept image's pass too (the render area is
-    /// the column, inside it). Call after the frame slot's fence was waited for.
+    /// (of `format`): its depth image, which the scene is done with, serves the kept image's
+    /// pass too (the pass's layout barrier waits for the scene's depth writes; the render area
+    /// is the column, inside it). Call after the frame slot's fence was waited for.
     pub fn record_kept(
         &mut self,
         device: &ash::Device,
