@@ -272,11 +272,13 @@ mod tests {
             allocation.to_string(),
             "GPU memory allocation failed for the vertices (64 bytes): Out of memory"
         );
-        let shader = Error::from(ShaderError::CompilerMissing {
+        let missing = || ShaderError::CompilerMissing {
             compiler: "glslc".into(),
-            source: std::io::Error::from(std::io::ErrorKind::NotFound),
-        });
-        for error in [io, allocation, shader] {
+            cause: std::io::Error::from(std::io::ErrorKind::NotFound),
+        };
+        assert!(missing().source().is_none());
+        assert!(!missing().to_string().contains("apt-get"), "{}", missing());
+        for error in [io, allocation, Error::from(missing())] {
             assert!(error.source().is_none(), "{error}");
         }
         let bug = Error::Internal("mesh not uploaded");

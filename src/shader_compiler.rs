@@ -74,9 +74,9 @@ pub fn compile_glsl_with(compiler: &Path, path: &Path) -> Result<Vec<u32>, Shade
         .args(["-o", "-"])
         .arg(path)
         .output()
-        .map_err(|source| ShaderError::CompilerMissing {
+        .map_err(|cause| ShaderError::CompilerMissing {
             compiler: compiler.display().to_string(),
-            source,
+            cause,
         })?;
     let stderr = String::from_utf8_lossy(&output.stderr);
     if !output.status.success() {

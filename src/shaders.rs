@@ -196,12 +196,12 @@ impl fmt::Display for Diagnostic {
 #[non_exhaustive]
 pub enum ShaderError {
     /// The compiler binary could not be started.
-    #[error("cannot run the GLSL compiler {compiler:?} ({source}); install it, e.g. `apt-get install glslc`, or set VKPHONG_GLSLC")]
+    #[error("cannot run the GLSL compiler {compiler:?}: {cause} (VKPHONG_GLSLC names another)")]
     CompilerMissing {
         /// What was run.
         compiler: String,
-        /// Why it did not start.
-        source: std::io::Error,
+        /// Why it did not start (in the message, so not also a `source()`).
+        cause: std::io::Error,
     },
     /// The file name does not say which stage it is.
     #[error("{path}: unknown shader stage; use .vert or .frag")]

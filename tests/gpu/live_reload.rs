@@ -193,8 +193,9 @@ fn a_missing_file_or_compiler_is_an_error_not_a_panic() {
         matches!(error, ShaderError::CompilerMissing { .. }),
         "{error}"
     );
-    assert!(
-        error.to_string().contains("apt-get install glslc"),
-        "{error}"
-    );
+    // The library names the compiler and why it did not start; what to install is the
+    // binary's advice (src/bin/vkphong/messages.rs), not the library's.
+    let message = error.to_string();
+    assert!(message.contains("\"/nonexistent/glslc\""), "{message}");
+    assert!(!message.contains("apt-get"), "{message}");
 }

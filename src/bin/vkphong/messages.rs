@@ -28,6 +28,9 @@ fn advice(error: &vkphong::Error) -> Option<&'static str> {
         Error::NoDisplay(_) => {
             ". Without one, render to a file instead: `vkphong render --out vkphong.png`"
         }
+        Error::Shader(vkphong::shaders::ShaderError::CompilerMissing { .. }) => {
+            "; install it, e.g. `apt-get install glslc`"
+        }
         _ => return None,
     })
 }
