@@ -29,6 +29,7 @@ use ash::vk;
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 use gpu_allocator::MemoryLocation;
 use vkphong::uniforms::{NormalTransform, PerDraw, PhongUniforms};
+use vkphong::vulkan::gpu::{Destroy, Gpu};
 use vkphong::vulkan::memory::{Buffer, Image};
 use vkphong::{mesh, shaders, Scene};
 
@@ -624,10 +625,17 @@ fn main() -> Result<(), Box<dyn Error>> {
         device.destroy_pipeline_layout(pipeline_layout, None);
         device.destroy_descriptor_set_layout(set_layout, None);
     }
-    for buffer in [normal_transform, phong_uniforms, indices, readback] {
-        buffer.destroy(&device, &mut allocator);
+    let mut gpu = Gpu {
+        device: &device,
+        allocator: &mut allocator,
+    };
+    // SAFETY: the GPU is done with them (the fence wait); they came from this allocator.
+    unsafe {
+        for buffer in [normal_transform, phong_uniforms, indices, readback] {
+            buffer.destroy(&mut gpu);
+        }
+        color.destroy(&mut gpu);
     }
-    color.destroy(&device, &mut allocator);
     // SAFETY: the GPU is done with the buffer (the fence wait); its memory goes after it.
     unsafe {
         device.destroy_buffer(vertex_buffer, None);

@@ -24,6 +24,7 @@ use ash::{ext, khr, vk};
 use gpu_allocator::vulkan::Allocator;
 use raw_window_handle::{HasDisplayHandle, HasWindowHandle};
 use vkphong::uniforms::{PerDraw, PhongUniforms};
+use vkphong::vulkan::gpu::{Destroy, Gpu};
 use vkphong::vulkan::memory::{subresource_range, Buffer};
 use vkphong::{mesh, Scene};
 use winit::window::Window;
@@ -508,9 +509,12 @@ impl Vulkan {
             device.destroy_pipeline_layout(self.pipeline_layout, None);
             device.destroy_descriptor_set_layout(self.set_layout, None);
         }
-        self.uniforms.destroy(device, &mut self.allocator);
-        for buffer in self.buffers {
-            buffer.destroy(device, &mut self.allocator);
+        let allocator = &mut self.allocator;
+        // SAFETY: the device is idle; the buffers came from this allocator.
+        unsafe {
+            for buffer in [self.uniforms].into_iter().chain(self.buffers) {
+                buffer.destroy(&mut Gpu { device, allocator });
+            }
         }
         // SAFETY: the device is idle and every acquired image was presented.
         unsafe {

@@ -19,6 +19,7 @@ use ash::{ext, khr, vk};
 use gpu_allocator::vulkan::Allocator;
 use raw_window_handle::{HasDisplayHandle, HasWindowHandle};
 use vkphong::uniforms::{PerDraw, PhongUniforms};
+use vkphong::vulkan::gpu::{Destroy, Gpu};
 use vkphong::vulkan::memory::{subresource_range, Buffer};
 use vkphong::{mesh, Scene};
 use winit::window::Window;
@@ -573,7 +574,9 @@ impl Vulkan {
             shot.destroy(device, &mut self.allocator);
         }
         for frame in self.frames.drain(..) {
-            frame.uniforms.destroy(device, &mut self.allocator);
+            let allocator = &mut self.allocator;
+            // SAFETY: the device is idle; the buffer came from this allocator.
+            unsafe { frame.uniforms.destroy(&mut Gpu { device, allocator }) };
             // SAFETY: the device is idle; the pool frees its command buffer.
             unsafe {
                 device.destroy_semaphore(frame.image_available, None);
@@ -588,8 +591,10 @@ impl Vulkan {
             device.destroy_pipeline_layout(self.pipeline_layout, None);
             device.destroy_descriptor_set_layout(self.set_layout, None);
         }
+        let allocator = &mut self.allocator;
         for buffer in self.buffers {
-            buffer.destroy(device, &mut self.allocator);
+            // SAFETY: the device is idle; the buffer came from this allocator.
+            unsafe { buffer.destroy(&mut Gpu { device, allocator }) };
         }
         // SAFETY: the device is idle and every acquired image was presented. For the
         // semaphores the last presents waited on this is practice, not a guarantee: a present

@@ -18,6 +18,7 @@ use ash::{ext, khr, vk};
 use gpu_allocator::vulkan::Allocator;
 use raw_window_handle::{HasDisplayHandle, HasWindowHandle};
 use vkphong::uniforms::{PerDraw, PhongUniforms};
+use vkphong::vulkan::gpu::{Destroy, Gpu};
 use vkphong::vulkan::memory::{subresource_range, Buffer};
 use vkphong::{mesh, Scene};
 use winit::dpi::PhysicalSize;
@@ -656,7 +657,9 @@ impl Vulkan {
             shot.destroy(device, &mut self.allocator);
         }
         for frame in self.frames.drain(..) {
-            frame.uniforms.destroy(device, &mut self.allocator);
+            let allocator = &mut self.allocator;
+            // SAFETY: the device is idle; the buffer came from this allocator.
+            unsafe { frame.uniforms.destroy(&mut Gpu { device, allocator }) };
             // SAFETY: the device is idle; the pool frees its command buffer.
             unsafe {
                 device.destroy_semaphore(frame.image_available, None);
@@ -671,8 +674,10 @@ impl Vulkan {
             device.destroy_pipeline_layout(self.pipeline_layout, None);
             device.destroy_descriptor_set_layout(self.set_layout, None);
         }
+        let allocator = &mut self.allocator;
         for buffer in self.buffers {
-            buffer.destroy(device, &mut self.allocator);
+            // SAFETY: the device is idle; the buffer came from this allocator.
+            unsafe { buffer.destroy(&mut Gpu { device, allocator }) };
         }
         self.swapchain.destroy(device, &self.swapchain_loader);
         // The allocator returns its VkDeviceMemory blocks: before the device goes.

@@ -19,6 +19,7 @@ use ash::{ext, khr, vk};
 use gpu_allocator::vulkan::Allocator;
 use raw_window_handle::{HasDisplayHandle, HasWindowHandle};
 use vkphong::uniforms::{PerDraw, PhongUniforms};
+use vkphong::vulkan::gpu::{Destroy, Gpu};
 use vkphong::vulkan::memory::{subresource_range, Buffer, Image};
 use vkphong::{mesh, CullMode, Scene};
 use winit::dpi::PhysicalSize;
@@ -437,7 +438,10 @@ impl Vulkan {
         (self.swapchain).recreate(device, loader, surface_info, size, why)?;
         // New: the depth image has the swapchain's size, so it is rebuilt with it.
         let depth = create_depth_image(device, &mut self.allocator, self.swapchain.extent)?;
-        std::mem::replace(&mut self.depth, depth).destroy(device, &mut self.allocator);
+        let old = std::mem::replace(&mut self.depth, depth);
+        let allocator = &mut self.allocator;
+        // SAFETY: `recreate` waited for the device to be idle, so no frame uses the old image.
+        unsafe { old.destroy(&mut Gpu { device, allocator }) };
         Ok(())
     }
 
@@ -578,7 +582,9 @@ impl Vulkan {
             shot.destroy(device, &mut self.allocator);
         }
         for frame in self.frames.drain(..) {
-            frame.uniforms.destroy(device, &mut self.allocator);
+            let allocator = &mut self.allocator;
+            // SAFETY: the device is idle; the buffer came from this allocator.
+            unsafe { frame.uniforms.destroy(&mut Gpu { device, allocator }) };
             // SAFETY: the device is idle; the pool frees its command buffer.
             unsafe {
                 device.destroy_semaphore(frame.image_available, None);
@@ -593,10 +599,13 @@ impl Vulkan {
             device.destroy_pipeline_layout(self.pipeline_layout, None);
             device.destroy_descriptor_set_layout(self.set_layout, None);
         }
+        let allocator = &mut self.allocator;
         for buffer in self.buffers {
-            buffer.destroy(device, &mut self.allocator);
+            // SAFETY: the device is idle; the buffer came from this allocator.
+            unsafe { buffer.destroy(&mut Gpu { device, allocator }) };
         }
-        self.depth.destroy(device, &mut self.allocator);
+        // SAFETY: the device is idle; the image came from this allocator.
+        unsafe { self.depth.destroy(&mut Gpu { device, allocator }) };
         self.swapchain.destroy(device, &self.swapchain_loader);
         // The allocator returns its VkDeviceMemory blocks: before the device goes.
         drop(self.allocator);

@@ -16,6 +16,7 @@ use ash::vk;
 use clap::Parser;
 use gpu_allocator::vulkan::Allocator;
 use gpu_allocator::MemoryLocation;
+use vkphong::vulkan::gpu::{Destroy, Gpu};
 use vkphong::vulkan::memory::{subresource_range, Buffer};
 
 type Result<T> = std::result::Result<T, Box<dyn Error>>;
@@ -275,7 +276,8 @@ impl Screenshot {
         path: &PathBuf,
     ) -> Result<()> {
         let mut pixels = self.buffer.mapped()?.to_vec();
-        self.buffer.destroy(device, allocator);
+        // SAFETY: the caller has waited for the frame that copied into it.
+        unsafe { self.buffer.destroy(&mut Gpu { device, allocator }) };
         if self.format == vk::Format::B8G8R8A8_UNORM {
             pixels.chunks_exact_mut(4).for_each(|p| p.swap(0, 2)); // BGRA → RGBA
         }
@@ -287,6 +289,7 @@ impl Screenshot {
     }
 
     pub fn destroy(self, device: &ash::Device, allocator: &mut Allocator) {
-        self.buffer.destroy(device, allocator);
+        // SAFETY: the caller has waited for the device.
+        unsafe { self.buffer.destroy(&mut Gpu { device, allocator }) };
     }
 }

@@ -309,8 +309,9 @@ impl Renderer {
                 cull: Default::default(),
                 color_format: OFFSCREEN_FORMAT,
             });
-            let device = &parts.context.device.device;
-            parts.shading.set_program(device, program, key)?;
+            parts
+                .shading
+                .set_program(&mut parts.context.gpu(), program, key)?;
             Ok(())
         })
     }

@@ -18,6 +18,7 @@ use crate::uniforms::PerDraw;
 use crate::vulkan::context::{Context, ContextOptions, TeardownReport};
 use crate::vulkan::device::wait_idle;
 use crate::vulkan::draw::{self, DrawCall};
+use crate::vulkan::gpu::{Destroy, Gpu};
 use crate::vulkan::mesh::GpuMesh;
 use crate::vulkan::one_time::OneTimeCommands;
 use crate::vulkan::pipeline::PipelineKey;
@@ -77,10 +78,11 @@ impl Parts {
             Ok(cache) => cache,
             Err(error) => return Err((error, context.destroy())),
         };
-        let mut shading = match ShadingResources::new(&device, &mut context.allocator, SLOTS) {
+        let mut shading = match ShadingResources::new(&mut context.gpu(), SLOTS) {
             Ok(shading) => shading,
             Err(error) => {
-                pipeline_cache.destroy(&device);
+                // SAFETY: no pipeline was created from the cache yet.
+                unsafe { pipeline_cache.destroy(&mut context.gpu()) };
                 return Err((error, context.destroy()));
             }
         };
@@ -105,7 +107,8 @@ impl Parts {
                 info.timestamp_valid_bits,
             )?;
             for _ in 0..SLOTS {
-                let commands = OneTimeCommands::new(&device, parts.context.device.queue_family)?;
+                let family = parts.context.device.queue_family;
+                let commands = OneTimeCommands::new(&mut parts.context.gpu(), family)?;
                 parts.slots.push(Slot {
                     commands,
                     target: None,
@@ -127,12 +130,19 @@ impl Parts {
         work: FrameWork,
     ) -> Result<()> {
         let device = self.context.device.device.clone();
-        let allocator = &mut self.context.allocator;
+        let queue = self.context.device.queue;
+        let mut gpu = Gpu {
+            device: &device,
+            allocator: &mut self.context.allocator,
+        };
         for slot in &mut self.slots {
             if slot.target.as_ref().map(|t| t.extent()) != Some(extent) {
                 if let Some(old) = slot.target.take() {
-                    old.destroy(&device, allocator);
+                    // SAFETY: every submission of the renderer is waited for before it
+                    // returns, so no GPU work uses the old target.
+                    unsafe { old.destroy(&mut gpu) };
                 }
+                let allocator = &mut *gpu.allocator;
                 slot.target = Some(OffscreenTarget::new(&device, allocator, extent)?);
             }
         }
@@ -143,12 +153,13 @@ impl Parts {
             _ => {
                 scene.mesh.validate()?;
                 if let Some((_, old)) = self.mesh.take() {
-                    old.destroy(&device, allocator);
+                    // SAFETY: as for the old target: no GPU work uses the old mesh.
+                    unsafe { old.destroy(&mut gpu) };
                 }
-                let queue = self.context.device.queue;
                 let commands = &self.slots[0].commands;
-                let gpu = GpuMesh::upload(&device, allocator, commands, queue, &scene.mesh)?;
-                self.mesh = Some((scene.mesh.clone(), gpu));
+                let allocator = &mut *gpu.allocator;
+                let uploaded = GpuMesh::upload(&device, allocator, commands, queue, &scene.mesh)?;
+                self.mesh = Some((scene.mesh.clone(), uploaded));
             }
         }
         if let FrameWork::Draw(shading) = work {
@@ -288,23 +299,31 @@ impl Parts {
     /// Waits for the device (once: the context does not wait again), then destroys
     /// everything, the context last.
     pub(super) fn destroy(mut self) -> TeardownReport {
-        let device = self.context.device.device.clone();
-        let _ = wait_idle(&device);
-        let allocator = &mut self.context.allocator;
+        let _ = wait_idle(&self.context.device.device);
+        let mut gpu = self.context.gpu();
+        // SAFETY (every block below): the device is idle (waited for just above, or lost, in
+        // which case it runs nothing), and everything was made from this context.
         for slot in self.slots.drain(..) {
             if let Some(target) = slot.target {
-                target.destroy(&device, allocator);
+                // SAFETY: see above.
+                unsafe { target.destroy(&mut gpu) };
             }
-            slot.commands.destroy(&device);
+            // SAFETY: see above.
+            unsafe { slot.commands.destroy(&mut gpu) };
         }
         if let Some((_, mesh)) = self.mesh.take() {
-            mesh.destroy(&device, allocator);
+            // SAFETY: see above.
+            unsafe { mesh.destroy(&mut gpu) };
         }
         if let Some(timestamps) = self.timestamps.take() {
-            timestamps.destroy(&device);
+            // SAFETY: see above.
+            unsafe { timestamps.destroy(&mut gpu) };
         }
-        self.shading.destroy(&device, allocator);
-        self.pipeline_cache.destroy(&device);
+        // SAFETY: see above.
+        unsafe {
+            self.shading.destroy(&mut gpu);
+            self.pipeline_cache.destroy(&mut gpu);
+        }
         self.context.destroy()
     }
 }

@@ -13,7 +13,7 @@ use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 
 use crate::error::{Error, Result};
 use crate::vulkan::device::{self, Device, DeviceInfo};
-use crate::vulkan::gpu::Gpu;
+use crate::vulkan::gpu::{self, Gpu};
 use crate::vulkan::instance::{Instance, InstanceOptions, ValidationLog};
 use crate::vulkan::surface::Surface;
 
@@ -83,6 +83,11 @@ pub struct TeardownReport {
     pub validation_warnings: usize,
     /// gpu-allocator allocations still alive when the allocator was destroyed.
     pub leaked_allocations: usize,
+    /// Device objects dropped without being destroyed ([`gpu::undestroyed`]; 0 in builds
+    /// without debug assertions). Process-wide, not per context: it counts every such object
+    /// since the process started, so in a process that runs several renderers one leak shows
+    /// in every later teardown.
+    pub undestroyed_objects: usize,
 }
 
 /// Instance, device and allocator.
@@ -250,6 +255,7 @@ impl Context {
             validation_errors: log.error_count(),
             validation_warnings: log.warning_count(),
             leaked_allocations,
+            undestroyed_objects: gpu::undestroyed(),
         }
     }
 }

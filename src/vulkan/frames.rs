@@ -1,8 +1,8 @@
 //! Frames in flight: what lets the CPU record frame N+1 while the GPU still draws frame N.
 //!
 //! Owns, per frame in flight: a `VkCommandPool` with one `VkCommandBuffer`, an *in-flight*
-//! `VkFence` and an *image-available* `VkSemaphore`. Destroyed by [`FrameInFlight::destroy`]
-//! once the device is idle: semaphore, fence, then the pool (which frees its buffer).
+//! `VkFence` and an *image-available* `VkSemaphore`. Destroyed through [`Destroy`] once the
+//! device is idle: semaphore, fence, then the pool (which frees its buffer).
 //!
 //! The cycle of one frame slot: wait for its fence (its previous submission is done, so its
 //! command buffer, uniform buffers and semaphore are free again) → acquire an image, which
@@ -15,6 +15,7 @@ use ash::vk;
 
 use crate::error::{Error, Result, VkContext};
 use crate::vulkan::faults;
+use crate::vulkan::gpu::{self, Destroy, Gpu, Live};
 
 /// How many frames the CPU may run ahead of the GPU. Two: while the GPU draws one, the CPU
 /// records the next; more only adds latency.
@@ -30,31 +31,29 @@ pub struct FrameInFlight {
     pub in_flight: vk::Fence,
     /// Signalled by `vkAcquireNextImageKHR` when the acquired image may be drawn into.
     pub image_available: vk::Semaphore,
+    live: Live,
 }
 
 impl FrameInFlight {
     /// Creates the pool, the command buffer, a signalled fence and a semaphore.
-    pub fn new(device: &ash::Device, queue_family: u32) -> Result<Self> {
+    pub fn new(gpu: &mut Gpu<'_>, queue_family: u32) -> Result<Self> {
         // TRANSIENT: the buffer is re-recorded every time, so the driver need not optimise
         // for reuse.
         let pool_info = vk::CommandPoolCreateInfo::default()
             .flags(vk::CommandPoolCreateFlags::TRANSIENT)
             .queue_family_index(queue_family);
-        // SAFETY: `device` is a live VkDevice and `queue_family` one of its queue families;
-        // the create-info is a local with no pointers.
-        let pool =
-            unsafe { device.create_command_pool(&pool_info, None) }.vk("vkCreateCommandPool")?;
-        let mut frame = Self {
+        // SAFETY: `gpu.device` is a live VkDevice and `queue_family` one of its queue
+        // families; the create-info is a local with no pointers.
+        let pool = unsafe { gpu.device.create_command_pool(&pool_info, None) }
+            .vk("vkCreateCommandPool")?;
+        let frame = Self {
             pool,
             cmd: vk::CommandBuffer::null(),
             in_flight: vk::Fence::null(),
             image_available: vk::Semaphore::null(),
+            live: Live::new("FrameInFlight"),
         };
-        if let Err(error) = frame.create_rest(device) {
-            frame.destroy(device);
-            return Err(error);
-        }
-        Ok(frame)
+        gpu::build(frame, gpu, |frame, gpu| frame.create_rest(gpu.device))
     }
 
     fn create_rest(&mut self, device: &ash::Device) -> Result<()> {
@@ -150,14 +149,18 @@ impl FrameInFlight {
                 .vk("vkQueueSubmit2")
         }
     }
+}
 
+impl Destroy for FrameInFlight {
     /// Destroys the semaphore, the fence and the pool. The device must be idle.
-    pub fn destroy(self, device: &ash::Device) {
-        // SAFETY: the caller waited for the device; null handles are ignored by vkDestroy*.
+    unsafe fn destroy(self, gpu: &mut Gpu<'_>) {
+        // SAFETY: the caller keeps `Destroy`'s contract (the device is idle); null handles,
+        // of a half-built slot, are ignored by vkDestroy*.
         unsafe {
-            device.destroy_semaphore(self.image_available, None);
-            device.destroy_fence(self.in_flight, None);
-            device.destroy_command_pool(self.pool, None);
+            gpu.device.destroy_semaphore(self.image_available, None);
+            gpu.device.destroy_fence(self.in_flight, None);
+            gpu.device.destroy_command_pool(self.pool, None);
         }
+        self.live.destroyed();
     }
 }

@@ -22,6 +22,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use gpu_allocator::vulkan::Allocator;
 
+use crate::error::Result;
+
 /// What a device object is destroyed with: the logical device that created it and the
 /// allocator its memory came from (objects without memory use only `device`).
 pub struct Gpu<'a> {
@@ -44,6 +46,30 @@ pub trait Destroy {
     ///   after it), and no other thread uses it;
     /// - the object was created from `gpu.device`, and its memory came from `gpu.allocator`.
     unsafe fn destroy(self, gpu: &mut Gpu<'_>);
+}
+
+/// The one way a constructor cleans up a half-built object. `object` holds what is built so
+/// far, its later parts still empty (null handles, empty lists, `None`); `rest` creates them
+/// in order. If a step fails, the object's own [`Destroy::destroy`], which skips what is still
+/// empty, destroys what was built, and the error comes back. So a failure part-way through
+/// leaks nothing, and there is no second, hand-written clean-up path to keep in step with
+/// `destroy`.
+///
+/// `rest` must not leave GPU work pending that uses the object: nothing waits for it here.
+pub fn build<T: Destroy>(
+    mut object: T,
+    gpu: &mut Gpu<'_>,
+    rest: impl FnOnce(&mut T, &mut Gpu<'_>) -> Result<()>,
+) -> Result<T> {
+    match rest(&mut object, gpu) {
+        Ok(()) => Ok(object),
+        Err(error) => {
+            // SAFETY: no GPU work uses the half-built object (`rest` leaves none pending, as
+            // this function's contract says); its handles and memory came from `gpu`.
+            unsafe { object.destroy(gpu) };
+            Err(error)
+        }
+    }
 }
 
 /// Objects dropped without `destroy` since the process started (debug builds; always 0
@@ -108,16 +134,99 @@ impl Drop for Live {
 
 #[cfg(all(test, debug_assertions))]
 mod tests {
-    use super::*;
+    use std::sync::Mutex;
 
-    /// The guard itself: destroyed → not counted; dropped → counted. (The lib's unit tests
-    /// run in their own process, so no other test's objects move this counter.)
+    use ash::vk;
+    use gpu_allocator::MemoryLocation;
+
+    use super::*;
+    use crate::error::Error;
+    use crate::vulkan::context::{Context, ContextOptions};
+    use crate::vulkan::memory::Buffer;
+
+    /// The counter is process-wide and the lib's unit tests run in parallel threads of one
+    /// process: the tests that move it take turns.
+    static COUNTER: Mutex<()> = Mutex::new(());
+
+    /// Keeps the error lines logged in this process, to see which object a leak names.
+    struct Errors(Mutex<Vec<String>>);
+
+    impl log::Log for Errors {
+        fn enabled(&self, metadata: &log::Metadata) -> bool {
+            metadata.level() == log::Level::Error
+        }
+        fn log(&self, record: &log::Record) {
+            if self.enabled(record.metadata()) {
+                if let Ok(mut lines) = self.0.lock() {
+                    lines.push(record.args().to_string());
+                }
+            }
+        }
+        fn flush(&self) {}
+    }
+
+    static ERRORS: Errors = Errors(Mutex::new(Vec::new()));
+
+    /// The guard itself: destroyed → not counted; dropped → counted.
     #[test]
     fn a_dropped_token_counts_and_a_destroyed_one_does_not() {
+        let _turn = COUNTER.lock().unwrap_or_else(|e| e.into_inner());
         let before = undestroyed();
         Live::new("Test").destroyed();
         assert_eq!(undestroyed(), before);
         drop(Live::new("Test"));
         assert_eq!(undestroyed(), before + 1);
+    }
+
+    /// A real buffer on the test device (lavapipe, as tests/common pins it, unless
+    /// `VKPHONG_DEVICE` names another), dropped without `destroy`: counted once, named in the
+    /// log, and in the context's teardown report. Skipped only where there is no Vulkan.
+    #[test]
+    fn a_buffer_dropped_without_destroy_is_counted_and_named() {
+        let _turn = COUNTER.lock().unwrap_or_else(|e| e.into_inner());
+        let _ = log::set_logger(&ERRORS);
+        log::set_max_level(log::LevelFilter::Error);
+        let device = std::env::var("VKPHONG_DEVICE")
+            .ok()
+            .filter(|name| !name.is_empty())
+            .unwrap_or_else(|| "llvmpipe".to_string());
+        let options = ContextOptions {
+            device: Some(device),
+            ..ContextOptions::default()
+        };
+        let mut context = match Context::new(&options) {
+            Ok(context) => context,
+            Err(error @ (Error::NoLoader(_) | Error::NoDevice)) => {
+                eprintln!("skipped: no Vulkan here ({error})");
+                return;
+            }
+            Err(error) => panic!("creating the context: {error}"),
+        };
+        let gpu = context.gpu();
+        let buffer = Buffer::new(
+            gpu.device,
+            gpu.allocator,
+            "forgotten",
+            64,
+            vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuToCpu,
+        )
+        .expect("creating the buffer");
+        let before = undestroyed();
+        drop(buffer);
+        assert_eq!(undestroyed(), before + 1);
+        let lines = ERRORS.0.lock().unwrap_or_else(|e| e.into_inner()).clone();
+        assert!(
+            lines
+                .iter()
+                .any(|line| line.starts_with("a Buffer was dropped without being destroyed")),
+            "{lines:?}"
+        );
+        let report = context.destroy();
+        assert_eq!(report.undestroyed_objects, before + 1);
+        assert_eq!(
+            report.leaked_allocations, 1,
+            "the buffer's memory was never freed"
+        );
     }
 }

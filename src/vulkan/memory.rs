@@ -1,15 +1,15 @@
 //! Buffers and images whose memory comes from gpu-allocator.
 //!
-//! Owns: one `VkBuffer` or `VkImage` (+ `VkImageView`) and its `Allocation` each. Destroyed by
-//! their `destroy(self, …)` methods, which take the object by value so it cannot be used
-//! afterwards: the view first, then the image or buffer, then its memory goes back to the
-//! allocator. The allocator itself is destroyed after every allocation was freed.
+//! Owns: one `VkBuffer` or `VkImage` (+ `VkImageView`) and its `Allocation` each. Destroyed
+//! through [`Destroy`]: the view first, then the image or buffer, then its memory goes back to
+//! the allocator. The allocator itself is destroyed after every allocation was freed.
 
 use ash::vk;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme, Allocator};
 use gpu_allocator::MemoryLocation;
 
 use crate::error::{Error, Result, VkContext};
+use crate::vulkan::gpu::{self, Destroy, Gpu, Live};
 
 thread_local! {
     /// The fault-injection hook's countdown (see [`fail_allocation_after`]).
@@ -93,6 +93,7 @@ pub struct Buffer {
     pub allocation: Allocation,
     /// Size in bytes.
     pub size: vk::DeviceSize,
+    live: Live,
 }
 
 impl Buffer {
@@ -115,39 +116,32 @@ impl Buffer {
         // SAFETY: `device` is a live VkDevice; `info` is a local with no pointers (exclusive
         // sharing: no queue family list).
         let buffer = unsafe { device.create_buffer(&info, None) }.vk("vkCreateBuffer")?;
-        // SAFETY: the buffer was just created from this device.
-        let requirements = unsafe { device.get_buffer_memory_requirements(buffer) };
-        let allocation = allocate(
-            allocator,
-            &AllocationCreateDesc {
-                name,
-                requirements,
-                location,
-                linear: true,
-                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-            },
-        );
-        let allocation = match allocation {
-            Ok(allocation) => allocation,
-            Err(error) => {
-                // SAFETY: never bound or used.
-                unsafe { device.destroy_buffer(buffer, None) };
-                return Err(error);
-            }
-        };
-        // SAFETY: memory and offset come from an allocation made for these requirements.
-        let bound =
-            unsafe { device.bind_buffer_memory(buffer, allocation.memory(), allocation.offset()) };
         let buffer = Self {
             buffer,
-            allocation,
+            allocation: Allocation::default(),
             size,
+            live: Live::new("Buffer"),
         };
-        if let Err(error) = bound.vk("vkBindBufferMemory") {
-            buffer.destroy(device, allocator);
-            return Err(error);
-        }
-        Ok(buffer)
+        gpu::build(buffer, &mut Gpu { device, allocator }, |buffer, gpu| {
+            // SAFETY: the buffer was just created from this device.
+            let requirements = unsafe { device.get_buffer_memory_requirements(buffer.buffer) };
+            buffer.allocation = allocate(
+                gpu.allocator,
+                &AllocationCreateDesc {
+                    name,
+                    requirements,
+                    location,
+                    linear: true,
+                    allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+                },
+            )?;
+            let allocation = &buffer.allocation;
+            // SAFETY: memory and offset come from an allocation made for these requirements.
+            unsafe {
+                device.bind_buffer_memory(buffer.buffer, allocation.memory(), allocation.offset())
+            }
+            .vk("vkBindBufferMemory")
+        })
     }
 
     /// The mapped bytes of a host-visible buffer.
@@ -161,15 +155,25 @@ impl Buffer {
         mapped[..bytes.len()].copy_from_slice(bytes);
         Ok(())
     }
+}
 
-    /// Destroys the buffer and returns its memory to the allocator.
-    pub fn destroy(self, device: &ash::Device, allocator: &mut Allocator) {
-        // SAFETY: the caller guarantees the GPU no longer uses the buffer.
-        unsafe { device.destroy_buffer(self.buffer, None) };
-        // Freeing only fails for an allocation from another allocator, a bug we'd want to see.
-        if let Err(error) = allocator.free(self.allocation) {
-            log::error!("freeing buffer memory failed: {error}");
-        }
+impl Destroy for Buffer {
+    /// Destroys the buffer and returns its memory to the allocator (a half-built buffer's
+    /// empty allocation is skipped).
+    unsafe fn destroy(self, gpu: &mut Gpu<'_>) {
+        // SAFETY: the caller keeps `Destroy`'s contract: the GPU is done with the buffer.
+        unsafe { gpu.device.destroy_buffer(self.buffer, None) };
+        free(gpu.allocator, self.allocation, "buffer");
+        self.live.destroyed();
+    }
+}
+
+/// Returns `allocation` to `allocator`; an empty one (a half-built object's) is skipped by
+/// gpu-allocator. Freeing only fails for an allocation from another allocator, a bug worth
+/// seeing in the log.
+fn free(allocator: &mut Allocator, allocation: Allocation, what: &str) {
+    if let Err(error) = allocator.free(allocation) {
+        log::error!("freeing {what} memory failed: {error}");
     }
 }
 
@@ -185,6 +189,7 @@ pub struct Image {
     pub format: vk::Format,
     /// Width and height.
     pub extent: vk::Extent2D,
+    live: Live,
 }
 
 impl Image {
@@ -214,66 +219,56 @@ impl Image {
         // SAFETY: `device` is a live VkDevice; `info` is a local with no pointers (exclusive
         // sharing: no queue family list).
         let image = unsafe { device.create_image(&info, None) }.vk("vkCreateImage")?;
-        // SAFETY: the image was just created from this device.
-        let requirements = unsafe { device.get_image_memory_requirements(image) };
-        let desc = AllocationCreateDesc {
-            name,
-            requirements,
-            location: MemoryLocation::GpuOnly,
-            linear: false,
-            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-        };
-        let allocation = match allocate(allocator, &desc) {
-            Ok(allocation) => allocation,
-            Err(error) => {
-                // SAFETY: never bound or used.
-                unsafe { device.destroy_image(image, None) };
-                return Err(error);
-            }
-        };
-        let fail = |allocator: &mut Allocator, allocation, call, result| {
-            // SAFETY: never used by the GPU.
-            unsafe { device.destroy_image(image, None) };
-            if let Err(error) = allocator.free(allocation) {
-                log::error!("freeing image memory failed: {error}");
-            }
-            Error::from_vk(call, result)
-        };
-        // SAFETY: memory and offset come from an allocation made for these requirements.
-        let bound =
-            unsafe { device.bind_image_memory(image, allocation.memory(), allocation.offset()) };
-        if let Err(result) = bound {
-            return Err(fail(allocator, allocation, "vkBindImageMemory", result));
-        }
-        let view_info = vk::ImageViewCreateInfo::default()
-            .image(image)
-            .view_type(vk::ImageViewType::TYPE_2D)
-            .format(format)
-            .subresource_range(subresource_range(aspect));
-        // SAFETY: the image is bound to memory and outlives the view.
-        let view = match unsafe { device.create_image_view(&view_info, None) } {
-            Ok(view) => view,
-            Err(result) => return Err(fail(allocator, allocation, "vkCreateImageView", result)),
-        };
-        Ok(Self {
+        let image = Self {
             image,
-            view,
-            allocation,
+            view: vk::ImageView::null(),
+            allocation: Allocation::default(),
             format,
             extent,
+            live: Live::new("Image"),
+        };
+        gpu::build(image, &mut Gpu { device, allocator }, |image, gpu| {
+            // SAFETY: the image was just created from this device.
+            let requirements = unsafe { device.get_image_memory_requirements(image.image) };
+            let desc = AllocationCreateDesc {
+                name,
+                requirements,
+                location: MemoryLocation::GpuOnly,
+                linear: false,
+                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+            };
+            image.allocation = allocate(gpu.allocator, &desc)?;
+            let allocation = &image.allocation;
+            // SAFETY: memory and offset come from an allocation made for these requirements.
+            unsafe {
+                device.bind_image_memory(image.image, allocation.memory(), allocation.offset())
+            }
+            .vk("vkBindImageMemory")?;
+            let view_info = vk::ImageViewCreateInfo::default()
+                .image(image.image)
+                .view_type(vk::ImageViewType::TYPE_2D)
+                .format(format)
+                .subresource_range(subresource_range(aspect));
+            // SAFETY: the image is bound to memory and outlives the view.
+            image.view =
+                unsafe { device.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
+            Ok(())
         })
     }
+}
 
-    /// Destroys the view, then the image, then returns its memory.
-    pub fn destroy(self, device: &ash::Device, allocator: &mut Allocator) {
-        // SAFETY: the caller guarantees the GPU no longer uses the image.
+impl Destroy for Image {
+    /// Destroys the view, then the image, then returns its memory (a half-built image's null
+    /// view and empty allocation are skipped).
+    unsafe fn destroy(self, gpu: &mut Gpu<'_>) {
+        // SAFETY: the caller keeps `Destroy`'s contract: the GPU is done with the image and
+        // its view; vkDestroyImageView ignores VK_NULL_HANDLE.
         unsafe {
-            device.destroy_image_view(self.view, None);
-            device.destroy_image(self.image, None);
+            gpu.device.destroy_image_view(self.view, None);
+            gpu.device.destroy_image(self.image, None);
         }
-        if let Err(error) = allocator.free(self.allocation) {
-            log::error!("freeing image memory failed: {error}");
-        }
+        free(gpu.allocator, self.allocation, "image");
+        self.live.destroyed();
     }
 }
 

@@ -1,7 +1,7 @@
 //! A mesh on the GPU: vertex and index buffers, filled through a staging buffer, in the
 //! drawing order of [`GpuOrder`], with its clusters kept on the CPU for culling.
 //!
-//! Owns: two `GpuOnly` buffers. Destroyed by [`GpuMesh::destroy`]. The staging buffer lives
+//! Owns: two `GpuOnly` buffers. Destroyed through [`Destroy`]. The staging buffer lives
 //! only during [`GpuMesh::upload`].
 
 use ash::vk;
@@ -12,6 +12,7 @@ use crate::error::{Error, Result};
 use crate::mesh::clusters::{visible_ranges, Cluster, GpuOrder, IndexRange};
 use crate::mesh::Mesh;
 use crate::scene::Scene;
+use crate::vulkan::gpu::{Destroy, Gpu, Live};
 use crate::vulkan::memory::Buffer;
 use crate::vulkan::one_time::OneTimeCommands;
 
@@ -25,6 +26,7 @@ pub struct GpuMesh {
     pub index_count: u32,
     /// The clusters of the index buffer, for [`GpuMesh::cull_clusters`].
     pub clusters: Vec<Cluster>,
+    live: Live,
 }
 
 impl GpuMesh {
@@ -71,7 +73,8 @@ impl GpuMesh {
             // teardown report counts it) rather than risk that.
             std::mem::forget(staging);
         } else {
-            staging.destroy(device, allocator);
+            // SAFETY: the copy was waited for, or never submitted.
+            unsafe { staging.destroy(&mut Gpu { device, allocator }) };
         }
         let (vertices, indices) = result?;
         Ok(Self {
@@ -79,6 +82,7 @@ impl GpuMesh {
             indices,
             index_count: mesh.indices.len() as u32,
             clusters,
+            live: Live::new("GpuMesh"),
         })
     }
 
@@ -132,7 +136,8 @@ impl GpuMesh {
         ) {
             Ok(indices) => indices,
             Err(error) => {
-                vertices.destroy(device, allocator);
+                // SAFETY: brand new: no GPU work uses it.
+                unsafe { vertices.destroy(&mut Gpu { device, allocator }) };
                 return Err(error);
             }
         };
@@ -167,16 +172,27 @@ impl GpuMesh {
                 Err(error)
             }
             Err(error) => {
-                vertices.destroy(device, allocator);
-                indices.destroy(device, allocator);
+                let mut gpu = Gpu { device, allocator };
+                // SAFETY: the copy failed before it was submitted, or its wait failed in a way
+                // (not a timeout) after which the GPU no longer runs it.
+                unsafe {
+                    vertices.destroy(&mut gpu);
+                    indices.destroy(&mut gpu);
+                }
                 Err(error)
             }
         }
     }
+}
 
+impl Destroy for GpuMesh {
     /// Destroys both buffers.
-    pub fn destroy(self, device: &ash::Device, allocator: &mut Allocator) {
-        self.vertices.destroy(device, allocator);
-        self.indices.destroy(device, allocator);
+    unsafe fn destroy(self, gpu: &mut Gpu<'_>) {
+        // SAFETY: the caller keeps `Destroy`'s contract for the mesh, so for its buffers.
+        unsafe {
+            self.vertices.destroy(gpu);
+            self.indices.destroy(gpu);
+        }
+        self.live.destroyed();
     }
 }

@@ -1,7 +1,7 @@
 //! One-off submissions: a command pool, one command buffer and a fence; record, submit, wait.
 //!
 //! Owns: the `VkCommandPool` (which owns the `VkCommandBuffer`) and the `VkFence` of a
-//! [`OneTimeCommands`]. Destroyed by [`OneTimeCommands::destroy`]: the fence, then the pool.
+//! [`OneTimeCommands`]. Destroyed through [`Destroy`]: the fence, then the pool.
 //!
 //! Every wait has a timeout ([`faults::fence_timeout_ns`]): a GPU that never finishes is an
 //! [`Error::GpuTimeout`], not a hang. The submission then stays *pending*, and the next
@@ -14,10 +14,9 @@ use ash::vk;
 
 use crate::error::{Error, Result, VkContext};
 use crate::vulkan::faults;
+use crate::vulkan::gpu::{self, Destroy, Gpu, Live};
 
 /// A command pool with one primary command buffer and a fence: record, submit, wait.
-/// `Default` is the empty one (null handles), which `destroy` skips.
-#[derive(Default)]
 pub struct OneTimeCommands {
     /// The pool, reset as a whole before each recording of its one buffer.
     pub pool: vk::CommandPool,
@@ -28,30 +27,29 @@ pub struct OneTimeCommands {
     /// A submission was made and not yet waited for (an atomic, not a `Cell`, so that the
     /// renderer stays `Sync`; every change happens under the owner's `&mut`-guarded calls).
     pending: AtomicBool,
+    live: Live,
 }
 
 impl OneTimeCommands {
     /// Creates the pool, allocates the buffer, and creates the fence.
-    pub fn new(device: &ash::Device, queue_family: u32) -> Result<Self> {
+    pub fn new(gpu: &mut Gpu<'_>, queue_family: u32) -> Result<Self> {
         // No RESET_COMMAND_BUFFER flag: the pool holds one buffer, so `begin` resets the
         // whole pool, which is what the best-practices layer recommends (and cheaper).
         let info = vk::CommandPoolCreateInfo::default().queue_family_index(queue_family);
-        // SAFETY: `device` is a live VkDevice and `queue_family` one of its queue families;
-        // the create-info is a local with no pointers.
-        let pool = unsafe { device.create_command_pool(&info, None) }.vk("vkCreateCommandPool")?;
-        // The frames.rs pattern: start from null handles, fill them in with `?`, and on error
-        // let `destroy` (which skips nulls) clean up what exists.
-        let mut commands = Self {
+        // SAFETY: `gpu.device` is a live VkDevice and `queue_family` one of its queue
+        // families; the create-info is a local with no pointers.
+        let pool =
+            unsafe { gpu.device.create_command_pool(&info, None) }.vk("vkCreateCommandPool")?;
+        let commands = Self {
             pool,
             cmd: vk::CommandBuffer::null(),
             fence: vk::Fence::null(),
             pending: AtomicBool::new(false),
+            live: Live::new("OneTimeCommands"),
         };
-        if let Err(error) = commands.create_rest(device) {
-            commands.destroy(device);
-            return Err(error);
-        }
-        Ok(commands)
+        gpu::build(commands, gpu, |commands, gpu| {
+            commands.create_rest(gpu.device)
+        })
     }
 
     fn create_rest(&mut self, device: &ash::Device) -> Result<()> {
@@ -152,15 +150,18 @@ impl OneTimeCommands {
         }
         Ok(())
     }
+}
 
-    /// Destroys the fence and the pool (which frees its command buffer). Null handles (from
-    /// a failed [`OneTimeCommands::new`]) are skipped by the `vkDestroy*` calls.
-    pub fn destroy(self, device: &ash::Device) {
-        // SAFETY: no submission is pending (every submit was waited for); vkDestroyFence and
-        // vkDestroyCommandPool ignore VK_NULL_HANDLE.
+impl Destroy for OneTimeCommands {
+    /// Destroys the fence and the pool (which frees its command buffer). Null handles (of a
+    /// half-built one) are skipped by the `vkDestroy*` calls.
+    unsafe fn destroy(self, gpu: &mut Gpu<'_>) {
+        // SAFETY: the caller keeps `Destroy`'s contract (no submission pending);
+        // vkDestroyFence and vkDestroyCommandPool ignore VK_NULL_HANDLE.
         unsafe {
-            device.destroy_fence(self.fence, None);
-            device.destroy_command_pool(self.pool, None);
+            gpu.device.destroy_fence(self.fence, None);
+            gpu.device.destroy_command_pool(self.pool, None);
         }
+        self.live.destroyed();
     }
 }

@@ -1,8 +1,8 @@
 //! Shader modules, the pipeline layout, and the graphics pipelines.
 //!
 //! Owns: `VkDescriptorSetLayout`, `VkPipelineLayout` ([`PhongLayout`]) and `VkPipeline`s
-//! ([`Pipeline`]). Shader modules live only while a pipeline is being created. Destroyed by
-//! their `destroy(self, …)`: every pipeline before the layout it was made with.
+//! ([`Pipeline`]). Shader modules live only while a pipeline is being created. Destroyed
+//! through [`Destroy`]: every pipeline before the layout it was made with.
 //!
 //! One pair of shaders serves every [`ShadingModel`] and [`DebugView`]: each pipeline fixes
 //! the shaders' two specialization constants (`SHADING_MODEL`, `DEBUG_VIEW`) at creation, and
@@ -17,6 +17,7 @@ use crate::mesh::Vertex;
 use crate::scene::{CullMode, DebugView, Scene, ShadingModel};
 use crate::shaders::{self, FragmentShader, ShaderProgram};
 use crate::uniforms::PerDraw;
+use crate::vulkan::gpu::{self, Destroy, Gpu, Live};
 
 /// Depth format of every target: 32-bit float, universally supported for depth attachments.
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
@@ -29,11 +30,12 @@ pub struct PhongLayout {
     pub descriptor_set_layout: vk::DescriptorSetLayout,
     /// The descriptor set layout plus the push-constant range.
     pub pipeline_layout: vk::PipelineLayout,
+    live: Live,
 }
 
 impl PhongLayout {
     /// Creates the descriptor set layout and the pipeline layout.
-    pub fn new(device: &ash::Device) -> Result<Self> {
+    pub fn new(gpu: &mut Gpu<'_>) -> Result<Self> {
         let bindings = [
             vk::DescriptorSetLayoutBinding::default()
                 .binding(0)
@@ -50,21 +52,18 @@ impl PhongLayout {
                 .stage_flags(vk::ShaderStageFlags::VERTEX),
         ];
         let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
-        // SAFETY: `device` is a live VkDevice; `info` points at `bindings`, a local that
+        // SAFETY: `gpu.device` is a live VkDevice; `info` points at `bindings`, a local that
         // outlives the call.
-        let descriptor_set_layout = unsafe { device.create_descriptor_set_layout(&info, None) }
+        let descriptor_set_layout = unsafe { gpu.device.create_descriptor_set_layout(&info, None) }
             .vk("vkCreateDescriptorSetLayout")?;
-        let mut layout = Self {
+        let layout = Self {
             descriptor_set_layout,
             pipeline_layout: vk::PipelineLayout::null(),
+            live: Live::new("PhongLayout"),
         };
-        match layout.create_pipeline_layout(device) {
-            Ok(()) => Ok(layout),
-            Err(error) => {
-                layout.destroy(device);
-                Err(error)
-            }
-        }
+        gpu::build(layout, gpu, |layout, gpu| {
+            layout.create_pipeline_layout(gpu.device)
+        })
     }
 
     fn create_pipeline_layout(&mut self, device: &ash::Device) -> Result<()> {
@@ -82,16 +81,21 @@ impl PhongLayout {
             unsafe { device.create_pipeline_layout(&info, None) }.vk("vkCreatePipelineLayout")?;
         Ok(())
     }
+}
 
-    /// Destroys the pipeline layout and the descriptor set layout (a null one, from a failed
-    /// [`PhongLayout::new`], is skipped).
-    pub fn destroy(self, device: &ash::Device) {
-        // SAFETY: every pipeline made with this layout has been destroyed; the vkDestroy*
-        // calls ignore VK_NULL_HANDLE.
+impl Destroy for PhongLayout {
+    /// Destroys the pipeline layout and the descriptor set layout (a null one, of a
+    /// half-built layout, is skipped).
+    unsafe fn destroy(self, gpu: &mut Gpu<'_>) {
+        // SAFETY: the caller keeps `Destroy`'s contract, and every pipeline made with this
+        // layout has been destroyed; the vkDestroy* calls ignore VK_NULL_HANDLE.
         unsafe {
-            device.destroy_pipeline_layout(self.pipeline_layout, None);
-            device.destroy_descriptor_set_layout(self.descriptor_set_layout, None);
+            gpu.device
+                .destroy_pipeline_layout(self.pipeline_layout, None);
+            gpu.device
+                .destroy_descriptor_set_layout(self.descriptor_set_layout, None);
         }
+        self.live.destroyed();
     }
 }
 
@@ -129,6 +133,7 @@ impl PipelineKey {
 pub struct Pipeline {
     /// The `VkPipeline`.
     pub pipeline: vk::Pipeline,
+    live: Live,
 }
 
 impl Pipeline {
@@ -146,27 +151,30 @@ impl Pipeline {
             FragmentShader::Phong => program.fragment(),
             FragmentShader::Flat => shaders::flat_fragment(),
         };
-        let vertex = ShaderModule::new(device, program.vertex())?;
-        let fragment = match ShaderModule::new(device, fragment_words) {
-            Ok(module) => module,
-            Err(error) => {
-                vertex.destroy(device);
-                return Err(error);
-            }
-        };
-        let pipeline = create_pipeline(device, layout, key, cache, vertex.module, fragment.module);
-        // Shader modules are only needed while the pipeline is being created.
-        vertex.destroy(device);
-        fragment.destroy(device);
+        // Shader modules are only needed while the pipeline is being created: made here,
+        // destroyed here, whether creation worked or not.
+        let vertex = shader_module(device, program.vertex())?;
+        let pipeline = shader_module(device, fragment_words).and_then(|fragment| {
+            let pipeline = create_pipeline(device, layout, key, cache, vertex, fragment);
+            // SAFETY: the pipeline creation that used the module has returned.
+            unsafe { device.destroy_shader_module(fragment, None) };
+            pipeline
+        });
+        // SAFETY: the pipeline creation that used the module (if any) has returned.
+        unsafe { device.destroy_shader_module(vertex, None) };
         Ok(Self {
             pipeline: pipeline?,
+            live: Live::new("Pipeline"),
         })
     }
+}
 
+impl Destroy for Pipeline {
     /// Destroys the pipeline.
-    pub fn destroy(self, device: &ash::Device) {
-        // SAFETY: no command buffer that uses it is pending.
-        unsafe { device.destroy_pipeline(self.pipeline, None) };
+    unsafe fn destroy(self, gpu: &mut Gpu<'_>) {
+        // SAFETY: the caller keeps `Destroy`'s contract: no pending command buffer uses it.
+        unsafe { gpu.device.destroy_pipeline(self.pipeline, None) };
+        self.live.destroyed();
     }
 }
 
@@ -313,22 +321,9 @@ fn create_pipeline(
 }
 
 /// A `VkShaderModule`: SPIR-V handed to the driver.
-struct ShaderModule {
-    module: vk::ShaderModule,
-}
-
-impl ShaderModule {
-    fn new(device: &ash::Device, words: &[u32]) -> Result<Self> {
-        let info = vk::ShaderModuleCreateInfo::default().code(words);
-        // SAFETY: `words` is SPIR-V produced by glslang (at build time, or at run time by
-        // `shader_compiler`); `ShaderProgram` checked its magic number.
-        let module =
-            unsafe { device.create_shader_module(&info, None) }.vk("vkCreateShaderModule")?;
-        Ok(Self { module })
-    }
-
-    fn destroy(self, device: &ash::Device) {
-        // SAFETY: the pipelines made from it no longer need it.
-        unsafe { device.destroy_shader_module(self.module, None) };
-    }
+fn shader_module(device: &ash::Device, words: &[u32]) -> Result<vk::ShaderModule> {
+    let info = vk::ShaderModuleCreateInfo::default().code(words);
+    // SAFETY: `words` is SPIR-V produced by glslang (at build time, or at run time by
+    // `shader_compiler`); `ShaderProgram` checked its magic number.
+    unsafe { device.create_shader_module(&info, None) }.vk("vkCreateShaderModule")
 }

@@ -1,6 +1,6 @@
 //! A `VkPipelineCache` kept in a file between runs.
 //!
-//! Owns: one `VkPipelineCache`. [`PipelineCache::destroy`] saves it (when it changed) and
+//! Owns: one `VkPipelineCache`. Its [`Destroy::destroy`] saves it (when it changed) and
 //! destroys it; it must outlive every pipeline creation that uses it, and go before the device.
 //!
 //! The driver may reuse compiled pipelines from the cache's data on the next run. Lavapipe
@@ -13,6 +13,7 @@ use ash::vk;
 
 use crate::error::{Result, VkContext};
 use crate::vulkan::device::DeviceInfo;
+use crate::vulkan::gpu::{Destroy, Gpu, Live};
 
 /// The pipeline cache and where it is saved.
 pub struct PipelineCache {
@@ -20,6 +21,7 @@ pub struct PipelineCache {
     pub cache: vk::PipelineCache,
     path: Option<PathBuf>,
     loaded: Vec<u8>,
+    live: Live,
 }
 
 /// The file for this device inside `dir`: `pipeline-cache-VENDOR-DEVICE.bin`.
@@ -60,6 +62,7 @@ impl PipelineCache {
             cache,
             path,
             loaded,
+            live: Live::new("PipelineCache"),
         })
     }
 
@@ -81,14 +84,17 @@ impl PipelineCache {
         std::fs::write(&temporary, &data)?;
         std::fs::rename(&temporary, path)
     }
+}
 
+impl Destroy for PipelineCache {
     /// Saves (best effort: a cache that cannot be written is only a missed speed-up), then
     /// destroys the cache.
-    pub fn destroy(self, device: &ash::Device) {
-        if let Err(error) = self.save(device) {
+    unsafe fn destroy(self, gpu: &mut Gpu<'_>) {
+        if let Err(error) = self.save(gpu.device) {
             log::warn!("pipeline cache not saved: {error}");
         }
-        // SAFETY: no pipeline creation is in progress.
-        unsafe { device.destroy_pipeline_cache(self.cache, None) };
+        // SAFETY: the caller keeps `Destroy`'s contract: no pipeline creation is in progress.
+        unsafe { gpu.device.destroy_pipeline_cache(self.cache, None) };
+        self.live.destroyed();
     }
 }

@@ -2,13 +2,12 @@
 //!
 //! Owns: a [`PhongLayout`], the current [`ShaderProgram`], the [`Pipeline`]s made from it so
 //! far (one per [`PipelineKey`], created on first use), a `VkDescriptorPool` and, per frame in flight, two uniform [`Buffer`]s and the
-//! `VkDescriptorSet` that points at them. Destroyed by [`ShadingResources::destroy`]: pipelines, then the
+//! `VkDescriptorSet` that points at them. Destroyed through [`Destroy`]: pipelines, then the
 //! layout, then the pool (which frees its sets), then the buffers.
 
 use std::collections::HashMap;
 
 use ash::vk;
-use gpu_allocator::vulkan::Allocator;
 use gpu_allocator::MemoryLocation;
 
 use crate::error::{Result, VkContext};
@@ -17,6 +16,7 @@ use std::mem::size_of;
 use crate::scene::Scene;
 use crate::shaders::ShaderProgram;
 use crate::uniforms::{NormalTransform, PhongUniforms};
+use crate::vulkan::gpu::{self, Destroy, Gpu, Live};
 use crate::vulkan::memory::Buffer;
 use crate::vulkan::pipeline::{PhongLayout, Pipeline, PipelineKey};
 
@@ -29,6 +29,19 @@ pub struct FrameUniforms {
     pub normal_transform: Buffer,
     /// Set 0.
     pub descriptor_set: vk::DescriptorSet,
+    live: Live,
+}
+
+impl Destroy for FrameUniforms {
+    /// Destroys both buffers (the set goes with the pool it came from).
+    unsafe fn destroy(self, gpu: &mut Gpu<'_>) {
+        // SAFETY: the caller keeps `Destroy`'s contract for the buffers.
+        unsafe {
+            self.phong.destroy(gpu);
+            self.normal_transform.destroy(gpu);
+        }
+        self.live.destroyed();
+    }
 }
 
 /// Layout, pipelines and uniform buffers for the Phong draw.
@@ -43,18 +56,14 @@ pub struct ShadingResources {
     descriptor_pool: vk::DescriptorPool,
     /// One per frame in flight (one offscreen).
     pub frames: Vec<FrameUniforms>,
+    live: Live,
 }
 
 impl ShadingResources {
     /// Creates the layout, a descriptor pool, and `frame_count` uniform buffers with sets.
-    pub fn new(
-        device: &ash::Device,
-        allocator: &mut Allocator,
-        frame_count: usize,
-    ) -> Result<Self> {
-        let layout = PhongLayout::new(device)?;
-        // Start from a null pool and no frames; on error `destroy` cleans up what exists.
-        let mut shading = Self {
+    pub fn new(gpu: &mut Gpu<'_>, frame_count: usize) -> Result<Self> {
+        let layout = PhongLayout::new(gpu)?;
+        let shading = Self {
             layout,
             program: ShaderProgram::embedded(),
             pipelines: HashMap::new(),
@@ -62,20 +71,15 @@ impl ShadingResources {
             pipelines_created: 0,
             descriptor_pool: vk::DescriptorPool::null(),
             frames: Vec::with_capacity(frame_count),
+            live: Live::new("ShadingResources"),
         };
-        if let Err(error) = shading.create_rest(device, allocator, frame_count) {
-            shading.destroy(device, allocator);
-            return Err(error);
-        }
-        Ok(shading)
+        gpu::build(shading, gpu, |shading, gpu| {
+            shading.create_rest(gpu, frame_count)
+        })
     }
 
-    fn create_rest(
-        &mut self,
-        device: &ash::Device,
-        allocator: &mut Allocator,
-        frame_count: usize,
-    ) -> Result<()> {
+    fn create_rest(&mut self, gpu: &mut Gpu<'_>, frame_count: usize) -> Result<()> {
+        let device = gpu.device;
         let pool_sizes = [vk::DescriptorPoolSize::default()
             .ty(vk::DescriptorType::UNIFORM_BUFFER)
             .descriptor_count(2 * frame_count as u32)];
@@ -87,12 +91,13 @@ impl ShadingResources {
         self.descriptor_pool =
             unsafe { device.create_descriptor_pool(&info, None) }.vk("vkCreateDescriptorPool")?;
         for _ in 0..frame_count {
-            self.add_frame(device, allocator)?;
+            self.add_frame(gpu)?;
         }
         Ok(())
     }
 
-    fn add_frame(&mut self, device: &ash::Device, allocator: &mut Allocator) -> Result<()> {
+    fn add_frame(&mut self, gpu: &mut Gpu<'_>) -> Result<()> {
+        let device = gpu.device;
         // The set first: it needs no clean-up of its own (destroying the pool frees it).
         let set_layouts = [self.layout.descriptor_set_layout];
         let info = vk::DescriptorSetAllocateInfo::default()
@@ -104,22 +109,23 @@ impl ShadingResources {
         let descriptor_set = sets.first().copied().ok_or_else(|| {
             crate::Error::from_vk("vkAllocateDescriptorSets", vk::Result::ERROR_UNKNOWN)
         })?;
-        let uniform_buffer = |allocator: &mut Allocator, name, size: usize| {
+        let uniform_buffer = |gpu: &mut Gpu<'_>, name, size: usize| {
             Buffer::new(
                 device,
-                allocator,
+                gpu.allocator,
                 name,
                 size as vk::DeviceSize,
                 vk::BufferUsageFlags::UNIFORM_BUFFER,
                 MemoryLocation::CpuToGpu,
             )
         };
-        let phong = uniform_buffer(allocator, "PhongUniforms", size_of::<PhongUniforms>())?;
+        let phong = uniform_buffer(gpu, "PhongUniforms", size_of::<PhongUniforms>())?;
         let normal_transform =
-            match uniform_buffer(allocator, "NormalTransform", size_of::<NormalTransform>()) {
+            match uniform_buffer(gpu, "NormalTransform", size_of::<NormalTransform>()) {
                 Ok(buffer) => buffer,
                 Err(error) => {
-                    phong.destroy(device, allocator);
+                    // SAFETY: the buffer is brand new: no GPU work uses it.
+                    unsafe { phong.destroy(gpu) };
                     return Err(error);
                 }
             };
@@ -147,6 +153,7 @@ impl ShadingResources {
             phong,
             normal_transform,
             descriptor_set,
+            live: Live::new("FrameUniforms"),
         });
         Ok(())
     }
@@ -196,14 +203,17 @@ impl ShadingResources {
     /// for its frames in flight, e.g. with `vkDeviceWaitIdle`, before calling this).
     pub fn set_program(
         &mut self,
-        device: &ash::Device,
+        gpu: &mut Gpu<'_>,
         program: ShaderProgram,
         key: PipelineKey,
     ) -> Result<vk::Pipeline> {
-        let pipeline = Pipeline::new(device, &self.layout, key, &program, self.pipeline_cache)?;
+        let layout = &self.layout;
+        let pipeline = Pipeline::new(gpu.device, layout, key, &program, self.pipeline_cache)?;
         let handle = pipeline.pipeline;
         for (_, old) in self.pipelines.drain() {
-            old.destroy(device);
+            // SAFETY: the caller made sure no pending command buffer uses an old pipeline
+            // (this function's contract).
+            unsafe { old.destroy(gpu) };
         }
         self.pipelines.insert(key, pipeline);
         self.program = program;
@@ -220,19 +230,28 @@ impl ShadingResources {
             .normal_transform
             .write(bytemuck::bytes_of(&NormalTransform::new(scene)))
     }
+}
 
-    /// Destroys pipelines, layout, descriptor pool and uniform buffers.
-    pub fn destroy(self, device: &ash::Device, allocator: &mut Allocator) {
+impl Destroy for ShadingResources {
+    /// Destroys pipelines, layout, descriptor pool and uniform buffers (a half-built one's
+    /// null pool and missing frames are skipped).
+    unsafe fn destroy(self, gpu: &mut Gpu<'_>) {
         for (_, pipeline) in self.pipelines {
-            pipeline.destroy(device);
+            // SAFETY: the caller keeps `Destroy`'s contract: no pending command buffer uses it.
+            unsafe { pipeline.destroy(gpu) };
         }
-        self.layout.destroy(device);
-        // SAFETY: no pending command buffer uses the sets; destroying the pool frees them
-        // (a null pool, from a failed `new`, is ignored).
-        unsafe { device.destroy_descriptor_pool(self.descriptor_pool, None) };
+        // SAFETY: as for the pipelines, which are all destroyed now.
+        unsafe { self.layout.destroy(gpu) };
+        // SAFETY: no pending command buffer uses the sets; destroying the pool frees them (a
+        // null pool is ignored).
+        unsafe {
+            gpu.device
+                .destroy_descriptor_pool(self.descriptor_pool, None)
+        };
         for frame in self.frames {
-            frame.phong.destroy(device, allocator);
-            frame.normal_transform.destroy(device, allocator);
+            // SAFETY: as for the pipelines.
+            unsafe { frame.destroy(gpu) };
         }
+        self.live.destroyed();
     }
 }

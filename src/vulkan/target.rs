@@ -1,6 +1,6 @@
 //! The offscreen render target: colour and depth images plus a host-visible readback buffer.
 //!
-//! Owns: two [`Image`]s and one [`Buffer`]. Destroyed by [`OffscreenTarget::destroy`].
+//! Owns: two [`Image`]s and one [`Buffer`]. Destroyed through [`Destroy`].
 
 use ash::vk;
 use gpu_allocator::vulkan::Allocator;
@@ -8,6 +8,7 @@ use gpu_allocator::MemoryLocation;
 
 use crate::error::Result;
 use crate::vulkan::draw::DrawTarget;
+use crate::vulkan::gpu::{Destroy, Gpu, Live};
 use crate::vulkan::memory::{Buffer, Image};
 use crate::vulkan::pipeline::DEPTH_FORMAT;
 
@@ -23,6 +24,7 @@ pub struct OffscreenTarget {
     pub depth: Image,
     /// `GpuToCpu`, persistently mapped, `width · height · 4` bytes.
     pub readback: Buffer,
+    live: Live,
 }
 
 impl OffscreenTarget {
@@ -52,7 +54,8 @@ impl OffscreenTarget {
         ) {
             Ok(depth) => depth,
             Err(error) => {
-                color.destroy(device, allocator);
+                // SAFETY: brand new: no GPU work uses it.
+                unsafe { color.destroy(&mut Gpu { device, allocator }) };
                 return Err(error);
             }
         };
@@ -67,8 +70,12 @@ impl OffscreenTarget {
         ) {
             Ok(buffer) => buffer,
             Err(error) => {
-                color.destroy(device, allocator);
-                depth.destroy(device, allocator);
+                let mut gpu = Gpu { device, allocator };
+                // SAFETY: brand new: no GPU work uses them.
+                unsafe {
+                    color.destroy(&mut gpu);
+                    depth.destroy(&mut gpu);
+                }
                 return Err(error);
             }
         };
@@ -76,6 +83,7 @@ impl OffscreenTarget {
             color,
             depth,
             readback,
+            live: Live::new("OffscreenTarget"),
         })
     }
 
@@ -94,11 +102,17 @@ impl OffscreenTarget {
             extent: self.extent(),
         }
     }
+}
 
+impl Destroy for OffscreenTarget {
     /// Destroys the buffer and both images.
-    pub fn destroy(self, device: &ash::Device, allocator: &mut Allocator) {
-        self.readback.destroy(device, allocator);
-        self.depth.destroy(device, allocator);
-        self.color.destroy(device, allocator);
+    unsafe fn destroy(self, gpu: &mut Gpu<'_>) {
+        // SAFETY: the caller keeps `Destroy`'s contract for the target, so for its parts.
+        unsafe {
+            self.readback.destroy(gpu);
+            self.depth.destroy(gpu);
+            self.color.destroy(gpu);
+        }
+        self.live.destroyed();
     }
 }

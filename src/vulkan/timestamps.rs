@@ -1,7 +1,7 @@
 //! GPU timestamps around each frame.
 //!
 //! Owns: one `VkQueryPool` of type TIMESTAMP with two queries per slot (start, end).
-//! Destroyed by [`Timestamps::destroy`].
+//! Destroyed through [`Destroy`].
 //!
 //! A timestamp is the GPU's clock when all earlier work in the queue reached a pipeline
 //! stage; the difference of two, times `timestampPeriod` (ns per tick), is how long the GPU
@@ -11,6 +11,7 @@
 use ash::vk;
 
 use crate::error::{Result, VkContext};
+use crate::vulkan::gpu::{Destroy, Gpu, Live};
 
 /// Where a frame's start timestamp goes: a query of a TIMESTAMP pool, already reset.
 #[derive(Clone, Copy, Debug)]
@@ -41,6 +42,7 @@ pub struct Timestamps {
     pool: vk::QueryPool,
     period_ns: f64,
     mask: u64,
+    live: Live,
 }
 
 impl Timestamps {
@@ -68,6 +70,7 @@ impl Timestamps {
             pool,
             period_ns: f64::from(period_ns),
             mask,
+            live: Live::new("Timestamps"),
         }))
     }
 
@@ -121,10 +124,13 @@ impl Timestamps {
         let elapsed = (ticks[1] & self.mask).wrapping_sub(ticks[0] & self.mask) & self.mask;
         Ok(elapsed as f64 * self.period_ns / 1e6)
     }
+}
 
+impl Destroy for Timestamps {
     /// Destroys the query pool.
-    pub fn destroy(self, device: &ash::Device) {
-        // SAFETY: no pending submission uses the pool.
-        unsafe { device.destroy_query_pool(self.pool, None) };
+    unsafe fn destroy(self, gpu: &mut Gpu<'_>) {
+        // SAFETY: the caller keeps `Destroy`'s contract: no pending submission uses the pool.
+        unsafe { gpu.device.destroy_query_pool(self.pool, None) };
+        self.live.destroyed();
     }
 }

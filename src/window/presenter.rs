@@ -36,6 +36,7 @@ use crate::shaders::ShaderProgram;
 use crate::vulkan::context::{Context, ContextOptions, TeardownReport};
 use crate::vulkan::device::{wait_idle, DeviceInfo};
 use crate::vulkan::faults::HeldGpu;
+use crate::vulkan::gpu::Destroy;
 use crate::vulkan::mesh::GpuMesh;
 use crate::vulkan::surface::Surface;
 use crate::vulkan::swapchain::PresentMode;
@@ -220,15 +221,18 @@ impl Presenter {
     /// Uploads the mesh to draw from now on (after the frames in flight are done with the old).
     pub fn set_mesh(&mut self, mesh: &Mesh) -> Result<()> {
         let parts = self.parts()?;
-        let device = &parts.context.device.device;
-        wait_idle(device)?;
-        if let Some(old) = parts.scene_mesh.take() {
-            old.destroy(device, &mut parts.context.allocator);
-        }
         let queue = parts.context.device.queue;
-        let allocator = &mut parts.context.allocator;
-        let gpu = GpuMesh::upload(device, allocator, &parts.upload, queue, mesh)?;
-        parts.scene_mesh = Some(gpu);
+        let upload = parts.upload.as_ref().ok_or(Error::Internal(
+            "the presenter's upload commands are missing after it was built",
+        ))?;
+        let mut gpu = parts.context.gpu();
+        wait_idle(gpu.device)?;
+        if let Some(old) = parts.scene_mesh.take() {
+            // SAFETY: the device is idle (just waited for): no frame uses the old mesh.
+            unsafe { old.destroy(&mut gpu) };
+        }
+        let uploaded = GpuMesh::upload(gpu.device, gpu.allocator, upload, queue, mesh)?;
+        parts.scene_mesh = Some(uploaded);
         parts.meshes_uploaded += 1;
         Ok(())
     }
@@ -242,17 +246,20 @@ impl Presenter {
     /// [`ShadingResources::set_program`]: crate::vulkan::shading::ShadingResources::set_program
     pub fn set_program(&mut self, program: ShaderProgram, scene: &Scene) -> Result<()> {
         let parts = self.parts()?;
-        let device = &parts.context.device.device;
-        wait_idle(device)?;
+        let mut gpu = parts.context.gpu();
+        wait_idle(gpu.device)?;
         // The swapchain's format, known before the first swapchain exists.
         let format = parts.config.format.format;
         let scene_key = frame::scene_key(scene, format);
         let old = parts.shading.program().clone();
-        parts.shading.set_program(device, program, scene_key)?;
+        parts.shading.set_program(&mut gpu, program, scene_key)?;
         // The marker's pipeline uses the new vertex stage too (with flat.frag): build it now,
         // so a program it cannot use is refused here instead of failing the next frame.
-        if let Err(error) = parts.shading.pipeline(device, frame::marker_key(format)) {
-            parts.shading.set_program(device, old, scene_key)?;
+        if let Err(error) = parts
+            .shading
+            .pipeline(gpu.device, frame::marker_key(format))
+        {
+            parts.shading.set_program(&mut gpu, old, scene_key)?;
             return Err(error);
         }
         Ok(())

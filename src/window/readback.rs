@@ -1,8 +1,8 @@
 //! The end of a window frame: the barrier to presentation, and the screenshot copy.
 //!
 //! Owns: a [`Readback`] — one host-visible [`Buffer`] the size of a swapchain image, created
-//! for a screenshot frame and destroyed by [`Readback::destroy`] once that frame's fence has
-//! been waited for.
+//! for a screenshot frame and destroyed through [`Destroy`] once that frame's fence has been
+//! waited for.
 //!
 //! A screenshot is read from the swapchain image itself, after the draw and before
 //! presentation, so it holds exactly what the window shows. That needs the swapchain to be
@@ -16,6 +16,7 @@ use image::RgbaImage;
 
 use crate::error::{Error, Result};
 use crate::vulkan::barriers::{self, image_barrier};
+use crate::vulkan::gpu::{Destroy, Gpu, Live};
 use crate::vulkan::memory::Buffer;
 use crate::vulkan::readback::{self, ImageUse};
 
@@ -36,6 +37,7 @@ pub struct Readback {
     buffer: Buffer,
     extent: vk::Extent2D,
     format: vk::Format,
+    live: Live,
 }
 
 impl Readback {
@@ -59,6 +61,7 @@ impl Readback {
             buffer,
             extent,
             format,
+            live: Live::new("Readback"),
         })
     }
 
@@ -98,10 +101,14 @@ impl Readback {
             last_use,
         );
     }
+}
 
+impl Destroy for Readback {
     /// Frees the buffer. The frame that copied into it must have finished.
-    pub fn destroy(self, device: &ash::Device, allocator: &mut Allocator) {
-        self.buffer.destroy(device, allocator);
+    unsafe fn destroy(self, gpu: &mut Gpu<'_>) {
+        // SAFETY: the caller keeps `Destroy`'s contract: that frame has finished.
+        unsafe { self.buffer.destroy(gpu) };
+        self.live.destroyed();
     }
 }
 

@@ -131,6 +131,11 @@ pub fn with_renderer<T>(body: impl FnOnce(&mut Renderer) -> T) -> T {
     let log = renderer.validation_log();
     let result = body(&mut renderer);
     let report = renderer.shutdown();
+    // First: a forgotten destroy is named in the log, where a leak report at exit is not.
+    assert_eq!(
+        report.undestroyed_objects, 0,
+        "device objects dropped without destroy (the log names them)"
+    );
     assert_eq!(
         report.validation_errors,
         0,

@@ -92,6 +92,7 @@ fn every_creation_allocation_fails_cleanly_and_a_retry_works() {
         match result {
             Ok(renderer) => {
                 let report = renderer.shutdown();
+                assert_eq!(report.undestroyed_objects, 0);
                 assert_eq!(report.validation_errors, 0);
                 assert_eq!(report.leaked_allocations, 0);
                 break;
@@ -102,6 +103,7 @@ fn every_creation_allocation_fails_cleanly_and_a_retry_works() {
                 let teardown = failed_creation
                     .teardown
                     .expect("the device existed: its teardown was reported");
+                assert_eq!(teardown.undestroyed_objects, 0, "allocation {k}");
                 assert_eq!(teardown.validation_errors, 0, "allocation {k}");
                 assert_eq!(teardown.leaked_allocations, 0, "allocation {k}");
                 match failed_creation.error {

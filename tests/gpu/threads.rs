@@ -76,6 +76,7 @@ fn a_renderer_moved_to_another_thread_renders_and_shuts_down_there() {
     })
     .join()
     .expect("the render thread panicked");
+    assert_eq!(report.undestroyed_objects, 0);
     assert_eq!(report.validation_errors, 0, "{:#?}", log.messages());
     assert_eq!(report.leaked_allocations, 0);
 }

@@ -2,8 +2,8 @@
 //!
 //! Owns: `VkSwapchainKHR`; one `VkImageView` per swapchain image (the images themselves belong
 //! to the swapchain and go with it); one *render-finished* `VkSemaphore` per swapchain image;
-//! and the depth [`Image`] of the same size. Destroyed by [`Swapchain::destroy`], once the
-//! device is idle: semaphores, views, depth image, then the swapchain. On a resize a new
+//! and the depth [`Image`] of the same size. Destroyed through [`Destroy`], once the device is
+//! idle: semaphores, views, depth image, then the swapchain. On a resize a new
 //! swapchain is created with the old one as `oldSwapchain`, and the old one is destroyed
 //! right after.
 //!
@@ -22,12 +22,12 @@
 //! [`vkAcquireNextImageKHR`]: https://registry.khronos.org/vulkan/specs/1.3-extensions/man/html/vkAcquireNextImageKHR.html
 
 use ash::{khr, vk};
-use gpu_allocator::vulkan::Allocator;
 
 use crate::error::{Error, Result, VkContext};
 use crate::vulkan::context::Context;
 use crate::vulkan::draw::DrawTarget;
 use crate::vulkan::faults::{self, SurfaceCall};
+use crate::vulkan::gpu::{self, Destroy, Gpu, Live};
 use crate::vulkan::memory::{subresource_range, Image};
 use crate::vulkan::pipeline::DEPTH_FORMAT;
 
@@ -85,6 +85,7 @@ pub struct Swapchain {
     /// Whether the images were created with `TRANSFER_DST` (the panel's kept column can be
     /// copied in).
     pub can_copy_in: bool,
+    live: Live,
 }
 
 impl Swapchain {
@@ -117,7 +118,8 @@ impl Swapchain {
             old_handle,
         );
         if let Some(old) = old {
-            old.destroy(&context.device.device, &mut context.allocator);
+            // SAFETY: the device is idle (this function's contract), and `old` is retired.
+            unsafe { old.destroy(&mut context.gpu()) };
         }
         created
     }
@@ -132,7 +134,6 @@ impl Swapchain {
         old: vk::SwapchainKHR,
     ) -> Result<Self> {
         let device = &context.device.device;
-        let allocator = &mut context.allocator;
         if extent.width == 0 || extent.height == 0 {
             return Err(Error::InvalidInput(
                 "a swapchain needs a non-zero extent".to_string(),
@@ -160,25 +161,16 @@ impl Swapchain {
             .old_swapchain(old);
         let depth = Image::new(
             device,
-            allocator,
+            &mut context.allocator,
             "window depth",
             extent,
             DEPTH_FORMAT,
             vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
             vk::ImageAspectFlags::DEPTH,
         )?;
-        // SAFETY: the surface is alive and `old` (if any) was made from it; the create-info
-        // points at locals.
-        let swapchain = match unsafe { loader.create_swapchain(&info, None) } {
-            Ok(swapchain) => swapchain,
-            Err(result) => {
-                depth.destroy(device, allocator);
-                return Err(Error::from_vk("vkCreateSwapchainKHR", result));
-            }
-        };
-        let mut created = Self {
+        let created = Self {
             loader,
-            swapchain,
+            swapchain: vk::SwapchainKHR::null(),
             images: Vec::new(),
             views: Vec::new(),
             render_finished: Vec::new(),
@@ -187,12 +179,15 @@ impl Swapchain {
             format: config.format.format,
             can_read_back: usage.contains(vk::ImageUsageFlags::TRANSFER_SRC),
             can_copy_in: usage.contains(vk::ImageUsageFlags::TRANSFER_DST),
+            live: Live::new("Swapchain"),
         };
-        if let Err(error) = created.create_per_image(device) {
-            created.destroy(device, allocator);
-            return Err(error);
-        }
-        Ok(created)
+        gpu::build(created, &mut context.gpu(), |created, gpu| {
+            // SAFETY: the surface is alive and `old` (if any) was made from it; the
+            // create-info points at locals.
+            created.swapchain = unsafe { created.loader.create_swapchain(&info, None) }
+                .vk("vkCreateSwapchainKHR")?;
+            created.create_per_image(gpu.device)
+        })
     }
 
     /// Gets the images and makes a view and a render-finished semaphore for each.
@@ -281,22 +276,26 @@ impl Swapchain {
             extent: self.extent,
         }
     }
+}
 
+impl Destroy for Swapchain {
     /// Destroys semaphores, views, the depth image and the swapchain (which owns the images).
-    /// The device must be idle.
-    pub fn destroy(self, device: &ash::Device, allocator: &mut Allocator) {
-        // SAFETY: the caller waited for the device: no submission or presentation uses them.
+    /// The device must be idle. A half-built one's null swapchain is skipped.
+    unsafe fn destroy(self, gpu: &mut Gpu<'_>) {
+        // SAFETY: the caller keeps `Destroy`'s contract (the device is idle): no submission or
+        // presentation uses them.
         unsafe {
             for semaphore in self.render_finished {
-                device.destroy_semaphore(semaphore, None);
+                gpu.device.destroy_semaphore(semaphore, None);
             }
             for view in self.views {
-                device.destroy_image_view(view, None);
+                gpu.device.destroy_image_view(view, None);
             }
+            self.depth.destroy(gpu);
         }
-        self.depth.destroy(device, allocator);
-        // SAFETY: the device is idle (the caller waited), so no submission or presentation
-        // uses the swapchain; its images go with it.
+        // SAFETY: as above, the swapchain is no longer used; its images go with it, and
+        // vkDestroySwapchainKHR ignores VK_NULL_HANDLE.
         unsafe { self.loader.destroy_swapchain(self.swapchain, None) };
+        self.live.destroyed();
     }
 }

@@ -18,6 +18,7 @@ use crate::uniforms::{NormalTransform, PerDraw, PhongUniforms};
 use crate::vulkan::device::wait_idle;
 use crate::vulkan::draw::{self, DrawCall};
 use crate::vulkan::frames::{FrameInFlight, MAX_FRAMES_IN_FLIGHT};
+use crate::vulkan::gpu::{Destroy, Gpu};
 use crate::vulkan::mesh::GpuMesh;
 use crate::vulkan::pipeline::PipelineKey;
 use crate::vulkan::readback::ImageUse;
@@ -107,7 +108,12 @@ impl Frame<'_> {
                 // After a failed submit or present the copy may still be pending.
                 let _ = wait_idle(self.device);
             }
-            readback.destroy(self.device, self.allocator);
+            let mut gpu = Gpu {
+                device: self.device,
+                allocator: self.allocator,
+            };
+            // SAFETY: the copy is done: its frame's fence was waited for, or the device.
+            unsafe { readback.destroy(&mut gpu) };
         }
         *frame_index = (self.frame_index + 1) % MAX_FRAMES_IN_FLIGHT;
         Ok(FrameOutcome::Presented {

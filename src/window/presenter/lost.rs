@@ -10,6 +10,7 @@
 use super::Parts;
 use crate::error::{Error, Result};
 use crate::vulkan::device::wait_idle;
+use crate::vulkan::gpu::Destroy;
 use crate::vulkan::swapchain::SwapchainConfig;
 
 /// Losses in a row (without a frame presented in between) after which the window gives up:
@@ -31,7 +32,8 @@ impl Parts {
         // The swapchain goes before its surface, once no frame in flight uses its images.
         wait_idle(device)?;
         if let Some(swapchain) = self.swapchain.take() {
-            swapchain.destroy(device, &mut self.context.allocator);
+            // SAFETY: the device is idle (just waited for), so no frame uses the swapchain.
+            unsafe { swapchain.destroy(&mut self.context.gpu()) };
         }
         let instance = &self.context.instance;
         // SAFETY: the handles are the window's, which outlives the presenter (the app shuts

@@ -16,6 +16,7 @@ use crate::vulkan::context::{Context, TeardownReport};
 use crate::vulkan::device::wait_idle;
 use crate::vulkan::faults::HeldGpu;
 use crate::vulkan::frames::{FrameInFlight, MAX_FRAMES_IN_FLIGHT};
+use crate::vulkan::gpu::Destroy;
 use crate::vulkan::mesh::GpuMesh;
 use crate::vulkan::one_time::OneTimeCommands;
 use crate::vulkan::shading::ShadingResources;
@@ -35,7 +36,8 @@ pub(super) struct Parts {
     pub(super) marker_mesh: Option<GpuMesh>,
     /// The scene mesh's visible cluster ranges, reused from frame to frame.
     pub(super) visible: Vec<IndexRange>,
-    pub(super) upload: OneTimeCommands,
+    /// `None` only while [`Parts::new`] builds it.
+    pub(super) upload: Option<OneTimeCommands>,
     pub(super) shading: ShadingResources,
     /// The parameter panel's renderer, with its own allocator (see `window::ui::renderer`).
     pub(super) ui: Option<UiRenderer>,
@@ -80,11 +82,9 @@ impl Parts {
         extent: vk::Extent2D,
     ) -> std::result::Result<(Self, Vec<String>), (Error, TeardownReport)> {
         let physical_device = context.device.info.physical_device;
-        let device = &context.device.device;
         // Two descriptor sets per frame in flight: the scene's and the light marker's.
         let built = surface.support(physical_device).and_then(|support| {
-            let shading =
-                ShadingResources::new(device, &mut context.allocator, 2 * MAX_FRAMES_IN_FLIGHT)?;
+            let shading = ShadingResources::new(&mut context.gpu(), 2 * MAX_FRAMES_IN_FLIGHT)?;
             Ok((support, shading))
         });
         let (support, shading) = match built {
@@ -104,7 +104,7 @@ impl Parts {
             scene_mesh: None,
             marker_mesh: None,
             visible: Vec::new(),
-            upload: OneTimeCommands::default(),
+            upload: None,
             shading,
             ui: None,
             inject_sync_hazard,
@@ -123,15 +123,14 @@ impl Parts {
     }
 
     fn create_rest(&mut self) -> Result<()> {
-        let device = &self.context.device.device;
         let family = self.context.device.queue_family;
         let queue = self.context.device.queue;
-        self.upload = OneTimeCommands::new(device, family)?;
-        let allocator = &mut self.context.allocator;
-        let marker = GpuMesh::upload(device, allocator, &self.upload, queue, &marker::mesh())?;
+        let mut gpu = self.context.gpu();
+        let upload = self.upload.insert(OneTimeCommands::new(&mut gpu, family)?);
+        let marker = GpuMesh::upload(gpu.device, gpu.allocator, upload, queue, &marker::mesh())?;
         self.marker_mesh = Some(marker);
         for _ in 0..MAX_FRAMES_IN_FLIGHT {
-            self.frames.push(FrameInFlight::new(device, family)?);
+            self.frames.push(FrameInFlight::new(&mut gpu, family)?);
         }
         // The swapchain's format is chosen already, before the first swapchain exists.
         self.ui = Some(UiRenderer::new(&self.context, self.config.format.format)?);
@@ -166,22 +165,32 @@ impl Parts {
     pub(super) fn destroy(self) -> TeardownReport {
         let mut context = self.context;
         let device = &context.device.device;
-        let allocator = &mut context.allocator;
         let _ = wait_idle(device);
         if let Some(held) = self.held {
             held.release(device);
         }
+        let mut gpu = context.gpu();
+        // SAFETY (every block below): the device is idle (waited for just above, or lost, in
+        // which case it runs nothing), and everything was made from this context.
         if let Some(swapchain) = self.swapchain {
-            swapchain.destroy(device, allocator);
+            // SAFETY: see above.
+            unsafe { swapchain.destroy(&mut gpu) };
         }
         for mesh in [self.scene_mesh, self.marker_mesh].into_iter().flatten() {
-            mesh.destroy(device, allocator);
+            // SAFETY: see above.
+            unsafe { mesh.destroy(&mut gpu) };
         }
         for frame in self.frames {
-            frame.destroy(device);
+            // SAFETY: see above.
+            unsafe { frame.destroy(&mut gpu) };
         }
-        self.upload.destroy(device);
-        self.shading.destroy(device, allocator);
+        if let Some(upload) = self.upload {
+            // SAFETY: see above.
+            unsafe { upload.destroy(&mut gpu) };
+        }
+        // SAFETY: see above.
+        unsafe { self.shading.destroy(&mut gpu) };
+        let device = gpu.device;
         let ui_leaks = self.ui.map_or(0, |ui| ui.destroy(device));
         self.surface.destroy();
         let mut report = context.destroy();

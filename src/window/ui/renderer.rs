@@ -47,6 +47,7 @@ use crate::vulkan::context::Context;
 use crate::vulkan::device::wait_idle;
 use crate::vulkan::draw::{self, DrawTarget};
 use crate::vulkan::frames::MAX_FRAMES_IN_FLIGHT;
+use crate::vulkan::gpu::{Destroy, Gpu};
 use crate::vulkan::memory::Image;
 use crate::vulkan::pipeline::DEPTH_FORMAT;
 use crate::vulkan::readback::ImageUse;
@@ -296,7 +297,9 @@ impl UiRenderer {
             .map_err(|_| Error::Internal("a thread panicked holding the panel's allocator"))?;
         if let Some(old) = self.kept.take() {
             wait_idle(device)?;
-            old.image.destroy(device, &mut allocator);
+            let allocator = &mut *allocator;
+            // SAFETY: the device is idle (just waited for); the image came from `allocator`.
+            unsafe { old.image.destroy(&mut Gpu { device, allocator }) };
         }
         let image = Image::new(
             device,
@@ -378,7 +381,11 @@ impl UiRenderer {
     pub fn destroy(mut self, device: &ash::Device) -> usize {
         if let Some(kept) = self.kept.take() {
             match self.allocator.lock() {
-                Ok(mut allocator) => kept.image.destroy(device, &mut allocator),
+                Ok(mut allocator) => {
+                    let allocator = &mut *allocator;
+                    // SAFETY: the device is idle (this function's contract).
+                    unsafe { kept.image.destroy(&mut Gpu { device, allocator }) }
+                }
                 // Left to the leak count below.
                 Err(_) => log::error!("the panel's allocator was poisoned"),
             }
