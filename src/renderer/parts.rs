@@ -1,7 +1,8 @@
 //! The renderer's frame slots and the objects they draw with: [`Parts`].
 //!
 //! Created by [`Parts::new`] in order: pipeline cache, shading resources, timestamps, the
-//! [`SLOTS`] command buffers (targets come with the first [`Parts::prepare`]). Destroyed by
+//! [`SLOTS`] command buffers (targets come with the first [`Parts::prepare`]); a failure
+//! part-way destroys what exists, by the rule of [`crate::vulkan::gpu::build`]. Destroyed by
 //! [`Parts::destroy`] in reverse: slots, mesh, timestamps, shading, pipeline cache, context.
 
 use std::sync::Arc;
@@ -18,7 +19,7 @@ use crate::uniforms::PerDraw;
 use crate::vulkan::context::{Context, ContextOptions, TeardownReport};
 use crate::vulkan::device::wait_idle;
 use crate::vulkan::draw::{self, DrawCall};
-use crate::vulkan::gpu::{Destroy, Gpu};
+use crate::vulkan::gpu::{self, Destroy, Gpu};
 use crate::vulkan::mesh::GpuMesh;
 use crate::vulkan::one_time::OneTimeCommands;
 use crate::vulkan::pipeline::PipelineKey;
@@ -68,23 +69,17 @@ impl Parts {
         mut context: Context,
         options: &ContextOptions,
     ) -> std::result::Result<Self, (Error, TeardownReport)> {
-        let device = context.device.device.clone();
         let info = context.device.info.clone();
         let cache_path = options
             .pipeline_cache_dir
             .as_deref()
             .map(|dir| pipeline_cache::file_for(dir, &info));
-        let pipeline_cache = match PipelineCache::new(&device, &info, cache_path) {
-            Ok(cache) => cache,
+        let gpu = &mut context.gpu();
+        let built = PipelineCache::new(gpu.device, &info, cache_path)
+            .and_then(|cache| gpu::then(cache, gpu, |gpu| ShadingResources::new(gpu, SLOTS)));
+        let (pipeline_cache, mut shading) = match built {
+            Ok(built) => built,
             Err(error) => return Err((error, context.destroy())),
-        };
-        let mut shading = match ShadingResources::new(&mut context.gpu(), SLOTS) {
-            Ok(shading) => shading,
-            Err(error) => {
-                // SAFETY: no pipeline was created from the cache yet.
-                unsafe { pipeline_cache.destroy(&mut context.gpu()) };
-                return Err((error, context.destroy()));
-            }
         };
         shading.set_pipeline_cache(pipeline_cache.cache);
         let mut parts = Self {
@@ -99,27 +94,31 @@ impl Parts {
             drawn_indices: 0,
             context,
         };
-        let created = (|| {
-            parts.timestamps = Timestamps::new(
-                &device,
-                SLOTS as u32,
-                info.timestamp_period,
-                info.timestamp_valid_bits,
-            )?;
-            for _ in 0..SLOTS {
-                let family = parts.context.device.queue_family;
-                let commands = OneTimeCommands::new(&mut parts.context.gpu(), family)?;
-                parts.slots.push(Slot {
-                    commands,
-                    target: None,
-                });
-            }
-            Ok(())
-        })();
-        match created {
+        match parts.create_rest() {
             Ok(()) => Ok(parts),
             Err(error) => Err((error, parts.destroy())),
         }
+    }
+
+    /// The parts [`Parts::new`] fills in after the struct exists, so that a failure is
+    /// cleaned up by [`Parts::destroy`], which skips what is still empty.
+    fn create_rest(&mut self) -> Result<()> {
+        let info = &self.context.device.info;
+        let family = self.context.device.queue_family;
+        self.timestamps = Timestamps::new(
+            &self.context.device.device,
+            SLOTS as u32,
+            info.timestamp_period,
+            info.timestamp_valid_bits,
+        )?;
+        for _ in 0..SLOTS {
+            let commands = OneTimeCommands::new(&mut self.context.gpu(), family)?;
+            self.slots.push(Slot {
+                commands,
+                target: None,
+            });
+        }
+        Ok(())
     }
 
     /// Makes sure every slot's target, the mesh and the pipeline exist for this render.

@@ -48,14 +48,18 @@ pub trait Destroy {
     unsafe fn destroy(self, gpu: &mut Gpu<'_>);
 }
 
-/// The one way a constructor cleans up a half-built object. `object` holds what is built so
-/// far, its later parts still empty (null handles, empty lists, `None`); `rest` creates them
-/// in order. If a step fails, the object's own [`Destroy::destroy`], which skips what is still
-/// empty, destroys what was built, and the error comes back. So a failure part-way through
-/// leaks nothing, and there is no second, hand-written clean-up path to keep in step with
-/// `destroy`.
+/// Half-built objects, the one rule: what a constructor has built so far is a value that
+/// implements [`Destroy`], and when a later step fails, that value is destroyed through
+/// `Destroy` and the error comes back. So a failure part-way through leaks nothing, and no
+/// hand-written clean-up path has to be kept in step with `destroy`. Two shapes of it:
 ///
-/// `rest` must not leave GPU work pending that uses the object: nothing waits for it here.
+/// - [`build`]: an object that fills in its own handles. `object` holds the first ones, the
+///   later ones still empty (null handles, empty lists, `None`); `rest` creates them in
+///   order, and the object's own `destroy` skips what is still empty.
+/// - [`then`]: an object made of other objects. `built` (one, or a tuple of them) exists;
+///   `step` makes the next one.
+///
+/// Neither waits for the GPU: a step must not leave GPU work pending that uses what was built.
 pub fn build<T: Destroy>(
     mut object: T,
     gpu: &mut Gpu<'_>,
@@ -68,6 +72,35 @@ pub fn build<T: Destroy>(
             // this function's contract says); its handles and memory came from `gpu`.
             unsafe { object.destroy(gpu) };
             Err(error)
+        }
+    }
+}
+
+/// The other shape of [`build`]'s rule: makes the next part of an object with `step`, after
+/// `built`. Returns both; if `step` fails, destroys `built` and returns the error.
+pub fn then<B: Destroy, N>(
+    built: B,
+    gpu: &mut Gpu<'_>,
+    step: impl FnOnce(&mut Gpu<'_>) -> Result<N>,
+) -> Result<(B, N)> {
+    match step(gpu) {
+        Ok(next) => Ok((built, next)),
+        Err(error) => {
+            // SAFETY: no GPU work uses what was built so far (this function's contract); it
+            // came from `gpu`.
+            unsafe { built.destroy(gpu) };
+            Err(error)
+        }
+    }
+}
+
+/// Parts built so far, destroyed in reverse: the later part first.
+impl<A: Destroy, B: Destroy> Destroy for (A, B) {
+    unsafe fn destroy(self, gpu: &mut Gpu<'_>) {
+        // SAFETY: the caller keeps `Destroy`'s contract for the pair, so for each part.
+        unsafe {
+            self.1.destroy(gpu);
+            self.0.destroy(gpu);
         }
     }
 }

@@ -12,7 +12,7 @@ use crate::error::{Error, Result};
 use crate::mesh::clusters::{visible_ranges, Cluster, GpuOrder, IndexRange};
 use crate::mesh::Mesh;
 use crate::scene::Scene;
-use crate::vulkan::gpu::{Destroy, Gpu, Live};
+use crate::vulkan::gpu::{self, Destroy, Gpu, Live};
 use crate::vulkan::memory::Buffer;
 use crate::vulkan::one_time::OneTimeCommands;
 
@@ -126,21 +126,17 @@ impl GpuMesh {
             vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
             MemoryLocation::GpuOnly,
         )?;
-        let indices = match Buffer::new(
-            device,
-            allocator,
-            "indices",
-            index_len as vk::DeviceSize,
-            vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
-            MemoryLocation::GpuOnly,
-        ) {
-            Ok(indices) => indices,
-            Err(error) => {
-                // SAFETY: brand new: no GPU work uses it.
-                unsafe { vertices.destroy(&mut Gpu { device, allocator }) };
-                return Err(error);
-            }
-        };
+        let gpu = &mut Gpu { device, allocator };
+        let (vertices, indices) = gpu::then(vertices, gpu, |gpu| {
+            Buffer::new(
+                gpu.device,
+                gpu.allocator,
+                "indices",
+                index_len as vk::DeviceSize,
+                vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
+                MemoryLocation::GpuOnly,
+            )
+        })?;
         let copied = commands.begin(device).and_then(|cmd| {
             let vertex_region = vk::BufferCopy::default().size(vertex_len as u64);
             let index_region = vk::BufferCopy::default()
@@ -172,13 +168,9 @@ impl GpuMesh {
                 Err(error)
             }
             Err(error) => {
-                let mut gpu = Gpu { device, allocator };
                 // SAFETY: the copy failed before it was submitted, or its wait failed in a way
                 // (not a timeout) after which the GPU no longer runs it.
-                unsafe {
-                    vertices.destroy(&mut gpu);
-                    indices.destroy(&mut gpu);
-                }
+                unsafe { (vertices, indices).destroy(gpu) };
                 Err(error)
             }
         }

@@ -22,10 +22,32 @@
 //! | [`faults`] | nothing: test-only hooks (a GPU that never finishes, lost device, lost surface) |
 //! | [`frames`] | per frame in flight: `VkCommandPool` + buffer, `VkFence`, image-available `VkSemaphore` |
 //!
-//! Waiting for the whole device is one helper, `device::wait_idle`: an owner's teardown calls
-//! it once, first ([`context::Context::destroy`] does not wait again), and so does each change
-//! that replaces what frames in flight may still use; a frame that goes well waits only for
-//! its own fence.
+//! # How objects are destroyed: one pattern
+//!
+//! - **One trait.** Every device object (buffer, image, mesh, target, pipeline, swapchain,
+//!   frame slot, …) implements [`gpu::Destroy`]: `unsafe fn destroy(self, gpu: &mut Gpu)`.
+//!   It consumes the object, so it cannot be used afterwards, and [`gpu::Gpu`] carries the
+//!   device and the allocator, so every object is destroyed with the same argument.
+//! - **One safety contract**, on the trait: the caller guarantees that the GPU has finished
+//!   with the object and that it came from this device and allocator. Each call is an
+//!   `unsafe { x.destroy(&mut gpu) }` block whose `// SAFETY:` line says why the GPU is done
+//!   with it (a fence waited for, the device idle, never submitted).
+//! - **One guard.** Each such object carries a [`gpu::Live`] token. Dropped without `destroy`,
+//!   it logs an error naming the type and counts in [`gpu::undestroyed`], which every
+//!   [`context::TeardownReport`] reports as `undestroyed_objects` and the tests assert to be 0.
+//! - **One way to clean up a half-built object** ([`gpu::build`], [`gpu::then`]): what is
+//!   built so far is destroyed through the same `Destroy`, and the error comes back. The owners
+//!   (the renderer's and the presenter's `Parts`) follow the same rule: their struct exists
+//!   with its later parts empty, and a failure calls their own `destroy`. The roots (instance,
+//!   device, surface) exist before any `Gpu` can: [`context::Context`]'s constructors destroy
+//!   the roots built so far themselves, in reverse.
+//! - **One wait.** Waiting for the whole device is one helper, `device::wait_idle`: an owner's
+//!   teardown calls it once, first ([`context::Context::destroy`] does not wait again), and so
+//!   does each change that replaces what frames in flight may still use; a frame that goes
+//!   well waits only for its own fence.
+//!
+//! The family of signatures, then: device objects `Destroy::destroy(self, &mut Gpu)`; roots
+//! `destroy(self)`; owners `destroy(self) -> TeardownReport`.
 
 pub mod barriers;
 pub mod context;

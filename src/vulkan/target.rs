@@ -8,7 +8,7 @@ use gpu_allocator::MemoryLocation;
 
 use crate::error::Result;
 use crate::vulkan::draw::DrawTarget;
-use crate::vulkan::gpu::{Destroy, Gpu, Live};
+use crate::vulkan::gpu::{self, Destroy, Gpu, Live};
 use crate::vulkan::memory::{Buffer, Image};
 use crate::vulkan::pipeline::DEPTH_FORMAT;
 
@@ -43,42 +43,29 @@ impl OffscreenTarget {
             vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
             vk::ImageAspectFlags::COLOR,
         )?;
-        let depth = match Image::new(
-            device,
-            allocator,
-            "offscreen depth",
-            extent,
-            DEPTH_FORMAT,
-            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
-            vk::ImageAspectFlags::DEPTH,
-        ) {
-            Ok(depth) => depth,
-            Err(error) => {
-                // SAFETY: brand new: no GPU work uses it.
-                unsafe { color.destroy(&mut Gpu { device, allocator }) };
-                return Err(error);
-            }
-        };
+        let gpu = &mut Gpu { device, allocator };
+        let (color, depth) = gpu::then(color, gpu, |gpu| {
+            Image::new(
+                gpu.device,
+                gpu.allocator,
+                "offscreen depth",
+                extent,
+                DEPTH_FORMAT,
+                vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+                vk::ImageAspectFlags::DEPTH,
+            )
+        })?;
         let size = u64::from(extent.width) * u64::from(extent.height) * 4;
-        let readback = match Buffer::new(
-            device,
-            allocator,
-            "readback",
-            size,
-            vk::BufferUsageFlags::TRANSFER_DST,
-            MemoryLocation::GpuToCpu,
-        ) {
-            Ok(buffer) => buffer,
-            Err(error) => {
-                let mut gpu = Gpu { device, allocator };
-                // SAFETY: brand new: no GPU work uses them.
-                unsafe {
-                    color.destroy(&mut gpu);
-                    depth.destroy(&mut gpu);
-                }
-                return Err(error);
-            }
-        };
+        let ((color, depth), readback) = gpu::then((color, depth), gpu, |gpu| {
+            Buffer::new(
+                gpu.device,
+                gpu.allocator,
+                "readback",
+                size,
+                vk::BufferUsageFlags::TRANSFER_DST,
+                MemoryLocation::GpuToCpu,
+            )
+        })?;
         Ok(Self {
             color,
             depth,
