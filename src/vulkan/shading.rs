@@ -111,7 +111,7 @@ impl ShadingResources {
         })?;
         let uniform_buffer = |gpu: &mut Gpu<'_>, name, size: usize| {
             Buffer::new(
-                device,
+                gpu.device,
                 gpu.allocator,
                 name,
                 size as vk::DeviceSize,
@@ -120,15 +120,9 @@ impl ShadingResources {
             )
         };
         let phong = uniform_buffer(gpu, "PhongUniforms", size_of::<PhongUniforms>())?;
-        let normal_transform =
-            match uniform_buffer(gpu, "NormalTransform", size_of::<NormalTransform>()) {
-                Ok(buffer) => buffer,
-                Err(error) => {
-                    // SAFETY: the buffer is brand new: no GPU work uses it.
-                    unsafe { phong.destroy(gpu) };
-                    return Err(error);
-                }
-            };
+        let (phong, normal_transform) = gpu::then(phong, gpu, |gpu| {
+            uniform_buffer(gpu, "NormalTransform", size_of::<NormalTransform>())
+        })?;
         let phong_info = [vk::DescriptorBufferInfo::default()
             .buffer(phong.buffer)
             .range(vk::WHOLE_SIZE)];
