@@ -33,7 +33,10 @@ pub fn offscreen(args: &[&str], width: u32, height: u32) -> RgbaImage {
         .render(&scene(args), width, height)
         .expect("offscreen render");
     let report = renderer.shutdown();
-    assert_eq!(report.undestroyed_objects, 0, "offscreen objects dropped without destroy");
+    assert_eq!(
+        report.undestroyed_objects, 0,
+        "offscreen objects dropped without destroy"
+    );
     assert_eq!(report.validation_errors, 0, "offscreen validation errors");
     image
 }
@@ -51,7 +54,10 @@ pub fn offscreen_each(scenes: &[&[&str]], width: u32, height: u32) -> Vec<RgbaIm
         })
         .collect();
     let report = renderer.shutdown();
-    assert_eq!(report.undestroyed_objects, 0, "offscreen objects dropped without destroy");
+    assert_eq!(
+        report.undestroyed_objects, 0,
+        "offscreen objects dropped without destroy"
+    );
     assert_eq!(report.validation_errors, 0, "offscreen validation errors");
     images
 }
