@@ -1,7 +1,8 @@
 //! The renderer's frame slots and the objects they draw with: [`Parts`].
 //!
 //! Created by [`Parts::new`] in order: pipeline cache, shading resources, timestamps, the
-//! [`SLOTS`] command buffers (targets come with the first [`Parts::prepare`]). Destroyed by
+//! [`SLOTS`] command buffers (targets come with the first [`Parts::prepare`]); a failure
+//! part-way destroys what exists, by the rule of [`crate::vulkan::gpu::build`]. Destroyed by
 //! [`Parts::destroy`] in reverse: slots, mesh, timestamps, shading, pipeline cache, context.
 
 use std::sync::Arc;
@@ -18,6 +19,7 @@ use crate::uniforms::PerDraw;
 use crate::vulkan::context::{Context, ContextOptions, TeardownReport};
 use crate::vulkan::device::wait_idle;
 use crate::vulkan::draw::{self, DrawCall};
+use crate::vulkan::gpu::{self, Destroy, Gpu};
 use crate::vulkan::mesh::GpuMesh;
 use crate::vulkan::one_time::OneTimeCommands;
 use crate::vulkan::pipeline::PipelineKey;
@@ -67,22 +69,17 @@ impl Parts {
         mut context: Context,
         options: &ContextOptions,
     ) -> std::result::Result<Self, (Error, TeardownReport)> {
-        let device = context.device.device.clone();
         let info = context.device.info.clone();
         let cache_path = options
             .pipeline_cache_dir
             .as_deref()
             .map(|dir| pipeline_cache::file_for(dir, &info));
-        let pipeline_cache = match PipelineCache::new(&device, &info, cache_path) {
-            Ok(cache) => cache,
+        let gpu = &mut context.gpu();
+        let built = PipelineCache::new(gpu.device, &info, cache_path)
+            .and_then(|cache| gpu::then(cache, gpu, |gpu| ShadingResources::new(gpu, SLOTS)));
+        let (pipeline_cache, mut shading) = match built {
+            Ok(built) => built,
             Err(error) => return Err((error, context.destroy())),
-        };
-        let mut shading = match ShadingResources::new(&device, &mut context.allocator, SLOTS) {
-            Ok(shading) => shading,
-            Err(error) => {
-                pipeline_cache.destroy(&device);
-                return Err((error, context.destroy()));
-            }
         };
         shading.set_pipeline_cache(pipeline_cache.cache);
         let mut parts = Self {
@@ -97,26 +94,31 @@ impl Parts {
             drawn_indices: 0,
             context,
         };
-        let created = (|| {
-            parts.timestamps = Timestamps::new(
-                &device,
-                SLOTS as u32,
-                info.timestamp_period,
-                info.timestamp_valid_bits,
-            )?;
-            for _ in 0..SLOTS {
-                let commands = OneTimeCommands::new(&device, parts.context.device.queue_family)?;
-                parts.slots.push(Slot {
-                    commands,
-                    target: None,
-                });
-            }
-            Ok(())
-        })();
-        match created {
+        match parts.create_rest() {
             Ok(()) => Ok(parts),
             Err(error) => Err((error, parts.destroy())),
         }
+    }
+
+    /// The parts [`Parts::new`] fills in after the struct exists, so that a failure is
+    /// cleaned up by [`Parts::destroy`], which skips what is still empty.
+    fn create_rest(&mut self) -> Result<()> {
+        let info = &self.context.device.info;
+        let family = self.context.device.queue_family;
+        self.timestamps = Timestamps::new(
+            &self.context.device.device,
+            SLOTS as u32,
+            info.timestamp_period,
+            info.timestamp_valid_bits,
+        )?;
+        for _ in 0..SLOTS {
+            let commands = OneTimeCommands::new(&mut self.context.gpu(), family)?;
+            self.slots.push(Slot {
+                commands,
+                target: None,
+            });
+        }
+        Ok(())
     }
 
     /// Makes sure every slot's target, the mesh and the pipeline exist for this render.
@@ -127,12 +129,19 @@ impl Parts {
         work: FrameWork,
     ) -> Result<()> {
         let device = self.context.device.device.clone();
-        let allocator = &mut self.context.allocator;
+        let queue = self.context.device.queue;
+        let mut gpu = Gpu {
+            device: &device,
+            allocator: &mut self.context.allocator,
+        };
         for slot in &mut self.slots {
             if slot.target.as_ref().map(|t| t.extent()) != Some(extent) {
                 if let Some(old) = slot.target.take() {
-                    old.destroy(&device, allocator);
+                    // SAFETY: every submission of the renderer is waited for before it
+                    // returns, so no GPU work uses the old target.
+                    unsafe { old.destroy(&mut gpu) };
                 }
+                let allocator = &mut *gpu.allocator;
                 slot.target = Some(OffscreenTarget::new(&device, allocator, extent)?);
             }
         }
@@ -143,12 +152,13 @@ impl Parts {
             _ => {
                 scene.mesh.validate()?;
                 if let Some((_, old)) = self.mesh.take() {
-                    old.destroy(&device, allocator);
+                    // SAFETY: as for the old target: no GPU work uses the old mesh.
+                    unsafe { old.destroy(&mut gpu) };
                 }
-                let queue = self.context.device.queue;
                 let commands = &self.slots[0].commands;
-                let gpu = GpuMesh::upload(&device, allocator, commands, queue, &scene.mesh)?;
-                self.mesh = Some((scene.mesh.clone(), gpu));
+                let allocator = &mut *gpu.allocator;
+                let uploaded = GpuMesh::upload(&device, allocator, commands, queue, &scene.mesh)?;
+                self.mesh = Some((scene.mesh.clone(), uploaded));
             }
         }
         if let FrameWork::Draw(shading) = work {
@@ -288,23 +298,31 @@ impl Parts {
     /// Waits for the device (once: the context does not wait again), then destroys
     /// everything, the context last.
     pub(super) fn destroy(mut self) -> TeardownReport {
-        let device = self.context.device.device.clone();
-        let _ = wait_idle(&device);
-        let allocator = &mut self.context.allocator;
+        let _ = wait_idle(&self.context.device.device);
+        let mut gpu = self.context.gpu();
+        // SAFETY (every block below): the device is idle (waited for just above, or lost, in
+        // which case it runs nothing), and everything was made from this context.
         for slot in self.slots.drain(..) {
             if let Some(target) = slot.target {
-                target.destroy(&device, allocator);
+                // SAFETY: see above.
+                unsafe { target.destroy(&mut gpu) };
             }
-            slot.commands.destroy(&device);
+            // SAFETY: see above.
+            unsafe { slot.commands.destroy(&mut gpu) };
         }
         if let Some((_, mesh)) = self.mesh.take() {
-            mesh.destroy(&device, allocator);
+            // SAFETY: see above.
+            unsafe { mesh.destroy(&mut gpu) };
         }
         if let Some(timestamps) = self.timestamps.take() {
-            timestamps.destroy(&device);
+            // SAFETY: see above.
+            unsafe { timestamps.destroy(&mut gpu) };
         }
-        self.shading.destroy(&device, allocator);
-        self.pipeline_cache.destroy(&device);
+        // SAFETY: see above.
+        unsafe {
+            self.shading.destroy(&mut gpu);
+            self.pipeline_cache.destroy(&mut gpu);
+        }
         self.context.destroy()
     }
 }

@@ -291,7 +291,9 @@ impl UiRenderer {
             .map_err(|_| Error::Internal("a thread panicked holding the panel's allocator"))?;
         if let Some(old) = old {
             wait_idle(device)?;
-            old.destroy(device, &mut allocator);
+            let allocator = &mut *allocator;
+            // SAFETY: the device is idle (just waited for); the image came from `allocator`.
+            unsafe { old.destroy(&mut Gpu { device, allocator }) };
         }
         Image::new(
             device,
@@ -375,7 +377,10 @@ impl Destroy for UiRenderer {
         let device = gpu.device;
         if let Some(image) = kept_image {
             let mut allocator = allocator.lock().unwrap_or_else(PoisonError::into_inner);
-            image.destroy(device, &mut allocator);
+            let allocator = &mut *allocator;
+            // SAFETY: the caller's guarantee covers the panel's objects; the image came from
+            // the panel's allocator.
+            unsafe { image.destroy(&mut Gpu { device, allocator }) };
         }
         // The renderer frees its buffers and images into the allocator as it drops.
         drop(renderer);
