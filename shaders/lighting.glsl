@@ -24,6 +24,13 @@ layout(set = 0, binding = 0, std140) uniform PhongUniforms {
     uint TermMask;          // offset 112  1 = ambient, 2 = diffuse, 4 = specular
     float NearPlane;        // offset 116  the depth view's range
     float FarPlane;         // offset 120
+    // The shader exercises' light models (src/scene/lights.rs); the course program ignores
+    // them. In an array every element's stride is rounded up to 16 bytes, so each vec3
+    // element takes a vec4's room.
+    vec3 Attenuation;       // offset 128  (a, b, c) of Ip / (a + b*d + c*d^2)
+    vec3 LightDirection;    // offset 144  the way a directional light travels
+    vec3 LightPositions[2]; // offset 160, stride 16
+    vec3 LightColors[2];    // offset 192, stride 16
 };
 
 const uint AMBIENT = 1u;

@@ -22,9 +22,17 @@
 //!   float Shininess                108      4   (fills SpecularColor's padding slot)
 //!   uint  TermMask                 112      4
 //!   float NearPlane                116      4   (the depth view's range)
-//!   float FarPlane                 120      4   + 4 padding to a 16-byte multiple
-//!                                  128 bytes
+//!   float FarPlane                 120      4   + 4 padding
+//!   vec3  Attenuation              128     12   + 4 padding   (the exercises' light models:
+//!   vec3  LightDirection           144     12   + 4 padding    the course program ignores
+//!   vec3  LightPositions[2]        160     32   (stride 16)    these four, see
+//!   vec3  LightColors[2]           192     32   (stride 16)    scene::LightModel)
+//!                                  224 bytes (the Rust struct is padded to 256)
 //! ```
+//!
+//! An array in std140 rounds each element's stride up to 16 bytes, so an element of
+//! `vec3 LightPositions[2]` takes a vec4's room: `[[f32; 4]; 2]` in Rust, and
+//! `LightColors` starts at 160 + 2·16 = 192, not at 160 + 2·12.
 //!
 //! Each struct is `#[repr(C)]` + [`bytemuck::Pod`], so it is copied to the GPU byte for byte,
 //! and `const` asserts below fail the build if a field moves. A test also reads the offsets
@@ -34,7 +42,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::{Mat3, Mat4, Vec3};
 use std::mem::{offset_of, size_of};
 
-use crate::scene::Scene;
+use crate::scene::{LightModel, Scene};
 
 /// Per-draw matrices, pushed with `vkCmdPushConstants` (vertex stage).
 #[repr(C)]
@@ -129,9 +137,23 @@ pub struct PhongUniforms {
     /// `FarPlane`: the camera's far distance (the depth view maps it to white).
     pub far_plane: f32,
     _pad6: u32,
+    /// `Attenuation`: (a, b, c) of Ip / (a + b·d + c·d²); (1, 0, 0) unless the scene's
+    /// light model is attenuated.
+    pub attenuation: [f32; 3],
+    _pad7: f32,
+    /// `LightDirection`: the way a directional light travels; zero unless directional.
+    pub light_direction: [f32; 3],
+    _pad8: f32,
+    /// `LightPositions[2]`: array stride 16, so each element is padded to a vec4.
+    pub light_positions: [[f32; 4]; 2],
+    /// `LightColors[2]`: the same stride.
+    pub light_colors: [[f32; 4]; 2],
+    /// Not in the GLSL block, which ends at 224: room up to 256 bytes, a size that
+    /// `bytemuck` copies as a byte array (the window keeps one to show the block).
+    _reserved: [u32; 8],
 }
 
-const _: () = assert!(size_of::<PhongUniforms>() == 128);
+const _: () = assert!(size_of::<PhongUniforms>() == 256);
 const _: () = assert!(offset_of!(PhongUniforms, ambient_light_color) == 0);
 const _: () = assert!(offset_of!(PhongUniforms, light_position) == 16);
 const _: () = assert!(offset_of!(PhongUniforms, light_color) == 32);
@@ -143,10 +165,22 @@ const _: () = assert!(offset_of!(PhongUniforms, shininess) == 108);
 const _: () = assert!(offset_of!(PhongUniforms, term_mask) == 112);
 const _: () = assert!(offset_of!(PhongUniforms, near_plane) == 116);
 const _: () = assert!(offset_of!(PhongUniforms, far_plane) == 120);
+const _: () = assert!(offset_of!(PhongUniforms, attenuation) == 128);
+const _: () = assert!(offset_of!(PhongUniforms, light_direction) == 144);
+const _: () = assert!(offset_of!(PhongUniforms, light_positions) == 160);
+const _: () = assert!(offset_of!(PhongUniforms, light_colors) == 192);
 
 impl PhongUniforms {
     /// The uniform values for `scene`.
     pub fn new(scene: &Scene) -> Self {
+        // Two lights when the model has them, else the course's light and a black second one.
+        let (positions, colors) = match scene.light_model {
+            LightModel::TwoPoints { positions, colors } => (positions, colors),
+            _ => (
+                [scene.light.position, Vec3::ZERO],
+                [scene.light.color, Vec3::ZERO],
+            ),
+        };
         Self {
             ambient_light_color: scene.light.ambient.to_array(),
             light_position: scene.light.position.to_array(),
@@ -159,6 +193,10 @@ impl PhongUniforms {
             term_mask: scene.terms.mask(),
             near_plane: scene.camera.near,
             far_plane: scene.camera.far,
+            attenuation: scene.light_model.attenuation().to_array(),
+            light_direction: scene.light_model.direction().to_array(),
+            light_positions: positions.map(|p| p.extend(0.0).to_array()),
+            light_colors: colors.map(|c| c.extend(0.0).to_array()),
             ..Zeroable::zeroed()
         }
     }
@@ -219,6 +257,10 @@ mod tests {
             ("TermMask", offset_of!(PhongUniforms, term_mask)),
             ("NearPlane", offset_of!(PhongUniforms, near_plane)),
             ("FarPlane", offset_of!(PhongUniforms, far_plane)),
+            ("Attenuation", offset_of!(PhongUniforms, attenuation)),
+            ("LightDirection", offset_of!(PhongUniforms, light_direction)),
+            ("LightPositions", offset_of!(PhongUniforms, light_positions)),
+            ("LightColors", offset_of!(PhongUniforms, light_colors)),
         ];
         let all_shaders = [
             ("vertextransform.vert", shaders::VERTEXTRANSFORM_VERT),

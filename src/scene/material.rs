@@ -65,6 +65,12 @@ impl Terms {
         diffuse: true,
         specular: true,
     };
+    /// No term: black.
+    pub const NONE: Terms = Terms {
+        ambient: false,
+        diffuse: false,
+        specular: false,
+    };
     /// Ambient term only.
     pub const AMBIENT: Terms = Terms {
         ambient: true,

@@ -8,11 +8,13 @@
 //! | [`camera`] | [`Camera`]: eye, target, up, field of view, near and far; view and projection |
 //! | [`transform`] | [`Transform`]: the model matrix `T · Rz · Ry · Rx · S` |
 //! | [`material`] | [`Light`], [`Material`], [`Terms`] |
+//! | [`lights`] | [`LightModel`]: attenuation, a directional light, two point lights (the exercises) |
 //! | [`builtin`] | [`SceneKind`]: the built-in scenes' meshes and culling; [`MeshSource`] |
 //! | [`modes`] | [`CullMode`], [`ClusterCull`], [`NormalMatrixMode`], [`ShadingModel`], [`DebugView`] |
 
 pub mod builtin;
 pub mod camera;
+pub mod lights;
 pub mod material;
 pub mod modes;
 pub mod transform;
@@ -23,6 +25,7 @@ use glam::{Mat3, Mat4, Vec3};
 
 pub use builtin::{MeshSource, SceneKind, SphereDetail};
 pub use camera::Camera;
+pub use lights::LightModel;
 pub use material::{Light, Material, Terms};
 pub use modes::{ClusterCull, CullMode, DebugView, NormalMatrixMode, ShadingModel};
 pub use transform::Transform;
@@ -43,6 +46,9 @@ pub struct Scene {
     pub model: Transform,
     /// The light.
     pub light: Light,
+    /// Which lights besides the course's one point light: only the shader exercises that
+    /// build them use another than [`LightModel::Point`].
+    pub light_model: LightModel,
     /// The material.
     pub material: Material,
     /// Which Phong terms are summed.
@@ -69,6 +75,7 @@ impl Scene {
             camera: Camera::default(),
             model: Transform::default(),
             light: Light::default(),
+            light_model: LightModel::Point,
             material: Material::default(),
             terms: Terms::ALL,
             cull: CullMode::None,
@@ -121,6 +128,7 @@ impl Scene {
             ("specular", self.material.specular),
             ("background", self.background),
         ];
+        let vectors = vectors.into_iter().chain(self.light_model.vectors());
         for (name, v) in vectors {
             if !v.is_finite() {
                 return Err(invalid(format!("--{name} must be finite, got {v}")));

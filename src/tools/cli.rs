@@ -170,6 +170,7 @@ impl SceneArgs {
                 color: self.light_color,
                 ambient: self.ambient_light,
             },
+            light_model: crate::scene::LightModel::Point,
             material: Material {
                 ambient: self.ambient,
                 diffuse: self.diffuse,

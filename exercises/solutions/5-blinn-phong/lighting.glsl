@@ -1,15 +1,12 @@
 // Exercise 5: Blinn-Phong with the half vector (a solution).
 //
-// The exercise's scenes use the Blinn-Phong shading model (SHADING_MODEL == BLINN_PHONG),
-// but its branch below still computes Phong's R.V. Replace it with N.H.
+// This exercise's scenes use the Blinn-Phong shading model (SHADING_MODEL ==
+// BLINN_PHONG), but lighting() below computes Phong's R.V for every model.
 //
-// Check it with `vkphong exercise check 5`. The rest of the file is the course's
-// shaders/lighting.glsl, unchanged.
+// Check it with `vkphong exercise check 5`; `vkphong exercise hint 5` shows a hint.
 
-// Light, eye and material: one uniform buffer, std140 layout. Every vec3 starts on a 16-byte
-// boundary, so each is followed by 4 bytes of padding, except SpecularColor, whose padding
-// slot holds Shininess. The Rust mirror is `PhongUniforms` in src/uniforms.rs, with const
-// asserts on every offset below.
+// Light, eye and material: one uniform buffer in the std140 layout. The renderer fills it
+// from `PhongUniforms` in src/uniforms.rs.
 layout(set = 0, binding = 0, std140) uniform PhongUniforms {
     vec3 AmbientLightColor; // offset   0  Ia
     vec3 LightPosition;     // offset  16
@@ -28,17 +25,13 @@ const uint AMBIENT = 1u;
 const uint DIFFUSE = 2u;
 const uint SPECULAR = 4u;
 
-// 1.0 when TermMask switches the term on, else 0.0. Each term is multiplied by it instead of
-// being skipped with an `if` on TermMask; multiplying by 1.0 is exact, so the colour is the
-// same. An `if` on a uniform is ordinary GLSL: the weights are a speed choice for lavapipe,
-// not a Vulkan rule (docs/performance.md, "The course shader on lavapipe").
+// 1.0 when TermMask switches the term on (the window's term switches), else 0.0.
 float term(uint bit) {
     return (TermMask & bit) != 0u ? 1.0 : 0.0;
 }
 
-// Specialization constants: fixed when the pipeline is created (VkSpecializationInfo), so the
-// driver compiles one shader per combination and folds every `if` on them away. The values
-// are `ShadingModel` and `DebugView` in src/scene/modes.rs.
+// Specialization constants, fixed when the pipeline is created: the shading model and the
+// debug view (`ShadingModel` and `DebugView` in src/scene/modes.rs).
 layout(constant_id = 0) const uint SHADING_MODEL = 0u;
 const uint PHONG = 0u;
 const uint GOURAUD = 1u;
@@ -52,40 +45,26 @@ const uint VIEW_N_DOT_L = 2u;
 const uint VIEW_R_DOT_V = 3u;
 const uint VIEW_DEPTH = 4u;
 
-// v scaled to length 1: what GLSL's `normalize(v)` means, written out as one reciprocal
-// square root and three multiplies. `normalize` is just as right; this form is a speed choice
-// for lavapipe, not a Vulkan rule (docs/performance.md, "The course shader on lavapipe").
+// v scaled to length 1, as GLSL's normalize(v).
 vec3 unit(vec3 v) {
     return v * inversesqrt(dot(v, v));
 }
 
-// The colour at surface point P with unit normal N, or the quantity DEBUG_VIEW asks for.
-
+// The colour at surface point P with unit normal N.
 vec3 lighting(vec3 N, vec3 P) {
     vec3 L = unit(LightPosition - P);
     vec3 V = unit(EyePosition - P);
     float NdotL = dot(N, L);
-
-    // The cosine the specular term raises to the power n.
+    if (DEBUG_VIEW == VIEW_NORMAL) {
+        return 0.5 * N + 0.5;
+    }
     float specular_cosine;
     if (SHADING_MODEL == BLINN_PHONG) {
         vec3 H = unit(L + V);
         specular_cosine = dot(N, H);
     } else {
-        // R is unit length already when N and L are: |R|^2 = 4(N.L)^2 - 4(N.L)^2 + |L|^2 = 1.
-        // unit() only evens out rounding, as the oracle's normalisation of R does.
-        vec3 R = unit(2.0 * NdotL * N - L);
+        vec3 R = 2.0 * NdotL * N - L;
         specular_cosine = dot(R, V);
-    }
-
-    if (DEBUG_VIEW == VIEW_NORMAL) {
-        return 0.5 * N + 0.5;
-    }
-    if (DEBUG_VIEW == VIEW_N_DOT_L) {
-        return vec3(max(NdotL, 0.0));
-    }
-    if (DEBUG_VIEW == VIEW_R_DOT_V) {
-        return vec3(NdotL > 0.0 ? max(specular_cosine, 0.0) : 0.0);
     }
 
     vec3 color = term(AMBIENT) * AmbientLightColor * AmbientColor;

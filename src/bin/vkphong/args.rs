@@ -46,7 +46,8 @@ pub enum Command {
     Figure(FigureArgs),
     /// Time steady-state frames of the benchmark scenes (and readback, PNG encoding, start-up).
     Bench(Box<BenchArgs>),
-    /// Shader exercises that the CPU oracle checks: `exercise list`, `exercise check N`.
+    /// Shader exercises that the CPU oracle checks: `exercise list`, `exercise check N`,
+    /// `exercise hint N`.
     Exercise(ExerciseArgs),
 }
 
@@ -67,6 +68,17 @@ pub enum ExerciseCommand {
     /// and for each scene that differs, your image beside the oracle's and their difference
     /// (the `*-compare.png` files) rewritten. Ctrl-C stops.
     Watch(ExerciseWatchArgs),
+    /// Show exercise N's next hint, one at a time (remembered in target/exercises/), or
+    /// hint K again.
+    Hint(ExerciseHintArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct ExerciseHintArgs {
+    /// Which exercise.
+    pub number: u32,
+    /// Which hint (1, 2, …); without it, the first one not shown yet.
+    pub hint: Option<usize>,
 }
 
 #[derive(clap::Args, Debug)]

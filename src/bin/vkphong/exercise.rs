@@ -1,13 +1,14 @@
-//! `vkphong exercise list`, `vkphong exercise check N` and `vkphong exercise watch N`: the
-//! command line of [`vkphong::tools::exercise`].
+//! `vkphong exercise list`, `check N`, `watch N` and `hint N [K]`: the command line of [`vkphong::tools::exercise`].
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, SystemTime};
 
-use vkphong::tools::exercise::{self, CheckOptions, Exercise, EXERCISES};
+use vkphong::tools::exercise::{self, hints, CheckOptions, Exercise, EXERCISES};
 use vkphong::Renderer;
 
-use crate::args::{ExerciseArgs, ExerciseCheckArgs, ExerciseCommand, ExerciseWatchArgs};
+use crate::args::{
+    ExerciseArgs, ExerciseCheckArgs, ExerciseCommand, ExerciseHintArgs, ExerciseWatchArgs,
+};
 use crate::messages::count;
 
 pub fn run(args: ExerciseArgs) -> anyhow::Result<()> {
@@ -18,7 +19,39 @@ pub fn run(args: ExerciseArgs) -> anyhow::Result<()> {
         }
         ExerciseCommand::Check(args) => check(&args),
         ExerciseCommand::Watch(args) => watch(&args),
+        ExerciseCommand::Hint(args) => hint(&args),
     }
+}
+
+/// The next hint, or hint K; run from the repository's root folder, like `check`.
+fn hint(args: &ExerciseHintArgs) -> anyhow::Result<()> {
+    let folder = hints::folder_of(Path::new(""), args.number)?;
+    let shown = match args.hint {
+        Some(k) => hints::hint(&folder, k)?,
+        None => match hints::next(&folder, Path::new("target/exercises"))? {
+            (_, Some(shown)) => shown,
+            (all, None) => {
+                println!(
+                    "Every hint of exercise {} has been shown ({}); `vkphong exercise hint {} K` \
+                     shows hint K again.",
+                    args.number,
+                    all.sections.len(),
+                    args.number
+                );
+                return Ok(());
+            }
+        },
+    };
+    println!("{}\n", shown.text);
+    if shown.number < shown.total {
+        println!(
+            "(hint {} of {}; `vkphong exercise hint {}` shows the next)",
+            shown.number, shown.total, args.number
+        );
+    } else {
+        println!("(hint {} of {}, the last)", shown.number, shown.total);
+    }
+    Ok(())
 }
 
 fn list() {
@@ -28,7 +61,8 @@ fn list() {
     }
     println!(
         "The task is in each folder's README.md; check your answer with \
-         `vkphong exercise check N` (solutions: exercises/solutions/)."
+         `vkphong exercise check N`, ask for a hint with `vkphong exercise hint N` \
+         (solutions: exercises/solutions/)."
     );
 }
 

@@ -7,7 +7,7 @@
 
 use glam::DVec3;
 
-use crate::scene::{DebugView, Light, Material, ShadingModel, Terms};
+use crate::scene::{DebugView, Light, LightModel, Material, ShadingModel, Terms};
 
 /// Where a surface point is, which way it faces, and who looks at it.
 #[derive(Clone, Copy, Debug)]
@@ -21,50 +21,125 @@ pub struct SurfacePoint {
 }
 
 /// The colour at `point`, or the quantity `view` asks for, as `lighting()` in
-/// `shaders/lighting.glsl` computes it. [`DebugView::Depth`] is not a lighting quantity (the
-/// rasterizer computes it); here it gives the shaded colour.
+/// `shaders/lighting.glsl` computes it for the course's point light, and as the shader
+/// exercises' `lighting()` does for the other [`LightModel`]s: the ambient term once, then
+/// each light's diffuse and specular terms, each under its own N·L > 0 and cosine > 0.
+/// The debug views show the first light's quantities. [`DebugView::Depth`] is not a
+/// lighting quantity (the rasterizer computes it); here it gives the shaded colour.
 pub fn lighting(
     model: ShadingModel,
     view: DebugView,
     point: SurfacePoint,
     light: &Light,
+    light_model: &LightModel,
     material: &Material,
     terms: Terms,
 ) -> DVec3 {
     let n = point.normal;
-    let l = (light.position.as_dvec3() - point.position).normalize_or_zero();
     let v = (point.eye - point.position).normalize_or_zero();
-    let n_dot_l = n.dot(l);
-
-    // The cosine the specular term raises to the power n.
-    let specular_cosine = if model == ShadingModel::BlinnPhong {
-        let h = (l + v).normalize_or_zero();
-        n.dot(h)
-    } else {
-        let r = (2.0 * n_dot_l * n - l).normalize_or_zero();
-        r.dot(v)
-    };
-
+    let (sources, count) = incoming(light, light_model, point.position);
+    let first = sources[0];
+    let n_dot_l = n.dot(first.l);
     match view {
         DebugView::Normal => return 0.5 * n + 0.5,
         DebugView::NDotL => return DVec3::splat(n_dot_l.max(0.0)),
-        DebugView::RDotV if n_dot_l > 0.0 => return DVec3::splat(specular_cosine.max(0.0)),
+        DebugView::RDotV if n_dot_l > 0.0 => {
+            return DVec3::splat(specular_cosine(model, n, first.l, v).max(0.0))
+        }
         DebugView::RDotV => return DVec3::ZERO,
         DebugView::Shaded | DebugView::Depth => {}
     }
-
-    let light_color = light.color.as_dvec3();
     let mut color = DVec3::ZERO;
     if terms.ambient {
         color += light.ambient.as_dvec3() * material.ambient.as_dvec3();
     }
+    for source in &sources[..count] {
+        color += reflected(model, n, v, *source, material, terms);
+    }
+    color
+}
+
+/// Light arriving at a point: the unit vector L towards its source, and its intensity Ip
+/// there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Incoming {
+    /// The unit vector towards the light.
+    pub l: DVec3,
+    /// Ip at the point (after attenuation).
+    pub intensity: DVec3,
+}
+
+/// The lights of `light_model` at `position`: the first `count` entries of the array.
+pub fn incoming(
+    light: &Light,
+    light_model: &LightModel,
+    position: DVec3,
+) -> ([Incoming; 2], usize) {
+    let point_light = |at: DVec3, color: DVec3| Incoming {
+        l: (at - position).normalize_or_zero(),
+        intensity: color,
+    };
+    let course = point_light(light.position.as_dvec3(), light.color.as_dvec3());
+    match *light_model {
+        LightModel::Point => ([course; 2], 1),
+        LightModel::Attenuated { constants } => {
+            let d = (light.position.as_dvec3() - position).length();
+            let factor = attenuation(constants.as_dvec3(), d);
+            let dimmed = Incoming {
+                intensity: course.intensity * factor,
+                ..course
+            };
+            ([dimmed; 2], 1)
+        }
+        LightModel::Directional { direction } => {
+            let directional = Incoming {
+                l: (-direction.as_dvec3()).normalize_or_zero(),
+                intensity: light.color.as_dvec3(),
+            };
+            ([directional; 2], 1)
+        }
+        LightModel::TwoPoints { positions, colors } => {
+            let light = |i: usize| point_light(positions[i].as_dvec3(), colors[i].as_dvec3());
+            ([light(0), light(1)], 2)
+        }
+    }
+}
+
+/// 1 / (a + b·d + c·d²) for `constants` = (a, b, c) at distance `d`.
+pub fn attenuation(constants: DVec3, d: f64) -> f64 {
+    1.0 / (constants.x + constants.y * d + constants.z * d * d)
+}
+
+/// The cosine the specular term raises to the power n: Blinn-Phong's N·H, else Phong's R·V.
+fn specular_cosine(model: ShadingModel, n: DVec3, l: DVec3, v: DVec3) -> f64 {
+    if model == ShadingModel::BlinnPhong {
+        let h = (l + v).normalize_or_zero();
+        n.dot(h)
+    } else {
+        let r = (2.0 * n.dot(l) * n - l).normalize_or_zero();
+        r.dot(v)
+    }
+}
+
+/// One light's diffuse and specular terms; nothing where the light is behind the surface.
+fn reflected(
+    model: ShadingModel,
+    n: DVec3,
+    v: DVec3,
+    source: Incoming,
+    material: &Material,
+    terms: Terms,
+) -> DVec3 {
+    let n_dot_l = n.dot(source.l);
+    let mut color = DVec3::ZERO;
     if n_dot_l > 0.0 {
         if terms.diffuse {
-            color += light_color * material.diffuse.as_dvec3() * n_dot_l;
+            color += source.intensity * material.diffuse.as_dvec3() * n_dot_l;
         }
+        let specular_cosine = specular_cosine(model, n, source.l, v);
         if terms.specular && specular_cosine > 0.0 {
             let highlight = specular_cosine.powf(f64::from(material.shininess));
-            color += light_color * material.specular.as_dvec3() * highlight;
+            color += source.intensity * material.specular.as_dvec3() * highlight;
         }
     }
     color
@@ -99,6 +174,7 @@ mod tests {
                 DebugView::RDotV,
                 point,
                 &light,
+                &LightModel::Point,
                 &material,
                 Terms::ALL,
             )
@@ -121,6 +197,7 @@ mod tests {
                 view,
                 point,
                 &light,
+                &LightModel::Point,
                 &material,
                 Terms::ALL,
             )
@@ -139,6 +216,7 @@ mod tests {
             DebugView::RDotV,
             point,
             &behind,
+            &LightModel::Point,
             &material,
             Terms::ALL,
         );

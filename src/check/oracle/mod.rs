@@ -41,7 +41,7 @@ use std::collections::HashMap;
 use glam::{DVec3, Vec3};
 use image::{Rgba, RgbaImage};
 
-use crate::scene::{DebugView, Light, Material, Scene, ShadingModel, Terms};
+use crate::scene::{DebugView, Light, LightModel, Material, Scene, ShadingModel, Terms};
 
 pub mod lighting;
 pub mod matrices;
@@ -85,6 +85,7 @@ pub fn phong(
         DebugView::Shaded,
         point,
         light,
+        &LightModel::Point,
         material,
         terms,
     )
@@ -352,6 +353,7 @@ fn fragment_color(scene: &Scene, triangle: &ScreenTriangle, fragment: &Fragment)
         scene.view,
         point,
         &scene.light,
+        &scene.light_model,
         &scene.material,
         scene.terms,
     )

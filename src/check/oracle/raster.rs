@@ -102,6 +102,7 @@ pub(super) fn screen_triangles(scene: &Scene, screen: Screen) -> Vec<ScreenTrian
                 scene.view,
                 point,
                 &scene.light,
+                &scene.light_model,
                 &scene.material,
                 scene.terms,
             )

@@ -3,8 +3,10 @@
 //! Two ways, both through the oracle ([`crate::check::oracle`]), never through the GPU path:
 //!
 //! - **Known mistakes.** The oracle renders the scene with one thing changed the way a
-//!   student's shader often gets it wrong (a term left out, `mat3(Model)` for the normals,
-//!   Phong's R·V instead of Blinn-Phong's N·H, or the reverse). If the student's image
+//!   student's shader often gets it wrong (a term left out, or all of them, `mat3(Model)` for
+//!   the normals, Phong's R·V instead of Blinn-Phong's N·H or the reverse, no attenuation or
+//!   1/d instead of 1/d², a directional light treated as a point light or from the wrong
+//!   side, one of two lights missing, the two lights' arrays read with the wrong stride). If the student's image
 //!   matches that rendering at the strict tolerance, the mistake is named.
 //! - **Regions.** Otherwise the failing pixels are sorted into regions from the oracle's debug
 //!   views of the same scene: where N·L ≤ 0 (the light is behind the surface), the highlight
@@ -16,7 +18,9 @@ use image::RgbaImage;
 
 use crate::check::compare::{self, Tolerance};
 use crate::check::oracle::{self, PixelClass, Reference, BACKGROUND};
-use crate::scene::{DebugView, NormalMatrixMode, Scene, ShadingModel};
+use glam::Vec3;
+
+use crate::scene::{DebugView, LightModel, NormalMatrixMode, Scene, ShadingModel, Terms};
 
 /// A pixel is in the highlight when the specular term adds at least this many 8-bit steps.
 pub const HIGHLIGHT_STEPS: f64 = 4.0;
@@ -28,7 +32,14 @@ struct Mistake {
     make: fn(&mut Scene),
 }
 
-const MISTAKES: [Mistake; 6] = [
+const MISTAKES: [Mistake; 15] = [
+    Mistake {
+        words: "the object is black: no term is added at all. With Gouraud shading the \
+                fragment shader only interpolates GouraudColor: the vertex shader must set \
+                it to lighting(N, P) at each vertex",
+        applies: |s| s.terms.mask() != 0,
+        make: |s| s.terms = Terms::NONE,
+    },
     Mistake {
         words: "the diffuse term Ip·kd·(N·L) is missing: your image equals the expected one \
                 without it",
@@ -65,10 +76,80 @@ const MISTAKES: [Mistake; 6] = [
         applies: |s| s.shading_model == ShadingModel::Phong,
         make: |s| s.shading_model = ShadingModel::BlinnPhong,
     },
+    Mistake {
+        words: "the light does not dim with distance: your image equals the one with Ip \
+                undimmed. Divide Ip by a + b·d + c·d² (Attenuation), with d the distance \
+                from P to LightPosition, in the diffuse and the specular term",
+        applies: |s| matches!(s.light_model, LightModel::Attenuated { .. }),
+        make: |s| s.light_model = LightModel::Point,
+    },
+    Mistake {
+        words: "the light dims as 1 / (a + b·d + c·d): the quadratic term is c·d², d times d",
+        applies: |s| matches!(s.light_model, LightModel::Attenuated { .. }),
+        make: |s| {
+            let c = s.light_model.attenuation();
+            s.light_model = LightModel::Attenuated {
+                constants: Vec3::new(c.x, c.y + c.z, 0.0),
+            };
+        },
+    },
+    Mistake {
+        words: "L is computed from LightPosition, as for a point light: a directional light \
+                has the same L at every point, the unit vector against LightDirection",
+        applies: |s| matches!(s.light_model, LightModel::Directional { .. }),
+        make: |s| s.light_model = LightModel::Point,
+    },
+    Mistake {
+        words: "the light comes from the wrong side: LightDirection is the way the light \
+                travels, and L points towards the light: L = unit(−LightDirection)",
+        applies: |s| matches!(s.light_model, LightModel::Directional { .. }),
+        make: |s| {
+            let direction = -s.light_model.direction();
+            s.light_model = LightModel::Directional { direction };
+        },
+    },
+    Mistake {
+        words: "only the first light shines (LightPositions[0], LightColors[0]): add the \
+                second one's diffuse and specular terms",
+        applies: |s| matches!(s.light_model, LightModel::TwoPoints { .. }),
+        make: |s| two_points(s, |[p0, p1], [c0, _]| ([p0, p1], [c0, Vec3::ZERO])),
+    },
+    Mistake {
+        words: "only the second light shines (LightPositions[1], LightColors[1]): add the \
+                first one's diffuse and specular terms",
+        applies: |s| matches!(s.light_model, LightModel::TwoPoints { .. }),
+        make: |s| two_points(s, |[p0, p1], [_, c1]| ([p0, p1], [Vec3::ZERO, c1])),
+    },
+    Mistake {
+        words: "the lights are read from the wrong offsets: your image equals the one where \
+                the first light's colour is LightPositions[1] and the second light's position \
+                is LightColors[0], as when the block declares one array of {position, colour} \
+                pairs (32 bytes per element). The renderer writes two arrays, LightPositions \
+                at offset 160 and LightColors at 192, each with std140's 16-byte stride",
+        applies: |s| matches!(s.light_model, LightModel::TwoPoints { .. }),
+        make: |s| two_points(s, |[p0, p1], [c0, c1]| ([p0, c0], [p1, c1])),
+    },
+    Mistake {
+        words: "the lights are read 16 bytes too early: your image equals the one where \
+                LightPositions starts at offset 144 (LightDirection's place) instead of 160. \
+                A block's members are laid out in the order declared: keep every member the \
+                renderer writes, LightDirection included, before the arrays",
+        applies: |s| matches!(s.light_model, LightModel::TwoPoints { .. }),
+        // LightDirection is zero in a two-light scene.
+        make: |s| two_points(s, |[p0, p1], [c0, _]| ([Vec3::ZERO, p0], [p1, c0])),
+    },
 ];
 
+/// Replaces a two-light scene's positions and colours with `change`'s.
+fn two_points(scene: &mut Scene, change: fn([Vec3; 2], [Vec3; 2]) -> ([Vec3; 2], [Vec3; 2])) {
+    if let LightModel::TwoPoints { positions, colors } = scene.light_model {
+        let (positions, colors) = change(positions, colors);
+        scene.light_model = LightModel::TwoPoints { positions, colors };
+    }
+}
+
 /// Whether the model's scale differs between axes (where `mat3(Model)` goes wrong).
-fn stretched(scene: &Scene) -> bool {
+pub fn stretched(scene: &Scene) -> bool {
     let scale = scene.model.scale.abs();
     scale.max_element() != scale.min_element()
 }
@@ -76,21 +157,37 @@ fn stretched(scene: &Scene) -> bool {
 /// What is wrong with `actual`, the student's rendering of `scene`, which failed against
 /// `expected`: one sentence per finding, at least one.
 pub fn diagnose(scene: &Scene, actual: &RgbaImage, expected: &Reference) -> Vec<String> {
-    let (width, height) = actual.dimensions();
-    for mistake in MISTAKES.iter().filter(|m| (m.applies)(scene)) {
-        let mut wrong = scene.clone();
-        (mistake.make)(&mut wrong);
-        let reference = oracle::render_reference(&wrong, width, height);
-        if compare::compare(actual, &reference, Tolerance::STRICT).passed(Tolerance::STRICT) {
-            return vec![mistake.words.to_string()];
-        }
+    explain(scene, actual, expected).0
+}
+
+/// [`diagnose`]'s findings, and whether a known mistake explains the image.
+pub fn explain(scene: &Scene, actual: &RgbaImage, expected: &Reference) -> (Vec<String>, bool) {
+    if let Some(words) = known_mistake(scene, actual) {
+        return (vec![words.to_string()], true);
     }
     let findings = region_findings(scene, actual, expected);
     if findings.is_empty() {
         // Only ties failed, or the sizes differ: the comparison's numbers say which.
-        return vec!["the image differs from the expected one (see the numbers)".to_string()];
+        let words = "the image differs from the expected one (see the numbers)";
+        return (vec![words.to_string()], false);
     }
-    findings
+    (findings, false)
+}
+
+/// The known mistake whose rendering by the oracle `actual` matches, if any: [`diagnose`]'s
+/// first way.
+pub fn known_mistake(scene: &Scene, actual: &RgbaImage) -> Option<&'static str> {
+    let (width, height) = actual.dimensions();
+    MISTAKES
+        .iter()
+        .filter(|m| (m.applies)(scene))
+        .find(|mistake| {
+            let mut wrong = scene.clone();
+            (mistake.make)(&mut wrong);
+            let reference = oracle::render_reference(&wrong, width, height);
+            compare::compare(actual, &reference, Tolerance::STRICT).passed(Tolerance::STRICT)
+        })
+        .map(|mistake| mistake.words)
 }
 
 /// The regions of [`diagnose`]'s second way.

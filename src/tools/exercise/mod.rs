@@ -20,20 +20,22 @@
 //! # Ok::<(), vkphong::Error>(())
 //! ```
 
+mod catalogue;
 pub mod diagnose;
+pub mod hints;
 pub mod program;
 mod report;
 
 use std::path::{Path, PathBuf};
 
-use glam::Vec3;
-
 use crate::check::compare::{self, Tolerance};
 use crate::check::oracle;
 use crate::error::{Error, Result};
-use crate::scene::{CullMode, Scene, ShadingModel};
-use crate::{mesh, Renderer};
+use crate::scene::{Scene, ShadingModel};
+use crate::shaders::ShaderProgram;
+use crate::Renderer;
 
+pub use catalogue::{SceneSet, ATTENUATION, EXERCISES};
 pub use report::{Images, Report, SceneOutcome};
 
 /// One exercise: which file the student edits and which shading model its scenes use.
@@ -49,48 +51,8 @@ pub struct Exercise {
     pub file: &'static str,
     /// The shading model of the exercise's scenes.
     pub shading_model: ShadingModel,
-}
-
-/// Every exercise, in order.
-pub const EXERCISES: [Exercise; 5] = [
-    exercise(1, "1-diffuse", "add the diffuse term", "lighting.glsl"),
-    exercise(2, "2-specular", "add the specular term", "lighting.glsl"),
-    exercise(
-        3,
-        "3-light-behind",
-        "a light behind the surface gives ambient only",
-        "lighting.glsl",
-    ),
-    exercise(
-        4,
-        "4-normal-matrix",
-        "normals under a non-uniform scale",
-        "vertextransform.vert",
-    ),
-    Exercise {
-        shading_model: ShadingModel::BlinnPhong,
-        ..exercise(
-            5,
-            "5-blinn-phong",
-            "Blinn-Phong with the half vector",
-            "lighting.glsl",
-        )
-    },
-];
-
-const fn exercise(
-    number: u32,
-    slug: &'static str,
-    title: &'static str,
-    file: &'static str,
-) -> Exercise {
-    Exercise {
-        number,
-        slug,
-        title,
-        file,
-        shading_model: ShadingModel::Phong,
-    }
+    /// Which scenes the check draws.
+    pub scene_set: SceneSet,
 }
 
 impl Exercise {
@@ -124,30 +86,19 @@ impl Exercise {
             .join(self.file)
     }
 
-    /// The scenes the check draws: a sphere lit from the front; lit from the side and a
-    /// little behind (a lit crescent, most of what the camera sees faces away from the
-    /// light); lit from behind with a low shininess (where a highlight on the dark side would
-    /// be bright); and stretched (a non-uniform scale).
+    /// The scenes the check draws, by name (also the prefix of their PNGs). The course's
+    /// lights: a sphere lit from the front, from the side, from behind, and stretched by a
+    /// non-uniform scale. The exercises that build another light model have three scenes
+    /// of that model each.
     pub fn scenes(&self) -> Result<Vec<(&'static str, Scene)>> {
-        let mut sphere = Scene::new(mesh::uv_sphere(48, 32)?);
-        sphere.cull = CullMode::Back;
-        sphere.shading_model = self.shading_model;
-        sphere.camera.eye = Vec3::new(0.0, 0.0, 4.5);
-        let front = sphere.clone();
-        let mut side = sphere.clone();
-        side.light.position = Vec3::new(4.0, 1.5, -1.0);
-        let mut back = sphere.clone();
-        back.light.position = Vec3::new(2.0, 1.0, -4.0);
-        back.material.shininess = 8.0;
-        let mut stretched = sphere;
-        stretched.model.scale = Vec3::new(1.5, 0.6, 1.0);
-        stretched.model.rotate_degrees = Vec3::new(0.0, 0.0, 35.0);
-        Ok(vec![
-            ("front-light", front),
-            ("side-light", side),
-            ("back-light", back),
-            ("stretched", stretched),
-        ])
+        catalogue::scenes(self)
+    }
+
+    /// The program to draw with: the course's shaders with `student` (a file of the
+    /// exercise's kind, [`Exercise::file`]) in place of the course's own. What `check`
+    /// compiles, and what a live view of the exercise would.
+    pub fn compile(&self, student: &Path) -> Result<ShaderProgram> {
+        program::compile(self.file, student)
     }
 }
 
@@ -185,13 +136,14 @@ pub fn check(
     exercise: &Exercise,
     options: &CheckOptions,
 ) -> Result<Report> {
-    let program = program::compile(exercise.file, &options.shader)?;
+    let program = exercise.compile(&options.shader)?;
     renderer.set_program(program)?;
-    let mut outcomes = Vec::new();
+    let mut outcomes: Vec<(SceneOutcome, bool, bool)> = Vec::new();
     for (name, scene) in exercise.scenes()? {
         let actual = renderer.render(&scene, options.width, options.height)?;
         let expected = oracle::render_reference(&scene, options.width, options.height);
         let comparison = compare::compare(&actual, &expected, Tolerance::STRICT);
+        let mut explained = false;
         let mut outcome = SceneOutcome {
             name,
             comparison,
@@ -199,15 +151,46 @@ pub fn check(
             images: None,
         };
         if !outcome.passed() {
-            outcome.findings = diagnose::diagnose(&scene, &actual, &expected);
+            let (findings, known) = diagnose::explain(&scene, &actual, &expected);
+            outcome.findings = findings;
+            explained = known;
             let prefix = options.out_dir.join(name);
             outcome.images = Some(Images::write(&prefix, &actual, &expected)?);
         }
-        outcomes.push(outcome);
+        // Where a known mistake explains the image, the sentence about stretched scenes
+        // below would only distract.
+        let unexplained = !outcome.passed() && !explained;
+        outcomes.push((outcome, diagnose::stretched(&scene), unexplained));
     }
     Ok(Report {
         exercise: *exercise,
         shader: options.shader.clone(),
-        outcomes,
+        outcomes: only_stretched_fail(outcomes),
     })
+}
+
+/// The outcomes, each with whether its scene is stretched and whether no known mistake
+/// explains it. Where every failing scene, and only those, has a non-uniform scale (where
+/// the normal matrix matters, and where a normal it carries is not unit length), an
+/// unexplained one gets a sentence saying so.
+fn only_stretched_fail(outcomes: Vec<(SceneOutcome, bool, bool)>) -> Vec<SceneOutcome> {
+    let only = outcomes.iter().any(|(o, _, _)| !o.passed())
+        && outcomes
+            .iter()
+            .all(|(o, stretched, _)| o.passed() != *stretched);
+    outcomes
+        .into_iter()
+        .map(|(mut outcome, _, unexplained)| {
+            if only && unexplained {
+                outcome.findings.push(
+                    "only the scenes with a non-uniform scale fail: there the normals need \
+                     (M⁻¹)ᵀ, the transpose of the inverse (not mat3(Model), not the inverse \
+                     alone), and a normal it carries is not unit length: normalise N before \
+                     lighting()"
+                        .to_string(),
+                );
+            }
+            outcome
+        })
+        .collect()
 }

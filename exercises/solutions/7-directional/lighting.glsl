@@ -1,0 +1,82 @@
+// Exercise 7: a directional light (a solution).
+//
+// This exercise's scenes are lit by a light infinitely far away: every point gets the
+// same L. lighting() below still treats the light as a point light.
+//
+// Check it with `vkphong exercise check 7`; `vkphong exercise hint 7` shows a hint.
+
+// Light, eye and material: one uniform buffer in the std140 layout. The renderer fills it
+// from `PhongUniforms` in src/uniforms.rs.
+layout(set = 0, binding = 0, std140) uniform PhongUniforms {
+    vec3 AmbientLightColor; // offset   0  Ia
+    vec3 LightPosition;     // offset  16
+    vec3 LightColor;        // offset  32  Ip
+    vec3 EyePosition;       // offset  48
+    vec3 AmbientColor;      // offset  64  ka
+    vec3 DiffuseColor;      // offset  80  kd
+    vec3 SpecularColor;     // offset  96  ks
+    float Shininess;        // offset 108  n
+    uint TermMask;          // offset 112  1 = ambient, 2 = diffuse, 4 = specular
+    float NearPlane;        // offset 116  the depth view's range
+    float FarPlane;         // offset 120
+    vec3 Attenuation;       // offset 128  (a, b, c)
+    vec3 LightDirection;    // offset 144  the way the light travels
+};
+
+const uint AMBIENT = 1u;
+const uint DIFFUSE = 2u;
+const uint SPECULAR = 4u;
+
+// 1.0 when TermMask switches the term on (the window's term switches), else 0.0.
+float term(uint bit) {
+    return (TermMask & bit) != 0u ? 1.0 : 0.0;
+}
+
+// Specialization constants, fixed when the pipeline is created: the shading model and the
+// debug view (`ShadingModel` and `DebugView` in src/scene/modes.rs).
+layout(constant_id = 0) const uint SHADING_MODEL = 0u;
+const uint PHONG = 0u;
+const uint GOURAUD = 1u;
+const uint BLINN_PHONG = 2u;
+const uint FLAT = 3u;
+
+layout(constant_id = 1) const uint DEBUG_VIEW = 0u;
+const uint VIEW_SHADED = 0u;
+const uint VIEW_NORMAL = 1u;
+const uint VIEW_N_DOT_L = 2u;
+const uint VIEW_R_DOT_V = 3u;
+const uint VIEW_DEPTH = 4u;
+
+// v scaled to length 1, as GLSL's normalize(v).
+vec3 unit(vec3 v) {
+    return v * inversesqrt(dot(v, v));
+}
+
+// The colour at surface point P with unit normal N.
+vec3 lighting(vec3 N, vec3 P) {
+    float d = length(LightPosition - P);
+    vec3 Ip = LightColor / (Attenuation.x + Attenuation.y * d + Attenuation.z * d * d);
+    vec3 L = unit(-LightDirection);
+    vec3 V = unit(EyePosition - P);
+    float NdotL = dot(N, L);
+    if (DEBUG_VIEW == VIEW_NORMAL) {
+        return 0.5 * N + 0.5;
+    }
+    float specular_cosine;
+    if (SHADING_MODEL == BLINN_PHONG) {
+        vec3 H = unit(L + V);
+        specular_cosine = dot(N, H);
+    } else {
+        vec3 R = 2.0 * NdotL * N - L;
+        specular_cosine = dot(R, V);
+    }
+
+    vec3 color = term(AMBIENT) * AmbientLightColor * AmbientColor;
+    if (NdotL > 0.0) {
+        color += term(DIFFUSE) * Ip * DiffuseColor * NdotL;
+        if (specular_cosine > 0.0) {
+            color += term(SPECULAR) * Ip * SpecularColor * pow(specular_cosine, Shininess);
+        }
+    }
+    return color;
+}
