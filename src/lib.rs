@@ -86,7 +86,7 @@
 //! |---|---|---|---|
 //! | `CTM`, `Model` | `PerDraw` | push constants, 128 bytes (all that Vulkan guarantees) | std430 |
 //! | `NormalMatrix` | `NormalTransform` | uniform buffer, set 0 binding 1, vertex stage | std140 |
-//! | `AmbientLightColor` … `Shininess`, `TermMask`, `NearPlane`, `FarPlane` | `PhongUniforms` | uniform buffer, set 0 binding 0, vertex and fragment stages (Gouraud lights vertices) | std140 |
+//! | `AmbientLightColor` … `Shininess`, `TermMask`, `NearPlane`, `FarPlane`, and the exercises' `Attenuation` … `LightColors` | `PhongUniforms` | uniform buffer, set 0 binding 0, vertex and fragment stages (Gouraud lights vertices) | std140 |
 //! | `SHADING_MODEL`, `DEBUG_VIEW` | specialization constants 0 and 1 | fixed per pipeline (`VkSpecializationInfo`) | two `u32` |
 //!
 //! ```text
@@ -108,7 +108,11 @@
 //!   uint  TermMask                        112   ████                 a vec3's last 4 bytes)
 //!   float NearPlane                       116       ████
 //!   float FarPlane                        120           ████····
-//!                                         128 bytes  (█ = 1 byte used, · = padding)
+//!   vec3  Attenuation   (the exercises'   128   ████████████····
+//!   vec3  LightDirection  light models;   144   ████████████····
+//!   vec3  LightPositions[2]  the course   160   ████████████···· ×2 (array stride 16)
+//!   vec3  LightColors[2]  program ignores 192   ████████████···· ×2
+//!                            these four)  224 bytes  (█ = 1 byte used, · = padding)
 //! ```
 //!
 //! The byte layout of each is mirrored in [`uniforms`], checked by `const` asserts and by a

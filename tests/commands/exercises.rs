@@ -30,17 +30,35 @@ fn check(renderer: &mut Renderer, exercise: &Exercise, shader: PathBuf, name: &s
 }
 
 /// The sentence each exercise's starting shader must get, and the scenes it must fail.
-const INTENDED: [(u32, &str, &[&str]); 5] = [
+const INTENDED: [(u32, &str, &[&str]); 9] = [
     (1, "the diffuse term Ip·kd·(N·L) is missing", LIT),
-    (2, "the specular term Ip·ks·(R·V)^n is missing", LIT),
-    (3, "where N·L ≤ 0 (the light is behind the surface)", ALL),
+    (2, "the specular term Ip·ks·(R·V)^n is missing", FRONT_LIT),
+    // Only the back light puts a highlight where N·L ≤ 0.
+    (3, "light is added where N·L ≤ 0", &["back-light"]),
     // mat3(Model) is right under a uniform scale: only the stretched sphere shows it.
     (4, "with mat3(Model)", &["stretched"]),
     (5, "the specular cosine is Phong's R·V", LIT),
+    (
+        6,
+        "the light does not dim with distance",
+        &["near-light", "far-light", "side-light"],
+    ),
+    (
+        7,
+        "L is computed from LightPosition",
+        &["from-above", "from-left", "stretched"],
+    ),
+    (
+        8,
+        "only the first light shines",
+        &["left-right", "front-back", "stretched"],
+    ),
+    (9, "the object is black", ALL),
 ];
 
 /// The scenes where some of the sphere faces the light (the back light leaves only a dark side).
 const LIT: &[&str] = &["front-light", "side-light", "stretched"];
+const FRONT_LIT: &[&str] = &["front-light", "from-above", "stretched"];
 const ALL: &[&str] = &["front-light", "side-light", "back-light", "stretched"];
 
 #[test]
@@ -91,7 +109,7 @@ fn the_scenes_show_something_in_every_region() {
             common::assert_not_blank(name, &expected.image, &scene);
         }
     }
-    let (name, behind) = EXERCISES[0].scenes().unwrap().remove(2);
+    let (name, behind) = EXERCISES[2].scenes().unwrap().remove(2);
     assert_eq!(name, "back-light");
     let mut n_dot_l = behind.clone();
     n_dot_l.view = vkphong::DebugView::NDotL;
@@ -102,95 +120,175 @@ fn the_scenes_show_something_in_every_region() {
     assert!(dark > 3000, "only {dark} pixels face away from the light");
 }
 
-/// `exercises/solutions/SLUG/FILE` with `from` replaced by `to`, written to a scratch file.
-fn variant(e: &Exercise, name: &str, from: &str, to: &str) -> PathBuf {
-    let source = std::fs::read_to_string(e.solution(root())).unwrap();
-    assert_eq!(source.matches(from).count(), 1, "{from:?} in {}", e.slug);
+/// `exercises/solutions/SLUG/FILE` with each `from` replaced by its `to` (each must occur
+/// once), written to a scratch file.
+fn variant(e: &Exercise, name: &str, edits: &[(&str, &str)]) -> PathBuf {
+    let mut source = std::fs::read_to_string(e.solution(root())).unwrap();
+    for (from, to) in edits {
+        assert_eq!(source.matches(from).count(), 1, "{from:?} in {}", e.slug);
+        source = source.replace(from, to);
+    }
     let dir = scratch(&format!("variant-{name}"));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join(e.file);
-    std::fs::write(&path, source.replace(from, to)).unwrap();
+    std::fs::write(&path, source).unwrap();
     path
 }
 
-const GUARDED: &str = "    if (NdotL > 0.0) {
-        color += term(DIFFUSE) * LightColor * DiffuseColor * NdotL;
-        if (specular_cosine > 0.0) {
-            color += term(SPECULAR) * LightColor * SpecularColor * pow(specular_cosine, Shininess);
-        }
-    }
-";
+/// Exercise 8's arrays declared as one array of structs: 32 bytes per light instead of two
+/// arrays with a 16-byte stride.
+const STRUCT_ARRAY: &[(&str, &str)] = &[
+    (
+        "layout(set = 0, binding = 0, std140)",
+        "struct PointLight {\n    vec3 Position;\n    vec3 Color;\n};\nlayout(set = 0, binding = 0, std140)",
+    ),
+    (
+        "    vec3 LightPositions[2]; // offset 160\n    vec3 LightColors[2];    // offset 192\n",
+        "    PointLight Lights[2];\n",
+    ),
+    ("LightPositions[i], LightColors[i]", "Lights[i].Position, Lights[i].Color"),
+];
 
-/// Diffuse clamped with max(), but the specular term not guarded by N·L > 0.
-const SPECULAR_UNGUARDED: &str =
-    "    color += term(DIFFUSE) * LightColor * DiffuseColor * max(NdotL, 0.0);
-    if (specular_cosine > 0.0) {
-        color += term(SPECULAR) * LightColor * SpecularColor * pow(specular_cosine, Shininess);
-    }
-";
+/// Plausible wrong answers, one or more per exercise: (exercise, name, edits of the
+/// solution, words the report must contain).
+const WRONG: &[(u32, &str, &[(&str, &str)], &[&str])] = &[
+    // Diffuse without the clamp: the dark side darker than the ambient light.
+    (
+        1,
+        "unclamped",
+        &[("max(NdotL, 0.0)", "NdotL")],
+        &["is a negative N·L added?"],
+    ),
+    // R with the wrong sign: the highlight on the dark side.
+    (
+        2,
+        "minus-r",
+        &[("2.0 * NdotL * N - L", "L - 2.0 * NdotL * N")],
+        &["the highlight is in the wrong place", "R = 2N(N·L) − L"],
+    ),
+    // The exponent on N·L instead of R·V.
+    (
+        2,
+        "exponent-on-n-dot-l",
+        &[("pow(RdotV, Shininess)", "pow(NdotL, Shininess)")],
+        &["the highlight is in the wrong place", "not to N·L"],
+    ),
+    // The guard tests the eye's side (N·V) instead of the light's.
+    (
+        3,
+        "n-dot-v",
+        &[("if (NdotL > 0.0) {", "if (dot(N, V) > 0.0) {")],
+        &["light is added where N·L ≤ 0", "is a negative N·L added?"],
+    ),
+    // The cofactor matrix transposed: the inverse without the transpose.
+    (
+        4,
+        "inverse",
+        &[(
+            "return mat3(cross(m[1], m[2]), cross(m[2], m[0]), cross(m[0], m[1]))",
+            "return transpose(mat3(cross(m[1], m[2]), cross(m[2], m[0]), cross(m[0], m[1])))",
+        )],
+        &[
+            "stretched: FAIL",
+            "FAIL: 1 of 4 scenes differ",
+            "not the inverse alone",
+        ],
+    ),
+    // H not normalised: N·H up to 2.
+    (
+        5,
+        "unnormalised",
+        &[("unit(L + V)", "(L + V)")],
+        &["the highlight is too bright"],
+    ),
+    // Attenuation by d instead of d².
+    (
+        6,
+        "linear",
+        &[("Attenuation.z * d * d", "Attenuation.z * d")],
+        &["the light dims as 1 / (a + b·d + c·d)"],
+    ),
+    // L along the way the light travels.
+    (
+        7,
+        "not-negated",
+        &[("unit(-LightDirection)", "unit(LightDirection)")],
+        &["the light comes from the wrong side"],
+    ),
+    // L not normalised.
+    (
+        7,
+        "not-normalised",
+        &[("unit(-LightDirection)", "-LightDirection")],
+        &["is L normalised?"],
+    ),
+    // The second light's stride wrong: one array of {position, colour}.
+    (
+        8,
+        "struct-array",
+        STRUCT_ARRAY,
+        &["32 bytes per element", "16-byte stride"],
+    ),
+    // LightDirection left out of the block: the arrays start 16 bytes early.
+    (
+        8,
+        "offset",
+        &[(
+            "    vec3 LightDirection;    // offset 144  the way the light travels\n",
+            "",
+        )],
+        &["LightPositions starts at offset 160"],
+    ),
+    // Gouraud's normal not normalised: only the stretched sphere's are not unit length.
+    (
+        9,
+        "unnormalised",
+        &[(
+            "lighting(unit(WorldNormal), WorldPosition)",
+            "lighting(WorldNormal, WorldPosition)",
+        )],
+        &[
+            "stretched: FAIL",
+            "FAIL: 1 of 4 scenes differ",
+            "normalise N",
+        ],
+    ),
+];
 
-/// R·V > 0 as an `if`, and the same condition as a max().
-const SPECULAR_IF: &str = "        if (specular_cosine > 0.0) {
-            color += term(SPECULAR) * LightColor * SpecularColor * pow(specular_cosine, Shininess);
-        }
-";
-const SPECULAR_MAX: &str = "        color += term(SPECULAR) * LightColor * SpecularColor
-            * pow(max(specular_cosine, 0.0), Shininess);
-";
+/// Other right answers: (exercise, name, edits of the solution).
+const RIGHT: &[(u32, &str, &[(&str, &str)])] = &[
+    // GLSL's own inverse and transpose.
+    (
+        4,
+        "in-shader",
+        &[(
+            "normal_matrix(mat3(Model)) * Normal",
+            "transpose(inverse(mat3(Model))) * Normal",
+        )],
+    ),
+    // R·V > 0 as a max() instead of an `if`.
+    (
+        2,
+        "max",
+        &[(
+            "    if (RdotV > 0.0) {\n        color += term(SPECULAR) * LightColor * SpecularColor * pow(RdotV, Shininess);\n    }\n",
+            "    color += term(SPECULAR) * LightColor * SpecularColor * pow(max(RdotV, 0.0), Shininess);\n",
+        )],
+    ),
+    // d² as dot(v, v).
+    (
+        6,
+        "dot",
+        &[("Attenuation.z * d * d", "Attenuation.z * dot(LightPosition - P, LightPosition - P)")],
+    ),
+];
 
 #[test]
 fn wrong_answers_fail_and_other_right_answers_pass() {
-    let wrong = [
-        // The specular term's first condition forgotten: a highlight on the dark side.
-        (
-            3,
-            "unguarded",
-            GUARDED,
-            SPECULAR_UNGUARDED,
-            &["light is added where N·L ≤ 0"][..],
-        ),
-        // R with the wrong sign (GLSL's reflect() takes the incident direction, −L).
-        (
-            2,
-            "reflect",
-            "unit(2.0 * NdotL * N - L)",
-            "reflect(L, N)",
-            &[
-                "the specular term Ip·ks·(R·V)^n is missing",
-                "R = 2N(N·L) − L",
-            ],
-        ),
-        // The inverse without the transpose: right under a uniform scale, wrong only in the
-        // stretched scene.
-        (
-            4,
-            "inverse",
-            "NormalMatrix * Normal",
-            "inverse(mat3(Model)) * Normal",
-            &["stretched: FAIL", "FAIL: 1 of 4 scenes differ"],
-        ),
-        // H not normalised: N·H up to 2.
-        (
-            5,
-            "unnormalised",
-            "unit(L + V)",
-            "(L + V)",
-            &["the highlight is too bright"],
-        ),
-    ];
-    let right = [
-        (
-            4,
-            "in-shader",
-            "NormalMatrix * Normal",
-            "transpose(inverse(mat3(Model))) * Normal",
-        ),
-        (2, "max", SPECULAR_IF, SPECULAR_MAX),
-    ];
     with_renderer(|renderer| {
-        for (number, name, from, to, words) in wrong {
+        for &(number, name, edits, words) in WRONG {
             let e = Exercise::find(number).unwrap();
-            let report = check(renderer, e, variant(e, name, from, to), name);
+            let report = check(renderer, e, variant(e, name, edits), name);
             let text = report.to_string();
             eprintln!("{text}");
             assert!(!report.passed(), "{name} passed:\n{text}");
@@ -198,12 +296,95 @@ fn wrong_answers_fail_and_other_right_answers_pass() {
                 assert!(text.contains(words), "{name}: {words:?} not in:\n{text}");
             }
         }
-        for (number, name, from, to) in right {
+        for &(number, name, edits) in RIGHT {
             let e = Exercise::find(number).unwrap();
-            let report = check(renderer, e, variant(e, name, from, to), name);
+            let report = check(renderer, e, variant(e, name, edits), name);
             assert!(report.passed(), "{name}: {report}");
         }
     });
+}
+
+/// The lines of code an exercise's solution adds to its starting file (of some length, so
+/// that braces and common declarations do not count).
+fn answer_lines(e: &Exercise) -> Vec<String> {
+    let read = |p: PathBuf| std::fs::read_to_string(p).unwrap();
+    let start = read(e.starting_shader(root()));
+    let code = |line: &str| line.trim().to_string();
+    read(e.solution(root()))
+        .lines()
+        .map(code)
+        .filter(|l| l.len() > 16 && !l.starts_with("//") && !start.lines().any(|s| code(s) == *l))
+        .collect()
+}
+
+/// No starting file or README up to exercise N shows a line of N's answer (the mistake:
+/// a starting file that still carries the course shader's lines, as exercise 1's once
+/// carried the whole specular term).
+#[test]
+fn no_starting_file_or_readme_shows_the_answer_of_its_exercise_or_a_later_one() {
+    for (i, e) in EXERCISES.iter().enumerate() {
+        let answer = answer_lines(e);
+        assert!(
+            !answer.is_empty(),
+            "exercise {}: the solution adds nothing",
+            e.number
+        );
+        for earlier in &EXERCISES[..=i] {
+            let folder = earlier.folder(root());
+            for page in [earlier.starting_shader(root()), folder.join("README.md")] {
+                let text = std::fs::read_to_string(&page).unwrap();
+                for line in &answer {
+                    assert!(
+                        !text.contains(line.as_str()),
+                        "{} shows exercise {}'s answer line {line:?}",
+                        page.display(),
+                        e.number
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// `vkphong exercise hint N` shows the hints one at a time and remembers which, `hint N K`
+/// shows hint K; every exercise has at least two hints. Run in a scratch copy of the
+/// exercise folder, so that the state it writes under target/ is the test's own.
+#[test]
+fn hints_are_revealed_one_at_a_time() {
+    for e in &EXERCISES {
+        let hints = exercise::hints::Hints::read(&e.folder(root())).unwrap();
+        assert!(
+            hints.sections.len() >= 2,
+            "{}: {:?}",
+            e.slug,
+            hints.sections
+        );
+    }
+    let dir = scratch("hints");
+    let _ = std::fs::remove_dir_all(&dir);
+    let folder = dir.join("exercises/1-diffuse");
+    std::fs::create_dir_all(&folder).unwrap();
+    let source = Exercise::find(1).unwrap().folder(root()).join("hints.md");
+    std::fs::copy(&source, folder.join("hints.md")).unwrap();
+    let hints = exercise::hints::Hints::read(&folder).unwrap();
+    let run = |args: &[&str]| {
+        let output = vkphong_command()
+            .current_dir(&dir)
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(output.status.success(), "{output:?}");
+        String::from_utf8_lossy(&output.stdout).to_string()
+    };
+    for (k, section) in hints.sections.iter().enumerate() {
+        let shown = run(&["exercise", "hint", "1"]);
+        assert!(shown.contains(section.as_str()), "hint {}: {shown}", k + 1);
+        if k > 0 {
+            assert!(!shown.contains(hints.sections[k - 1].as_str()), "{shown}");
+        }
+    }
+    assert!(run(&["exercise", "hint", "1"]).contains("Every hint of exercise 1 has been shown"));
+    assert!(run(&["exercise", "hint", "1", "1"]).contains(hints.sections[0].as_str()));
 }
 
 #[test]
@@ -225,7 +406,17 @@ fn the_command_lists_checks_and_exits_0_only_on_a_pass() {
     for e in &EXERCISES {
         assert!(stdout.contains(e.title), "{stdout}");
         assert!(e.starting_shader(root()).is_file());
-        assert!(e.folder(root()).join("README.md").is_file(), "{}", e.slug);
+        let readme = std::fs::read_to_string(e.folder(root()).join("README.md")).unwrap();
+        assert!(
+            readme.contains(&format!("vkphong exercise hint {}", e.number)),
+            "{}",
+            e.slug
+        );
+        assert!(
+            readme.contains("docs/tour.md"),
+            "{}: no link into the course",
+            e.slug
+        );
     }
     let out = scratch("command");
     let out_arg = out.to_str().unwrap();
@@ -238,9 +429,9 @@ fn the_command_lists_checks_and_exits_0_only_on_a_pass() {
     let (code, stdout, stderr) = run(&["exercise", "check", "3", "--shader", solution]);
     assert_eq!(code, Some(0), "{stdout}{stderr}");
     assert!(stdout.contains("PASS"), "{stdout}");
-    let (code, _, stderr) = run(&["exercise", "check", "9"]);
+    let (code, _, stderr) = run(&["exercise", "check", "99"]);
     assert_eq!(code, Some(1));
-    assert!(stderr.contains("there is no exercise 9"), "{stderr}");
+    assert!(stderr.contains("there is no exercise 99"), "{stderr}");
     let (code, _, stderr) = run(&["exercise", "check", "1", "--shader", "no/such.glsl"]);
     assert_eq!(code, Some(1));
     assert!(stderr.contains("no/such.glsl: no such file"), "{stderr}");

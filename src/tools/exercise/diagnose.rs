@@ -32,7 +32,7 @@ struct Mistake {
     make: fn(&mut Scene),
 }
 
-const MISTAKES: [Mistake; 15] = [
+const MISTAKES: [Mistake; 14] = [
     Mistake {
         words: "the object is black: no term is added at all. With Gouraud shading the \
                 fragment shader only interpolates GouraudColor: the vertex shader must set \
@@ -110,7 +110,10 @@ const MISTAKES: [Mistake; 15] = [
     },
     Mistake {
         words: "only the first light shines (LightPositions[0], LightColors[0]): add the \
-                second one's diffuse and specular terms",
+                second one's diffuse and specular terms. If you have, the arrays are read \
+                16 bytes early, the second light where the first is: the block must declare \
+                every member the renderer writes before them, LightDirection included, so \
+                that LightPositions starts at offset 160",
         applies: |s| matches!(s.light_model, LightModel::TwoPoints { .. }),
         make: |s| two_points(s, |[p0, p1], [c0, _]| ([p0, p1], [c0, Vec3::ZERO])),
     },
@@ -128,15 +131,6 @@ const MISTAKES: [Mistake; 15] = [
                 at offset 160 and LightColors at 192, each with std140's 16-byte stride",
         applies: |s| matches!(s.light_model, LightModel::TwoPoints { .. }),
         make: |s| two_points(s, |[p0, p1], [c0, c1]| ([p0, c0], [p1, c1])),
-    },
-    Mistake {
-        words: "the lights are read 16 bytes too early: your image equals the one where \
-                LightPositions starts at offset 144 (LightDirection's place) instead of 160. \
-                A block's members are laid out in the order declared: keep every member the \
-                renderer writes, LightDirection included, before the arrays",
-        applies: |s| matches!(s.light_model, LightModel::TwoPoints { .. }),
-        // LightDirection is zero in a two-light scene.
-        make: |s| two_points(s, |[p0, p1], [c0, _]| ([Vec3::ZERO, p0], [p1, c0])),
     },
 ];
 
@@ -273,7 +267,9 @@ fn region_findings(scene: &Scene, actual: &RgbaImage, expected: &Reference) -> V
         findings.push(Finding {
             words: format!(
                 "the highlight is in the wrong place or has the wrong size: {} of its {} \
-                 pixels are too dark, and light appears where there should be no highlight",
+                 pixels are too dark, and light appears where there should be no highlight \
+                 (is R = 2N(N·L) − L, and is the exponent n applied to the specular cosine, \
+                 not to N·L?)",
                 highlight.darker, highlight.pixels
             ),
             share: 1.0,
@@ -288,6 +284,14 @@ fn region_findings(scene: &Scene, actual: &RgbaImage, expected: &Reference) -> V
             tally(region)
         };
         findings.extend(words(region, t));
+    }
+    if matches!(scene.light_model, LightModel::Directional { .. }) && lit.brighter > 0 {
+        findings.push(Finding {
+            words: "a directional light's LightDirection need not be unit length: is L \
+                    normalised?"
+                .to_string(),
+            share: 1.0,
+        });
     }
     // A sentence about 1% of a region or less is noise beside the others (a region's mask
     // comes from an 8-bit debug view): keep it only when nothing larger is wrong.
