@@ -222,4 +222,88 @@ mod tests {
         );
         assert_eq!(r_dot_v, DVec3::ZERO);
     }
+
+    /// One surface point facing +z at the origin, seen from straight above, under `model`.
+    fn shaded(light: &Light, light_model: LightModel, terms: Terms) -> DVec3 {
+        let point = point_at_origin(DVec3::new(0.0, 0.0, 5.0));
+        lighting(
+            ShadingModel::Phong,
+            DebugView::Shaded,
+            point,
+            light,
+            &light_model,
+            &Material::default(),
+            terms,
+        )
+    }
+
+    #[test]
+    fn attenuation_divides_by_a_plus_b_d_plus_c_d_squared() {
+        assert!((attenuation(DVec3::new(1.0, 0.0, 0.0), 7.0) - 1.0).abs() < 1e-12);
+        // d = 2: 0.5 + 0.25·2 + 0.25·4 = 2.
+        assert!((attenuation(DVec3::new(0.5, 0.25, 0.25), 2.0) - 0.5).abs() < 1e-12);
+        // The light 3 above the point: diffuse and specular dimmed by 1/(1 + 9), ambient not.
+        let light = Light {
+            position: Vec3::new(0.0, 0.0, 3.0),
+            ..Light::default()
+        };
+        let constants = Vec3::new(1.0, 0.0, 1.0);
+        let dimmed = shaded(&light, LightModel::Attenuated { constants }, Terms::DIFFUSE);
+        let full = shaded(&light, LightModel::Point, Terms::DIFFUSE);
+        assert!((dimmed - full / 10.0).length() < 1e-12, "{dimmed} {full}");
+        let ambient = |model| shaded(&light, model, Terms::AMBIENT);
+        assert_eq!(
+            ambient(LightModel::Attenuated { constants }),
+            ambient(LightModel::Point)
+        );
+    }
+
+    #[test]
+    fn a_directional_light_comes_from_against_its_direction_at_every_point() {
+        let light = Light::default();
+        let direction = Vec3::new(0.0, -3.0, -3.0);
+        let model = LightModel::Directional { direction };
+        let (sources, count) = incoming(&light, &model, DVec3::new(5.0, -2.0, 1.0));
+        assert_eq!(count, 1);
+        let towards = DVec3::new(0.0, 1.0, 1.0).normalize();
+        assert!((sources[0].l - towards).length() < 1e-12);
+        // Same L elsewhere, and N·L = cos 45° on the +z-facing point.
+        let elsewhere = incoming(&light, &model, DVec3::new(-9.0, 4.0, 0.0)).0[0];
+        assert_eq!(elsewhere.l, sources[0].l);
+        let diffuse = shaded(&light, model, Terms::DIFFUSE);
+        let expected = Material::default().diffuse.as_dvec3() * std::f64::consts::FRAC_1_SQRT_2;
+        assert!((diffuse - expected).length() < 1e-12, "{diffuse}");
+        // Travelling upwards it is behind the surface: nothing.
+        let behind = LightModel::Directional {
+            direction: -direction,
+        };
+        assert_eq!(shaded(&light, behind, Terms::DIFFUSE), DVec3::ZERO);
+    }
+
+    #[test]
+    fn two_lights_add_their_terms_and_the_ambient_term_once() {
+        let light = Light::default();
+        let positions = [Vec3::new(2.0, 0.0, 3.0), Vec3::new(-1.0, 1.0, 2.0)];
+        let colors = [Vec3::new(1.0, 0.5, 0.2), Vec3::new(0.1, 0.4, 0.9)];
+        let one = |i: usize, terms| {
+            let alone = Light {
+                position: positions[i],
+                color: colors[i],
+                ..light
+            };
+            shaded(&alone, LightModel::Point, terms)
+        };
+        let both = shaded(
+            &light,
+            LightModel::TwoPoints { positions, colors },
+            Terms::ALL,
+        );
+        let expected = one(0, Terms::ALL) + one(1, Terms::ALL) - one(0, Terms::AMBIENT);
+        assert!((both - expected).length() < 1e-12, "{both} {expected}");
+        // The course's light is not one of the two.
+        assert_ne!(
+            one(0, Terms::ALL),
+            shaded(&light, LightModel::Point, Terms::ALL)
+        );
+    }
 }
