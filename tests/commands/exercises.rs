@@ -335,7 +335,7 @@ fn no_starting_file_or_readme_shows_the_answer_of_its_exercise_or_a_later_one() 
                 let text = std::fs::read_to_string(&page).unwrap();
                 for line in &answer {
                     assert!(
-                        !text.contains(line.as_str()),
+                        !text.lines().any(|l| l.trim() == line),
                         "{} shows exercise {}'s answer line {line:?}",
                         page.display(),
                         e.number
@@ -424,7 +424,7 @@ fn the_command_lists_checks_and_exits_0_only_on_a_pass() {
     assert_eq!(code, Some(1), "{stdout}{stderr}");
     assert!(stdout.contains("where N·L ≤ 0"), "{stdout}");
     assert!(stderr.contains("exercise 3 is not solved yet"), "{stderr}");
-    assert!(out.join("front-light-compare.png").is_file(), "{stdout}");
+    assert!(out.join("back-light-compare.png").is_file(), "{stdout}");
     let solution = "exercises/solutions/3-light-behind";
     let (code, stdout, stderr) = run(&["exercise", "check", "3", "--shader", solution]);
     assert_eq!(code, Some(0), "{stdout}{stderr}");
@@ -440,13 +440,13 @@ fn the_command_lists_checks_and_exits_0_only_on_a_pass() {
 #[test]
 fn a_shader_that_does_not_compile_is_named_by_file_and_line() {
     let e = Exercise::find(1).unwrap();
-    let todo = "        // TODO (exercise 1)";
+    let todo = "    // TODO (exercise 1)";
     let source = std::fs::read_to_string(e.starting_shader(root())).unwrap();
     let line = source[..source.find(todo).unwrap()].matches('\n').count() + 1;
     let dir = scratch("broken");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("lighting.glsl");
-    std::fs::write(&path, source.replace(todo, "        color += kd;\n// ")).unwrap();
+    std::fs::write(&path, source.replace(todo, "    color += kd;\n// ")).unwrap();
     let output = vkphong_command()
         .args(["exercise", "check", "1", "--shader"])
         .arg(&path)

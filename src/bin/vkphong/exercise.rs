@@ -1,4 +1,5 @@
-//! `vkphong exercise list`, `check N`, `watch N` and `hint N [K]`: the command line of [`vkphong::tools::exercise`].
+//! `vkphong exercise list`, `check N`, `watch N` and `hint N [K]`: the command line of
+//! [`vkphong::tools::exercise`].
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, SystemTime};
