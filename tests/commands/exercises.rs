@@ -122,7 +122,7 @@ fn the_scenes_show_something_in_every_region() {
 
 /// `exercises/solutions/SLUG/FILE` with each `from` replaced by its `to` (each must occur
 /// once), written to a scratch file.
-fn variant(e: &Exercise, name: &str, edits: &[(&str, &str)]) -> PathBuf {
+fn variant(e: &Exercise, name: &str, edits: Edits) -> PathBuf {
     let mut source = std::fs::read_to_string(e.solution(root())).unwrap();
     for (from, to) in edits {
         assert_eq!(source.matches(from).count(), 1, "{from:?} in {}", e.slug);
@@ -135,9 +135,12 @@ fn variant(e: &Exercise, name: &str, edits: &[(&str, &str)]) -> PathBuf {
     path
 }
 
+/// Edits of a solution: each `from` replaced by its `to`.
+type Edits = &'static [(&'static str, &'static str)];
+
 /// Exercise 8's arrays declared as one array of structs: 32 bytes per light instead of two
 /// arrays with a 16-byte stride.
-const STRUCT_ARRAY: &[(&str, &str)] = &[
+const STRUCT_ARRAY: Edits = &[
     (
         "layout(set = 0, binding = 0, std140)",
         "struct PointLight {\n    vec3 Position;\n    vec3 Color;\n};\nlayout(set = 0, binding = 0, std140)",
@@ -151,7 +154,7 @@ const STRUCT_ARRAY: &[(&str, &str)] = &[
 
 /// Plausible wrong answers, one or more per exercise: (exercise, name, edits of the
 /// solution, words the report must contain).
-const WRONG: &[(u32, &str, &[(&str, &str)], &[&str])] = &[
+const WRONG: &[(u32, &str, Edits, &[&str])] = &[
     // Diffuse without the clamp: the dark side darker than the ambient light.
     (
         1,
@@ -256,7 +259,7 @@ const WRONG: &[(u32, &str, &[(&str, &str)], &[&str])] = &[
 ];
 
 /// Other right answers: (exercise, name, edits of the solution).
-const RIGHT: &[(u32, &str, &[(&str, &str)])] = &[
+const RIGHT: &[(u32, &str, Edits)] = &[
     // GLSL's own inverse and transpose.
     (
         4,

@@ -134,8 +134,11 @@ const MISTAKES: [Mistake; 14] = [
     },
 ];
 
+/// The two lights' positions and colours.
+type TwoLights = ([Vec3; 2], [Vec3; 2]);
+
 /// Replaces a two-light scene's positions and colours with `change`'s.
-fn two_points(scene: &mut Scene, change: fn([Vec3; 2], [Vec3; 2]) -> ([Vec3; 2], [Vec3; 2])) {
+fn two_points(scene: &mut Scene, change: fn([Vec3; 2], [Vec3; 2]) -> TwoLights) {
     if let LightModel::TwoPoints { positions, colors } = scene.light_model {
         let (positions, colors) = change(positions, colors);
         scene.light_model = LightModel::TwoPoints { positions, colors };
