@@ -276,6 +276,55 @@ mod tests {
         }
     }
 
+    /// The `ArrayStride` glslang gave the type of each array member of a block, by member
+    /// name: `OpMemberName` gives (struct, index), `OpTypeStruct` the member's type,
+    /// `OpDecorate … ArrayStride` its stride.
+    fn array_strides(spirv: &[u8]) -> HashMap<String, u32> {
+        const OP_MEMBER_NAME: u32 = 6;
+        const OP_TYPE_STRUCT: u32 = 30;
+        const OP_DECORATE: u32 = 71;
+        const DECORATION_ARRAY_STRIDE: u32 = 6;
+        let words = shaders::words(spirv).expect("valid SPIR-V");
+        let (mut names, mut members, mut strides) = (Vec::new(), HashMap::new(), HashMap::new());
+        let mut at = 5;
+        while at < words.len() {
+            let (count, opcode) = ((words[at] >> 16) as usize, words[at] & 0xffff);
+            let operands = &words[at + 1..at + count];
+            match opcode {
+                OP_MEMBER_NAME => {
+                    let bytes: Vec<u8> = bytemuck::cast_slice(&operands[2..]).to_vec();
+                    let name = String::from_utf8_lossy(&bytes);
+                    let name = name.trim_end_matches('\0').to_string();
+                    names.push((operands[0], operands[1], name));
+                }
+                OP_TYPE_STRUCT => {
+                    members.insert(operands[0], operands[1..].to_vec());
+                }
+                OP_DECORATE if operands[1] == DECORATION_ARRAY_STRIDE => {
+                    strides.insert(operands[0], operands[2]);
+                }
+                _ => {}
+            }
+            at += count;
+        }
+        names
+            .into_iter()
+            .filter_map(|(structure, index, name)| {
+                let member_type = members.get(&structure)?.get(index as usize)?;
+                Some((name, *strides.get(member_type)?))
+            })
+            .collect()
+    }
+
+    /// std140 rounds an array element up to 16 bytes: the Rust mirror's elements are vec4s.
+    #[test]
+    fn light_arrays_have_the_stride_glslang_chose() {
+        let strides = array_strides(shaders::PHONG_FRAG);
+        let element = size_of::<[f32; 4]>() as u32;
+        assert_eq!(strides.get("LightPositions"), Some(&element), "{strides:?}");
+        assert_eq!(strides.get("LightColors"), Some(&element), "{strides:?}");
+    }
+
     #[test]
     fn per_draw_matches_the_offsets_glslang_chose() {
         let offsets = member_offsets(shaders::VERTEXTRANSFORM_VERT);

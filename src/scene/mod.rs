@@ -46,8 +46,8 @@ pub struct Scene {
     pub model: Transform,
     /// The light.
     pub light: Light,
-    /// Which lights besides the course's one point light: only the shader exercises that
-    /// build them use another than [`LightModel::Point`].
+    /// Which lights shine: the course's one point light ([`LightModel::Point`]), or a model
+    /// that only the shader exercises use.
     pub light_model: LightModel,
     /// The material.
     pub material: Material,

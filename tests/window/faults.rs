@@ -107,7 +107,7 @@ fn a_failing_allocation_while_the_window_starts_is_reported_with_its_teardown() 
     let _display = require_display();
     let _shared = INPUT_FOCUS.read();
     for (failure, what) in [
-        ("PhongUniforms:0", "PhongUniforms (128 bytes)"),
+        ("PhongUniforms:0", "PhongUniforms (256 bytes)"),
         ("NormalTransform:3", "NormalTransform (48 bytes)"),
         ("vertices:0", "vertices (144 bytes)"),
         ("indices:1", "indices ("),
