@@ -1,12 +1,18 @@
-//! `vkphong exercise`: small shader exercises that the CPU oracle checks.
+//! `vkphong exercise`: the shader track's exercises, which the CPU oracle checks.
 //!
-//! Each exercise (folder `exercises/N-name/` of the repository) is one file of the course
-//! program — `lighting.glsl` or `vertextransform.vert` — with one piece left out or wrong,
-//! and a README with the task. [`check`] compiles the student's file with the course's
+//! Each exercise (folder `exercises/N-name/` of the repository; the list is [`EXERCISES`],
+//! in `catalogue.rs` with the scenes of each) is one file of the course program —
+//! `lighting.glsl` or `vertextransform.vert` — with one piece left out or wrong, a README
+//! with the task, and the hints that [`hints`] reveals one at a time. [`check`] compiles the student's file with the course's
 //! other files at run time ([`program::compile`], as live reload does), draws the exercise's
 //! scenes with it ([`Renderer::set_program`]), compares each image with the oracle's
 //! ([`crate::check::oracle`], [`crate::check::compare`]) and, where it fails, says in words
 //! what is wrong ([`diagnose`]) and writes the actual, expected and difference PNGs.
+//!
+//! A live view of an exercise needs the same two things the check does: the student's file,
+//! [`Exercise::starting_shader`], and the program built around it, [`Exercise::compile`]
+//! (then [`Exercise::scenes`] and [`crate::check::oracle::render_reference`] for the
+//! expected image).
 //!
 //! ```no_run
 //! use std::path::Path;
