@@ -121,7 +121,7 @@ impl Renderer {
             .parts
             .as_mut()
             .expect("renderer parts exist until shutdown");
-        let result = settle(parts).and_then(|()| work(parts));
+        let result = wait_for_pending(parts).and_then(|()| work(parts));
         if let Err(Error::DeviceLost { call }) = &result {
             self.lost = Some(call);
         }
@@ -399,7 +399,7 @@ fn require_prepared(parts: &Parts, call: &str) -> Result<()> {
 
 /// Waits for every slot's submission that an earlier wait gave up on (a timeout), so that
 /// nothing the GPU may still be using is re-recorded, rewritten or destroyed.
-fn settle(parts: &Parts) -> Result<()> {
+fn wait_for_pending(parts: &Parts) -> Result<()> {
     let device = &parts.context.device.device;
     parts
         .slots
