@@ -7,7 +7,7 @@
 //!
 //! - Built-in shapes: [`triangle`], [`triangles`], [`uv_sphere`], [`cube`].
 //! - Files: [`load_obj`] (Wavefront OBJ through `tobj`, with a line-numbered pre-scan).
-//! - Drawing order: [`clusters`] (meshoptimizer's vertex-cache and vertex-fetch order, and
+//! - Drawing order: `clusters` (meshoptimizer's vertex-cache and vertex-fetch order, and
 //!   the clusters the renderer culls on the CPU).
 //! - Helpers: [`compute_normals`] (area-weighted vertex normals), [`drop_zero_area_triangles`],
 //!   [`fit_to_unit`].
@@ -367,8 +367,8 @@ pub fn fit_to_unit(mesh: &mut Mesh) -> Result<()> {
     Ok(())
 }
 
-pub mod clusters;
-pub mod obj;
+pub(crate) mod clusters;
+pub(crate) mod obj;
 pub use obj::{load_obj, load_obj_report, LoadReport};
 
 #[cfg(test)]

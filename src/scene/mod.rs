@@ -6,18 +6,18 @@
 //! | module | what |
 //! |---|---|
 //! | [`camera`] | [`Camera`]: eye, target, up, field of view, near and far; view and projection |
-//! | [`transform`] | [`Transform`]: the model matrix `T · Rz · Ry · Rx · S` |
-//! | [`material`] | [`Light`], [`Material`], [`Terms`] |
-//! | [`lights`] | [`LightModel`]: attenuation, a directional light, two point lights (the exercises) |
-//! | [`builtin`] | [`SceneKind`]: the built-in scenes' meshes and culling; [`MeshSource`] |
-//! | [`modes`] | [`CullMode`], [`ClusterCull`], [`NormalMatrixMode`], [`ShadingModel`], [`DebugView`] |
+//! | `transform` | [`Transform`]: the model matrix `T · Rz · Ry · Rx · S` |
+//! | `material` | [`Light`], [`Material`], [`Terms`] |
+//! | `lights` | [`LightModel`]: attenuation, a directional light, two point lights (the exercises) |
+//! | `builtin` | [`SceneKind`]: the built-in scenes' meshes and culling; [`MeshSource`] |
+//! | `modes` | [`CullMode`], [`ClusterCull`], [`NormalMatrixMode`], [`ShadingModel`], [`DebugView`] |
 
-pub mod builtin;
+pub(crate) mod builtin;
 pub mod camera;
-pub mod lights;
-pub mod material;
-pub mod modes;
-pub mod transform;
+pub(crate) mod lights;
+pub(crate) mod material;
+pub(crate) mod modes;
+pub(crate) mod transform;
 
 use std::sync::Arc;
 

@@ -34,7 +34,7 @@ impl Named for CullMode {
 }
 
 /// Whether the renderer skips, on the CPU, clusters of triangles that all face away from the
-/// camera (`--cluster-cull`; [`crate::mesh::clusters`]). Only with [`CullMode::Back`]: the
+/// camera (`--cluster-cull`; `crate::mesh::clusters`). Only with [`CullMode::Back`]: the
 /// image is the same either way, only the work differs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum ClusterCull {

@@ -1,5 +1,5 @@
 //! A mesh on the GPU: vertex and index buffers, filled through a staging buffer, in the
-//! drawing order of [`GpuOrder`], with its clusters kept on the CPU for culling.
+//! drawing order of `GpuOrder`, with its clusters kept on the CPU for culling.
 //!
 //! Owns: two `GpuOnly` buffers. Destroyed through [`Destroy`]. The staging buffer lives
 //! only during [`GpuMesh::upload`].
@@ -30,7 +30,7 @@ pub struct GpuMesh {
 }
 
 impl GpuMesh {
-    /// Uploads `mesh` in drawing order ([`GpuOrder`]): copy into a host-visible staging
+    /// Uploads `mesh` in drawing order (`GpuOrder`): copy into a host-visible staging
     /// buffer, then a GPU copy into device-local buffers. On a discrete GPU device-local
     /// memory is not host-visible, so this is the path real hardware needs (on lavapipe both
     /// are the same memory).

@@ -1,7 +1,7 @@
 //! The oracle for the image tests: the same equations as the shaders, evaluated independently
 //! on the CPU.
 //!
-//! [`lighting::lighting`] is `shaders/lighting.glsl` written out in Rust, for every
+//! `lighting::lighting` is `shaders/lighting.glsl` written out in Rust, for every
 //! [`ShadingModel`] and [`DebugView`]; [`phong`] is its course-program case.
 //! [`render_reference`] is a small rasterizer that follows the pipeline the renderer
 //! configures, programmable stages included: the CTM,
@@ -13,7 +13,7 @@
 //!
 //! Files: this one (the API and the fragment stage), [`matrices`], `raster.rs` (vertex stage,
 //! clipping, viewport, triangle setup), `visibility.rs` (depth test, pixel classes),
-//! [`lighting`], `tests.rs`.
+//! `lighting`, `tests.rs`.
 //!
 //! Per shading model, as the GPU does it:
 //!
@@ -43,7 +43,7 @@ use image::{Rgba, RgbaImage};
 
 use crate::scene::{DebugView, Light, LightModel, Material, Scene, ShadingModel, Terms};
 
-pub mod lighting;
+pub(crate) mod lighting;
 pub mod matrices;
 mod raster;
 mod visibility;

@@ -16,17 +16,17 @@
 //!
 //! | module | what |
 //! |---|---|
-//! | [`scenes`] | [`BenchScene`]: the spheres and the full-screen quad |
-//! | [`measure`](mod@measure) | [`measure()`](measure::measure) one configuration; readback and PNG costs |
-//! | [`cold_start`](mod@cold_start) | whole `vkphong render` processes, cold and warm caches |
-//! | [`animation`](mod@animation) | serial vs overlapped rendering to PNG files |
-//! | [`tables`] | the report as text |
+//! | `scenes` | [`BenchScene`]: the spheres and the full-screen quad |
+//! | `measure` | [`measure()`](measure::measure) one configuration; readback and PNG costs |
+//! | `cold_start` | whole `vkphong render` processes, cold and warm caches |
+//! | `animation` | serial vs overlapped rendering to PNG files |
+//! | `tables` | the report as text |
 
-pub mod animation;
-pub mod cold_start;
-pub mod measure;
-pub mod scenes;
-pub mod tables;
+pub(crate) mod animation;
+pub(crate) mod cold_start;
+pub(crate) mod measure;
+pub(crate) mod scenes;
+pub(crate) mod tables;
 
 use serde::Serialize;
 
@@ -112,7 +112,7 @@ pub struct Report {
     pub orders: Vec<OrderRow>,
 }
 
-/// What reordering did to one mesh ([`GpuOrder`]).
+/// What reordering did to one mesh (`GpuOrder`).
 #[derive(Clone, Debug, Serialize)]
 pub struct OrderRow {
     /// Scene name.

@@ -4,7 +4,7 @@
 //! in `catalogue.rs` with the scenes of each) is one file of the course program —
 //! `lighting.glsl` or `vertextransform.vert` — with one piece left out or wrong, a README
 //! with the task, and the hints that [`hints`] reveals one at a time. [`check`] compiles the student's file with the course's
-//! other files at run time ([`program::compile`], as live reload does), draws the exercise's
+//! other files at run time (`program::compile`, as live reload does), draws the exercise's
 //! scenes with it ([`Renderer::set_program`]), compares each image with the oracle's
 //! ([`crate::check::oracle`], [`crate::check::compare`]) and, where it fails, says in words
 //! what is wrong ([`diagnose`]) and writes the actual, expected and difference PNGs.
@@ -29,7 +29,7 @@
 mod catalogue;
 pub mod diagnose;
 pub mod hints;
-pub mod program;
+pub(crate) mod program;
 mod report;
 
 use std::path::{Path, PathBuf};
