@@ -4,7 +4,11 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, SystemTime};
 
+use vkphong::tools::exercise::vulkan::{VulkanExercise, VULKAN_EXERCISES};
 use vkphong::tools::exercise::{self, CheckOptions, Exercise, EXERCISES};
+
+#[path = "vulkan_exercise.rs"]
+mod vulkan_exercise;
 use vkphong::Renderer;
 
 use crate::args::{ExerciseArgs, ExerciseCheckArgs, ExerciseCommand, ExerciseWatchArgs};
@@ -25,6 +29,10 @@ fn list() {
     for e in &EXERCISES {
         let file = e.starting_shader(Path::new(""));
         println!("{}  {:<46} {}", e.number, e.title, file.display());
+    }
+    for e in &VULKAN_EXERCISES {
+        let folder = e.folder(Path::new(""));
+        println!("{}  {:<46} {}/", e.number, e.title, folder.display());
     }
     println!(
         "The task is in each folder's README.md; check your answer with \
@@ -66,6 +74,9 @@ fn check_options(args: &ExerciseCheckArgs) -> anyhow::Result<(&'static Exercise,
 }
 
 fn check(args: &ExerciseCheckArgs) -> anyhow::Result<()> {
+    if let Some(exercise) = VulkanExercise::find(args.number) {
+        return vulkan_exercise::check(exercise, args);
+    }
     let (exercise, options) = check_options(args)?;
     let mut renderer = Renderer::new(&args.device.options())?;
     let report = exercise::check(&mut renderer, exercise, &options);
@@ -98,6 +109,9 @@ fn version(path: &Path) -> Option<(SystemTime, u64)> {
 /// Checks once, then again after every save, with one renderer throughout. A shader that does
 /// not compile is reported (file:line) and the watch goes on; a validation error ends it.
 fn watch(args: &ExerciseWatchArgs) -> anyhow::Result<()> {
+    if let Some(exercise) = VulkanExercise::find(args.check.number) {
+        return vulkan_exercise::watch(exercise, args);
+    }
     let (exercise, options) = check_options(&args.check)?;
     let mut renderer = Renderer::new(&args.check.device.options())?;
     let log = renderer.validation_log();

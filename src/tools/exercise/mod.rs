@@ -23,6 +23,7 @@
 pub mod diagnose;
 pub mod program;
 mod report;
+pub mod vulkan;
 
 use std::path::{Path, PathBuf};
 
