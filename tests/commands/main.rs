@@ -22,3 +22,4 @@ mod exercises;
 mod mistakes;
 mod soak;
 mod usage;
+mod vulkan_exercises;

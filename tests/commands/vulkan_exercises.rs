@@ -1,0 +1,219 @@
+//! The Vulkan exercises (`exercises/10-*` …) and their checker
+//! (`vkphong::tools::exercise::vulkan`): every starting program fails with the message its
+//! exercise is about, every reference solution passes, and one plausible wrong answer per
+//! exercise fails with the message meant for it.
+//!
+//! The starting programs and the solutions are `[[example]]`s, built by the checker as a
+//! student's are. A wrong answer is the solution with one change: the test writes it, with
+//! the shared modules it includes, into a scratch package under `CARGO_TARGET_TMPDIR` that
+//! builds into this checkout's target folder, so only vkphong itself and the three small
+//! programs are compiled, not the dependencies.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use vkphong::tools::exercise::vulkan::{self, VulkanCheckOptions, VulkanExercise, VulkanReport};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("vulkan-exercises")
+        .join(name)
+}
+
+fn check(number: u32, solution: bool, binary: Option<(PathBuf, PathBuf)>) -> VulkanReport {
+    let exercise = VulkanExercise::find(number).expect("a Vulkan exercise");
+    let name = format!("{number}-{solution}-{}", binary.is_some());
+    let (binary, source) = binary.map_or((None, None), |(b, s)| (Some(b), Some(s)));
+    let options = VulkanCheckOptions {
+        root: root(),
+        solution,
+        binary,
+        source,
+        out_dir: scratch(&name),
+    };
+    let report = vulkan::check(exercise, &options).expect("the program builds and runs");
+    eprintln!("{report}");
+    report
+}
+
+/// Whether some sentence of the report contains `words`.
+fn says(report: &VulkanReport, words: &str) -> bool {
+    report.problems().iter().any(|p| p.contains(words))
+}
+
+/// The sentence each starting program must get.
+const INTENDED: [(u32, &str); 4] = [
+    (10, "the shader's block Lighting has no member LightColor"),
+    (12, "the far side is drawn over the near side"),
+    (13, "VUID-vkCmdCopyImageToBuffer-srcImageLayout-00189"),
+    // Synchronization validation's own finding, besides the layout the core layer sees.
+    (
+        13,
+        "SYNC-HAZARD-READ-AFTER-WRITE: a read-after-write hazard in vkCmdCopyImageToBuffer",
+    ),
+];
+
+#[test]
+fn every_starting_program_fails_with_its_intended_message() {
+    for e in &vulkan::VULKAN_EXERCISES {
+        let report = check(e.number, false, None);
+        assert!(!report.passed(), "exercise {} passed:\n{report}", e.number);
+        for (_, words) in INTENDED.iter().filter(|(n, _)| *n == e.number) {
+            assert!(
+                says(&report, words),
+                "exercise {}: {words:?} not in:\n{report}",
+                e.number
+            );
+        }
+    }
+}
+
+#[test]
+fn every_reference_solution_passes() {
+    for e in &vulkan::VULKAN_EXERCISES {
+        let report = check(e.number, true, None);
+        assert!(report.passed(), "{report}");
+    }
+}
+
+/// One plausible wrong answer per exercise: the solution with `from` replaced by `to`, and
+/// the sentence its check must say.
+struct WrongAnswer {
+    number: u32,
+    from: &'static str,
+    to: &'static str,
+    says: &'static str,
+}
+
+const WRONG: [WrongAnswer; 3] = [
+    // The new field before the padding of the vec3 in front of it: 4 bytes early.
+    WrongAnswer {
+        number: 10,
+        from: "    _pad0: f32,\n    light_color: [f32; 3],",
+        to: "    light_color: [f32; 3],\n    _pad0: f32,",
+        says: "uniform member LightColor: the shader reads it at byte 16 of Lighting (std140, \
+               from the SPIR-V) and finds (0.7, 0.4, 0) there, but the scene's value is (1, 0.7, \
+               0.4): your Rust struct puts it at byte 12, 4 bytes too early",
+    },
+    // Depth cleared to the near plane: LESS then rejects every fragment.
+    WrongAnswer {
+        number: 12,
+        from: "depth: 1.0,",
+        to: "depth: 0.0,",
+        says: "most of the sphere is missing: its fragments failed the depth test",
+    },
+    // The barrier's destination stage too early: the fragment shader, not the copy.
+    WrongAnswer {
+        number: 13,
+        from: "            vk::PipelineStageFlags2::COPY,\n            vk::AccessFlags2::TRANSFER_READ,",
+        to: "            vk::PipelineStageFlags2::FRAGMENT_SHADER,\n            vk::AccessFlags2::SHADER_READ,",
+        says: "the copy's read (stage COPY, access TRANSFER_READ) is not ordered after a \
+               barrier's layout transition",
+    },
+];
+
+/// Writes each wrong answer into a scratch package (beside copies of the modules the
+/// exercise programs include, at the same relative paths) and builds them all at once.
+fn build_wrong_answers() -> Vec<(PathBuf, PathBuf)> {
+    let package = scratch("wrong-answers");
+    let copy = |relative: &str, text: Option<String>| {
+        let to = package.join(relative);
+        std::fs::create_dir_all(to.parent().unwrap()).unwrap();
+        let text = text.unwrap_or_else(|| std::fs::read_to_string(root().join(relative)).unwrap());
+        std::fs::write(&to, text).unwrap();
+    };
+    for shared in [
+        "exercises/common/offscreen.rs",
+        "examples/course/checks.rs",
+        "examples/course/stage1.rs",
+    ] {
+        copy(shared, None);
+    }
+    let mut manifest = String::from(
+        "[package]\nname = \"wrong-answers\"\nversion = \"0.0.0\"\nedition = \"2021\"\n\n\
+         [workspace]\n\n[dependencies]\n",
+    );
+    manifest += &format!("vkphong = {{ path = {:?} }}\n", root());
+    // The exercise programs' own dependencies, as Cargo.toml states them.
+    let cargo_toml = std::fs::read_to_string(root().join("Cargo.toml")).unwrap();
+    for name in [
+        "ash",
+        "bytemuck",
+        "clap",
+        "glam",
+        "gpu-allocator",
+        "image",
+        "winit",
+    ] {
+        let line = (cargo_toml.lines())
+            .find(|l| l.starts_with(&format!("{name} = ")))
+            .unwrap_or_else(|| panic!("{name} in Cargo.toml"));
+        manifest += line;
+        manifest += "\n";
+    }
+    // vkphong's profile settings, so the release build is the one the checkout makes.
+    manifest +=
+        "\n[profile.release.package.vkphong]\ndebug-assertions = true\noverflow-checks = true\n";
+    let mut built = Vec::new();
+    for wrong in &WRONG {
+        let e = VulkanExercise::find(wrong.number).unwrap();
+        let folder = format!("exercises/solutions/{}", e.slug);
+        for file in e.files.iter().filter(|f| **f != "main.rs") {
+            copy(&format!("{folder}/{file}"), None);
+        }
+        for extra in ["transform.vert"] {
+            if root().join(&folder).join(extra).is_file() {
+                copy(&format!("{folder}/{extra}"), None);
+            }
+        }
+        let solution = std::fs::read_to_string(root().join(&folder).join("main.rs")).unwrap();
+        assert!(
+            solution.contains(wrong.from),
+            "{folder}/main.rs has no {:?}",
+            wrong.from
+        );
+        copy(
+            &format!("{folder}/main.rs"),
+            Some(solution.replacen(wrong.from, wrong.to, 1)),
+        );
+        let name = format!("wrong{}", wrong.number);
+        manifest += &format!("\n[[bin]]\nname = \"{name}\"\npath = \"{folder}/main.rs\"\n");
+        built.push((name, package.join(&folder)));
+    }
+    std::fs::write(package.join("Cargo.toml"), manifest).unwrap();
+    std::fs::copy(root().join("Cargo.lock"), package.join("Cargo.lock")).unwrap();
+    let target = Path::new(env!("CARGO_TARGET_TMPDIR")).parent().unwrap();
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let status = Command::new(cargo)
+        .args(["build", "--release", "--quiet", "--offline"])
+        .env("CARGO_TARGET_DIR", target)
+        .current_dir(&package)
+        .status()
+        .expect("run cargo build");
+    assert!(status.success(), "building the wrong answers failed");
+    (built.into_iter())
+        .map(|(name, source)| (target.join("release").join(name), source))
+        .collect()
+}
+
+#[test]
+fn a_wrong_answer_of_each_exercise_fails_with_its_message() {
+    for (wrong, built) in WRONG.iter().zip(build_wrong_answers()) {
+        let report = check(wrong.number, false, Some(built));
+        assert!(
+            !report.passed(),
+            "exercise {}'s wrong answer passed",
+            wrong.number
+        );
+        assert!(
+            says(&report, wrong.says),
+            "exercise {}: {:?} not in:\n{report}",
+            wrong.number,
+            wrong.says
+        );
+    }
+}
