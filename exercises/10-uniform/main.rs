@@ -1,5 +1,5 @@
-//! Exercise 10: LightColor is not a uniform yet (the task is in `README.md` beside this file). Stage 1's program
-//! drawing the course's sphere with this folder's two shaders, compiled when it starts; the
+//! Exercise 10: LightColor is not a uniform yet (the task is in `README.md` beside this
+//! file). Stage 1's program drawing the course's sphere with this folder's two shaders, compiled when it starts; the
 //! fragment shader's uniform block `Lighting` is mirrored by the Rust struct [`Lighting`].
 //! The rest is stage 1's, called from `exercises/common/offscreen.rs`.
 //!

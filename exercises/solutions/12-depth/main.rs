@@ -123,7 +123,8 @@ fn color_barrier(
         .subresource_range(subresource_range(vk::ImageAspectFlags::COLOR))
 }
 
-/// The frame: both images to their attachment layouts, draw, to the copy's layout, copy, to the host.
+/// The frame: both images to their attachment layouts, draw, to the copy's layout, copy,
+/// to the host.
 fn record(
     device: &ash::Device,
     cmd: vk::CommandBuffer,
