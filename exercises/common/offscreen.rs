@@ -2,7 +2,7 @@
 //! instance (with the validation layer and synchronization validation, and the messenger that
 //! counts their errors), device, queue and allocator; a colour image with a buffer to read it
 //! back into; one submission waited for; the graphics pipeline made from any two SPIR-V
-//! modules; the PNG. Read `examples/01-triangle.rs` for why each step is so. Included with
+//! modules; the frame most of them record ([`frame`]); the PNG. Read `examples/01-triangle.rs` for why each step is so. Included with
 //! `#[path = "../common/offscreen.rs"] mod offscreen;` (one `../` more from a solution).
 //!
 //! Every exercise program takes `OUT.png` as its first argument and writes its image there;
@@ -21,6 +21,8 @@ use vkphong::vulkan::memory::{Buffer, Image};
 
 #[path = "../../examples/course/checks.rs"]
 pub mod checks;
+#[path = "frame.rs"]
+pub mod frame;
 #[path = "../../examples/course/stage1.rs"]
 pub mod stage1;
 

@@ -46,8 +46,13 @@ fn says(report: &VulkanReport, words: &str) -> bool {
 }
 
 /// The sentence each starting program must get.
-const INTENDED: [(u32, &str); 4] = [
+const INTENDED: [(u32, &str); 5] = [
     (10, "the shader's block Lighting has no member LightColor"),
+    (
+        11,
+        "VUID-VkGraphicsPipelineCreateInfo-layout-00756: a uniform block a shader reads at a \
+         (set, binding) is not in the pipeline layout",
+    ),
     (12, "the far side is drawn over the near side"),
     (13, "VUID-vkCmdCopyImageToBuffer-srcImageLayout-00189"),
     // Synchronization validation's own finding, besides the layout the core layer sees.
@@ -89,7 +94,7 @@ struct WrongAnswer {
     says: &'static str,
 }
 
-const WRONG: [WrongAnswer; 3] = [
+const WRONG: [WrongAnswer; 4] = [
     // The new field before the padding of the vec3 in front of it: 4 bytes early.
     WrongAnswer {
         number: 10,
@@ -98,6 +103,15 @@ const WRONG: [WrongAnswer; 3] = [
         says: "uniform member LightColor: the shader reads it at byte 16 of Lighting (std140, \
                from the SPIR-V) and finds (0.7, 0.4, 0) there, but the scene's value is (1, 0.7, \
                0.4): your Rust struct puts it at byte 12, 4 bytes too early",
+    },
+    // The push-constant range given to the fragment stage, which does not read it.
+    WrongAnswer {
+        number: 11,
+        from: ".stage_flags(vk::ShaderStageFlags::VERTEX)\n        .size(",
+        to: ".stage_flags(vk::ShaderStageFlags::FRAGMENT)\n        .size(",
+        says: "VUID-VkGraphicsPipelineCreateInfo-layout-00756: a shader reads a push-constant \
+               block in a stage that no VkPushConstantRange of the pipeline layout gives to \
+               that stage",
     },
     // Depth cleared to the near plane: LESS then rejects every fragment.
     WrongAnswer {
@@ -128,6 +142,7 @@ fn build_wrong_answers() -> Vec<(PathBuf, PathBuf)> {
     };
     for shared in [
         "exercises/common/offscreen.rs",
+        "exercises/common/frame.rs",
         "examples/course/checks.rs",
         "examples/course/stage1.rs",
     ] {
@@ -152,7 +167,8 @@ fn build_wrong_answers() -> Vec<(PathBuf, PathBuf)> {
         let line = (cargo_toml.lines())
             .find(|l| l.starts_with(&format!("{name} = ")))
             .unwrap_or_else(|| panic!("{name} in Cargo.toml"));
-        manifest += line;
+        // Optional in vkphong (its features); here plain dependencies of the programs.
+        manifest += &line.replace(", optional = true", "");
         manifest += "\n";
     }
     // vkphong's profile settings, so the release build is the one the checkout makes.

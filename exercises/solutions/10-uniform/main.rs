@@ -3,7 +3,7 @@
 //! fragment shader's uniform block `Lighting` is mirrored by the Rust struct [`Lighting`].
 //! The rest is stage 1's, called from `exercises/common/offscreen.rs`.
 //!
-//! `vkphong exercise check 13` builds and runs it with the validation layer and
+//! `vkphong exercise check 10` builds and runs it with the validation layer and
 //! synchronization validation on, and compares its image with the CPU oracle's.
 
 #[path = "../../common/offscreen.rs"]
@@ -13,7 +13,6 @@ use ash::vk;
 use bytemuck::{Pod, Zeroable};
 use offscreen::{stage1, Gpu, Result, Target};
 use vkphong::uniforms::PerDraw;
-use vkphong::vulkan::memory::subresource_range;
 use vkphong::Scene;
 
 /// The fragment shader's `Lighting` block (std140), byte for byte: each vec3 is three floats
@@ -100,7 +99,10 @@ fn run() -> Result<()> {
 
     // ## Record, submit, wait, write the PNG -------------------------------------------------
     gpu.submit_and_wait(|device, cmd| {
-        record(device, cmd, &target, &draw, scene.background);
+        // SAFETY: called inside the pass `frame::record` begins; the handles outlive the wait.
+        let draw_commands = |device: &ash::Device, cmd| unsafe { draw.record(device, cmd) };
+        // SAFETY: cmd is recording, by this thread only; every handle outlives the wait.
+        unsafe { offscreen::frame::record(device, cmd, &target, scene.background, draw_commands) };
         Ok(())
     })?;
     target.save_png(&args.out)?;
@@ -119,92 +121,4 @@ fn run() -> Result<()> {
     target.destroy(&mut gpu);
     gpu.destroy();
     Ok(())
-}
-
-/// One image barrier on the colour image: what must be finished before (`src`), what must
-/// wait for it (`dst`), and the layout it moves the image from and to.
-fn color_barrier(
-    image: vk::Image,
-    src: (vk::PipelineStageFlags2, vk::AccessFlags2),
-    dst: (vk::PipelineStageFlags2, vk::AccessFlags2),
-    layouts: (vk::ImageLayout, vk::ImageLayout),
-) -> vk::ImageMemoryBarrier2<'static> {
-    vk::ImageMemoryBarrier2::default()
-        .src_stage_mask(src.0)
-        .src_access_mask(src.1)
-        .dst_stage_mask(dst.0)
-        .dst_access_mask(dst.1)
-        .old_layout(layouts.0)
-        .new_layout(layouts.1)
-        .image(image)
-        .subresource_range(subresource_range(vk::ImageAspectFlags::COLOR))
-}
-
-/// The frame: to the attachment layout, draw, to the copy's layout, copy, to the host.
-fn record(
-    device: &ash::Device,
-    cmd: vk::CommandBuffer,
-    target: &Target,
-    draw: &stage1::Draw,
-    background: glam::Vec3,
-) {
-    let image = target.color.image;
-    let attachment_write = (
-        vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
-        vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
-    );
-    // Before the draw: a fresh image, its contents not needed (the pass clears it).
-    let to_attachment = [color_barrier(
-        image,
-        (vk::PipelineStageFlags2::TOP_OF_PIPE, vk::AccessFlags2::NONE),
-        attachment_write,
-        (
-            vk::ImageLayout::UNDEFINED,
-            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-        ),
-    )];
-    // After the draw: the colour writes finished and made visible to the copy's reads, and
-    // the image moved to the layout the copy reads it in.
-    let to_copy = [color_barrier(
-        image,
-        attachment_write,
-        (
-            vk::PipelineStageFlags2::COPY,
-            vk::AccessFlags2::TRANSFER_READ,
-        ),
-        (
-            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-        ),
-    )];
-    // After the copy: its writes made visible to the CPU once the fence has signalled.
-    let to_host = [vk::BufferMemoryBarrier2::default()
-        .src_stage_mask(vk::PipelineStageFlags2::COPY)
-        .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-        .dst_stage_mask(vk::PipelineStageFlags2::HOST)
-        .dst_access_mask(vk::AccessFlags2::HOST_READ)
-        .buffer(target.readback.buffer)
-        .size(vk::WHOLE_SIZE)];
-    let attachments = [target.attachment(background)];
-    let rendering = vk::RenderingInfo::default()
-        .render_area(vk::Rect2D::default().extent(offscreen::EXTENT))
-        .layer_count(1)
-        .color_attachments(&attachments);
-    let copy_layout = vk::ImageLayout::TRANSFER_SRC_OPTIMAL;
-    let readback = target.readback.buffer;
-    // SAFETY: cmd is recording, by this thread only; every handle stays alive until the
-    // submission is done.
-    unsafe {
-        let dependency = vk::DependencyInfo::default().image_memory_barriers(&to_attachment);
-        device.cmd_pipeline_barrier2(cmd, &dependency);
-        device.cmd_begin_rendering(cmd, &rendering);
-        draw.record(device, cmd);
-        device.cmd_end_rendering(cmd);
-        let dependency = vk::DependencyInfo::default().image_memory_barriers(&to_copy);
-        device.cmd_pipeline_barrier2(cmd, &dependency);
-        let region = [Target::copy_region()];
-        device.cmd_copy_image_to_buffer(cmd, image, copy_layout, readback, &region);
-        let dependency = vk::DependencyInfo::default().buffer_memory_barriers(&to_host);
-        device.cmd_pipeline_barrier2(cmd, &dependency);
-    }
 }

@@ -2,7 +2,7 @@
 //! course's sphere with no face culled, so that only a depth test hides its far side; the
 //! rest is stage 1's, called from `exercises/common/offscreen.rs`.
 //!
-//! `vkphong exercise check 13` builds and runs it with the validation layer and
+//! `vkphong exercise check 12` builds and runs it with the validation layer and
 //! synchronization validation on, and compares its image with the CPU oracle's.
 
 #[path = "../../common/offscreen.rs"]

@@ -46,12 +46,18 @@ pub struct VulkanExercise {
 }
 
 /// Every exercise of the Vulkan track, in order.
-pub const VULKAN_EXERCISES: [VulkanExercise; 3] = [
+pub const VULKAN_EXERCISES: [VulkanExercise; 4] = [
     exercise(
         10,
         "10-uniform",
         "add a uniform: LightColor, in GLSL and its std140 mirror",
         &["phong.frag", "main.rs"],
+    ),
+    exercise(
+        11,
+        "11-push-constant",
+        "CTM and Model as push constants",
+        &["transform.vert", "main.rs"],
     ),
     exercise(12, "12-depth", "enable the depth test", &["main.rs"]),
     exercise(

@@ -46,35 +46,63 @@ fn between<'a>(text: &'a str, start: &str, end: &str) -> Option<&'a str> {
     Some(&text[from..to])
 }
 
-/// What the causes of the messages these exercises meet usually are.
-const KNOWN: [(&str, &str); 6] = [
+/// What the causes of the messages these exercises meet usually are: a VUID, a fragment
+/// the message's text holds (one VUID covers several mistakes; "" matches any), and the
+/// words. The first that matches is said.
+const KNOWN: [(&str, &str, &str); 9] = [
     (
         "VUID-vkCmdCopyImageToBuffer-srcImageLayout-00189",
+        "",
         "the copy names the image's layout as TRANSFER_SRC_OPTIMAL, but the image is still in \
          the layout the draw left it in: no barrier after the draw moved it there",
     ),
     (
         "VUID-VkGraphicsPipelineCreateInfo-layout-00756",
-        "a block the shaders declare is not in the pipeline layout: a push-constant block needs \
-         a VkPushConstantRange that covers its bytes, for the stage that reads it",
+        "Push constant",
+        "a shader reads a push-constant block in a stage that no VkPushConstantRange of the \
+         pipeline layout gives to that stage: the range's stageFlags must hold every stage \
+         whose shader declares the block, and its offset and size must cover the block's bytes",
+    ),
+    (
+        "VUID-VkGraphicsPipelineCreateInfo-layout-00756",
+        "not declared in pipeline layout",
+        "a uniform block a shader reads at a (set, binding) is not in the pipeline layout: its \
+         descriptor set layout has no such binding. Either the layout gets the binding, or the \
+         shader reads the data some other way (a push-constant block has no set or binding)",
     ),
     (
         "VUID-VkGraphicsPipelineCreateInfo-layout-07988",
+        "",
         "a uniform block the shaders declare (set, binding) is not in the pipeline layout's \
          descriptor set layout",
     ),
     (
+        "VUID-vkCmdPushConstants-offset-01795",
+        "",
+        "vkCmdPushConstants names a stage (stageFlags) that no push-constant range of the \
+         pipeline layout gives those bytes to: push for the stages of the range",
+    ),
+    (
         "VUID-vkCmdPushConstants-offset-01796",
-        "vkCmdPushConstants names stages that the pipeline layout's push-constant range does \
-         not give those bytes to",
+        "",
+        "vkCmdPushConstants must name every stage of each push-constant range its bytes \
+         overlap, and its stageFlags leave out a stage the range has",
+    ),
+    (
+        "VUID-vkCmdDrawIndexed-maintenance4-06425",
+        "",
+        "the draw's pipeline reads push constants, but none were pushed: vkCmdPushConstants, \
+         after binding the pipeline and before the draw, with the pipeline's layout",
     ),
     (
         "VUID-vkQueueSubmit2-fence-04894",
+        "",
         "the fence given to vkQueueSubmit2 is still signalled: a fence must be reset before it \
          is submitted again, and it is signalled only by the submission that carries it",
     ),
     (
         "VUID-vkCmdDrawIndexed-None-02859",
+        "",
         "the draw's pipeline layout and the layout the descriptor set or push constants were \
          bound with do not match",
     ),
@@ -85,12 +113,13 @@ pub fn explain(message: &LayerMessage) -> String {
     if message.id.starts_with("SYNC-HAZARD-") {
         return explain_hazard(message);
     }
-    let known = KNOWN.iter().find(|(id, _)| *id == message.id);
+    let known =
+        (KNOWN.iter()).find(|(id, part, _)| *id == message.id && message.text.contains(part));
     let rule = between(&message.text, "The Vulkan spec states: ", " (http")
         .map(|rule| format!(" The rule (the Vulkan spec): \"{rule}\""))
         .unwrap_or_default();
     match known {
-        Some((id, words)) => format!("{id}: {words}.{rule}"),
+        Some((id, _, words)) => format!("{id}: {words}.{rule}"),
         None => format!("{}:{rule}", message.id),
     }
 }
@@ -150,7 +179,7 @@ fn access_in_words(sync: &str) -> String {
 
 /// Where the image differs from the oracle's, in words: how many pixels, in which
 /// rectangle, and of which kind (nothing drawn where the oracle draws, drawn where it shows
-/// background, or drawn with another colour); for the depth exercise what that suggests.
+/// background, or drawn with another colour); for exercises 11 and 12 what that suggests.
 pub fn image_findings(
     exercise: &VulkanExercise,
     actual: &RgbaImage,
@@ -191,6 +220,15 @@ pub fn image_findings(
          {missing} show the background where the oracle draws the sphere, {extra} are drawn \
          where the oracle shows the background, {recoloured} are drawn in another colour"
     )];
+    if exercise.number == 11 && missing * 10 >= total * 9 {
+        findings.push(
+            "almost none of the sphere is drawn: the vertices land outside the view, as they \
+             do when CTM is all zeros. Does the program push CTM and Model \
+             (vkCmdPushConstants, after binding the pipeline and before the draw), at the \
+             offsets the shader's push-constant block reads them from?"
+                .into(),
+        );
+    }
     if exercise.number == 12 {
         if missing * 2 > total {
             findings.push(

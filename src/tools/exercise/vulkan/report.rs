@@ -60,6 +60,18 @@ impl VulkanReport {
                 self.exercise.timeout().as_secs(),
                 hang_words(&self.exercise, &self.run.stdout)
             ));
+        } else if self.run.code.is_none() {
+            let why = match self.messages.is_empty() {
+                true => "",
+                // Undefined behaviour: a driver need not survive what the layer reports.
+                false => {
+                    ": after a validation error the driver may do anything, so read the \
+                           layer's first message"
+                }
+            };
+            problems.push(format!(
+                "the program crashed (it was ended by a signal){why}"
+            ));
         } else if !self.run.finished_cleanly() && self.messages.is_empty() {
             let error = (self.run.stderr.lines().rev())
                 .find(|l| l.starts_with("error: "))

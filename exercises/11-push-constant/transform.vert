@@ -1,0 +1,31 @@
+// transform.vert — exercise 11's vertex shader: the course's vertextransform.vert without
+// Gouraud shading. The fragment shader is the course's shaders/phong.frag.
+#version 450
+
+// TODO (exercise 11): CTM and Model as push constants. The program no longer has the uniform
+// buffer this block reads: its descriptor set layout has bindings 0 and 1 only.
+layout(set = 0, binding = 2, std140) uniform PerDraw {
+    mat4 CTM;   // offset  0: projection * view * model
+    mat4 Model; // offset 64: model -> world
+};
+
+// The normal matrix stays a uniform: 48 more bytes would not fit in the 128 bytes of push
+// constants Vulkan guarantees.
+layout(set = 0, binding = 1, std140) uniform NormalTransform {
+    mat3 NormalMatrix; // (M^-1)^T of mat3(Model), three columns of 16 bytes
+};
+
+layout(location = 0) in vec3 Vertex;
+layout(location = 1) in vec3 Normal;
+
+layout(location = 0) out vec3 WorldPosition;
+layout(location = 1) out vec3 WorldNormal;
+// phong.frag reads it for Gouraud shading only; this program shades with Phong.
+layout(location = 2) out vec3 GouraudColor;
+
+void main() {
+    gl_Position = CTM * vec4(Vertex, 1.0);
+    WorldPosition = vec3(Model * vec4(Vertex, 1.0));
+    WorldNormal = NormalMatrix * Normal;
+    GouraudColor = vec3(0.0);
+}
