@@ -46,7 +46,7 @@ fn says(report: &VulkanReport, words: &str) -> bool {
 }
 
 /// The sentence each starting program must get.
-const INTENDED: [(u32, &str); 5] = [
+const INTENDED: [(u32, &str); 7] = [
     (10, "the shader's block Lighting has no member LightColor"),
     (
         11,
@@ -60,26 +60,42 @@ const INTENDED: [(u32, &str); 5] = [
         13,
         "SYNC-HAZARD-READ-AFTER-WRITE: a read-after-write hazard in vkCmdCopyImageToBuffer",
     ),
+    // The scripted resize makes the early return after the fence reset happen every time.
+    (14, "the program did not end within 15 s: it hangs"),
+    (
+        14,
+        "Reset the fence only once the frame is sure to be submitted",
+    ),
 ];
+
+/// The exercises that draw offscreen; the window's (exercise 14) need a display and have
+/// their own test, ignored unless asked for.
+fn offscreen() -> impl Iterator<Item = &'static VulkanExercise> {
+    vulkan::VULKAN_EXERCISES.iter().filter(|e| !e.window)
+}
+
+/// Whether `report` fails with every sentence [`INTENDED`] gives its exercise.
+fn assert_fails_as_intended(report: &VulkanReport) {
+    let number = report.exercise.number;
+    assert!(!report.passed(), "exercise {number} passed:\n{report}");
+    for (_, words) in INTENDED.iter().filter(|(n, _)| *n == number) {
+        assert!(
+            says(report, words),
+            "exercise {number}: {words:?} not in:\n{report}"
+        );
+    }
+}
 
 #[test]
 fn every_starting_program_fails_with_its_intended_message() {
-    for e in &vulkan::VULKAN_EXERCISES {
-        let report = check(e.number, false, None);
-        assert!(!report.passed(), "exercise {} passed:\n{report}", e.number);
-        for (_, words) in INTENDED.iter().filter(|(n, _)| *n == e.number) {
-            assert!(
-                says(&report, words),
-                "exercise {}: {words:?} not in:\n{report}",
-                e.number
-            );
-        }
+    for e in offscreen() {
+        assert_fails_as_intended(&check(e.number, false, None));
     }
 }
 
 #[test]
 fn every_reference_solution_passes() {
-    for e in &vulkan::VULKAN_EXERCISES {
+    for e in offscreen() {
         let report = check(e.number, true, None);
         assert!(report.passed(), "{report}");
     }
@@ -94,7 +110,7 @@ struct WrongAnswer {
     says: &'static str,
 }
 
-const WRONG: [WrongAnswer; 4] = [
+const WRONG: [WrongAnswer; 5] = [
     // The new field before the padding of the vec3 in front of it: 4 bytes early.
     WrongAnswer {
         number: 10,
@@ -128,11 +144,20 @@ const WRONG: [WrongAnswer; 4] = [
         says: "the copy's read (stage COPY, access TRANSFER_READ) is not ordered after a \
                barrier's layout transition",
     },
+    // The fence reset deleted instead of moved: the next submission gets a signalled fence.
+    WrongAnswer {
+        number: 14,
+        from: "    unsafe { device.reset_fences(&[fence])? };\n",
+        to: "",
+        says: "VUID-vkQueueSubmit2-fence-04894: the fence given to vkQueueSubmit2 is still \
+               signalled",
+    },
 ];
 
 /// Writes each wrong answer into a scratch package (beside copies of the modules the
-/// exercise programs include, at the same relative paths) and builds them all at once.
-fn build_wrong_answers() -> Vec<(PathBuf, PathBuf)> {
+/// exercise programs include, at the same relative paths) and builds those of `wanted` at
+/// once; returns each one's program and source folder, in the order of `wanted`.
+fn build_wrong_answers(wanted: &[&WrongAnswer]) -> Vec<(PathBuf, PathBuf)> {
     let package = scratch("wrong-answers");
     let copy = |relative: &str, text: Option<String>| {
         let to = package.join(relative);
@@ -143,8 +168,11 @@ fn build_wrong_answers() -> Vec<(PathBuf, PathBuf)> {
     for shared in [
         "exercises/common/offscreen.rs",
         "exercises/common/frame.rs",
+        "exercises/common/windowed.rs",
         "examples/course/checks.rs",
         "examples/course/stage1.rs",
+        "examples/course/swapchain.rs",
+        "examples/course/window.rs",
     ] {
         copy(shared, None);
     }
@@ -157,11 +185,13 @@ fn build_wrong_answers() -> Vec<(PathBuf, PathBuf)> {
     let cargo_toml = std::fs::read_to_string(root().join("Cargo.toml")).unwrap();
     for name in [
         "ash",
+        "ash-window",
         "bytemuck",
         "clap",
         "glam",
         "gpu-allocator",
         "image",
+        "raw-window-handle",
         "winit",
     ] {
         let line = (cargo_toml.lines())
@@ -175,6 +205,9 @@ fn build_wrong_answers() -> Vec<(PathBuf, PathBuf)> {
     manifest +=
         "\n[profile.release.package.vkphong]\ndebug-assertions = true\noverflow-checks = true\n";
     let mut built = Vec::new();
+    let mut build: Vec<String> = ["build", "--release", "--quiet", "--offline"]
+        .map(String::from)
+        .to_vec();
     for wrong in &WRONG {
         let e = VulkanExercise::find(wrong.number).unwrap();
         let folder = format!("exercises/solutions/{}", e.slug);
@@ -198,14 +231,17 @@ fn build_wrong_answers() -> Vec<(PathBuf, PathBuf)> {
         );
         let name = format!("wrong{}", wrong.number);
         manifest += &format!("\n[[bin]]\nname = \"{name}\"\npath = \"{folder}/main.rs\"\n");
-        built.push((name, package.join(&folder)));
+        if wanted.iter().any(|w| w.number == wrong.number) {
+            build.extend(["--bin".to_string(), name.clone()]);
+            built.push((name, package.join(&folder)));
+        }
     }
     std::fs::write(package.join("Cargo.toml"), manifest).unwrap();
     std::fs::copy(root().join("Cargo.lock"), package.join("Cargo.lock")).unwrap();
     let target = Path::new(env!("CARGO_TARGET_TMPDIR")).parent().unwrap();
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let status = Command::new(cargo)
-        .args(["build", "--release", "--quiet", "--offline"])
+        .args(&build)
         .env("CARGO_TARGET_DIR", target)
         .current_dir(&package)
         .status()
@@ -218,7 +254,10 @@ fn build_wrong_answers() -> Vec<(PathBuf, PathBuf)> {
 
 #[test]
 fn a_wrong_answer_of_each_exercise_fails_with_its_message() {
-    for (wrong, built) in WRONG.iter().zip(build_wrong_answers()) {
+    let wanted: Vec<&WrongAnswer> = (WRONG.iter())
+        .filter(|w| offscreen().any(|e| e.number == w.number))
+        .collect();
+    for (wrong, built) in wanted.iter().zip(build_wrong_answers(&wanted)) {
         let report = check(wrong.number, false, Some(built));
         assert!(
             !report.passed(),
@@ -231,5 +270,33 @@ fn a_wrong_answer_of_each_exercise_fails_with_its_message() {
             wrong.number,
             wrong.says
         );
+    }
+}
+
+/// Exercise 14 opens a window: its starting program hangs (the timeout ends it, and the
+/// report says why), its solution passes, its wrong answer fails with its message. Needs a
+/// display: `xvfb-run … cargo test --release --test commands -- --include-ignored`.
+#[test]
+#[ignore = "opens a window: run under xvfb-run with --include-ignored"]
+fn the_window_exercise_hangs_as_intended_and_its_solution_passes() {
+    for e in vulkan::VULKAN_EXERCISES.iter().filter(|e| e.window) {
+        assert_fails_as_intended(&check(e.number, false, None));
+        let report = check(e.number, true, None);
+        assert!(report.passed(), "{report}");
+        let wanted: Vec<&WrongAnswer> = WRONG.iter().filter(|w| w.number == e.number).collect();
+        for (wrong, built) in wanted.iter().zip(build_wrong_answers(&wanted)) {
+            let report = check(wrong.number, false, Some(built));
+            assert!(
+                !report.passed(),
+                "exercise {}'s wrong answer passed",
+                e.number
+            );
+            assert!(
+                says(&report, wrong.says),
+                "exercise {}: {:?} not in:\n{report}",
+                e.number,
+                wrong.says
+            );
+        }
     }
 }

@@ -41,12 +41,13 @@ pub struct VulkanExercise {
     pub title: &'static str,
     /// The files of the folder the student edits.
     pub files: &'static [&'static str],
-    /// Whether the program opens a window (it then needs a display).
+    /// Whether the program opens a window: it then needs a display, and runs with the
+    /// course's switches `--frames 40 --resize 480x320 --screenshot OUT.png`.
     pub window: bool,
 }
 
 /// Every exercise of the Vulkan track, in order.
-pub const VULKAN_EXERCISES: [VulkanExercise; 4] = [
+pub const VULKAN_EXERCISES: [VulkanExercise; 5] = [
     exercise(
         10,
         "10-uniform",
@@ -66,6 +67,15 @@ pub const VULKAN_EXERCISES: [VulkanExercise; 4] = [
         "the barrier between the draw and the readback copy",
         &["main.rs"],
     ),
+    VulkanExercise {
+        window: true,
+        ..exercise(
+            14,
+            "14-frames-in-flight",
+            "frames in flight: the fence reset",
+            &["main.rs"],
+        )
+    },
 ];
 
 const fn exercise(
@@ -107,7 +117,7 @@ impl VulkanExercise {
 
     /// How long the program may run before the check calls it hung.
     pub fn timeout(&self) -> Duration {
-        Duration::from_secs(if self.window { 30 } else { 20 })
+        Duration::from_secs(if self.window { 15 } else { 20 })
     }
 
     /// The scene the program draws, built here from the parameters its README states (not
@@ -165,6 +175,13 @@ pub fn check(exercise: &VulkanExercise, options: &VulkanCheckOptions) -> Result<
     let uniforms_path = options.out_dir.join("uniforms.bin");
     let _ = std::fs::remove_file(&image_path);
     let mut args = vec![image_path.display().to_string()];
+    if exercise.window {
+        // The course's switches: a scripted resize halfway, the last frame's screenshot.
+        args = ["--frames", "40", "--resize", "480x320", "--screenshot"]
+            .map(String::from)
+            .to_vec();
+        args.push(image_path.display().to_string());
+    }
     if exercise.number == 10 {
         args.extend([
             "--uniforms".to_string(),
