@@ -117,9 +117,10 @@ fn draw_frame(
     Ok(true)
 }
 
-/// 4. Submit, waiting for `image_available` before writing colour, signalling the image's
-/// `render_finished` for the present and the slot's fence for the CPU; 5. present. Returns
-/// false when the present found the swapchain suboptimal or out of date (an outcome).
+/// Steps 4 and 5: submit, waiting for `image_available` before writing colour, signalling
+/// the image's `render_finished` for the present and the slot's fence for the CPU; present.
+/// Returns false when the present found the swapchain suboptimal or out of date (an
+/// outcome, not an error).
 fn submit_and_present(vulkan: &mut Vulkan, slot: usize, image_index: u32) -> Result<bool> {
     let frame = &vulkan.frames[slot];
     let render_finished = vulkan.swapchain.render_finished[image_index as usize];
