@@ -163,7 +163,10 @@ fn build_wrong_answers(wanted: &[&WrongAnswer]) -> Vec<(PathBuf, PathBuf)> {
         let to = package.join(relative);
         std::fs::create_dir_all(to.parent().unwrap()).unwrap();
         let text = text.unwrap_or_else(|| std::fs::read_to_string(root().join(relative)).unwrap());
-        std::fs::write(&to, text).unwrap();
+        // Unchanged files keep their time stamps, so cargo does not rebuild what it built.
+        if std::fs::read_to_string(&to).ok() != Some(text.clone()) {
+            std::fs::write(&to, text).unwrap();
+        }
     };
     for shared in [
         "exercises/common/offscreen.rs",
@@ -236,8 +239,12 @@ fn build_wrong_answers(wanted: &[&WrongAnswer]) -> Vec<(PathBuf, PathBuf)> {
             built.push((name, package.join(&folder)));
         }
     }
-    std::fs::write(package.join("Cargo.toml"), manifest).unwrap();
-    std::fs::copy(root().join("Cargo.lock"), package.join("Cargo.lock")).unwrap();
+    let lock = std::fs::read_to_string(root().join("Cargo.lock")).unwrap();
+    for (file, text) in [("Cargo.toml", manifest), ("Cargo.lock", lock)] {
+        if std::fs::read_to_string(package.join(file)).ok() != Some(text.clone()) {
+            std::fs::write(package.join(file), text).unwrap();
+        }
+    }
     let target = Path::new(env!("CARGO_TARGET_TMPDIR")).parent().unwrap();
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let status = Command::new(cargo)
