@@ -22,7 +22,8 @@ pub struct LayerMessage {
 }
 
 /// The errors in a program's standard error: the lines its messenger
-/// (`examples/course/checks.rs`) starts with `validation error: `.
+/// (`examples/course/checks.rs`) starts with `validation error: `, each VUID once (once per
+/// cause, where [`KNOWN`] tells one VUID's causes apart): a frame loop repeats its messages.
 pub fn layer_messages(stderr: &str) -> Vec<LayerMessage> {
     let messages = stderr
         .lines()
@@ -33,11 +34,19 @@ pub fn layer_messages(stderr: &str) -> Vec<LayerMessage> {
         });
     let mut unique: Vec<LayerMessage> = Vec::new();
     for message in messages {
-        if !unique.iter().any(|m| m.id == message.id) {
+        if !unique
+            .iter()
+            .any(|m| m.id == message.id && cause(m) == cause(&message))
+        {
             unique.push(message);
         }
     }
     unique
+}
+
+/// Which entry of [`KNOWN`] explains `message`, if one does.
+fn cause(message: &LayerMessage) -> Option<usize> {
+    (KNOWN.iter()).position(|(id, part, _)| *id == message.id && message.text.contains(part))
 }
 
 fn between<'a>(text: &'a str, start: &str, end: &str) -> Option<&'a str> {
@@ -113,15 +122,26 @@ pub fn explain(message: &LayerMessage) -> String {
     if message.id.starts_with("SYNC-HAZARD-") {
         return explain_hazard(message);
     }
-    let known =
-        (KNOWN.iter()).find(|(id, part, _)| *id == message.id && message.text.contains(part));
+    let known = cause(message).map(|i| &KNOWN[i]);
     let rule = between(&message.text, "The Vulkan spec states: ", " (http")
         .map(|rule| format!(" The rule (the Vulkan spec): \"{rule}\""))
         .unwrap_or_default();
+    let said = layer_says(&message.text)
+        .map(|said| format!(" The layer: \"{said}\""))
+        .unwrap_or_default();
     match known {
-        Some((id, _, words)) => format!("{id}: {words}.{rule}"),
-        None => format!("{}:{rule}", message.id),
+        Some((id, _, words)) => format!("{id}: {words}.{said}{rule}"),
+        None => format!("{}:{said}{rule}", message.id),
     }
+}
+
+/// What the layer says of this case (which set and binding, which stage, which command):
+/// the message's text between its `MessageID = … | ` and the spec's sentence.
+fn layer_says(text: &str) -> Option<&str> {
+    let from = text.find("MessageID = ")?;
+    let start = text[from..].find(" | ")? + from + 3;
+    let end = (text[start..].find(" The Vulkan spec states:")).map_or(text.len(), |e| e + start);
+    Some(text[start..end].trim()).filter(|said| !said.is_empty())
 }
 
 /// A hazard: which access came after which, at which command, with no barrier between.
@@ -252,4 +272,47 @@ pub fn image_findings(
 /// The largest difference of the three colour channels.
 fn pixel_error(a: &Rgba<u8>, b: &Rgba<u8>) -> u8 {
     (0..3).map(|c| a.0[c].abs_diff(b.0[c])).max().unwrap_or(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two messages of validation layer 1.3.239 with the same VUID and two causes, as the
+    /// exercise 11 programs print them (handles shortened).
+    const DESCRIPTOR: &str = "validation error: Validation Error: [ \
+        VUID-VkGraphicsPipelineCreateInfo-layout-00756 ] Object 0: handle = 0x8, type = \
+        VK_OBJECT_TYPE_SHADER_MODULE; | MessageID = 0x45717876 | Set 0 Binding 2 in shader \
+        (VK_SHADER_STAGE_VERTEX_BIT) uses descriptor slot (expected \
+        `VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER`) but not declared in pipeline layout The Vulkan \
+        spec states: layout must be consistent with all shaders specified in pStages \
+        (https://www.khronos.org/registry/vulkan/specs/1.3-extensions/html/vkspec.html)";
+    const PUSH: &str = "validation error: Validation Error: [ \
+        VUID-VkGraphicsPipelineCreateInfo-layout-00756 ] Object 0: handle = 0x8, type = \
+        VK_OBJECT_TYPE_SHADER_MODULE; | MessageID = 0x45717876 | Push constant is used in \
+        VK_SHADER_STAGE_VERTEX_BIT of VkShaderModule 0x8[]. But VkPipelineLayout 0x7[] doesn't \
+        set VK_SHADER_STAGE_VERTEX_BIT. The Vulkan spec states: layout must be consistent with \
+        all shaders specified in pStages (https://www.khronos.org)";
+
+    #[test]
+    fn one_vuid_with_two_causes_gets_the_words_of_its_own() {
+        let messages = layer_messages(&format!("{DESCRIPTOR}\nother output\n"));
+        let words = explain(&messages[0]);
+        assert!(words.contains("a uniform block a shader reads at a (set, binding)"));
+        assert!(words.contains("The layer: \"Set 0 Binding 2 in shader"));
+        assert!(words.contains("The rule (the Vulkan spec): \"layout must be consistent"));
+        let words = explain(&layer_messages(PUSH)[0]);
+        assert!(words.contains("a shader reads a push-constant block in a stage"));
+        assert!(words.contains("doesn't set VK_SHADER_STAGE_VERTEX_BIT.\""));
+    }
+
+    #[test]
+    fn a_message_is_listed_once_however_often_the_layer_repeats_it() {
+        let messages = layer_messages(&format!("{PUSH}\n{PUSH}\n{DESCRIPTOR}\n{PUSH}\n"));
+        let texts: Vec<&str> = messages.iter().map(|m| m.text.as_str()).collect();
+        let expected: Vec<&str> = [PUSH, DESCRIPTOR]
+            .map(|m| m.strip_prefix("validation error: ").unwrap())
+            .to_vec();
+        assert_eq!(texts, expected, "one VUID, two causes, each once");
+    }
 }
