@@ -31,6 +31,7 @@ pub mod diagnose;
 pub mod hints;
 pub(crate) mod program;
 mod report;
+pub mod vulkan;
 
 use std::path::{Path, PathBuf};
 
