@@ -83,9 +83,7 @@ pub fn record_draws(
     record_draws_then(device, cmd, target, draws, start, &mut |_| {});
 }
 
-/// [`record_draws`], then `last` records more into the same rendering pass, after the draws
-/// and before `vkCmdEndRendering`: the window's parameter panel is drawn this way, over the
-/// scene, into the same attachments. `last` binds its own pipeline and dynamic state.
+/// [`record_draws_in`] the whole target.
 pub fn record_draws_then(
     device: &ash::Device,
     cmd: vk::CommandBuffer,
@@ -94,13 +92,29 @@ pub fn record_draws_then(
     start: Option<StartTimestamp>,
     last: &mut dyn FnMut(vk::CommandBuffer),
 ) {
+    let area = vk::Rect2D::default().extent(target.extent);
+    record_draws_in(device, cmd, (target, area), draws, start, last);
+}
+
+/// [`record_draws`] with viewport and scissor on `area` of the target (the window's scene
+/// beside its panel; the clear still covers the whole target), then `last` records more into
+/// the same rendering pass, after the draws and before `vkCmdEndRendering`: the window's
+/// parameter panel is drawn this way, over the scene, into the same attachments. `last` binds
+/// its own pipeline and dynamic state.
+pub fn record_draws_in(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    (target, area): (&DrawTarget, vk::Rect2D),
+    draws: &[DrawCall],
+    start: Option<StartTimestamp>,
+    last: &mut dyn FnMut(vk::CommandBuffer),
+) {
     let clear_color = draws
         .first()
         .map_or([0.0, 0.0, 0.0, 1.0], |d| d.clear_color);
-    let area = vk::Rect2D::default().extent(target.extent);
     // SAFETY: cmd is recording; viewport and scissor are dynamic state of the pipelines.
     unsafe {
-        device.cmd_set_viewport(cmd, 0, &[flipped_viewport(target.extent)]);
+        device.cmd_set_viewport(cmd, 0, &[flipped_viewport_in(area)]);
         device.cmd_set_scissor(cmd, 0, &[area]);
     }
     if let Some(first) = draws.first() {
@@ -270,5 +284,14 @@ pub fn flipped_viewport(extent: vk::Extent2D) -> vk::Viewport {
         height: -(extent.height as f32),
         min_depth: 0.0,
         max_depth: 1.0,
+    }
+}
+
+/// [`flipped_viewport`] on `area` of the image instead of all of it.
+pub fn flipped_viewport_in(area: vk::Rect2D) -> vk::Viewport {
+    vk::Viewport {
+        x: area.offset.x as f32,
+        y: (area.offset.y as f32) + area.extent.height as f32,
+        ..flipped_viewport(area.extent)
     }
 }

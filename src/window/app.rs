@@ -54,6 +54,9 @@ pub struct App {
     screenshot_pending: bool,
     dragging: bool,
     cursor: Option<PhysicalPosition<f64>>,
+    /// The pixel columns the shown panel takes on the left (0: none); the scene is right of
+    /// them, and only there do a drag orbit and the wheel zoom.
+    scene_left: u32,
     last_present: Option<Instant>,
     /// Since when, how many frames, and their total milliseconds, for the title's mean.
     title: (Instant, u32, f64),
@@ -104,6 +107,7 @@ impl App {
             screenshot_pending: false,
             dragging: false,
             cursor: None,
+            scene_left: 0,
             last_present: None,
             title: (Instant::now(), 0, 0.0),
             next_screenshot_number: 1,
@@ -273,6 +277,13 @@ impl App {
         }
     }
 
+    /// Whether the cursor is over the scene's area (right of the panel), or not known to be
+    /// elsewhere.
+    fn cursor_on_scene(&self) -> bool {
+        self.cursor
+            .is_none_or(|cursor| cursor.x >= f64::from(self.scene_left))
+    }
+
     fn resized(&mut self, size: PhysicalSize<u32>) {
         if let Some(presenter) = self.presenter.as_mut() {
             presenter.resized(size.width, size.height);
@@ -318,18 +329,21 @@ impl App {
             }
         }
         let asked_panel = panel.is_some();
+        self.scene_left = panel.as_ref().map_or(0, |panel| panel.scene_left);
         let request = FrameRequest {
             scene: &self.view.scene,
             light_marker: self.options.light_marker,
             screenshot,
             // Unless asked otherwise a screenshot holds the scene alone.
             screenshot_panel: self.options.screenshot_panel,
+            scene_left: self.scene_left,
             panel,
         };
         self.stats.redraws += 1;
         match presenter.draw_frame(request) {
             Ok(FrameOutcome::Presented {
                 screenshot,
+                extent,
                 phases,
                 panel_shown,
             }) => {
@@ -338,6 +352,9 @@ impl App {
                 }
                 self.presented(panel_shown);
                 self.stats.frame_phases.push(phases);
+                let at_size =
+                    (extent.width, extent.height) == (self.options.width, self.options.height);
+                let screenshot = screenshot.map(|image| (image, at_size));
                 if let Err(error) = self.after_present(event_loop, last, screenshot) {
                     self.fail(event_loop, error);
                 }
@@ -381,22 +398,22 @@ impl App {
         &mut self,
         event_loop: &ActiveEventLoop,
         last: bool,
-        screenshot: Option<image::RgbaImage>,
+        screenshot: Option<(image::RgbaImage, bool)>,
     ) -> Result<()> {
-        let wanted = (self.options.width, self.options.height);
-        if let Some(image) = &screenshot {
+        // `at_size`: drawn while the window had its requested size.
+        if let Some((image, at_size)) = &screenshot {
             if std::mem::take(&mut self.screenshot_pending) {
                 let path = self.next_screenshot_path();
                 self.save(&path, image)?;
             }
-            if last && image.dimensions() == wanted {
+            if last && *at_size {
                 if let Some(path) = self.options.screenshot.clone() {
                     self.save(&path, image)?;
                 }
             }
         }
-        let complete = screenshot.is_some_and(|image| image.dimensions() == wanted)
-            || self.options.screenshot.is_none();
+        let complete =
+            screenshot.is_some_and(|(_, at_size)| at_size) || self.options.screenshot.is_none();
         if last && complete {
             event_loop.exit();
         } else {

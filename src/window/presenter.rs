@@ -44,6 +44,7 @@ use crate::window::readback;
 use crate::window::resize::{Plan, ResizeCounters};
 use crate::window::ui::PanelFrame;
 
+pub mod area;
 mod frame;
 mod lost;
 mod parts;
@@ -75,9 +76,13 @@ pub struct FrameRequest<'a> {
     pub light_marker: bool,
     /// Read the presented image back.
     pub screenshot: bool,
-    /// The screenshot holds the panel too, as the window shows it; otherwise the scene
-    /// alone (read back before the panel is copied in, or from a frame drawn without it).
+    /// The screenshot is the whole window, the panel included, as the window shows it;
+    /// otherwise the scene's area alone (read back before the panel is copied in, or from a
+    /// frame drawn without it).
     pub screenshot_panel: bool,
+    /// Pixel columns the panel takes on the left ([`PanelFrame::scene_left`]; 0: none): the
+    /// scene is drawn right of them ([`area::scene_area`]).
+    pub scene_left: u32,
     /// The parameter panel (`None`: not this frame); its texture changes are applied, and
     /// cleared, by [`Presenter::draw_frame`].
     pub panel: Option<&'a mut PanelFrame>,
@@ -87,8 +92,11 @@ pub struct FrameRequest<'a> {
 pub enum FrameOutcome {
     /// Drawn and queued for display, with the image read back if one was asked for.
     Presented {
-        /// The frame as the window shows it (RGBA), if requested.
+        /// The frame (RGBA), if requested: the scene's area, or the whole window as it shows
+        /// it ([`FrameRequest::screenshot_panel`]).
         screenshot: Option<RgbaImage>,
+        /// The size of the image drawn (the window's, as the swapchain has it).
+        extent: vk::Extent2D,
         /// Where the host spent the frame.
         phases: FramePhases,
         /// Whether the panel is in the image shown (asked for, and not left out for a

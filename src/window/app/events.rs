@@ -49,8 +49,10 @@ impl ApplicationHandler for App {
                 button: MouseButton::Left,
                 ..
             } => {
-                // A press on the panel starts no orbit; a release anywhere ends one.
-                self.dragging = state == ElementState::Pressed && !used_by_panel;
+                // A press on the panel starts no orbit, nor one left of the scene's area; a
+                // release anywhere ends one.
+                self.dragging =
+                    state == ElementState::Pressed && !used_by_panel && self.cursor_on_scene();
             }
             WindowEvent::CursorMoved { position, .. } => {
                 if let (true, false, Some(last)) = (self.dragging, used_by_panel, self.cursor) {
@@ -59,7 +61,7 @@ impl ApplicationHandler for App {
                 }
                 self.cursor = Some(position);
             }
-            WindowEvent::MouseWheel { delta, .. } if !used_by_panel => {
+            WindowEvent::MouseWheel { delta, .. } if !used_by_panel && self.cursor_on_scene() => {
                 let notches = match delta {
                     MouseScrollDelta::LineDelta(_, y) => y,
                     MouseScrollDelta::PixelDelta(position) => {

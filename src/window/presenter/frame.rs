@@ -9,7 +9,7 @@ use image::RgbaImage;
 
 use gpu_allocator::vulkan::Allocator;
 
-use super::{FrameOutcome, FramePhases, FrameRequest, Parts};
+use super::{area, FrameOutcome, FramePhases, FrameRequest, Parts};
 use crate::error::{Error, Result};
 use crate::mesh::clusters::IndexRange;
 use crate::scene::{CullMode, Scene};
@@ -32,6 +32,8 @@ use crate::window::ui::PanelFrame;
 
 /// What [`Frame::prepare`] set up for this frame's draws.
 struct FrameSetup {
+    /// Where the scene is drawn: right of the panel, or the whole image.
+    area: vk::Rect2D,
     scene_pipeline: vk::Pipeline,
     marker_pipeline: vk::Pipeline,
     scene_constants: PerDraw,
@@ -92,12 +94,15 @@ impl<'a> Frame<'a> {
             return Ok(FrameOutcome::Stale);
         };
         let acquire_ms = clock.lap();
-        let setup = self.prepare(request.scene)?;
+        let setup = self.prepare(request.scene, request.scene_left)?;
         let readback = self.create_readback(request.screenshot)?;
         let submitted = self.record_and_submit(index, &setup, request, readback.as_ref());
         let submit_ms = clock.lap();
         let panel_shown = matches!(submitted, Ok(true));
         let outcome = submitted.and_then(|_| self.present_and_read_back(index, readback.as_ref()));
+        // A screenshot holds the scene's area, unless it is to show the window as it is.
+        let crop = (!request.screenshot_panel).then_some(setup.area);
+        let outcome = outcome.map(|image| image.map(|image| area::crop(image, crop)));
         let phases = FramePhases {
             wait_ms,
             acquire_ms,
@@ -114,6 +119,7 @@ impl<'a> Frame<'a> {
         *frame_index = (self.frame_index + 1) % MAX_FRAMES_IN_FLIGHT;
         Ok(FrameOutcome::Presented {
             screenshot: outcome?,
+            extent: self.swapchain.extent,
             phases,
             panel_shown,
         })
@@ -137,8 +143,9 @@ impl<'a> Frame<'a> {
         }
     }
 
-    /// Pipelines for the swapchain's format, this slot's uniforms, the push constants.
-    fn prepare(&mut self, scene: &Scene) -> Result<FrameSetup> {
+    /// Pipelines for the swapchain's format, this slot's uniforms, the push constants, for
+    /// the scene drawn right of the panel's `scene_left` pixel columns.
+    fn prepare(&mut self, scene: &Scene, scene_left: u32) -> Result<FrameSetup> {
         let format = self.swapchain.format;
         // Both are built on first use, and again after a shader reload destroyed them.
         let scene_pipeline = self
@@ -147,9 +154,11 @@ impl<'a> Frame<'a> {
         let marker_pipeline = self.shading.pipeline(self.device, marker_key(format))?;
         self.shading.write_uniforms(self.frame_index, scene)?;
         write_marker_uniforms(self.shading, marker_set(self.frame_index), scene)?;
-        let extent = self.swapchain.extent;
-        let aspect = extent.width as f32 / extent.height as f32;
+        let area = area::scene_area(self.swapchain.extent, scene_left);
+        // The projection's aspect is the area's: the model is whole and centred in it.
+        let aspect = area.extent.width as f32 / area.extent.height as f32;
         Ok(FrameSetup {
+            area,
             scene_pipeline,
             marker_pipeline,
             scene_constants: PerDraw::new(scene, aspect),
@@ -287,7 +296,8 @@ impl<'a> Frame<'a> {
                 panel_recorded = ui.record(cmd, target.extent, frame);
             }
         };
-        draw::record_draws_then(self.device, cmd, &target, draws, None, &mut over_the_scene);
+        let in_area = (&target, setup.area);
+        draw::record_draws_in(self.device, cmd, in_area, draws, None, &mut over_the_scene);
         panel_recorded
     }
 

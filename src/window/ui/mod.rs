@@ -80,6 +80,9 @@ pub struct PanelFrame {
     /// when something reaches over the scene (an open colour picker, a tooltip) or the column
     /// does not end on a pixel edge: then the triangles are drawn over the scene every frame.
     pub column: Option<u32>,
+    /// The pixel columns the panel takes on the left, which the scene is drawn beside; 0 when
+    /// the panel is folded into a note over the scene (the window is too narrow for both).
+    pub scene_left: u32,
 }
 
 impl PanelFrame {
@@ -242,8 +245,9 @@ impl Panel {
     fn run(&mut self, window: &Window, scene: &mut Scene, frame_ms: f64) {
         let raw = self.input.take_egui_input(window);
         let rects = &mut self.rects;
+        let mut layout = widgets::Layout::Beside;
         let output = self.context.run(raw, |context| {
-            widgets::show(context, scene, frame_ms, rects)
+            layout = widgets::show(context, scene, frame_ms, rects);
         });
         self.input
             .handle_platform_output(window, output.platform_output);
@@ -257,14 +261,17 @@ impl Panel {
             .tessellate(output.shapes, output.pixels_per_point);
         self.frame.pixels_per_point = output.pixels_per_point;
         self.frame.generation += 1;
+        let beside = layout == widgets::Layout::Beside;
+        let panel = self.rects.get(widgets::PANEL).filter(|_| beside);
+        // Whole pixels: the scene starts where nothing of the panel's column is left.
+        self.frame.scene_left = panel.map_or(0, |panel| {
+            (panel.right() * output.pixels_per_point).ceil() as u32
+        });
+        // A folded note does not fill a column from top to bottom: it is drawn over the scene.
         let keep = self.keep_pixels;
-        self.frame.column = self
-            .rects
-            .get(widgets::PANEL)
-            .filter(|_| keep)
-            .and_then(|&panel| {
-                PanelFrame::column_of(&self.frame.primitives, panel, output.pixels_per_point)
-            });
+        self.frame.column = panel.filter(|_| keep).and_then(|&panel| {
+            PanelFrame::column_of(&self.frame.primitives, panel, output.pixels_per_point)
+        });
         self.frame.textures.append(output.textures_delta);
         self.dirty = false;
         self.runs += 1;

@@ -21,16 +21,36 @@ use crate::uniforms::PhongUniforms;
 /// The panel's width in points.
 pub const WIDTH: f32 = 300.0;
 
+/// The narrowest scene beside the panel, in points: in a narrower window the panel folds.
+pub const MIN_SCENE_WIDTH: f32 = 200.0;
+
 /// The name of the whole panel's rectangle among the widgets'.
 pub const PANEL: &str = "panel";
 
-/// The whole panel: a fixed-width column on the left, scrolling when the window is short.
+/// Where the panel went.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Layout {
+    /// A column on the left, the scene beside it.
+    Beside,
+    /// Folded into a note over the scene's corner (the window is too narrow for both): the
+    /// scene has the whole window.
+    Folded,
+}
+
+/// The whole panel: a fixed-width column on the left, scrolling when the window is short;
+/// folded into a note when the window is too narrow for it and the scene beside it.
 pub fn show(
     context: &egui::Context,
     scene: &mut Scene,
     frame_ms: f64,
     rects: &mut HashMap<String, Rect>,
-) {
+) -> Layout {
+    if context.content_rect().width() < WIDTH + MIN_SCENE_WIDTH {
+        let note = folded_note(context);
+        rects.clear();
+        rects.insert(PANEL.to_string(), note);
+        return Layout::Folded;
+    }
     let panel = egui::SidePanel::left("vkphong-parameters")
         .resizable(false)
         .exact_width(WIDTH)
@@ -47,6 +67,25 @@ pub fn show(
             });
         });
     rects.insert(PANEL.to_string(), panel.response.rect);
+    Layout::Beside
+}
+
+/// The folded panel: a note in the top-left corner that says why, and how to hide it.
+fn folded_note(context: &egui::Context) -> Rect {
+    let needed = ((WIDTH + MIN_SCENE_WIDTH) * context.pixels_per_point()).ceil();
+    egui::Area::new(egui::Id::new("vkphong-folded"))
+        .fixed_pos(egui::pos2(0.0, 0.0))
+        .show(context, |ui| {
+            egui::Frame::popup(ui.style()).show(ui, |ui| {
+                ui.set_max_width(WIDTH.min(context.content_rect().width() - 16.0).max(60.0));
+                ui.label(format!(
+                    "Panel folded: the window is too narrow for it beside the scene \
+                     (widen it to {needed} px). F1 hides this note."
+                ));
+            });
+        })
+        .response
+        .rect
 }
 
 /// Adds rows to the panel, recording the sliders' rectangles.
