@@ -1,7 +1,7 @@
 //! The parameter panel: scripted clicks on its widgets change the scene as the offscreen
 //! renderer and the oracle predict; hidden, it leaves the window equal to the offscreen
-//! render; shown, it covers its own column and nothing else; a drag that starts on it does
-//! not orbit the camera.
+//! render; shown, it takes its own column and the scene is drawn beside it; a drag that
+//! starts on it does not orbit the camera.
 
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -15,6 +15,10 @@ use crate::harness::*;
 /// Wide enough for the panel's column (300 points at scale 1) and the scene beside it.
 const WIDTH: u32 = 640;
 const HEIGHT: u32 = 480;
+/// The panel's column at scale 1 (300 points): the scene is drawn right of it.
+const COLUMN: u32 = 300;
+/// The scene's area beside the panel.
+const AREA: u32 = WIDTH - COLUMN;
 /// Where the panel's column ends, with a margin for its separator line.
 const PANEL_RIGHT: u32 = 310;
 /// A window in which the whole panel but its readout fits.
@@ -57,8 +61,8 @@ fn clicks_on_the_panel_change_the_material_as_the_offscreen_renderer_and_the_ora
     let mut previous = None;
     for (number, scene_args) in expected.iter().enumerate() {
         let path = dir.join(format!("vkphong-{:03}.png", number + 1));
-        // P saves the scene without the panel: the whole image is the offscreen render's.
-        assert_matches(&path, &offscreen(scene_args, WIDTH, TALL));
+        // P saves the scene's area beside the panel: the offscreen render at its size.
+        assert_matches(&path, &offscreen(scene_args, AREA, TALL));
         let image = load(&path);
         assert_image_matches_oracle(
             &format!("panel-click-{}", number + 1),
@@ -112,29 +116,34 @@ fn the_hidden_panel_leaves_the_window_exactly_the_offscreen_render() {
 
 #[test]
 #[ignore = "needs a display: `make test` runs it under Xvfb (cargo test -- --include-ignored)"]
-fn the_shown_panel_covers_its_column_and_leaves_the_scene_beside_it_exact() {
+fn the_shown_panel_takes_its_column_and_the_scene_is_drawn_beside_it() {
     let _display = require_display();
     let _shared = INPUT_FOCUS.read();
     let dir = scratch("panel-shown");
     let image = panel_screenshot(&dir.join("shown.png"), &[]);
-    let expected = offscreen(&[], WIDTH, HEIGHT);
-    let column = |x0: u32, x1: u32| {
-        let mut differing = 0usize;
-        for y in 0..HEIGHT {
-            for x in x0..x1 {
-                differing += usize::from(image.get_pixel(x, y) != expected.get_pixel(x, y));
-            }
-        }
-        differing as f64 / f64::from((x1 - x0) * HEIGHT)
-    };
+    // The scene of the area's size, drawn from the column's edge on.
+    let expected = offscreen(&[], AREA, HEIGHT);
+    let background = *expected.get_pixel(0, 0);
+    let panel = (0..HEIGHT)
+        .flat_map(|y| (0..COLUMN - 20).map(move |x| (x, y)))
+        .filter(|&(x, y)| *image.get_pixel(x, y) != background)
+        .count();
     assert!(
-        column(0, PANEL_RIGHT - 20) > 0.5,
-        "the panel is drawn over the left of the scene"
+        panel as f64 > 0.5 * f64::from((COLUMN - 20) * HEIGHT),
+        "the panel fills its column"
     );
-    assert_eq!(
-        column(PANEL_RIGHT, WIDTH),
-        0.0,
-        "right of the panel the window is exactly the scene"
+    // Within the window tests' tolerance: the area's pixels are interpolated from another
+    // origin than the offscreen render's, which may round one channel by one.
+    let beside: Vec<(u32, u32)> = (0..HEIGHT)
+        .flat_map(|y| (COLUMN..WIDTH).map(move |x| (x, y)))
+        .filter(|&(x, y)| {
+            let (p, q) = (image.get_pixel(x, y).0, expected.get_pixel(x - COLUMN, y).0);
+            p.iter().zip(q).any(|(a, b)| a.abs_diff(b) > TOLERANCE)
+        })
+        .collect();
+    assert!(
+        beside.is_empty(),
+        "right of the panel the window is the scene of that area; differs at {beside:?}"
     );
 }
 
@@ -212,7 +221,7 @@ fn the_kept_panel_shows_what_drawing_it_every_frame_shows() {
     assert_eq!(summary["panel_left_out"], 1.0);
     assert_matches(
         &shots.join("vkphong-001.png"),
-        &offscreen(&[], WIDTH, HEIGHT),
+        &offscreen(&[], AREA, HEIGHT),
     );
 }
 
@@ -246,12 +255,12 @@ fn a_real_drag_on_the_panel_does_not_orbit_but_one_beside_it_does() {
     assert_clean(&output);
     // Before the drags, and after the drag along the panel's heading: the scene has not
     // moved (a press on the panel that also started an orbit turns it by 1 rad here too).
-    let unmoved = offscreen(&[], WIDTH, HEIGHT);
+    let unmoved = offscreen(&[], AREA, HEIGHT);
     assert_matches(&dir.join("vkphong-001.png"), &unmoved);
     assert_matches(&dir.join("vkphong-002.png"), &unmoved);
     // 100 px right beside the panel: 1 rad about the up axis.
     let eye = format!("{},0,{}", -4.0 * 1f32.sin(), 4.0 * 1f32.cos());
-    let expected = offscreen(&["--eye", &eye], WIDTH, HEIGHT);
+    let expected = offscreen(&["--eye", &eye], AREA, HEIGHT);
     assert!(differing_fraction(&load(&dir.join("vkphong-003.png")), &expected) < 0.002);
 }
 

@@ -132,6 +132,16 @@ fn the_wayland_window_shows_the_offscreen_render_and_the_oracle() {
     crate::common::assert_image_matches_oracle("wayland-window", &actual, &scene(&[]));
 }
 
+/// Catches: on Wayland, a scene drawn under the panel, a projection of the window's aspect,
+/// or `P` saving other pixels than the scene's area (the checks of `area.rs`).
+#[test]
+#[ignore = "needs weston: `make test` runs it (cargo test -- --include-ignored)"]
+fn p_on_wayland_saves_the_scene_beside_the_panel_as_vkphong_render_draws_it() {
+    let weston = Weston::start("area");
+    let dir = scratch("wayland-area");
+    crate::area::check_the_scene_beside_the_panel(&dir, |args| weston.window(args));
+}
+
 /// Catches: keyboard input lost or misrouted on Wayland (scripted keys go through the same
 /// handlers as real ones).
 #[test]
