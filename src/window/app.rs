@@ -22,7 +22,7 @@ use winit::window::Window;
 use crate::error::{Error, Result};
 use crate::output::PendingImage;
 use crate::vulkan::context::TeardownReport;
-use crate::window::controls::{Action, Effect, ViewState};
+use crate::window::controls::{Action, Effect, Errors, ViewState};
 use crate::window::presenter::{FrameOutcome, FrameRequest, Presenter};
 use crate::window::reload::{LiveReload, LiveShaders};
 use crate::window::script::Script;
@@ -54,6 +54,8 @@ pub struct App {
     screenshot_pending: bool,
     dragging: bool,
     cursor: Option<PhysicalPosition<f64>>,
+    /// Why the last mesh asked for (dropped, or typed into the panel) did not load.
+    mesh_error: Option<String>,
     /// The pixel columns the shown panel takes on the left (0: none); the scene is right of
     /// them, and only there do a drag orbit and the wheel zoom.
     scene_left: u32,
@@ -108,6 +110,7 @@ impl App {
             dragging: false,
             cursor: None,
             scene_left: 0,
+            mesh_error: None,
             last_present: None,
             title: (Instant::now(), 0, 0.0),
             next_screenshot_number: 1,
@@ -232,12 +235,44 @@ impl App {
 
     fn show_title(&self) {
         if let Some(window) = &self.window {
-            let title = self.view.title(
-                self.title_frame_ms,
-                self.live_reload.as_ref().and_then(LiveReload::error),
-            );
+            let errors = Errors {
+                shader: self.live_reload.as_ref().and_then(LiveReload::error),
+                mesh: self.mesh_error.as_deref(),
+            };
+            let title = self.view.title(self.title_frame_ms, errors);
             window.set_title(&title);
         }
+    }
+
+    /// Loads the OBJ file at `path` (dropped on the window, typed into the panel) as the
+    /// scene's mesh. A file that does not load is no failure of the window: its error goes to
+    /// the terminal, the title and the panel, and the last good mesh draws on.
+    fn load_mesh(&mut self, event_loop: &ActiveEventLoop, path: &std::path::Path) {
+        match self.view.load_mesh(path) {
+            Ok(()) => {
+                eprintln!(
+                    "vkphong: loaded {} ({} triangles)",
+                    path.display(),
+                    self.view.scene.mesh.triangle_count()
+                );
+                self.mesh_error = None;
+                let uploaded = match self.presenter.as_mut() {
+                    Some(presenter) => presenter.set_mesh(&self.view.scene.mesh),
+                    None => Ok(()),
+                };
+                if let Err(error) = uploaded {
+                    self.fail(event_loop, error);
+                }
+            }
+            Err(error) => {
+                eprintln!("vkphong: mesh not loaded: {error}");
+                self.mesh_error = Some(error.to_string());
+            }
+        }
+        if let Some(panel) = self.panel.as_mut() {
+            panel.show_mesh_error(self.mesh_error.clone());
+        }
+        self.show_title();
     }
 
     /// The one place actions take effect, for real and scripted input alike.
@@ -295,6 +330,9 @@ impl App {
         // After the script's step, so a test's edit is drawn in the frame that follows it.
         if self.live_reload.as_mut().is_some_and(LiveReload::poll) {
             self.reload_shaders();
+        }
+        if let Some(path) = self.panel.as_mut().and_then(Panel::take_mesh_request) {
+            self.load_mesh(event_loop, &path);
         }
         let last = self.is_final_frame();
         if last

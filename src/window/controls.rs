@@ -4,13 +4,17 @@
 //! [`Action`] through [`action_for_key`], and [`ViewState::apply`] is the one place an action
 //! changes the scene, so a test that scripts keys exercises the same code a person does.
 
-use std::sync::Arc;
+use std::path::Path;
 
 use glam::{Quat, Vec3};
 use winit::keyboard::{Key, NamedKey};
 
 use crate::error::Result;
 use crate::scene::{CullMode, MeshSource, Scene, SphereDetail, Terms};
+
+mod meshes;
+
+pub use meshes::MeshCycle;
 
 /// The controls, as printed at start and shown in `--help`.
 pub const CONTROLS: &str = "\
@@ -23,7 +27,9 @@ Controls:
   + / -                      shininess ×2 / ÷2
   G                          next shading model (phong, gouraud, blinn-phong, flat)
   V                          next debug view (shaded, normal, n-dot-l, r-dot-v, depth)
-  N                          next scene (triangle, triangles, sphere, cube)
+  N                          next scene (triangle, triangles, sphere, cube, then the
+                             OBJ files loaded: --mesh, dropped on the window, or typed
+                             into the panel's mesh field)
   C                          back-face culling on / off
   R                          reload the shaders now (they also reload when a file changes)
   P                          save a screenshot PNG of the scene (the panel left out,
@@ -128,26 +134,45 @@ pub enum Effect {
     Mesh,
 }
 
-/// The scene the window shows and which built-in scene it is.
+/// What the title shows before the scene, if anything went wrong.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Errors<'a> {
+    /// The shader error live reload is showing (the old pipelines draw on).
+    pub shader: Option<&'a str>,
+    /// Why the last mesh asked for did not load (the last good one draws on).
+    pub mesh: Option<&'a str>,
+}
+
+/// The scene the window shows and where its mesh came from.
 pub struct ViewState {
     /// What is drawn.
     pub scene: Scene,
     /// The name shown in the title.
     pub scene_name: String,
-    source: MeshSource,
-    sphere: SphereDetail,
+    meshes: MeshCycle,
 }
 
 impl ViewState {
     /// Shows `scene`, whose mesh came from `source`; `N` builds the sphere with `sphere`'s
     /// detail.
     pub fn new(scene: Scene, source: MeshSource, sphere: SphereDetail) -> Self {
+        let meshes = MeshCycle::new(&source, &scene.mesh, sphere);
         Self {
             scene,
-            scene_name: source.name(),
-            source,
-            sphere,
+            scene_name: meshes.name(),
+            meshes,
         }
+    }
+
+    /// Replaces mesh and culling with the OBJ file at `path`, fitted as `--mesh` fits it, and
+    /// adds it to `N`'s cycle. On error (the loader's message, with the file and line) the
+    /// scene is unchanged.
+    pub fn load_mesh(&mut self, path: &Path) -> Result<()> {
+        let (mesh, cull) = self.meshes.load(path)?;
+        self.scene.mesh = mesh;
+        self.scene.cull = cull;
+        self.scene_name = self.meshes.name();
+        Ok(())
     }
 
     /// Changes the scene as `action` asks. Screenshot, shader reload and Quit are the
@@ -193,20 +218,20 @@ impl ViewState {
         Ok(Effect::Scene)
     }
 
-    /// Replaces mesh and culling with the next built-in scene's; everything else stays.
+    /// Replaces mesh and culling with the next scene's ([`MeshCycle::advance`]); everything
+    /// else stays.
     fn next_scene(&mut self) -> Result<()> {
-        let kind = self.source.next_builtin();
-        let (mesh, cull) = kind.build(self.sphere)?;
-        self.scene.mesh = Arc::new(mesh);
+        let (mesh, cull) = self.meshes.advance()?;
+        self.scene.mesh = mesh;
         self.scene.cull = cull;
-        self.source = MeshSource::Builtin(kind);
-        self.scene_name = self.source.name();
+        self.scene_name = self.meshes.name();
         Ok(())
     }
 
     /// The window title: scene, shading model, debug view, terms, shininess, culling, frame
-    /// time and rate; first, if there is one, the shader error that live reload is showing.
-    pub fn title(&self, frame_ms: f64, shader_error: Option<&str>) -> String {
+    /// time and rate; first, if there are any, the shader error that live reload is showing
+    /// and the last mesh load's error.
+    pub fn title(&self, frame_ms: f64, errors: Errors) -> String {
         let terms = self.scene.terms;
         let names: Vec<&str> = [
             (terms.ambient, "ambient"),
@@ -225,7 +250,9 @@ impl ViewState {
         } else {
             0.0
         };
-        let error = shader_error.map_or(String::new(), |e| format!("shader error: {e} · "));
+        let shader = (errors.shader).map_or(String::new(), |e| format!("shader error: {e} · "));
+        let mesh = (errors.mesh).map_or(String::new(), |e| format!("mesh not loaded: {e} · "));
+        let error = shader + &mesh;
         format!(
             "vkphong — {error}{} · {} · {} view · {} · n = {} · culling {} · {:.2} ms ({:.0} fps)",
             self.scene_name,

@@ -70,6 +70,9 @@ impl ApplicationHandler for App {
                 };
                 self.act(event_loop, Action::Zoom(notches));
             }
+            // X11, Windows and macOS deliver dropped files; Wayland does not yet (winit
+            // issue #1881): the panel's mesh field loads by path everywhere.
+            WindowEvent::DroppedFile(path) => self.load_mesh(event_loop, &path),
             WindowEvent::RedrawRequested => self.redraw(event_loop),
             _ => {}
         }

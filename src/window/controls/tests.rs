@@ -4,6 +4,7 @@ use super::*;
 use crate::mesh;
 use crate::scene::{DebugView, ShadingModel};
 use crate::scene::{SceneKind, SphereDetail};
+use std::sync::Arc;
 use winit::keyboard::SmolStr;
 
 /// The window's default scene (what `vkphong window` shows with no options: the 100 × 100
@@ -137,7 +138,7 @@ fn n_cycles_the_scenes_and_their_culling() {
 fn the_title_shows_the_state() {
     let mut state = view();
     state.apply(Action::SetTerms(Terms::SPECULAR)).unwrap();
-    let title = state.title(4.0, None);
+    let title = state.title(4.0, Errors::default());
     assert!(title.contains("sphere") && title.contains("specular") && title.contains("n = 32"));
     assert!(title.contains("4.00 ms (250 fps)"), "{title}");
 }
@@ -145,7 +146,7 @@ fn the_title_shows_the_state() {
 #[test]
 fn g_and_v_cycle_the_shading_models_and_views_and_the_title_says_which() {
     let mut state = view();
-    let title = state.title(4.0, None);
+    let title = state.title(4.0, Errors::default());
     assert!(title.contains("· phong · shaded view ·"), "{title}");
     let models: Vec<ShadingModel> = (0..4)
         .map(|_| {
@@ -181,9 +182,15 @@ fn g_and_v_cycle_the_shading_models_and_views_and_the_title_says_which() {
     );
     state.apply(Action::NextShadingModel).unwrap();
     state.apply(Action::NextView).unwrap();
-    let title = state.title(4.0, None);
+    let title = state.title(4.0, Errors::default());
     assert!(title.contains("· gouraud · normal view ·"), "{title}");
-    let title = state.title(4.0, Some("phong.frag:41: error: 'colour'"));
+    let title = state.title(
+        4.0,
+        Errors {
+            shader: Some("phong.frag:41: error: 'colour'"),
+            mesh: None,
+        },
+    );
     assert!(
         title.starts_with("vkphong — shader error: phong.frag:41: error: 'colour' · sphere"),
         "{title}"
@@ -205,4 +212,57 @@ fn unknown_keys_do_nothing() {
         action_for_key(&Key::Named(NamedKey::Escape)),
         Some(Action::Quit)
     );
+}
+
+/// An OBJ file named `name` with `text` in a scratch folder of this test run.
+fn obj_file(name: &str, text: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("vkphong-controls-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// A quad 10 units wide, far from the origin: fitting moves and scales it into [-1, 1].
+const QUAD: &str = "v 10 10 5\nv 30 10 5\nv 30 30 5\nv 10 30 5\nf 1 2 3\nf 1 3 4\n";
+
+#[test]
+fn a_loaded_mesh_is_fitted_shown_and_joins_the_n_cycle() {
+    let mut state = view();
+    let path = obj_file("quad.obj", QUAD);
+    state.load_mesh(&path).unwrap();
+    assert_eq!(state.scene_name, path.display().to_string());
+    assert_eq!(state.scene.mesh.indices.len(), 6);
+    assert_eq!(state.scene.cull, CullMode::Back);
+    let bound = (state.scene.mesh.vertices.iter())
+        .flat_map(|v| v.position)
+        .fold(0f32, |m, c| m.max(c.abs()));
+    assert!((bound - 1.0).abs() < 1e-5, "fitted into [-1, 1]: {bound}");
+    let names: Vec<String> = (0..5)
+        .map(|_| {
+            state.apply(Action::NextScene).unwrap();
+            state.scene_name.clone()
+        })
+        .collect();
+    let file = path.display().to_string();
+    assert_eq!(names, ["triangle", "triangles", "sphere", "cube", &file]);
+    assert_eq!(state.scene.mesh.indices.len(), 6, "the file's mesh again");
+}
+
+#[test]
+fn a_mesh_that_fails_to_load_leaves_the_scene_and_the_cycle_alone() {
+    let mut state = view();
+    let before = Arc::clone(&state.scene.mesh);
+    let broken = obj_file("broken.obj", "v 0 0 0\nv 1 0 0\nf 1 2 7\n");
+    let error = state.load_mesh(&broken).unwrap_err().to_string();
+    assert!(error.contains("broken.obj:3"), "the file and line: {error}");
+    assert!(Arc::ptr_eq(&state.scene.mesh, &before));
+    assert_eq!(state.scene_name, "sphere");
+    let names: Vec<String> = (0..4)
+        .map(|_| {
+            state.apply(Action::NextScene).unwrap();
+            state.scene_name.clone()
+        })
+        .collect();
+    assert_eq!(names, ["cube", "triangle", "triangles", "sphere"]);
 }

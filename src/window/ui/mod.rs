@@ -134,6 +134,8 @@ pub struct Panel {
     cursor: Option<Pos2>,
     /// Whether [`PanelFrame::column`] may be set.
     keep_pixels: bool,
+    /// The mesh field's path, request and error.
+    mesh: widgets::MeshField,
 }
 
 impl Panel {
@@ -162,6 +164,7 @@ impl Panel {
             runs: 0,
             cursor: None,
             keep_pixels,
+            mesh: widgets::MeshField::default(),
         }
     }
 
@@ -246,8 +249,9 @@ impl Panel {
         let raw = self.input.take_egui_input(window);
         let rects = &mut self.rects;
         let mut layout = widgets::Layout::Beside;
+        let mesh = &mut self.mesh;
         let output = self.context.run(raw, |context| {
-            layout = widgets::show(context, scene, frame_ms, rects);
+            layout = widgets::show(context, (scene, mesh), frame_ms, rects);
         });
         self.input
             .handle_platform_output(window, output.platform_output);
@@ -275,6 +279,27 @@ impl Panel {
         self.frame.textures.append(output.textures_delta);
         self.dirty = false;
         self.runs += 1;
+    }
+
+    /// The path the mesh field asked to load (Load, or Enter), once.
+    pub fn take_mesh_request(&mut self) -> Option<std::path::PathBuf> {
+        self.mesh.requested.take()
+    }
+
+    /// Shows why the last mesh did not load (`None`: it did), from the next frame on.
+    pub fn show_mesh_error(&mut self, error: Option<String>) {
+        if self.mesh.error != error {
+            self.mesh.error = error;
+            self.dirty = true;
+        }
+    }
+
+    /// Test mode: `text` typed on the keyboard, for the field that has egui's focus (a click
+    /// on it gave it): egui gets it in its next run.
+    pub fn type_text(&mut self, text: &str) {
+        let events = &mut self.input.egui_input_mut().events;
+        events.push(egui::Event::Text(text.to_string()));
+        self.dirty = true;
     }
 
     /// Test mode: whether a scripted click's release has not reached egui yet. The next

@@ -11,8 +11,9 @@
 
 use std::collections::HashMap;
 use std::ops::RangeInclusive;
+use std::path::PathBuf;
 
-use egui::{Color32, DragValue, Rect, RichText, Slider, SliderClamping, Ui};
+use egui::{Color32, DragValue, Rect, RichText, Slider, SliderClamping, TextEdit, Ui};
 use glam::Vec3;
 
 use crate::scene::{CullMode, DebugView, NormalMatrixMode, Scene, ShadingModel};
@@ -26,6 +27,17 @@ pub const MIN_SCENE_WIDTH: f32 = 200.0;
 
 /// The name of the whole panel's rectangle among the widgets'.
 pub const PANEL: &str = "panel";
+
+/// The panel's mesh field: the path typed in, the load it asks for, the last load's error.
+#[derive(Debug, Default)]
+pub struct MeshField {
+    /// What the field holds.
+    pub path: String,
+    /// A load asked for (Load, or Enter in the field), not yet taken by the window.
+    pub requested: Option<PathBuf>,
+    /// Why the last mesh asked for (dropped or typed) did not load.
+    pub error: Option<String>,
+}
 
 /// Where the panel went.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -41,7 +53,7 @@ pub enum Layout {
 /// folded into a note when the window is too narrow for it and the scene beside it.
 pub fn show(
     context: &egui::Context,
-    scene: &mut Scene,
+    (scene, mesh): (&mut Scene, &mut MeshField),
     frame_ms: f64,
     rects: &mut HashMap<String, Rect>,
 ) -> Layout {
@@ -60,6 +72,7 @@ pub fn show(
                 let fps = if frame_ms > 0.0 { 1e3 / frame_ms } else { 0.0 };
                 ui.label(format!("frame time {frame_ms:.2} ms ({fps:.0} fps)"));
                 let mut rows = Rows { ui, rects };
+                rows.mesh(mesh);
                 rows.material(scene);
                 rows.light(scene);
                 rows.modes(scene);
@@ -175,6 +188,38 @@ impl Rows<'_> {
                 self.rects.insert(format!("cull.{name}"), response.rect);
             }
         });
+    }
+
+    /// The mesh: a path and a Load button (what dropping a file on the window does, where
+    /// the window system delivers no drops), and the last load's error.
+    fn mesh(&mut self, field: &mut MeshField) {
+        self.ui.heading("Mesh");
+        let rects = &mut *self.rects;
+        self.ui.horizontal(|ui| {
+            let edit = TextEdit::singleline(&mut field.path)
+                .hint_text("path/to/model.obj")
+                .desired_width(190.0);
+            let edit = ui.add(edit);
+            rects.insert("mesh.path".to_string(), edit.rect);
+            let entered = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+            let load = ui.button("Load");
+            rects.insert("mesh.load".to_string(), load.rect);
+            let path = field.path.trim();
+            if (load.clicked() || entered) && !path.is_empty() {
+                field.requested = Some(PathBuf::from(path));
+            }
+        });
+        match &field.error {
+            Some(error) => {
+                let text = format!("not loaded: {error}");
+                self.ui
+                    .label(RichText::new(text).color(Color32::from_rgb(255, 128, 128)));
+            }
+            None => {
+                self.ui
+                    .label(RichText::new("or drop an .obj file on the window").weak());
+            }
+        }
     }
 
     /// A colour: a picker (its button named `name`, the sliders `name.r` …) and one slider
