@@ -36,6 +36,10 @@ pub enum Step {
     Restore,
     /// Hold the script, drawing on, until this file exists.
     Wait(PathBuf),
+    /// A file dropped onto the window, as winit's `DroppedFile` delivers it.
+    Drop(PathBuf),
+    /// Text typed into the panel's focused field (after a `ui:` click on it).
+    Type(String),
     /// A click on the parameter panel's widget of this name, at this fraction of its width
     /// from the left (0.5 unless given): egui gets a synthetic press, and a release in its
     /// next run. Held until the panel has been laid out once.
@@ -60,8 +64,8 @@ pub const STORM_MINIMISE_EVERY: usize = 60;
 
 impl Script {
     /// Parses `--keys`: comma-separated key names (`1`, `+`, `n`, `left`, `pageup`, `f1`,
-    /// `esc`, …), plus `drag:DX:DY`, `wheel:N`, `ui:NAME[:FRACTION]` and `wait:PATH` (a path
-    /// without commas). One entry per frame.
+    /// `esc`, …), plus `drag:DX:DY`, `wheel:N`, `ui:NAME[:FRACTION]`, `type:TEXT`,
+    /// `drop:PATH` and `wait:PATH` (paths and text without commas). One entry per frame.
     pub fn parse_keys(text: &str) -> Result<Self> {
         let mut script = Script::default();
         for token in text.split(',').map(str::trim).filter(|t| !t.is_empty()) {
@@ -135,6 +139,12 @@ fn parse_token(token: &str) -> Result<Step> {
     if let Some(rest) = token.strip_prefix("drag:") {
         let (dx, dy) = rest.split_once(':').ok_or_else(invalid)?;
         return Ok(Step::Drag(number(dx)?, number(dy)?));
+    }
+    if let Some(rest) = token.strip_prefix("drop:") {
+        return Ok(Step::Drop(PathBuf::from(rest)));
+    }
+    if let Some(rest) = token.strip_prefix("type:") {
+        return Ok(Step::Type(rest.to_string()));
     }
     if let Some(rest) = token.strip_prefix("wheel:") {
         return Ok(Step::Wheel(number(rest)?));

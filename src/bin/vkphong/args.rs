@@ -299,7 +299,7 @@ pub struct TestModeArgs {
     /// Scripted input, one entry per frame, comma-separated: key names (1 2 3 4 + - g v n c
     /// r p w a s d q e left right up down pageup pagedown f1 esc), drag:DX:DY (pixels),
     /// wheel:N, ui:NAME[:FRACTION] (a click on the panel's widget NAME, e.g. kd.g, n,
-    /// specular, gouraud; FRACTION 0..1 across it, 0.5 by default), wait:PATH (hold the script, drawing on, until PATH exists: a test edits shaders, then
+    /// specular, gouraud; FRACTION 0..1 across it, 0.5 by default), type:TEXT (typed into the panel field a ui: click focused), drop:PATH (a file dropped on the window), wait:PATH (hold the script, drawing on, until PATH exists: a test edits shaders, then
     /// creates PATH, and the entries after it see the edit).
     #[arg(long, value_name = "LIST")]
     pub keys: Option<String>,

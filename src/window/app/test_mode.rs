@@ -31,9 +31,9 @@ impl App {
                 return self.keep_waiting(event_loop, &path);
             }
         }
-        // A click on the panel waits until the panel was laid out (its widgets have places)
-        // and the click before it was released.
-        if let Some(Step::Ui { .. }) = self.script.peek() {
+        // A click on the panel (or typing into the field it focused) waits until the panel
+        // was laid out (its widgets have places) and the click before it was released.
+        if let Some(Step::Ui { .. } | Step::Type(_)) = self.script.peek() {
             if self
                 .panel
                 .as_ref()
@@ -72,6 +72,12 @@ impl App {
                 }
             }
             Step::Wait(_) => self.wait_started = None,
+            Step::Drop(path) => self.load_mesh(event_loop, &path),
+            Step::Type(text) => {
+                if let Some(panel) = self.panel.as_mut() {
+                    panel.type_text(&text);
+                }
+            }
             Step::Ui { widget, fraction } => {
                 let clicked = match self.panel.as_mut() {
                     Some(panel) => panel.click(&widget, fraction),
