@@ -10,7 +10,7 @@
 //! under Xvfb. Run without a display they fail and say so. The display (X11 or Wayland) is
 //! chosen in one place, `harness::Display::find`.
 //!
-//! Files: `area.rs` (the scene beside the panel), `exact.rs` (the window's image), `input.rs` (scripted and real input),
+//! Files: `area.rs` (the scene beside the panel), `exact.rs` (the window's image), `input.rs` (scripted and real input), `meshes.rs` (meshes loaded while it runs),
 //! `reload.rs` (live reload), `panel.rs` (the parameter panel); the harness is `tests/common/window.rs`.
 
 #[path = "../common/mod.rs"]
@@ -22,6 +22,7 @@ mod area;
 mod exact;
 mod faults;
 mod input;
+mod meshes;
 mod panel;
 mod reload;
 mod wayland;
