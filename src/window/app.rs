@@ -9,8 +9,9 @@
 //! that does not compile is not such an error: [`LiveReload`] prints it, the title shows it,
 //! and the last good pipeline draws on.
 //!
-//! winit's callbacks (`ApplicationHandler`) are in `app/events.rs`; the test mode's
-//! methods (scripted steps, the last frame, giving up) in `app/test_mode.rs`.
+//! winit's callbacks (`ApplicationHandler`) are in `app/events.rs`; loading a mesh while the
+//! window runs in `app/meshes.rs`; the test mode's methods (scripted steps, the last frame,
+//! giving up) in `app/test_mode.rs`.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -31,6 +32,7 @@ use crate::window::ui::Panel;
 use crate::window::{RunReport, RunStats, WindowOptions, CONTROLS};
 
 mod events;
+mod meshes;
 mod test_mode;
 
 /// How often the title is refreshed.
@@ -242,37 +244,6 @@ impl App {
             let title = self.view.title(self.title_frame_ms, errors);
             window.set_title(&title);
         }
-    }
-
-    /// Loads the OBJ file at `path` (dropped on the window, typed into the panel) as the
-    /// scene's mesh. A file that does not load is no failure of the window: its error goes to
-    /// the terminal, the title and the panel, and the last good mesh draws on.
-    fn load_mesh(&mut self, event_loop: &ActiveEventLoop, path: &std::path::Path) {
-        match self.view.load_mesh(path) {
-            Ok(()) => {
-                eprintln!(
-                    "vkphong: loaded {} ({} triangles)",
-                    path.display(),
-                    self.view.scene.mesh.triangle_count()
-                );
-                self.mesh_error = None;
-                let uploaded = match self.presenter.as_mut() {
-                    Some(presenter) => presenter.set_mesh(&self.view.scene.mesh),
-                    None => Ok(()),
-                };
-                if let Err(error) = uploaded {
-                    self.fail(event_loop, error);
-                }
-            }
-            Err(error) => {
-                eprintln!("vkphong: mesh not loaded: {error}");
-                self.mesh_error = Some(error.to_string());
-            }
-        }
-        if let Some(panel) = self.panel.as_mut() {
-            panel.show_mesh_error(self.mesh_error.clone());
-        }
-        self.show_title();
     }
 
     /// The one place actions take effect, for real and scripted input alike.
