@@ -66,6 +66,7 @@ fn main() -> anyhow::Result<()> {
         context: ContextOptions::default(),
         light_marker: true,
         panel: !args.no_ui,
+        exercise: None,
         screenshot_panel: false,
         frames: Some(args.frames + WARMUP_FRAMES as u64 + 1),
         screenshot: None,

@@ -24,6 +24,7 @@ use crate::error::{Error, Result};
 use crate::output::PendingImage;
 use crate::vulkan::context::TeardownReport;
 use crate::window::controls::{Action, Effect, Errors, ViewState};
+use crate::window::exercise::ExerciseView;
 use crate::window::presenter::{FrameOutcome, FrameRequest, Presenter};
 use crate::window::reload::{LiveReload, LiveShaders};
 use crate::window::script::Script;
@@ -32,6 +33,7 @@ use crate::window::ui::Panel;
 use crate::window::{RunReport, RunStats, WindowOptions, CONTROLS};
 
 mod events;
+mod exercise;
 mod meshes;
 mod test_mode;
 
@@ -75,6 +77,8 @@ pub struct App {
     waited_frames: u64,
     /// When to hand freed heap memory back.
     settle: Settle,
+    /// `--exercise N`: the exercise shown live.
+    exercise: Option<ExerciseView>,
 }
 
 /// What the window says when it has no shader sources to reload.
@@ -82,7 +86,19 @@ const LIVE_RELOAD_OFF: &str = "vkphong: live shader reload is off: there is no .
 
 impl App {
     /// Builds the scene; the window itself is created when winit says the app has resumed.
-    pub fn new(options: WindowOptions) -> Result<Self> {
+    pub fn new(mut options: WindowOptions) -> Result<Self> {
+        let exercise = match options.exercise {
+            Some(number) => {
+                let (exercise, scene) = ExerciseView::new(number, std::path::Path::new("."))?;
+                options.scene = scene;
+                options.mesh_source =
+                    crate::scene::MeshSource::Builtin(crate::scene::SceneKind::Sphere);
+                // The exercise's file is the one watched, not the course's folder.
+                options.shaders = LiveShaders::Off;
+                Some(exercise)
+            }
+            None => None,
+        };
         let view = ViewState::new(
             options.scene.clone(),
             options.mesh_source.clone(),
@@ -97,6 +113,7 @@ impl App {
             wait_started: None,
             waited_frames: 0,
             settle: Settle::default(),
+            exercise,
             title_frame_ms: 0.0,
             script_resizes: script.resize_count() > 0,
             script,
@@ -152,6 +169,7 @@ impl App {
             self.stats.resize = presenter.counters();
             self.teardown = Some(presenter.shutdown());
         }
+        self.shut_down_exercise();
         self.panel = None;
         self.window = None;
     }
@@ -203,6 +221,8 @@ impl App {
                 live_reload.dir().display(),
                 crate::shader_compiler::PROGRAM_SOURCES.join(", ")
             ),
+            // The exercise says what it watches when it compiles.
+            None if self.exercise.is_some() => {}
             None => eprintln!("{LIVE_RELOAD_OFF}"),
         }
         window.request_redraw();
@@ -218,6 +238,7 @@ impl App {
         if matches!(self.options.shaders, LiveShaders::CompileAndWatch(_)) {
             self.reload_shaders();
         }
+        self.compile_exercise();
         Ok(())
     }
 
@@ -238,10 +259,15 @@ impl App {
     fn show_title(&self) {
         if let Some(window) = &self.window {
             let errors = Errors {
-                shader: self.live_reload.as_ref().and_then(LiveReload::error),
+                shader: (self.live_reload.as_ref().and_then(LiveReload::error))
+                    .or(self.exercise.as_ref().and_then(|e| e.error.as_deref())),
                 mesh: self.mesh_error.as_deref(),
             };
             let title = self.view.title(self.title_frame_ms, errors);
+            let title = match &self.exercise {
+                Some(exercise) => format!("{} · {title}", exercise.title()),
+                None => title,
+            };
             window.set_title(&title);
         }
     }
@@ -251,6 +277,12 @@ impl App {
         match action {
             Action::Quit => event_loop.exit(),
             Action::ReloadShaders => self.reload_shaders(),
+            Action::NextExerciseView => {
+                if let Some(exercise) = self.exercise.as_mut() {
+                    exercise.shown = exercise.shown.next();
+                    self.show_title();
+                }
+            }
             Action::TogglePanel => {
                 if let Some(panel) = self.panel.as_mut() {
                     panel.toggle();
@@ -305,6 +337,10 @@ impl App {
         if let Some(path) = self.panel.as_mut().and_then(Panel::take_mesh_request) {
             self.load_mesh(event_loop, &path);
         }
+        // With the area the panel left the scene in the last frame.
+        if let Err(error) = self.exercise_frame() {
+            return self.fail(event_loop, error);
+        }
         let last = self.is_final_frame();
         if last
             && self.options.screenshot.is_some()
@@ -339,6 +375,7 @@ impl App {
         }
         let asked_panel = panel.is_some();
         self.scene_left = panel.as_ref().map_or(0, |panel| panel.scene_left);
+
         let request = FrameRequest {
             scene: &self.view.scene,
             light_marker: self.options.light_marker,

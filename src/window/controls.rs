@@ -34,6 +34,7 @@ Controls:
   R                          reload the shaders now (they also reload when a file changes)
   P                          save a screenshot PNG of the scene (the panel left out,
                              unless the window was started with --screenshot-panel)
+  T                          --exercise N: your image / the expected one / the difference
   F1                         hide / show the parameter panel (sliders for the material,
                              the light and the modes; the uniforms the shader receives)
   Esc                        quit (closing the window does too)";
@@ -78,6 +79,8 @@ pub enum Action {
     Screenshot,
     /// Hide or show the parameter panel.
     TogglePanel,
+    /// `--exercise N`: the student's image → the expected one → the difference.
+    NextExerciseView,
     /// Leave.
     Quit,
 }
@@ -117,6 +120,7 @@ pub fn action_for_key(key: &Key) -> Option<Action> {
             "v" => Some(Action::NextView),
             "r" => Some(Action::ReloadShaders),
             "p" => Some(Action::Screenshot),
+            "t" => Some(Action::NextExerciseView),
             _ => None,
         },
         _ => None,
@@ -211,9 +215,11 @@ impl ViewState {
             // frame picks (or builds) the pipeline for it.
             Action::NextShadingModel => scene.shading_model = scene.shading_model.next(),
             Action::NextView => scene.view = scene.view.next(),
-            Action::Screenshot | Action::TogglePanel | Action::ReloadShaders | Action::Quit => {
-                return Ok(Effect::None)
-            }
+            Action::Screenshot
+            | Action::TogglePanel
+            | Action::ReloadShaders
+            | Action::NextExerciseView
+            | Action::Quit => return Ok(Effect::None),
         }
         Ok(Effect::Scene)
     }

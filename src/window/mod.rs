@@ -6,6 +6,7 @@
 //! | [`presenter`] | context, `VkSurfaceKHR`, swapchain, frames in flight, meshes, shading |
 //! | [`resize`] | nothing: when to rebuild the swapchain (unit-tested with a fake surface) |
 //! | [`controls`] | nothing: keys and mouse → [`controls::Action`] → changes to the scene |
+//! | [`exercise`] | `--exercise N`: the student's file, the expected image, an offscreen renderer |
 //! | [`readback`] | a screenshot's readback buffer; the barriers before presentation |
 //! | [`marker`] | nothing: the light marker's mesh |
 //! | [`reload`] | nothing Vulkan: which shader files changed, compiling them, the last error |
@@ -31,6 +32,7 @@
 
 pub mod app;
 pub mod controls;
+pub mod exercise;
 pub mod marker;
 pub mod presenter;
 pub mod readback;
@@ -78,6 +80,9 @@ pub struct WindowOptions {
     pub light_marker: bool,
     /// Start with the parameter panel shown (F1 toggles it).
     pub panel: bool,
+    /// Run this shader exercise live ([`exercise`]): its first scene, the student's file in
+    /// place of the course's, `T` toggling yours / expected / difference.
+    pub exercise: Option<u32>,
     /// Screenshots (`P`, `--screenshot`) show the panel too, as the window does; by default
     /// they hold the scene alone.
     pub screenshot_panel: bool,

@@ -48,6 +48,7 @@ use crate::window::ui::PanelFrame;
 pub mod area;
 mod frame;
 mod lost;
+pub mod overlay;
 mod parts;
 
 use parts::Parts;
@@ -244,6 +245,25 @@ impl Presenter {
         let uploaded = GpuMesh::upload(gpu.device, gpu.allocator, upload, queue, mesh)?;
         parts.scene_mesh = Some(uploaded);
         parts.meshes_uploaded += 1;
+        Ok(())
+    }
+
+    /// Shows `image` in the scene's area in place of the scene from the next frame on, as long
+    /// as the area has its size (`None`: the scene again). Waits for the frames in flight
+    /// first: they may still copy the old image.
+    pub fn set_overlay(&mut self, image: Option<&RgbaImage>) -> Result<()> {
+        let parts = self.parts()?;
+        let format = parts.config.format.format;
+        let mut gpu = parts.context.gpu();
+        wait_idle(gpu.device)?;
+        if let Some(old) = parts.overlay.take() {
+            // SAFETY: the device is idle (just waited for): no frame copies the old image.
+            unsafe { old.destroy(&mut gpu) };
+        }
+        if let Some(image) = image {
+            let made = overlay::Overlay::new(gpu.device, gpu.allocator, image, format)?;
+            parts.overlay = Some(made);
+        }
         Ok(())
     }
 

@@ -10,7 +10,7 @@
 //! under Xvfb. Run without a display they fail and say so. The display (X11 or Wayland) is
 //! chosen in one place, `harness::Display::find`.
 //!
-//! Files: `area.rs` (the scene beside the panel), `exact.rs` (the window's image), `input.rs` (scripted and real input), `meshes.rs` (meshes loaded while it runs),
+//! Files: `area.rs` (the scene beside the panel), `exact.rs` (the window's image), `exercise.rs` (`--exercise N`), `input.rs` (scripted and real input), `meshes.rs` (meshes loaded while it runs),
 //! `reload.rs` (live reload), `panel.rs` (the parameter panel); the harness is `tests/common/window.rs`.
 
 #[path = "../common/mod.rs"]
@@ -20,6 +20,7 @@ mod harness;
 
 mod area;
 mod exact;
+mod exercise;
 mod faults;
 mod input;
 mod meshes;

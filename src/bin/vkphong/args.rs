@@ -276,6 +276,10 @@ pub struct WindowArgs {
     /// Start without the parameter panel (F1 shows it).
     #[arg(long)]
     pub no_ui: bool,
+    /// Run shader exercise N live from ./exercises (reloaded on save); T toggles your
+    /// image, the expected one (the CPU oracle's) and their difference.
+    #[arg(long, value_name = "N")]
+    pub exercise: Option<u32>,
     /// Screenshots (P, --screenshot) save what the window shows, the panel included; by
     /// default they hold the scene alone.
     #[arg(long)]

@@ -77,6 +77,7 @@ fn window(args: WindowArgs, started: Instant) -> anyhow::Result<()> {
         context: args.device.options(),
         light_marker: !args.no_light_marker,
         panel: !args.no_ui,
+        exercise: args.exercise,
         screenshot_panel: args.screenshot_panel,
         frames: test.frames,
         screenshot: test.screenshot.clone(),

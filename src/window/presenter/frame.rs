@@ -26,6 +26,8 @@ use crate::vulkan::shading::ShadingResources;
 use crate::vulkan::swapchain::{Acquired, Presented, Swapchain};
 use crate::window::marker;
 use crate::window::readback::{self, Readback};
+
+use super::overlay::Overlay;
 use crate::window::resize::SwapchainState;
 use crate::window::ui::kept::{PanelDraw, Screenshot, Target};
 use crate::window::ui::renderer::UiRenderer;
@@ -57,6 +59,7 @@ struct Frame<'a> {
     /// The scene mesh's clusters that can face the camera, rewritten every frame.
     visible: &'a mut Vec<IndexRange>,
     ui: Option<&'a mut UiRenderer>,
+    overlay: Option<&'a Overlay>,
     inject_sync_hazard: bool,
 }
 
@@ -76,6 +79,7 @@ impl Parts {
             marker_mesh: self.marker_mesh.as_ref(),
             visible: &mut self.visible,
             ui: self.ui.as_mut(),
+            overlay: self.overlay.as_ref(),
             inject_sync_hazard: self.inject_sync_hazard,
         };
         frame.run(request, &mut self.frame_index)
@@ -201,9 +205,14 @@ impl<'a> Frame<'a> {
         let panel = self.decide_panel(request.panel.as_deref(), screenshot);
         let cmd = self.slot.begin(self.device)?;
         self.record_scene(cmd, index, setup, request, meshes, panel)?;
-        let (last_use, readback) =
-            self.record_kept_panel(cmd, index, request, panel, screenshot, readback)?;
         let image = self.swapchain.images[index as usize];
+        let drawn = ImageUse::ColorAttachment;
+        let drawn = self.overlay.map_or(drawn, |overlay| {
+            overlay.record(self.device, cmd, image, setup.area, drawn)
+        });
+        let panel_after = (panel, screenshot, drawn);
+        let (last_use, readback) =
+            self.record_kept_panel(cmd, index, request, panel_after, readback)?;
         readback::record_present_barriers(
             self.device,
             cmd,
@@ -307,7 +316,8 @@ impl<'a> Frame<'a> {
         panel_recorded
     }
 
-    /// After the scene's pass, for a kept panel ([`PanelDraw::Keep`], [`PanelDraw::Redraw`]):
+    /// After the scene's pass (and the overlay's copy, if any: `drawn` says how the image was
+    /// last used), for a kept panel ([`PanelDraw::Keep`], [`PanelDraw::Redraw`]):
     /// a screenshot of the scene alone is read back first (so the window still shows the
     /// panel in this frame); the kept image is drawn again if egui ran since; its column is
     /// copied over the scene. Returns how the swapchain image was last used, and the readback
@@ -317,11 +327,9 @@ impl<'a> Frame<'a> {
         cmd: vk::CommandBuffer,
         index: u32,
         request: &FrameRequest,
-        panel: PanelDraw,
-        screenshot: Screenshot,
+        (panel, screenshot, drawn): (PanelDraw, Screenshot, ImageUse),
         readback: Option<&'r Readback>,
     ) -> Result<(ImageUse, Option<&'r Readback>)> {
-        let drawn = ImageUse::ColorAttachment;
         let (Some(columns), Some(ui), Some(frame)) = (
             panel.copied_columns(),
             self.ui.as_deref_mut(),

@@ -52,6 +52,8 @@ pub(super) struct Parts {
     pub(super) meshes_uploaded: u64,
     /// Test mode: a GPU held back (`--inject-gpu-hang`), released at teardown.
     pub(super) held: Option<HeldGpu>,
+    /// An image shown in the scene's area instead of the scene (`--exercise`).
+    pub(super) overlay: Option<super::overlay::Overlay>,
     pub(super) surface: Surface,
     // Declared last: destroyed after everything made from it.
     pub(super) context: Context,
@@ -113,6 +115,7 @@ impl Parts {
             losses_in_a_row: 0,
             meshes_uploaded: 0,
             held: None,
+            overlay: None,
             surface,
             context,
         };
@@ -175,6 +178,10 @@ impl Parts {
         if let Some(swapchain) = self.swapchain {
             // SAFETY: see above.
             unsafe { swapchain.destroy(&mut gpu) };
+        }
+        if let Some(overlay) = self.overlay {
+            // SAFETY: see above.
+            unsafe { overlay.destroy(&mut gpu) };
         }
         for mesh in [self.scene_mesh, self.marker_mesh].into_iter().flatten() {
             // SAFETY: see above.
