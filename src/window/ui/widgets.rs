@@ -320,3 +320,58 @@ fn readout(ui: &mut Ui, uniforms: &PhongUniforms) {
         }
     });
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every text the panel's run of `width`×600 points shows, and where the panel went.
+    fn run(width: f32) -> (Layout, Vec<String>) {
+        let context = egui::Context::default();
+        let input = egui::RawInput {
+            screen_rect: Some(Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(width, 600.0),
+            )),
+            ..Default::default()
+        };
+        let mut scene = Scene::new(crate::mesh::uv_sphere(8, 4).unwrap());
+        let (mut mesh, mut rects) = (MeshField::default(), HashMap::new());
+        let mut layout = Layout::Beside;
+        // egui lays a panel out in its second run (the first sizes it).
+        let mut output = None;
+        for _ in 0..2 {
+            output = Some(context.run(input.clone(), |context| {
+                layout = show(context, (&mut scene, &mut mesh), 0.0, &mut rects);
+            }));
+        }
+        let mut texts = Vec::new();
+        for clipped in output.unwrap().shapes {
+            collect_text(&clipped.shape, &mut texts);
+        }
+        (layout, texts)
+    }
+
+    fn collect_text(shape: &egui::Shape, texts: &mut Vec<String>) {
+        match shape {
+            egui::Shape::Text(text) => texts.push(text.galley.text().to_string()),
+            egui::Shape::Vec(shapes) => shapes.iter().for_each(|s| collect_text(s, texts)),
+            _ => {}
+        }
+    }
+
+    #[test]
+    fn a_window_too_narrow_for_both_folds_the_panel_into_a_note_naming_f1() {
+        let (layout, texts) = run(WIDTH + MIN_SCENE_WIDTH - 1.0);
+        assert_eq!(layout, Layout::Folded);
+        let all = texts.join(" ");
+        assert!(all.contains("F1") && all.contains("too narrow"), "{all}");
+        assert!(
+            !all.contains("Material"),
+            "no sliders in the folded note: {all}"
+        );
+        let (layout, texts) = run(WIDTH + MIN_SCENE_WIDTH);
+        assert_eq!(layout, Layout::Beside);
+        assert!(texts.iter().any(|t| t == "Material"), "{texts:?}");
+    }
+}
