@@ -113,9 +113,11 @@ fn a_failing_allocation_while_the_window_starts_is_reported_with_its_teardown() 
         ("indices:1", "indices ("),
         ("panel column:0", "panel column ("),
     ] {
+        // Wide enough for the panel beside the scene: narrower, it folds into a note drawn
+        // over the scene, and no kept column is made.
         let output = window(&[
             "--width",
-            "320",
+            "640",
             "--height",
             "240",
             "--frames",
