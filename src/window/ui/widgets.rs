@@ -374,4 +374,30 @@ mod tests {
         assert_eq!(layout, Layout::Beside);
         assert!(texts.iter().any(|t| t == "Material"), "{texts:?}");
     }
+
+    /// The default window's panel lies inside its column, opaque: the presenter keeps its
+    /// pixels and copies them instead of drawing egui's triangles every frame.
+    #[test]
+    fn the_default_windows_panel_is_kept_in_its_column() {
+        let context = egui::Context::default();
+        let input = egui::RawInput {
+            screen_rect: Some(Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(800.0, 600.0),
+            )),
+            ..Default::default()
+        };
+        let mut scene = Scene::new(crate::mesh::uv_sphere(8, 4).unwrap());
+        let (mut mesh, mut rects) = (MeshField::default(), HashMap::new());
+        let mut output = None;
+        for _ in 0..2 {
+            output = Some(context.run(input.clone(), |context| {
+                show(context, (&mut scene, &mut mesh), 12.5, &mut rects);
+            }));
+        }
+        let output = output.unwrap();
+        let primitives = context.tessellate(output.shapes, output.pixels_per_point);
+        let column = super::super::PanelFrame::column_of(&primitives, rects[PANEL], 1.0);
+        assert_eq!(column, Some(300));
+    }
 }
