@@ -9,8 +9,9 @@
 //! that does not compile is not such an error: [`LiveReload`] prints it, the title shows it,
 //! and the last good pipeline draws on.
 //!
-//! winit's callbacks (`ApplicationHandler`) are in `app/events.rs`; the test mode's
-//! methods (scripted steps, the last frame, giving up) in `app/test_mode.rs`.
+//! winit's callbacks (`ApplicationHandler`) are in `app/events.rs`; loading a mesh while the
+//! window runs in `app/meshes.rs`; the test mode's methods (scripted steps, the last frame,
+//! giving up) in `app/test_mode.rs`.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -22,7 +23,8 @@ use winit::window::Window;
 use crate::error::{Error, Result};
 use crate::output::PendingImage;
 use crate::vulkan::context::TeardownReport;
-use crate::window::controls::{Action, Effect, ViewState};
+use crate::window::controls::{Action, Effect, Errors, ViewState};
+use crate::window::exercise::ExerciseView;
 use crate::window::presenter::{FrameOutcome, FrameRequest, Presenter};
 use crate::window::reload::{LiveReload, LiveShaders};
 use crate::window::script::Script;
@@ -31,6 +33,8 @@ use crate::window::ui::Panel;
 use crate::window::{RunReport, RunStats, WindowOptions, CONTROLS};
 
 mod events;
+mod exercise;
+mod meshes;
 mod test_mode;
 
 /// How often the title is refreshed.
@@ -54,6 +58,11 @@ pub struct App {
     screenshot_pending: bool,
     dragging: bool,
     cursor: Option<PhysicalPosition<f64>>,
+    /// Why the last mesh asked for (dropped, or typed into the panel) did not load.
+    mesh_error: Option<String>,
+    /// The pixel columns the shown panel takes on the left (0: none); the scene is right of
+    /// them, and only there do a drag orbit and the wheel zoom.
+    scene_left: u32,
     last_present: Option<Instant>,
     /// Since when, how many frames, and their total milliseconds, for the title's mean.
     title: (Instant, u32, f64),
@@ -68,6 +77,8 @@ pub struct App {
     waited_frames: u64,
     /// When to hand freed heap memory back.
     settle: Settle,
+    /// `--exercise N`: the exercise shown live.
+    exercise: Option<ExerciseView>,
 }
 
 /// What the window says when it has no shader sources to reload.
@@ -75,7 +86,19 @@ const LIVE_RELOAD_OFF: &str = "vkphong: live shader reload is off: there is no .
 
 impl App {
     /// Builds the scene; the window itself is created when winit says the app has resumed.
-    pub fn new(options: WindowOptions) -> Result<Self> {
+    pub fn new(mut options: WindowOptions) -> Result<Self> {
+        let exercise = match options.exercise {
+            Some(number) => {
+                let (exercise, scene) = ExerciseView::new(number, std::path::Path::new("."))?;
+                options.scene = scene;
+                options.mesh_source =
+                    crate::scene::MeshSource::Builtin(crate::scene::SceneKind::Sphere);
+                // The exercise's file is the one watched, not the course's folder.
+                options.shaders = LiveShaders::Off;
+                Some(exercise)
+            }
+            None => None,
+        };
         let view = ViewState::new(
             options.scene.clone(),
             options.mesh_source.clone(),
@@ -90,6 +113,7 @@ impl App {
             wait_started: None,
             waited_frames: 0,
             settle: Settle::default(),
+            exercise,
             title_frame_ms: 0.0,
             script_resizes: script.resize_count() > 0,
             script,
@@ -104,6 +128,8 @@ impl App {
             screenshot_pending: false,
             dragging: false,
             cursor: None,
+            scene_left: 0,
+            mesh_error: None,
             last_present: None,
             title: (Instant::now(), 0, 0.0),
             next_screenshot_number: 1,
@@ -143,6 +169,7 @@ impl App {
             self.stats.resize = presenter.counters();
             self.teardown = Some(presenter.shutdown());
         }
+        self.shut_down_exercise();
         self.panel = None;
         self.window = None;
     }
@@ -194,6 +221,8 @@ impl App {
                 live_reload.dir().display(),
                 crate::shader_compiler::PROGRAM_SOURCES.join(", ")
             ),
+            // The exercise says what it watches when it compiles.
+            None if self.exercise.is_some() => {}
             None => eprintln!("{LIVE_RELOAD_OFF}"),
         }
         window.request_redraw();
@@ -209,6 +238,7 @@ impl App {
         if matches!(self.options.shaders, LiveShaders::CompileAndWatch(_)) {
             self.reload_shaders();
         }
+        self.compile_exercise();
         Ok(())
     }
 
@@ -228,10 +258,16 @@ impl App {
 
     fn show_title(&self) {
         if let Some(window) = &self.window {
-            let title = self.view.title(
-                self.title_frame_ms,
-                self.live_reload.as_ref().and_then(LiveReload::error),
-            );
+            let errors = Errors {
+                shader: (self.live_reload.as_ref().and_then(LiveReload::error))
+                    .or(self.exercise.as_ref().and_then(|e| e.error.as_deref())),
+                mesh: self.mesh_error.as_deref(),
+            };
+            let title = self.view.title(self.title_frame_ms, errors);
+            let title = match &self.exercise {
+                Some(exercise) => format!("{} · {title}", exercise.title()),
+                None => title,
+            };
             window.set_title(&title);
         }
     }
@@ -241,6 +277,12 @@ impl App {
         match action {
             Action::Quit => event_loop.exit(),
             Action::ReloadShaders => self.reload_shaders(),
+            Action::NextExerciseView => {
+                if let Some(exercise) = self.exercise.as_mut() {
+                    exercise.shown = exercise.shown.next();
+                    self.show_title();
+                }
+            }
             Action::TogglePanel => {
                 if let Some(panel) = self.panel.as_mut() {
                     panel.toggle();
@@ -273,6 +315,13 @@ impl App {
         }
     }
 
+    /// Whether the cursor is over the scene's area (right of the panel), or not known to be
+    /// elsewhere.
+    fn cursor_on_scene(&self) -> bool {
+        self.cursor
+            .is_none_or(|cursor| cursor.x >= f64::from(self.scene_left))
+    }
+
     fn resized(&mut self, size: PhysicalSize<u32>) {
         if let Some(presenter) = self.presenter.as_mut() {
             presenter.resized(size.width, size.height);
@@ -284,6 +333,13 @@ impl App {
         // After the script's step, so a test's edit is drawn in the frame that follows it.
         if self.live_reload.as_mut().is_some_and(LiveReload::poll) {
             self.reload_shaders();
+        }
+        if let Some(path) = self.panel.as_mut().and_then(Panel::take_mesh_request) {
+            self.load_mesh(event_loop, &path);
+        }
+        // With the area the panel left the scene in the last frame.
+        if let Err(error) = self.exercise_frame() {
+            return self.fail(event_loop, error);
         }
         let last = self.is_final_frame();
         if last
@@ -318,18 +374,22 @@ impl App {
             }
         }
         let asked_panel = panel.is_some();
+        self.scene_left = panel.as_ref().map_or(0, |panel| panel.scene_left);
+
         let request = FrameRequest {
             scene: &self.view.scene,
             light_marker: self.options.light_marker,
             screenshot,
             // Unless asked otherwise a screenshot holds the scene alone.
             screenshot_panel: self.options.screenshot_panel,
+            scene_left: self.scene_left,
             panel,
         };
         self.stats.redraws += 1;
         match presenter.draw_frame(request) {
             Ok(FrameOutcome::Presented {
                 screenshot,
+                extent,
                 phases,
                 panel_shown,
             }) => {
@@ -338,6 +398,9 @@ impl App {
                 }
                 self.presented(panel_shown);
                 self.stats.frame_phases.push(phases);
+                let at_size =
+                    (extent.width, extent.height) == (self.options.width, self.options.height);
+                let screenshot = screenshot.map(|image| (image, at_size));
                 if let Err(error) = self.after_present(event_loop, last, screenshot) {
                     self.fail(event_loop, error);
                 }
@@ -381,22 +444,22 @@ impl App {
         &mut self,
         event_loop: &ActiveEventLoop,
         last: bool,
-        screenshot: Option<image::RgbaImage>,
+        screenshot: Option<(image::RgbaImage, bool)>,
     ) -> Result<()> {
-        let wanted = (self.options.width, self.options.height);
-        if let Some(image) = &screenshot {
+        // `at_size`: drawn while the window had its requested size.
+        if let Some((image, at_size)) = &screenshot {
             if std::mem::take(&mut self.screenshot_pending) {
                 let path = self.next_screenshot_path();
                 self.save(&path, image)?;
             }
-            if last && image.dimensions() == wanted {
+            if last && *at_size {
                 if let Some(path) = self.options.screenshot.clone() {
                     self.save(&path, image)?;
                 }
             }
         }
-        let complete = screenshot.is_some_and(|image| image.dimensions() == wanted)
-            || self.options.screenshot.is_none();
+        let complete =
+            screenshot.is_some_and(|(_, at_size)| at_size) || self.options.screenshot.is_none();
         if last && complete {
             event_loop.exit();
         } else {

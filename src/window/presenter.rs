@@ -45,8 +45,10 @@ use crate::window::readback;
 use crate::window::resize::{Plan, ResizeCounters};
 use crate::window::ui::PanelFrame;
 
+pub mod area;
 mod frame;
 mod lost;
+pub mod overlay;
 mod parts;
 
 use parts::Parts;
@@ -76,9 +78,13 @@ pub struct FrameRequest<'a> {
     pub light_marker: bool,
     /// Read the presented image back.
     pub screenshot: bool,
-    /// The screenshot holds the panel too, as the window shows it; otherwise the scene
-    /// alone (read back before the panel is copied in, or from a frame drawn without it).
+    /// The screenshot is the whole window, the panel included, as the window shows it;
+    /// otherwise the scene's area alone (read back before the panel is copied in, or from a
+    /// frame drawn without it).
     pub screenshot_panel: bool,
+    /// Pixel columns the panel takes on the left ([`PanelFrame::scene_left`]; 0: none): the
+    /// scene is drawn right of them ([`area::scene_area`]).
+    pub scene_left: u32,
     /// The parameter panel (`None`: not this frame); its texture changes are applied, and
     /// cleared, by [`Presenter::draw_frame`].
     pub panel: Option<&'a mut PanelFrame>,
@@ -88,8 +94,11 @@ pub struct FrameRequest<'a> {
 pub enum FrameOutcome {
     /// Drawn and queued for display, with the image read back if one was asked for.
     Presented {
-        /// The frame as the window shows it (RGBA), if requested.
+        /// The frame (RGBA), if requested: the scene's area, or the whole window as it shows
+        /// it ([`FrameRequest::screenshot_panel`]).
         screenshot: Option<RgbaImage>,
+        /// The size of the image drawn (the window's, as the swapchain has it).
+        extent: vk::Extent2D,
         /// Where the host spent the frame.
         phases: FramePhases,
         /// Whether the panel is in the image shown (asked for, and not left out for a
@@ -236,6 +245,25 @@ impl Presenter {
         let uploaded = GpuMesh::upload(gpu.device, gpu.allocator, upload, queue, mesh)?;
         parts.scene_mesh = Some(uploaded);
         parts.meshes_uploaded += 1;
+        Ok(())
+    }
+
+    /// Shows `image` in the scene's area in place of the scene from the next frame on, as long
+    /// as the area has its size (`None`: the scene again). Waits for the frames in flight
+    /// first: they may still copy the old image.
+    pub fn set_overlay(&mut self, image: Option<&RgbaImage>) -> Result<()> {
+        let parts = self.parts()?;
+        let format = parts.config.format.format;
+        let mut gpu = parts.context.gpu();
+        wait_idle(gpu.device)?;
+        if let Some(old) = parts.overlay.take() {
+            // SAFETY: the device is idle (just waited for): no frame copies the old image.
+            unsafe { old.destroy(&mut gpu) };
+        }
+        if let Some(image) = image {
+            let made = overlay::Overlay::new(gpu.device, gpu.allocator, image, format)?;
+            parts.overlay = Some(made);
+        }
         Ok(())
     }
 

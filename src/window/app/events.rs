@@ -49,8 +49,10 @@ impl ApplicationHandler for App {
                 button: MouseButton::Left,
                 ..
             } => {
-                // A press on the panel starts no orbit; a release anywhere ends one.
-                self.dragging = state == ElementState::Pressed && !used_by_panel;
+                // A press on the panel starts no orbit, nor one left of the scene's area; a
+                // release anywhere ends one.
+                self.dragging =
+                    state == ElementState::Pressed && !used_by_panel && self.cursor_on_scene();
             }
             WindowEvent::CursorMoved { position, .. } => {
                 if let (true, false, Some(last)) = (self.dragging, used_by_panel, self.cursor) {
@@ -59,7 +61,7 @@ impl ApplicationHandler for App {
                 }
                 self.cursor = Some(position);
             }
-            WindowEvent::MouseWheel { delta, .. } if !used_by_panel => {
+            WindowEvent::MouseWheel { delta, .. } if !used_by_panel && self.cursor_on_scene() => {
                 let notches = match delta {
                     MouseScrollDelta::LineDelta(_, y) => y,
                     MouseScrollDelta::PixelDelta(position) => {
@@ -68,6 +70,9 @@ impl ApplicationHandler for App {
                 };
                 self.act(event_loop, Action::Zoom(notches));
             }
+            // X11, Windows and macOS deliver dropped files; Wayland does not yet (winit
+            // issue #1881): the panel's mesh field loads by path everywhere.
+            WindowEvent::DroppedFile(path) => self.load_mesh(event_loop, &path),
             WindowEvent::RedrawRequested => self.redraw(event_loop),
             _ => {}
         }

@@ -9,7 +9,7 @@ use image::RgbaImage;
 
 use gpu_allocator::vulkan::Allocator;
 
-use super::{FrameOutcome, FramePhases, FrameRequest, Parts};
+use super::{area, FrameOutcome, FramePhases, FrameRequest, Parts};
 use crate::error::{Error, Result};
 use crate::mesh::clusters::IndexRange;
 use crate::scene::{CullMode, Scene};
@@ -26,6 +26,8 @@ use crate::vulkan::shading::ShadingResources;
 use crate::vulkan::swapchain::{Acquired, Presented, Swapchain};
 use crate::window::marker;
 use crate::window::readback::{self, Readback};
+
+use super::overlay::Overlay;
 use crate::window::resize::SwapchainState;
 use crate::window::ui::kept::{PanelDraw, Screenshot, Target};
 use crate::window::ui::renderer::UiRenderer;
@@ -33,6 +35,8 @@ use crate::window::ui::PanelFrame;
 
 /// What [`Frame::prepare`] set up for this frame's draws.
 struct FrameSetup {
+    /// Where the scene is drawn: right of the panel, or the whole image.
+    area: vk::Rect2D,
     scene_pipeline: vk::Pipeline,
     marker_pipeline: vk::Pipeline,
     scene_constants: PerDraw,
@@ -55,6 +59,7 @@ struct Frame<'a> {
     /// The scene mesh's clusters that can face the camera, rewritten every frame.
     visible: &'a mut Vec<IndexRange>,
     ui: Option<&'a mut UiRenderer>,
+    overlay: Option<&'a Overlay>,
     inject_sync_hazard: bool,
 }
 
@@ -74,6 +79,7 @@ impl Parts {
             marker_mesh: self.marker_mesh.as_ref(),
             visible: &mut self.visible,
             ui: self.ui.as_mut(),
+            overlay: self.overlay.as_ref(),
             inject_sync_hazard: self.inject_sync_hazard,
         };
         frame.run(request, &mut self.frame_index)
@@ -93,12 +99,15 @@ impl<'a> Frame<'a> {
             return Ok(FrameOutcome::Stale);
         };
         let acquire_ms = clock.lap();
-        let setup = self.prepare(request.scene)?;
+        let setup = self.prepare(request.scene, request.scene_left)?;
         let readback = self.create_readback(request.screenshot)?;
         let submitted = self.record_and_submit(index, &setup, request, readback.as_ref());
         let submit_ms = clock.lap();
         let panel_shown = matches!(submitted, Ok(true));
         let outcome = submitted.and_then(|_| self.present_and_read_back(index, readback.as_ref()));
+        // A screenshot holds the scene's area, unless it is to show the window as it is.
+        let crop = (!request.screenshot_panel).then_some(setup.area);
+        let outcome = outcome.map(|image| image.map(|image| area::crop(image, crop)));
         let phases = FramePhases {
             wait_ms,
             acquire_ms,
@@ -120,6 +129,7 @@ impl<'a> Frame<'a> {
         *frame_index = (self.frame_index + 1) % MAX_FRAMES_IN_FLIGHT;
         Ok(FrameOutcome::Presented {
             screenshot: outcome?,
+            extent: self.swapchain.extent,
             phases,
             panel_shown,
         })
@@ -143,8 +153,9 @@ impl<'a> Frame<'a> {
         }
     }
 
-    /// Pipelines for the swapchain's format, this slot's uniforms, the push constants.
-    fn prepare(&mut self, scene: &Scene) -> Result<FrameSetup> {
+    /// Pipelines for the swapchain's format, this slot's uniforms, the push constants, for
+    /// the scene drawn right of the panel's `scene_left` pixel columns.
+    fn prepare(&mut self, scene: &Scene, scene_left: u32) -> Result<FrameSetup> {
         let format = self.swapchain.format;
         // Both are built on first use, and again after a shader reload destroyed them.
         let scene_pipeline = self
@@ -153,9 +164,11 @@ impl<'a> Frame<'a> {
         let marker_pipeline = self.shading.pipeline(self.device, marker_key(format))?;
         self.shading.write_uniforms(self.frame_index, scene)?;
         write_marker_uniforms(self.shading, marker_set(self.frame_index), scene)?;
-        let extent = self.swapchain.extent;
-        let aspect = extent.width as f32 / extent.height as f32;
+        let area = area::scene_area(self.swapchain.extent, scene_left);
+        // The projection's aspect is the area's: the model is whole and centred in it.
+        let aspect = area.extent.width as f32 / area.extent.height as f32;
         Ok(FrameSetup {
+            area,
             scene_pipeline,
             marker_pipeline,
             scene_constants: PerDraw::new(scene, aspect),
@@ -192,9 +205,14 @@ impl<'a> Frame<'a> {
         let panel = self.decide_panel(request.panel.as_deref(), screenshot);
         let cmd = self.slot.begin(self.device)?;
         self.record_scene(cmd, index, setup, request, meshes, panel)?;
-        let (last_use, readback) =
-            self.record_kept_panel(cmd, index, request, panel, screenshot, readback)?;
         let image = self.swapchain.images[index as usize];
+        let drawn = ImageUse::ColorAttachment;
+        let drawn = self.overlay.map_or(drawn, |overlay| {
+            overlay.record(self.device, cmd, image, setup.area, drawn)
+        });
+        let panel_after = (panel, screenshot, drawn);
+        let (last_use, readback) =
+            self.record_kept_panel(cmd, index, request, panel_after, readback)?;
         readback::record_present_barriers(
             self.device,
             cmd,
@@ -293,11 +311,13 @@ impl<'a> Frame<'a> {
                 panel_recorded = ui.record(cmd, target.extent, frame);
             }
         };
-        draw::record_draws_then(self.device, cmd, &target, draws, None, &mut over_the_scene);
+        let in_area = (&target, setup.area);
+        draw::record_draws_in(self.device, cmd, in_area, draws, None, &mut over_the_scene);
         panel_recorded
     }
 
-    /// After the scene's pass, for a kept panel ([`PanelDraw::Keep`], [`PanelDraw::Redraw`]):
+    /// After the scene's pass (and the overlay's copy, if any: `drawn` says how the image was
+    /// last used), for a kept panel ([`PanelDraw::Keep`], [`PanelDraw::Redraw`]):
     /// a screenshot of the scene alone is read back first (so the window still shows the
     /// panel in this frame); the kept image is drawn again if egui ran since; its column is
     /// copied over the scene. Returns how the swapchain image was last used, and the readback
@@ -307,11 +327,9 @@ impl<'a> Frame<'a> {
         cmd: vk::CommandBuffer,
         index: u32,
         request: &FrameRequest,
-        panel: PanelDraw,
-        screenshot: Screenshot,
+        (panel, screenshot, drawn): (PanelDraw, Screenshot, ImageUse),
         readback: Option<&'r Readback>,
     ) -> Result<(ImageUse, Option<&'r Readback>)> {
-        let drawn = ImageUse::ColorAttachment;
         let (Some(columns), Some(ui), Some(frame)) = (
             panel.copied_columns(),
             self.ui.as_deref_mut(),

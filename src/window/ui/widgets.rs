@@ -11,8 +11,9 @@
 
 use std::collections::HashMap;
 use std::ops::RangeInclusive;
+use std::path::PathBuf;
 
-use egui::{Color32, DragValue, Rect, RichText, Slider, SliderClamping, Ui};
+use egui::{Color32, DragValue, Rect, RichText, Slider, SliderClamping, TextEdit, Ui};
 use glam::Vec3;
 
 use crate::scene::{CullMode, DebugView, NormalMatrixMode, Scene, ShadingModel};
@@ -21,16 +22,47 @@ use crate::uniforms::PhongUniforms;
 /// The panel's width in points.
 pub const WIDTH: f32 = 300.0;
 
+/// The narrowest scene beside the panel, in points: in a narrower window the panel folds.
+pub const MIN_SCENE_WIDTH: f32 = 200.0;
+
 /// The name of the whole panel's rectangle among the widgets'.
 pub const PANEL: &str = "panel";
 
-/// The whole panel: a fixed-width column on the left, scrolling when the window is short.
+/// The panel's mesh field: the path typed in, the load it asks for, the last load's error.
+#[derive(Debug, Default)]
+pub struct MeshField {
+    /// What the field holds.
+    pub path: String,
+    /// A load asked for (Load, or Enter in the field), not yet taken by the window.
+    pub requested: Option<PathBuf>,
+    /// Why the last mesh asked for (dropped or typed) did not load.
+    pub error: Option<String>,
+}
+
+/// Where the panel went.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Layout {
+    /// A column on the left, the scene beside it.
+    Beside,
+    /// Folded into a note over the scene's corner (the window is too narrow for both): the
+    /// scene has the whole window.
+    Folded,
+}
+
+/// The whole panel: a fixed-width column on the left, scrolling when the window is short;
+/// folded into a note when the window is too narrow for it and the scene beside it.
 pub fn show(
     context: &egui::Context,
-    scene: &mut Scene,
+    (scene, mesh): (&mut Scene, &mut MeshField),
     frame_ms: f64,
     rects: &mut HashMap<String, Rect>,
-) {
+) -> Layout {
+    if context.content_rect().width() < WIDTH + MIN_SCENE_WIDTH {
+        let note = folded_note(context);
+        rects.clear();
+        rects.insert(PANEL.to_string(), note);
+        return Layout::Folded;
+    }
     let panel = egui::SidePanel::left("vkphong-parameters")
         .resizable(false)
         .exact_width(WIDTH)
@@ -40,6 +72,7 @@ pub fn show(
                 let fps = if frame_ms > 0.0 { 1e3 / frame_ms } else { 0.0 };
                 ui.label(format!("frame time {frame_ms:.2} ms ({fps:.0} fps)"));
                 let mut rows = Rows { ui, rects };
+                rows.mesh(mesh);
                 rows.material(scene);
                 rows.light(scene);
                 rows.modes(scene);
@@ -47,6 +80,25 @@ pub fn show(
             });
         });
     rects.insert(PANEL.to_string(), panel.response.rect);
+    Layout::Beside
+}
+
+/// The folded panel: a note in the top-left corner that says why, and how to hide it.
+fn folded_note(context: &egui::Context) -> Rect {
+    let needed = ((WIDTH + MIN_SCENE_WIDTH) * context.pixels_per_point()).ceil();
+    egui::Area::new(egui::Id::new("vkphong-folded"))
+        .fixed_pos(egui::pos2(0.0, 0.0))
+        .show(context, |ui| {
+            egui::Frame::popup(ui.style()).show(ui, |ui| {
+                ui.set_max_width(WIDTH.min(context.content_rect().width() - 16.0).max(60.0));
+                ui.label(format!(
+                    "Panel folded: the window is too narrow for it beside the scene \
+                     (widen it to {needed} px). F1 hides this note."
+                ));
+            });
+        })
+        .response
+        .rect
 }
 
 /// Adds rows to the panel, recording the sliders' rectangles.
@@ -136,6 +188,38 @@ impl Rows<'_> {
                 self.rects.insert(format!("cull.{name}"), response.rect);
             }
         });
+    }
+
+    /// The mesh: a path and a Load button (what dropping a file on the window does, where
+    /// the window system delivers no drops), and the last load's error.
+    fn mesh(&mut self, field: &mut MeshField) {
+        self.ui.heading("Mesh");
+        let rects = &mut *self.rects;
+        self.ui.horizontal(|ui| {
+            let edit = TextEdit::singleline(&mut field.path)
+                .hint_text("path/to/model.obj")
+                .desired_width(190.0);
+            let edit = ui.add(edit);
+            rects.insert("mesh.path".to_string(), edit.rect);
+            let entered = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+            let load = ui.button("Load");
+            rects.insert("mesh.load".to_string(), load.rect);
+            let path = field.path.trim();
+            if (load.clicked() || entered) && !path.is_empty() {
+                field.requested = Some(PathBuf::from(path));
+            }
+        });
+        match &field.error {
+            Some(error) => {
+                let text = format!("not loaded: {error}");
+                self.ui
+                    .label(RichText::new(text).color(Color32::from_rgb(255, 128, 128)));
+            }
+            None => {
+                self.ui
+                    .label(RichText::new("or drop an .obj file on the window").weak());
+            }
+        }
     }
 
     /// A colour: a picker (its button named `name`, the sliders `name.r` …) and one slider
@@ -235,4 +319,85 @@ fn readout(ui: &mut Ui, uniforms: &PhongUniforms) {
             ui.end_row();
         }
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every text the panel's run of `width`×600 points shows, and where the panel went.
+    fn run(width: f32) -> (Layout, Vec<String>) {
+        let context = egui::Context::default();
+        let input = egui::RawInput {
+            screen_rect: Some(Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(width, 600.0),
+            )),
+            ..Default::default()
+        };
+        let mut scene = Scene::new(crate::mesh::uv_sphere(8, 4).unwrap());
+        let (mut mesh, mut rects) = (MeshField::default(), HashMap::new());
+        let mut layout = Layout::Beside;
+        // egui lays a panel out in its second run (the first sizes it).
+        let mut output = None;
+        for _ in 0..2 {
+            output = Some(context.run(input.clone(), |context| {
+                layout = show(context, (&mut scene, &mut mesh), 0.0, &mut rects);
+            }));
+        }
+        let mut texts = Vec::new();
+        for clipped in output.unwrap().shapes {
+            collect_text(&clipped.shape, &mut texts);
+        }
+        (layout, texts)
+    }
+
+    fn collect_text(shape: &egui::Shape, texts: &mut Vec<String>) {
+        match shape {
+            egui::Shape::Text(text) => texts.push(text.galley.text().to_string()),
+            egui::Shape::Vec(shapes) => shapes.iter().for_each(|s| collect_text(s, texts)),
+            _ => {}
+        }
+    }
+
+    #[test]
+    fn a_window_too_narrow_for_both_folds_the_panel_into_a_note_naming_f1() {
+        let (layout, texts) = run(WIDTH + MIN_SCENE_WIDTH - 1.0);
+        assert_eq!(layout, Layout::Folded);
+        let all = texts.join(" ");
+        assert!(all.contains("F1") && all.contains("too narrow"), "{all}");
+        assert!(
+            !all.contains("Material"),
+            "no sliders in the folded note: {all}"
+        );
+        let (layout, texts) = run(WIDTH + MIN_SCENE_WIDTH);
+        assert_eq!(layout, Layout::Beside);
+        assert!(texts.iter().any(|t| t == "Material"), "{texts:?}");
+    }
+
+    /// The default window's panel lies inside its column, opaque: the presenter keeps its
+    /// pixels and copies them instead of drawing egui's triangles every frame.
+    #[test]
+    fn the_default_windows_panel_is_kept_in_its_column() {
+        let context = egui::Context::default();
+        let input = egui::RawInput {
+            screen_rect: Some(Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(800.0, 600.0),
+            )),
+            ..Default::default()
+        };
+        let mut scene = Scene::new(crate::mesh::uv_sphere(8, 4).unwrap());
+        let (mut mesh, mut rects) = (MeshField::default(), HashMap::new());
+        let mut output = None;
+        for _ in 0..2 {
+            output = Some(context.run(input.clone(), |context| {
+                show(context, (&mut scene, &mut mesh), 12.5, &mut rects);
+            }));
+        }
+        let output = output.unwrap();
+        let primitives = context.tessellate(output.shapes, output.pixels_per_point);
+        let column = super::super::PanelFrame::column_of(&primitives, rects[PANEL], 1.0);
+        assert_eq!(column, Some(300));
+    }
 }
