@@ -73,12 +73,9 @@ fn main() -> anyhow::Result<()> {
         script: Script::default(),
         shaders: vkphong::window::LiveShaders::Off,
         png_compression: PngCompression::Fast,
-        inject_sync_hazard: false,
-        panel_redraw: false,
-        panel_frame_time: true,
-        inject_gpu_hang: None,
         release_freed_memory: None,
         started,
+        test: vkphong::window::TestHooks::default(),
     };
     let report = vkphong::window::run(options)?;
     let steady = report.stats.frame_intervals_ms.get(WARMUP_FRAMES..);

@@ -1,34 +1,43 @@
-//! Test-only fault injection: a GPU that never finishes, a lost device, a lost surface.
+//! Fault injection for the tests: a GPU that never finishes, a lost device, a lost surface, a
+//! failing allocation.
 //!
-//! Owns nothing: each hook is a thread-local switch that the code it names reads once and
-//! turns off (like [`crate::vulkan::memory::fail_allocation_after`], the allocation hook).
-//! Thread-local, so tests running in parallel do not disturb each other; the window's hooks
-//! are set by `vkphong window`'s hidden `--inject-*` options on the thread that runs the
-//! event loop.
+//! Owns nothing. This file is the side the renderer reads: one question per hook, asked where
+//! the fault would happen (`fence_timeout_ns` before every fence wait, `allocation_fails`
+//! before every allocation, …). Without the `test-hooks` feature each answer is a constant (no
+//! fault, the real timeout), so the production build carries no switch and reads no state.
+//! With it, the `hooks` module holds the switches: thread-local, so tests running in parallel do not
+//! disturb each other, each read once and turned off by the code it names. The tests set them
+//! directly (tests/gpu/faults.rs); `vkphong window` arms the window's from
+//! `vkphong::window::TestHooks`, which a test build reads from `VKPHONG_TEST_HOOKS`
+//! (docs/internals.md, "Test hooks").
 //!
 //! What is real and what is injected (docs/reliability.md says the same):
-//! - [`wait_before_next_submit`]: the next [`OneTimeCommands`] or window-frame
+//! - `wait_before_next_submit`: the next [`OneTimeCommands`] or window-frame
 //!   ([`FrameInFlight`]) submission really waits on a timeline semaphore the caller holds
-//!   ([`HeldGpu`] for the window), so the GPU really does not finish and the fence wait really
-//!   times out after [`set_fence_timeout`]'s limit. Only the cause is staged.
-//! - [`report_device_lost_at_next_wait`]: the next fence wait of a [`OneTimeCommands`]
+//!   (`HeldGpu` for the window), so the GPU really does not finish and the fence wait really
+//!   times out after `set_fence_timeout`'s limit. Only the cause is staged.
+//! - `report_device_lost_at_next_wait`: the next fence wait of a [`OneTimeCommands`]
 //!   completes, and then reports `VK_ERROR_DEVICE_LOST` although the device is fine. The
 //!   error and what the caller does with it are real; the loss is not.
-//! - [`lose_surface_at`]: the n-th `vkAcquireNextImageKHR` (not called) or
+//! - `lose_surface_at`: the n-th `vkAcquireNextImageKHR` (not called) or
 //!   `vkQueuePresentKHR` (called, and its result replaced) reports `VK_ERROR_SURFACE_LOST_KHR`
 //!   while the surface is fine.
+//! - `fail_allocation_after` / `fail_allocation_named`: an allocation of
+//!   [`crate::vulkan::memory`] fails as if the device were out of memory; what the caller
+//!   does with the error is real.
 //!
 //! [`OneTimeCommands`]: crate::vulkan::one_time::OneTimeCommands
 //! [`FrameInFlight`]: crate::vulkan::frames::FrameInFlight
 
-use std::cell::Cell;
-use std::time::Duration;
+#[cfg(feature = "test-hooks")]
+mod hooks;
+#[cfg(feature = "test-hooks")]
+pub use hooks::{
+    fail_allocation_after, fail_allocation_named, lose_surface_at, report_device_lost_at_next_wait,
+    set_fence_timeout, wait_before_next_submit, HeldGpu,
+};
 
-use ash::vk;
-
-use crate::vulkan::FENCE_TIMEOUT_NS;
-
-/// Which swapchain call [`lose_surface_at`] makes fail.
+/// Which swapchain call a lost-surface hook makes fail.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SurfaceCall {
     /// `vkAcquireNextImageKHR`.
@@ -37,124 +46,44 @@ pub enum SurfaceCall {
     Present,
 }
 
-thread_local! {
-    static FENCE_TIMEOUT: Cell<Option<Duration>> = const { Cell::new(None) };
-    static WAIT_BEFORE_SUBMIT: Cell<Option<(vk::Semaphore, u64)>> = const { Cell::new(None) };
-    static DEVICE_LOST_AT_WAIT: Cell<bool> = const { Cell::new(false) };
-    static SURFACE_LOST: Cell<Option<(SurfaceCall, u64)>> = const { Cell::new(None) };
-}
+// The questions the renderer asks, answered by the switches of `hooks` in a test build.
+#[cfg(all(feature = "test-hooks", feature = "window"))]
+pub(crate) use hooks::surface_lost_now;
+#[cfg(feature = "test-hooks")]
+pub(crate) use hooks::{
+    allocation_fails, fence_timeout_ns, take_device_lost_at_wait, take_wait_before_submit,
+};
+// The same questions in every other build: no fault, the real timeout.
+#[cfg(not(feature = "test-hooks"))]
+pub(crate) use no_hooks::*;
 
-/// Test hook: fence waits on this thread give up after `timeout` instead of
-/// [`FENCE_TIMEOUT_NS`] (`None`: back to that).
-#[doc(hidden)]
-pub fn set_fence_timeout(timeout: Option<Duration>) {
-    FENCE_TIMEOUT.set(timeout);
-}
+#[cfg(not(feature = "test-hooks"))]
+mod no_hooks {
+    use ash::vk;
 
-/// How long a fence wait on this thread waits before it reports `VK_TIMEOUT`.
-pub fn fence_timeout_ns() -> u64 {
-    FENCE_TIMEOUT.get().map_or(FENCE_TIMEOUT_NS, |t| {
-        t.as_nanos().min(u128::from(u64::MAX)) as u64
-    })
-}
-
-/// Test hook: the next submission of a
-/// [`OneTimeCommands`](crate::vulkan::one_time::OneTimeCommands) or window frame
-/// ([`FrameInFlight`](crate::vulkan::frames::FrameInFlight)) on this thread waits (at
-/// `ALL_COMMANDS`) until the timeline `semaphore` reaches `value`. The semaphore is the
-/// caller's: it signals it (`vkSignalSemaphore`) and destroys it once the GPU is done.
-#[doc(hidden)]
-pub fn wait_before_next_submit(semaphore: vk::Semaphore, value: u64) {
-    WAIT_BEFORE_SUBMIT.set(Some((semaphore, value)));
-}
-
-/// The semaphore wait [`wait_before_next_submit`] asked for, once.
-pub(crate) fn take_wait_before_submit() -> Option<(vk::Semaphore, u64)> {
-    WAIT_BEFORE_SUBMIT.take()
-}
-
-/// Test hook: the next fence wait of a
-/// [`OneTimeCommands`](crate::vulkan::one_time::OneTimeCommands) on this thread waits as usual
-/// and then reports `VK_ERROR_DEVICE_LOST`.
-#[doc(hidden)]
-pub fn report_device_lost_at_next_wait() {
-    DEVICE_LOST_AT_WAIT.set(true);
-}
-
-/// Whether this wait is to report a lost device ([`report_device_lost_at_next_wait`]), once.
-pub(crate) fn take_device_lost_at_wait() -> bool {
-    DEVICE_LOST_AT_WAIT.take()
-}
-
-/// Test hook: the `nth` (0: the next) call of `call` on this thread reports
-/// `VK_ERROR_SURFACE_LOST_KHR`; `None` turns the hook off.
-#[doc(hidden)]
-pub fn lose_surface_at(at: Option<(SurfaceCall, u64)>) {
-    SURFACE_LOST.set(at);
-}
-
-/// Counts one call of `call` and says whether [`lose_surface_at`] picked it.
-#[cfg(feature = "window")]
-pub(crate) fn surface_lost_now(call: SurfaceCall) -> bool {
-    match SURFACE_LOST.get() {
-        Some((wanted, 0)) if wanted == call => {
-            SURFACE_LOST.set(None);
-            true
-        }
-        Some((wanted, n)) if wanted == call => {
-            SURFACE_LOST.set(Some((wanted, n - 1)));
-            false
-        }
-        _ => false,
-    }
-}
-
-/// Test hook of the window: the GPU held back for a while. A timeline semaphore that the
-/// next submission on this thread waits for ([`wait_before_next_submit`]), signalled from
-/// the host by a thread after `hold`: a GPU that does not finish for `hold`, then catches up.
-/// [`HeldGpu::release`] destroys the semaphore once the device is idle.
-pub struct HeldGpu {
-    semaphore: vk::Semaphore,
-    signaller: Option<std::thread::JoinHandle<()>>,
-}
-
-impl HeldGpu {
-    /// Holds back the next submission on this thread for `hold`.
-    pub fn new(device: &ash::Device, hold: Duration) -> crate::error::Result<Self> {
-        use crate::error::VkContext;
-        let mut timeline = vk::SemaphoreTypeCreateInfo::default()
-            .semaphore_type(vk::SemaphoreType::TIMELINE)
-            .initial_value(0);
-        let info = vk::SemaphoreCreateInfo::default().push_next(&mut timeline);
-        // SAFETY: `device` is live, with timeline semaphores enabled (device.rs).
-        let semaphore = unsafe { device.create_semaphore(&info, None) }.vk("vkCreateSemaphore")?;
-        let signal_device = device.clone();
-        let signaller = std::thread::spawn(move || {
-            std::thread::sleep(hold);
-            let signal = vk::SemaphoreSignalInfo::default()
-                .semaphore(semaphore)
-                .value(1);
-            // SAFETY: the semaphore lives until `release` has joined this thread.
-            if let Err(error) = unsafe { signal_device.signal_semaphore(&signal) } {
-                log::error!("vkSignalSemaphore: {error}");
-            }
-        });
-        wait_before_next_submit(semaphore, 1);
-        Ok(Self {
-            semaphore,
-            signaller: Some(signaller),
-        })
+    /// How long a fence wait waits before it reports `VK_TIMEOUT`.
+    pub(crate) const fn fence_timeout_ns() -> u64 {
+        crate::vulkan::FENCE_TIMEOUT_NS
     }
 
-    /// Waits for the signal, then destroys the semaphore. Call after `vkDeviceWaitIdle`
-    /// (which returns once the signal was given and the held submission ran).
-    pub fn release(mut self, device: &ash::Device) {
-        if let Some(signaller) = self.signaller.take() {
-            let _ = signaller.join();
-        }
-        // Armed but never taken by a submission: disarm, the semaphore goes.
-        let _ = take_wait_before_submit();
-        // SAFETY: the device is idle, so no queue operation waits on the semaphore.
-        unsafe { device.destroy_semaphore(self.semaphore, None) };
+    /// No semaphore for the next submission to wait for.
+    pub(crate) const fn take_wait_before_submit() -> Option<(vk::Semaphore, u64)> {
+        None
+    }
+
+    /// The wait reports what the device said.
+    pub(crate) const fn take_device_lost_at_wait() -> bool {
+        false
+    }
+
+    /// The swapchain call reports what the driver said.
+    #[cfg(feature = "window")]
+    pub(crate) const fn surface_lost_now(_call: super::SurfaceCall) -> bool {
+        false
+    }
+
+    /// The allocation goes to gpu-allocator.
+    pub(crate) const fn allocation_fails(_name: &str) -> bool {
+        false
     }
 }

@@ -11,63 +11,10 @@ use gpu_allocator::MemoryLocation;
 use crate::error::{Error, Result, VkContext};
 use crate::vulkan::gpu::{self, Destroy, Gpu, Live};
 
-thread_local! {
-    /// The fault-injection hook's countdown (see [`fail_allocation_after`]).
-    static FAIL_AFTER: std::cell::Cell<Option<usize>> = const { std::cell::Cell::new(None) };
-    /// The named hook's buffer or image name and countdown (see [`fail_allocation_named`]).
-    static FAIL_NAMED: std::cell::RefCell<Option<(String, usize)>> =
-        const { std::cell::RefCell::new(None) };
-}
-
-/// Test hook: makes the allocation `n` allocations from now (0: the next one) made on this
-/// thread by [`Buffer::new`] or [`Image::new`] fail as if the device were out of memory, then
-/// turns itself off; `None` turns it off at once. Thread-local, so tests running in parallel
-/// do not disturb each other. tests/gpu/faults.rs uses it to fail every allocation site in turn.
-#[doc(hidden)]
-pub fn fail_allocation_after(n: Option<usize>) {
-    FAIL_AFTER.set(n);
-}
-
-/// Test hook: makes the allocation of the `n`-th next buffer or image named `name` (0: the
-/// next one; names as in the errors, e.g. `window depth`) on this thread fail as if the
-/// device were out of memory, then turns itself off; `None` turns it off at once. For sites
-/// whose position among all allocations varies (`vkphong window --inject-allocation-failure`).
-#[doc(hidden)]
-pub fn fail_allocation_named(at: Option<(String, usize)>) {
-    FAIL_NAMED.set(at);
-}
-
-/// Counts this allocation for both hooks and says whether one of them fails it.
-fn injected_failure(name: &str) -> bool {
-    let counted = FAIL_AFTER.with(|left| match left.get() {
-        Some(0) => {
-            left.set(None);
-            true
-        }
-        Some(n) => {
-            left.set(Some(n - 1));
-            false
-        }
-        None => false,
-    });
-    let named = FAIL_NAMED.with_borrow_mut(|hook| match hook {
-        Some((wanted, 0)) if wanted == name => {
-            *hook = None;
-            true
-        }
-        Some((wanted, n)) if wanted == name => {
-            *n -= 1;
-            false
-        }
-        _ => false,
-    });
-    counted || named
-}
-
-/// Allocates through gpu-allocator, unless a fault-injection hook says this one fails.
-/// Errors name the buffer or image and its size.
+/// Allocates through gpu-allocator, unless a test's fault-injection hook says this one fails
+/// ([`crate::vulkan::faults`]). Errors name the buffer or image and its size.
 fn allocate(allocator: &mut Allocator, desc: &AllocationCreateDesc) -> Result<Allocation> {
-    let result = if injected_failure(desc.name) {
+    let result = if crate::vulkan::faults::allocation_fails(desc.name) {
         Err(gpu_allocator::AllocationError::OutOfMemory)
     } else {
         allocator.allocate(desc)

@@ -62,9 +62,10 @@ pub struct App {
     next_screenshot_number: u32,
     /// `None` when live reload is off ([`LiveShaders::Off`]).
     live_reload: Option<LiveReload>,
-    /// Test mode: when the current `wait:` step began waiting.
+    /// Test hook: when the current `wait:` step began waiting.
+    #[cfg(feature = "test-hooks")]
     wait_started: Option<Instant>,
-    /// Test mode: frames drawn while `wait:` steps waited.
+    /// Test hook: frames drawn while `wait:` steps waited.
     waited_frames: u64,
     /// When to hand freed heap memory back.
     settle: Settle,
@@ -87,6 +88,7 @@ impl App {
                 .shaders
                 .dir()
                 .map(|dir| LiveReload::new(dir.to_path_buf())),
+            #[cfg(feature = "test-hooks")]
             wait_started: None,
             waited_frames: 0,
             settle: Settle::default(),
@@ -161,7 +163,7 @@ impl App {
             &window,
             &self.options.context,
             self.options.present_mode,
-            self.options.inject_sync_hazard,
+            self.options.test.sync_hazard(),
         );
         // A failure leaves a teardown report, said in the summary line with the error (see
         // `finish`).
@@ -200,7 +202,7 @@ impl App {
         self.panel = Some(Panel::new(
             &window,
             self.options.panel,
-            !self.options.panel_redraw,
+            !self.options.test.panel_redraw(),
         ));
         self.window = Some(window);
         self.presenter = Some(presenter);
@@ -303,7 +305,7 @@ impl App {
         else {
             return;
         };
-        let frame_ms = if self.options.panel_frame_time {
+        let frame_ms = if self.options.test.panel_frame_time() {
             self.title_frame_ms
         } else {
             0.0
@@ -312,7 +314,8 @@ impl App {
             .panel
             .as_mut()
             .and_then(|panel| panel.update(window, &mut self.view.scene, frame_ms));
-        if self.options.inject_gpu_hang == Some(self.stats.frames_presented) {
+        #[cfg(feature = "test-hooks")]
+        if self.options.test.gpu_hang == Some(self.stats.frames_presented) {
             if let Err(error) = presenter.hold_gpu(super::GPU_HOLD) {
                 return self.fail(event_loop, error);
             }

@@ -11,6 +11,7 @@
 //! | [`reload`] | nothing Vulkan: which shader files changed, compiling them, the last error |
 //! | [`script`] | nothing: the test mode's per-frame input |
 //! | [`settle`] | nothing: when to hand freed heap memory back after heavy work |
+//! | [`test_hooks`] | nothing: what a test sets on a run ([`TestHooks`]; empty without the `test-hooks` feature) |
 //! | [`ui`] | the parameter panel: egui's context and input; [`ui::renderer`] its Vulkan side |
 //!
 //! The Vulkan objects of the window path live in [`crate::vulkan::surface`],
@@ -38,6 +39,7 @@ pub mod reload;
 pub mod resize;
 pub mod script;
 pub mod settle;
+pub mod test_hooks;
 pub mod ui;
 
 use std::path::PathBuf;
@@ -54,6 +56,7 @@ pub use crate::window::reload::LiveShaders;
 use crate::window::resize::ResizeCounters;
 use crate::window::script::Script;
 pub use presenter::FramePhases;
+pub use test_hooks::TestHooks;
 
 pub use controls::CONTROLS;
 
@@ -81,33 +84,26 @@ pub struct WindowOptions {
     /// Screenshots (`P`, `--screenshot`) show the panel too, as the window does; by default
     /// they hold the scene alone.
     pub screenshot_panel: bool,
-    /// Test mode: stop after this many presented frames (and the script).
+    /// Unattended run: stop after this many presented frames (and the script).
     pub frames: Option<u64>,
-    /// Test mode: save the last frame here.
+    /// Unattended run: save the last frame here.
     pub screenshot: Option<PathBuf>,
     /// Where `P` saves screenshots.
     pub screenshot_dir: PathBuf,
-    /// Test mode: scripted input, one step per frame.
+    /// Unattended run: scripted input, one step per frame.
     pub script: Script,
     /// Where live reload reads and watches the shader sources, if anywhere
     /// ([`LiveShaders::choose`] picks it the way the command line does).
     pub shaders: LiveShaders,
     /// PNG effort for screenshots.
     pub png_compression: PngCompression,
-    /// Leave out one barrier on purpose (see [`readback::record_present_barriers`]).
-    pub inject_sync_hazard: bool,
-    /// Draw the panel's triangles every frame instead of copying its kept column (tests
-    /// compare the two; see `ui::renderer`).
-    pub panel_redraw: bool,
-    /// Show the frame time on the panel (tests turn it off to compare two runs).
-    pub panel_frame_time: bool,
-    /// Test mode: hold the GPU back for [`GPU_HOLD`] from this frame on (counted from 0).
-    pub inject_gpu_hang: Option<u64>,
     /// Called once the window has settled after heavy work ([`settle`]): the binary hands
     /// freed heap memory back to the system here (`tools::process::release_freed_heap_memory`).
     pub release_freed_memory: Option<fn()>,
     /// When the program started, for "startup to first frame".
     pub started: Instant,
+    /// What a test sets ([`TestHooks`]); `TestHooks::default()` for every other run.
+    pub test: TestHooks,
 }
 
 /// What a run did, for the summary line and the tests.
@@ -141,8 +137,9 @@ pub struct RunStats {
     pub panel_left_out: u64,
 }
 
-/// How long `--inject-gpu-hang` holds the GPU back: longer than the window's fence timeout
-/// in that test (`faults::set_fence_timeout`), so that the wait times out before it ends.
+/// How long the `inject-gpu-hang` test hook holds the GPU back: longer than the window's
+/// fence timeout under that hook ([`TestHooks`]), so that the wait times out before it ends.
+#[cfg(feature = "test-hooks")]
 pub const GPU_HOLD: std::time::Duration = std::time::Duration::from_secs(3);
 
 /// Frames left out of the frame-time average: the first ones compile shaders and fill caches.
@@ -226,6 +223,8 @@ pub fn run(options: WindowOptions) -> Result<RunReport> {
         )));
     }
     check_display_variables()?;
+    #[cfg(feature = "test-hooks")]
+    options.test.arm();
     let event_loop = EventLoop::new().map_err(|e| Error::NoDisplay(e.to_string()))?;
     let mut app = app::App::new(options)?;
     let ran = event_loop.run_app(&mut app);

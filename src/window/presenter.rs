@@ -36,6 +36,7 @@ use crate::scene::Scene;
 use crate::shaders::ShaderProgram;
 use crate::vulkan::context::{Context, ContextOptions, TeardownReport};
 use crate::vulkan::device::{wait_idle, DeviceInfo};
+#[cfg(feature = "test-hooks")]
 use crate::vulkan::faults::HeldGpu;
 use crate::vulkan::gpu::Destroy;
 use crate::vulkan::mesh::GpuMesh;
@@ -267,9 +268,10 @@ impl Presenter {
         Ok(())
     }
 
-    /// Test mode: makes the next frame's submission wait, on the GPU, until a thread signals
+    /// Test hook: makes the next frame's submission wait, on the GPU, until a thread signals
     /// after `hold` (`faults::HeldGpu`), as a GPU that does not finish for a while would.
     /// Once: a call while a hold is pending changes nothing.
+    #[cfg(feature = "test-hooks")]
     pub fn hold_gpu(&mut self, hold: std::time::Duration) -> Result<()> {
         let parts = self.parts()?;
         if parts.held.is_none() {

@@ -7,11 +7,14 @@
 //! event like any other), and a minimise through the `Resized(0×0)` handler, since Xvfb has no
 //! window manager that could iconify a window.
 //!
-//! One step is not input: `wait:PATH` holds the script (the window draws on, and polls its
-//! shader files every frame) until `PATH` exists. That is how a test edits files while the
-//! window runs and still knows which frame sees the edit: it waits for the screenshot before
-//! the `wait`, edits, then creates `PATH`; the steps after it see the edited files.
+//! Two steps exist only for the tests (the `test-hooks` feature, [`super::test_hooks`]):
+//! `ui:NAME` clicks a widget of the panel, and `wait:PATH`, which is not input, holds the
+//! script (the window draws on, and polls its shader files every frame) until `PATH` exists.
+//! That is how a test edits files while the window runs and still knows which frame sees the
+//! edit: it waits for the screenshot before the `wait`, edits, then creates `PATH`; the steps
+//! after it see the edited files.
 
+#[cfg(feature = "test-hooks")]
 use std::path::PathBuf;
 
 use winit::keyboard::{Key, NamedKey, SmolStr};
@@ -34,11 +37,13 @@ pub enum Step {
     Minimise,
     /// What a restored window reports: `Resized(its real size)`.
     Restore,
-    /// Hold the script, drawing on, until this file exists.
+    /// Hold the script, drawing on, until this file exists (test hook).
+    #[cfg(feature = "test-hooks")]
     Wait(PathBuf),
     /// A click on the parameter panel's widget of this name, at this fraction of its width
     /// from the left (0.5 unless given): egui gets a synthetic press, and a release in its
-    /// next run. Held until the panel has been laid out once.
+    /// next run. Held until the panel has been laid out once (test hook).
+    #[cfg(feature = "test-hooks")]
     Ui {
         /// The widget's name (`kd.g`, `n`, `specular`, `gouraud`, …; see `window::ui`).
         widget: String,
@@ -60,8 +65,8 @@ pub const STORM_MINIMISE_EVERY: usize = 60;
 
 impl Script {
     /// Parses `--keys`: comma-separated key names (`1`, `+`, `n`, `left`, `pageup`, `f1`,
-    /// `esc`, …), plus `drag:DX:DY`, `wheel:N`, `ui:NAME[:FRACTION]` and `wait:PATH` (a path
-    /// without commas). One entry per frame.
+    /// `esc`, …), plus `drag:DX:DY` and `wheel:N`; with the `test-hooks` feature also
+    /// `ui:NAME[:FRACTION]` and `wait:PATH` (a path without commas). One entry per frame.
     pub fn parse_keys(text: &str) -> Result<Self> {
         let mut script = Script::default();
         for token in text.split(',').map(str::trim).filter(|t| !t.is_empty()) {
@@ -139,6 +144,7 @@ fn parse_token(token: &str) -> Result<Step> {
     if let Some(rest) = token.strip_prefix("wheel:") {
         return Ok(Step::Wheel(number(rest)?));
     }
+    #[cfg(feature = "test-hooks")]
     if let Some(rest) = token.strip_prefix("ui:") {
         let (widget, fraction) = match rest.rsplit_once(':') {
             Some((widget, fraction)) => (widget, number(fraction)?),
@@ -150,6 +156,7 @@ fn parse_token(token: &str) -> Result<Step> {
         let widget = widget.to_string();
         return Ok(Step::Ui { widget, fraction });
     }
+    #[cfg(feature = "test-hooks")]
     if let Some(rest) = token.strip_prefix("wait:") {
         if rest.is_empty() {
             return Err(invalid());
@@ -197,6 +204,7 @@ mod tests {
     use super::*;
 
     #[test]
+    #[cfg(feature = "test-hooks")]
     fn keys_parse_into_steps() {
         let mut script = Script::parse_keys(
             "1, +,left,N,drag:10:-5,wheel:2,wait:/tmp/a:b,ui:kd.g:1,ui:n,f1,esc",

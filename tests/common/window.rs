@@ -220,16 +220,27 @@ pub fn drive_retrying_refused(
 /// test windows open at once ("Failed to open connection to X server", with the server up and
 /// answering). Such a run is retried, at most twice, and says so; any other failure is final.
 pub fn window(args: &[&str]) -> Output {
+    window_with_hooks("", args)
+}
+
+/// [`window`] with the test hooks `hooks` (`VKPHONG_TEST_HOOKS`, `;`-separated:
+/// `vkphong::window::test_hooks`), which the binary a test build spawns reads; `""`: none.
+pub fn window_with_hooks(hooks: &str, args: &[&str]) -> Output {
     let output = output_retrying_refused(|| {
         let mut command = vkphong();
         if let Some(display) = Display::find() {
             display.apply(&mut command);
         }
+        command.env(vkphong::window::test_hooks::ENV, hooks);
         command.arg("window").arg("--sync-validate").args(args);
         command
     });
     let stderr = String::from_utf8_lossy(&output.stderr);
-    eprintln!("--- vkphong window {}\n{stderr}", args.join(" "));
+    let hooks = match hooks {
+        "" => String::new(),
+        hooks => format!("{}={hooks:?} ", vkphong::window::test_hooks::ENV),
+    };
+    eprintln!("--- {hooks}vkphong window {}\n{stderr}", args.join(" "));
     output
 }
 

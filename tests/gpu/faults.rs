@@ -1,5 +1,5 @@
 //! Allocation failure at every site, one at a time (lavapipe, validation on), through the
-//! test hook `vkphong::vulkan::memory::fail_allocation_after`: each failure is a clear error
+//! test hook `vkphong::vulkan::faults::fail_allocation_after`: each failure is a clear error
 //! naming the buffer or image, leaves nothing behind (0 validation errors — the layer reports
 //! leaked Vulkan objects at device destruction — and 0 live allocations at teardown), and the
 //! same renderer then renders correctly when asked again. A failure inside `Renderer::new`
@@ -20,7 +20,7 @@ use common::{assert_matches_oracle, options, with_renderer};
 use vkphong::renderer::FrameWork;
 use vkphong::shaders::{FragmentShader, ShaderProgram};
 use vkphong::vulkan::faults;
-use vkphong::vulkan::memory::fail_allocation_after;
+use vkphong::vulkan::faults::fail_allocation_after;
 use vkphong::{mesh, CullMode, Error, Renderer, Scene};
 
 /// Scene `k`: a sphere whose vertex count and image size differ from scene k − 1, so that

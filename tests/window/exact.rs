@@ -89,11 +89,11 @@ fn synchronization_validation_is_really_on() {
         "2",
         "--screenshot",
         shot.to_str().unwrap(),
-        "--inject-sync-hazard",
     ];
+    let hooks = "inject-sync-hazard";
     // With synchronization validation (as every window test runs): the missing barrier is
     // reported, and a validation error fails the run.
-    let output = window(&args);
+    let output = window_with_hooks(hooks, &args);
     assert!(
         !output.status.success(),
         "a validation error must fail the run"
@@ -107,6 +107,7 @@ fn synchronization_validation_is_really_on() {
     // With plain validation the same frame passes: it is synchronization validation that
     // caught it.
     let output = vkphong()
+        .env(vkphong::window::test_hooks::ENV, hooks)
         .arg("window")
         .arg("--validate")
         .args(args)

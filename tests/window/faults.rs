@@ -1,5 +1,5 @@
-//! Faults in a real window, injected through `vkphong window`'s hidden `--inject-*` options
-//! (`vkphong::vulkan::faults` and the allocation hook): a lost surface is replaced and the
+//! Faults in a real window, injected through the test hooks a test build of `vkphong window`
+//! reads from `VKPHONG_TEST_HOOKS` (`vkphong::window::test_hooks`, `vkphong::vulkan::faults`): a lost surface is replaced and the
 //! window draws on, exactly as the offscreen renderer does; a GPU that holds a frame back
 //! stalls the window, which then draws on; a failing allocation at start, or a failing
 //! swapchain depth image at start or at a resize, is a clear error that leaves nothing behind.
@@ -16,20 +16,22 @@ fn a_lost_surface_is_replaced_and_the_window_draws_on_exactly() {
     for call in ["acquire:2", "present:2"] {
         let dir = scratch(&format!("surface-lost-{}", call.replace(':', "-")));
         let shot = dir.join("after-loss.png");
-        let output = window(&[
-            "--shading",
-            "blinn-phong",
-            "--width",
-            "160",
-            "--height",
-            "120",
-            "--frames",
-            "6",
-            "--screenshot",
-            shot.to_str().unwrap(),
-            "--inject-surface-loss",
-            call,
-        ]);
+        let hooks = format!("inject-surface-loss={call}");
+        let output = window_with_hooks(
+            &hooks,
+            &[
+                "--shading",
+                "blinn-phong",
+                "--width",
+                "160",
+                "--height",
+                "120",
+                "--frames",
+                "6",
+                "--screenshot",
+                shot.to_str().unwrap(),
+            ],
+        );
         let summary = assert_clean(&output);
         assert_eq!(summary["surfaces_recreated"], 1.0, "{call}: {summary:?}");
         // The first swapchain, and one for the new surface.
@@ -44,7 +46,7 @@ fn a_lost_surface_is_replaced_and_the_window_draws_on_exactly() {
     }
 }
 
-/// A window frame whose submission the GPU does not finish for 3 s (`--inject-gpu-hang 3`:
+/// A window frame whose submission the GPU does not finish for 3 s (`inject-gpu-hang=3`:
 /// it waits for a timeline semaphore a thread signals after 3 s), with the window's fence
 /// waits timing out after 1 s. On lavapipe the window never reaches its own wait: Mesa's
 /// software WSI waits for the frame inside `vkQueuePresentKHR`, with no timeout, so the
@@ -62,22 +64,23 @@ fn a_window_frame_the_gpu_holds_back_stalls_the_window_then_it_draws_on_exactly(
     let shot = dir.join("after-hold.png");
     // `p` saves a numbered screenshot of that frame: frame 0, before the held frame 3, and
     // frame 6, after it.
-    let output = window(&[
-        "--width",
-        "160",
-        "--height",
-        "120",
-        "--frames",
-        "8",
-        "--keys",
-        "p,x,x,x,x,x,p",
-        "--screenshot-dir",
-        dir.to_str().unwrap(),
-        "--screenshot",
-        shot.to_str().unwrap(),
-        "--inject-gpu-hang",
-        "3",
-    ]);
+    let output = window_with_hooks(
+        "inject-gpu-hang=3",
+        &[
+            "--width",
+            "160",
+            "--height",
+            "120",
+            "--frames",
+            "8",
+            "--keys",
+            "p,x,x,x,x,x,p",
+            "--screenshot-dir",
+            dir.to_str().unwrap(),
+            "--screenshot",
+            shot.to_str().unwrap(),
+        ],
+    );
     let summary = assert_clean(&output);
     assert_eq!(summary["frames"], 8.0, "{summary:?}");
     // The hold was real, and inside the frames, as seen from outside the window: the
@@ -113,16 +116,11 @@ fn a_failing_allocation_while_the_window_starts_is_reported_with_its_teardown() 
         ("indices:1", "indices ("),
         ("panel column:0", "panel column ("),
     ] {
-        let output = window(&[
-            "--width",
-            "320",
-            "--height",
-            "240",
-            "--frames",
-            "3",
-            "--inject-allocation-failure",
-            failure,
-        ]);
+        let hooks = format!("inject-allocation-failure={failure}");
+        let output = window_with_hooks(
+            &hooks,
+            &["--width", "320", "--height", "240", "--frames", "3"],
+        );
         assert!(!output.status.success(), "{failure}: the run must fail");
         let stderr = String::from_utf8_lossy(&output.stderr);
         assert!(
@@ -157,13 +155,11 @@ fn a_failing_swapchain_depth_image_is_a_clear_error_and_leaves_nothing_behind() 
             "5",
             "--screenshot",
             shot.to_str().unwrap(),
-            "--inject-allocation-failure",
-            &failure,
         ];
         if let Some(count) = storm {
             args.extend(["--resize-storm", count]);
         }
-        let output = window(&args);
+        let output = window_with_hooks(&format!("inject-allocation-failure={failure}"), &args);
         assert!(!output.status.success(), "{failure}: the run must fail");
         let stderr = String::from_utf8_lossy(&output.stderr);
         assert!(

@@ -74,6 +74,11 @@ fn clicks_on_the_panel_change_the_material_as_the_offscreen_renderer_and_the_ora
 /// it shows (the panel included: `--screenshot-panel`) to `path`; asserts a clean run and
 /// returns the screenshot.
 fn panel_screenshot(path: &Path, extra: &[&str]) -> RgbaImage {
+    panel_screenshot_with_hooks(path, "", extra)
+}
+
+/// [`panel_screenshot`] with the test hooks `hooks` (`window_with_hooks`).
+fn panel_screenshot_with_hooks(path: &Path, hooks: &str, extra: &[&str]) -> RgbaImage {
     let size = [WIDTH.to_string(), HEIGHT.to_string()];
     let mut args = vec![
         "--width",
@@ -87,7 +92,7 @@ fn panel_screenshot(path: &Path, extra: &[&str]) -> RgbaImage {
         path.to_str().unwrap(),
     ];
     args.extend(extra);
-    assert_clean(&window(&args));
+    assert_clean(&window_with_hooks(hooks, &args));
     load(path)
 }
 
@@ -139,9 +144,9 @@ fn the_shown_panel_covers_its_column_and_leaves_the_scene_beside_it_exact() {
 }
 
 /// The window keeps the panel's pixels between egui runs and copies them over the scene
-/// (`ui::renderer`); `--panel-redraw` draws its triangles over the scene every frame instead,
+/// (`ui::renderer`); the `panel-redraw` test hook draws its triangles over the scene every frame instead,
 /// as before. Both must show the same bytes (the frame-time line, which would show each run's
-/// own timing, held at 0 in both: hidden `--panel-without-frame-time`): after a click that
+/// own timing, held at 0 in both: the `panel-without-frame-time` hook): after a click that
 /// changes what the panel shows (a kept column that is not drawn again would show the old
 /// number), and with a colour picker open, which reaches over the scene (the copy must give
 /// way to drawing, or the picker would be cut off at the column's edge).
@@ -154,11 +159,10 @@ fn the_kept_panel_shows_what_drawing_it_every_frame_shows() {
     let size = [WIDTH.to_string(), HEIGHT.to_string()];
     // Thirty more frames: egui's animations (the picker fades in) come to rest.
     let settle = ",x".repeat(30);
-    let shot = |name: &str, keys: &str, extra: &[&str]| {
+    let shot = |name: &str, keys: &str, hooks: &str| {
         let keys = format!("{keys}{settle}");
-        let mut args = vec!["--panel-without-frame-time", "--keys", &keys];
-        args.extend(extra);
-        panel_screenshot(&dir.join(format!("{name}.png")), &args)
+        let hooks = format!("panel-without-frame-time;{hooks}");
+        panel_screenshot_with_hooks(&dir.join(format!("{name}.png")), &hooks, &["--keys", &keys])
     };
     let differences = |a: &RgbaImage, b: &RgbaImage| -> Vec<(u32, u32)> {
         a.enumerate_pixels()
@@ -166,10 +170,10 @@ fn the_kept_panel_shows_what_drawing_it_every_frame_shows() {
             .map(|(x, y, _)| (x, y))
             .collect()
     };
-    let untouched = shot("untouched", "x", &[]);
+    let untouched = shot("untouched", "x", "");
     for (name, click) in [("changed", "ui:kd.g:1"), ("picker", "ui:kd")] {
-        let kept = shot(&format!("{name}-kept"), click, &[]);
-        let redrawn = shot(&format!("{name}-redrawn"), click, &["--panel-redraw"]);
+        let kept = shot(&format!("{name}-kept"), click, "");
+        let redrawn = shot(&format!("{name}-redrawn"), click, "panel-redraw");
         let differing = differences(&kept, &redrawn);
         assert!(
             differing.is_empty(),

@@ -10,7 +10,6 @@ use vkphong::output::PngCompression;
 use vkphong::shaders::FragmentShader;
 use vkphong::tools::bench;
 use vkphong::tools::cli::{named, SceneArgs};
-use vkphong::vulkan::faults::SurfaceCall;
 use vkphong::vulkan::swapchain::PresentMode;
 use vkphong::window::CONTROLS;
 use vkphong::ContextOptions;
@@ -310,9 +309,7 @@ pub struct TestModeArgs {
     pub screenshot: Option<PathBuf>,
     /// Scripted input, one entry per frame, comma-separated: key names (1 2 3 4 + - g v n c
     /// r p w a s d q e left right up down pageup pagedown f1 esc), drag:DX:DY (pixels),
-    /// wheel:N, ui:NAME[:FRACTION] (a click on the panel's widget NAME, e.g. kd.g, n,
-    /// specular, gouraud; FRACTION 0..1 across it, 0.5 by default), wait:PATH (hold the script, drawing on, until PATH exists: a test edits shaders, then
-    /// creates PATH, and the entries after it see the edit).
+    /// wheel:N.
     #[arg(long, value_name = "LIST")]
     pub keys: Option<String>,
     /// Request COUNT random window sizes between 1×1 and 2000×2000 (three per frame, with a
@@ -322,50 +319,4 @@ pub struct TestModeArgs {
     /// Seed of --resize-storm's sizes.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Leave out one barrier on purpose (needs --screenshot): synchronization validation must
-    /// report a hazard. Proves the layer is really on.
-    #[arg(long, hide = true)]
-    pub inject_sync_hazard: bool,
-    /// Make call N (from 0) of vkAcquireNextImageKHR or vkQueuePresentKHR report
-    /// VK_ERROR_SURFACE_LOST_KHR (`acquire:N`, `present:N`): the window must recover.
-    #[arg(long, hide = true, value_name = "CALL:N", value_parser = parse_surface_loss)]
-    pub inject_surface_loss: Option<(SurfaceCall, u64)>,
-    /// Draw the panel's triangles over the scene every frame instead of copying its kept
-    /// column: the comparison a test makes between the two.
-    #[arg(long, hide = true)]
-    pub panel_redraw: bool,
-    /// The panel's frame-time line stays at 0: two runs of one script then show the same
-    /// panel, byte for byte.
-    #[arg(long, hide = true)]
-    pub panel_without_frame_time: bool,
-    /// Hold the GPU back from frame N (from 0) for 3 s, with fence waits timing out after
-    /// 1 s: the window must stop with a clear error and a clean teardown.
-    #[arg(long, hide = true, value_name = "N")]
-    pub inject_gpu_hang: Option<u64>,
-    /// Make allocation N (from 0) of the buffer or image NAME fail (`window depth:0`).
-    #[arg(long, hide = true, value_name = "NAME:N", value_parser = parse_allocation_failure)]
-    pub inject_allocation_failure: Option<(String, usize)>,
-}
-
-/// `acquire:N` or `present:N`.
-fn parse_surface_loss(text: &str) -> Result<(SurfaceCall, u64), String> {
-    let (call, n) = text
-        .split_once(':')
-        .ok_or_else(|| format!("expected acquire:N or present:N, got {text:?}"))?;
-    let call = match call {
-        "acquire" => SurfaceCall::Acquire,
-        "present" => SurfaceCall::Present,
-        other => return Err(format!("expected acquire or present, got {other:?}")),
-    };
-    let n = n.parse().map_err(|e| format!("{n:?}: {e}"))?;
-    Ok((call, n))
-}
-
-/// `NAME:N`, split at the last colon.
-fn parse_allocation_failure(text: &str) -> Result<(String, usize), String> {
-    let (name, n) = text
-        .rsplit_once(':')
-        .ok_or_else(|| format!("expected NAME:N, got {text:?}"))?;
-    let n = n.parse().map_err(|e| format!("{n:?}: {e}"))?;
-    Ok((name.to_string(), n))
 }

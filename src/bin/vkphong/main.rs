@@ -84,19 +84,10 @@ fn window(args: WindowArgs, started: Instant) -> anyhow::Result<()> {
         script,
         shaders: vkphong::window::LiveShaders::choose(args.shaders.clone()),
         png_compression: args.png_compression,
-        inject_sync_hazard: test.inject_sync_hazard,
-        panel_redraw: test.panel_redraw,
-        panel_frame_time: !test.panel_without_frame_time,
-        inject_gpu_hang: test.inject_gpu_hang,
         release_freed_memory: Some(vkphong::tools::process::release_freed_heap_memory),
         started,
+        test: test_hooks()?,
     };
-    // Test hooks, thread-local: winit runs the window on this (the main) thread.
-    vkphong::vulkan::faults::lose_surface_at(test.inject_surface_loss);
-    if test.inject_gpu_hang.is_some() {
-        vkphong::vulkan::faults::set_fence_timeout(Some(std::time::Duration::from_secs(1)));
-    }
-    vkphong::vulkan::memory::fail_allocation_named(test.inject_allocation_failure.clone());
     let report = vkphong::window::run(options)?;
     let stats = &report.stats;
     if let Some(ms) = stats.mean_frame_ms() {
@@ -117,6 +108,16 @@ fn window(args: WindowArgs, started: Instant) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// What a test sets on the window run: only a test build (the `test-hooks` feature) reads
+/// `VKPHONG_TEST_HOOKS`; a user's build has no hooks and reads nothing.
+fn test_hooks() -> vkphong::Result<vkphong::window::TestHooks> {
+    #[cfg(feature = "test-hooks")]
+    let hooks = vkphong::window::TestHooks::from_env()?;
+    #[cfg(not(feature = "test-hooks"))]
+    let hooks = vkphong::window::TestHooks::default();
+    Ok(hooks)
 }
 
 /// How long each step of `vkphong render` took, ms (`--timings`).

@@ -1,7 +1,10 @@
-//! The test mode's side of the app: one scripted step per frame, when to stop, when to give up.
+//! The unattended run's side of the app: one scripted step per frame, when to stop, when to
+//! give up.
 //!
 //! Owns nothing: these are `App` methods kept apart from the event handling a person drives.
+//! The steps only tests take (`ui:` clicks, `wait:`) exist with the `test-hooks` feature.
 
+#[cfg(feature = "test-hooks")]
 use std::time::{Duration, Instant};
 
 use winit::dpi::PhysicalSize;
@@ -18,29 +21,18 @@ use crate::window::script::Step;
 /// requested size before giving up.
 const SETTLE_FRAMES: u64 = 600;
 /// How long a `wait:PATH` step waits for its file before the run fails.
+#[cfg(feature = "test-hooks")]
 const WAIT_TIMEOUT: Duration = Duration::from_secs(60);
 /// A nap per frame while a `wait:PATH` step waits, so the test editing files gets the CPU.
+#[cfg(feature = "test-hooks")]
 const WAIT_NAP: Duration = Duration::from_millis(10);
 
 impl App {
     /// Test mode: this frame's scripted input, through the same paths as real input.
     pub(super) fn take_script_step(&mut self, event_loop: &ActiveEventLoop) {
-        if let Some(Step::Wait(path)) = self.script.peek() {
-            if !path.exists() {
-                let path = path.clone();
-                return self.keep_waiting(event_loop, &path);
-            }
-        }
-        // A click on the panel waits until the panel was laid out (its widgets have places)
-        // and the click before it was released.
-        if let Some(Step::Ui { .. }) = self.script.peek() {
-            if self
-                .panel
-                .as_ref()
-                .is_some_and(|p| p.visible() && (p.runs == 0 || p.clicking()))
-            {
-                return;
-            }
+        #[cfg(feature = "test-hooks")]
+        if self.hold_script_step(event_loop) {
+            return;
         }
         let Some(step) = self.script.next_step() else {
             return;
@@ -71,7 +63,9 @@ impl App {
                     self.resized(size);
                 }
             }
+            #[cfg(feature = "test-hooks")]
             Step::Wait(_) => self.wait_started = None,
+            #[cfg(feature = "test-hooks")]
             Step::Ui { widget, fraction } => {
                 let clicked = match self.panel.as_mut() {
                     Some(panel) => panel.click(&widget, fraction),
@@ -84,7 +78,27 @@ impl App {
         }
     }
 
+    /// Whether the next step waits (test hooks): a `wait:PATH` for its file, a click on the
+    /// panel until the panel was laid out (its widgets have places) and the click before it
+    /// was released.
+    #[cfg(feature = "test-hooks")]
+    fn hold_script_step(&mut self, event_loop: &ActiveEventLoop) -> bool {
+        match self.script.peek() {
+            Some(Step::Wait(path)) if !path.exists() => {
+                let path = path.clone();
+                self.keep_waiting(event_loop, &path);
+                true
+            }
+            Some(Step::Ui { .. }) => self
+                .panel
+                .as_ref()
+                .is_some_and(|p| p.visible() && (p.runs == 0 || p.clicking())),
+            _ => false,
+        }
+    }
+
     /// A `wait:PATH` step whose file is not there yet: draw on, fail after [`WAIT_TIMEOUT`].
+    #[cfg(feature = "test-hooks")]
     fn keep_waiting(&mut self, event_loop: &ActiveEventLoop, path: &std::path::Path) {
         let started = *self.wait_started.get_or_insert_with(Instant::now);
         self.waited_frames += 1;

@@ -14,6 +14,7 @@ use crate::error::{Error, Result};
 use crate::mesh::clusters::IndexRange;
 use crate::vulkan::context::{Context, TeardownReport};
 use crate::vulkan::device::wait_idle;
+#[cfg(feature = "test-hooks")]
 use crate::vulkan::faults::HeldGpu;
 use crate::vulkan::frames::{FrameInFlight, MAX_FRAMES_IN_FLIGHT};
 use crate::vulkan::gpu::Destroy;
@@ -50,7 +51,8 @@ pub(super) struct Parts {
     pub(super) losses_in_a_row: u32,
     /// Scene meshes uploaded so far.
     pub(super) meshes_uploaded: u64,
-    /// Test mode: a GPU held back (`--inject-gpu-hang`), released at teardown.
+    /// Test hook: a GPU held back (`inject-gpu-hang`), released at teardown.
+    #[cfg(feature = "test-hooks")]
     pub(super) held: Option<HeldGpu>,
     pub(super) surface: Surface,
     // Declared last: destroyed after everything made from it.
@@ -112,6 +114,7 @@ impl Parts {
             window_handles: None,
             losses_in_a_row: 0,
             meshes_uploaded: 0,
+            #[cfg(feature = "test-hooks")]
             held: None,
             surface,
             context,
@@ -166,6 +169,7 @@ impl Parts {
         let mut context = self.context;
         let device = &context.device.device;
         let _ = wait_idle(device);
+        #[cfg(feature = "test-hooks")]
         if let Some(held) = self.held {
             held.release(device);
         }

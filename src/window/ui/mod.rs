@@ -30,6 +30,7 @@ use egui::{Pos2, Rect, TexturesDelta, ViewportId};
 use winit::event::WindowEvent;
 use winit::window::Window;
 
+#[cfg(feature = "test-hooks")]
 use crate::error::{Error, Result};
 use crate::scene::Scene;
 use crate::uniforms::PhongUniforms;
@@ -121,9 +122,11 @@ pub struct Panel {
     shown: Option<Shown>,
     /// When egui asked to run again (an animation), if it did.
     repaint_at: Option<Instant>,
-    /// Where each named widget was in the last run, for the test mode's clicks.
+    /// Where each named widget was in the last run: the panel's own rectangle for presses
+    /// on it, every widget's for the test hooks' clicks.
     rects: HashMap<String, Rect>,
-    /// A scripted click's release, sent in the egui run after its press.
+    /// A scripted click's release, sent in the egui run after its press (test hook).
+    #[cfg(feature = "test-hooks")]
     release: Option<(Pos2, bool)>,
     /// egui runs so far (a scripted click waits for the first).
     pub runs: u64,
@@ -155,6 +158,7 @@ impl Panel {
             shown: None,
             repaint_at: None,
             rects: HashMap::new(),
+            #[cfg(feature = "test-hooks")]
             release: None,
             runs: 0,
             cursor: None,
@@ -221,6 +225,7 @@ impl Panel {
         if !self.visible {
             return None;
         }
+        #[cfg(feature = "test-hooks")]
         if let Some((pos, true)) = self.release {
             self.input.egui_input_mut().events.push(pointer(pos, false));
             self.release = None;
@@ -232,6 +237,7 @@ impl Panel {
             self.run(window, scene, frame_ms);
             // The widgets may have changed the scene; this run already drew the new values.
             self.shown = Some(Shown::new(scene, frame_ms, window));
+            #[cfg(feature = "test-hooks")]
             if let Some((pos, false)) = self.release {
                 self.release = Some((pos, true));
             }
@@ -270,16 +276,18 @@ impl Panel {
         self.runs += 1;
     }
 
-    /// Test mode: whether a scripted click's release has not reached egui yet. The next
+    /// Test hook: whether a scripted click's release has not reached egui yet. The next
     /// click waits for it: egui folds the events of one run together, so a release and the
     /// next click's move and press in the same run would drag the first widget to the second
     /// one's place.
+    #[cfg(feature = "test-hooks")]
     pub fn clicking(&self) -> bool {
         self.release.is_some()
     }
 
-    /// Test mode: a click (press, then release in the next egui run) on the widget `name`, at
+    /// Test hook: a click (press, then release in the next egui run) on the widget `name`, at
     /// `fraction` of its width from the left (a slider's ends give its range's ends).
+    #[cfg(feature = "test-hooks")]
     pub fn click(&mut self, name: &str, fraction: f32) -> Result<()> {
         if !self.visible {
             return Err(Error::InvalidInput(format!(
@@ -320,6 +328,7 @@ impl Drop for Panel {
     }
 }
 
+#[cfg(feature = "test-hooks")]
 fn pointer(pos: Pos2, pressed: bool) -> egui::Event {
     egui::Event::PointerButton {
         pos,
