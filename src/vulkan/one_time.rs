@@ -3,7 +3,7 @@
 //! Owns: the `VkCommandPool` (which owns the `VkCommandBuffer`) and the `VkFence` of a
 //! [`OneTimeCommands`]. Destroyed through [`Destroy`]: the fence, then the pool.
 //!
-//! Every wait has a timeout ([`faults::fence_timeout_ns`]): a GPU that never finishes is an
+//! Every wait has a timeout (`faults::fence_timeout_ns`): a GPU that never finishes is an
 //! [`Error::GpuTimeout`], not a hang. The submission then stays *pending*, and the next
 //! [`OneTimeCommands::begin`] or [`OneTimeCommands::wait`] waits for it again before the
 //! command buffer is reused, so a GPU that catches up later leaves nothing inconsistent.

@@ -181,3 +181,22 @@ fn a_failing_swapchain_depth_image_is_a_clear_error_and_leaves_nothing_behind() 
         assert!(!shot.exists(), "{failure}: no screenshot of a failed run");
     }
 }
+
+/// The binary these tests spawn is a test build (Cargo.toml's dev-dependency on vkphong with
+/// `test-hooks`): it reads `VKPHONG_TEST_HOOKS`, and refuses a hook it does not know, so the
+/// hooks the tests above set do reach the window. Needs no display: the hooks are read
+/// before the window opens.
+#[test]
+fn the_spawned_binary_reads_the_test_hooks() {
+    let output = vkphong()
+        .env(vkphong::window::test_hooks::ENV, "no-such-hook")
+        .args(["window", "--frames", "1"])
+        .output()
+        .expect("vkphong runs");
+    assert!(!output.status.success(), "an unknown hook must fail the run");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("VKPHONG_TEST_HOOKS: \"no-such-hook\": no such test hook"),
+        "{stderr}"
+    );
+}
