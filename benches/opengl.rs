@@ -13,7 +13,7 @@
 //! `vkphong::tools::bench::Report`, as under `"bench"` in `vkphong bench --json`), `VKPHONG_GL_ANY_RENDERER=1` (accept a GL renderer other than
 //! llvmpipe; by default anything else is an error, since the point is the same Mesa),
 //! `VKPHONG_BENCH_SCENES=fullscreen,sphere-20k` and `VKPHONG_BENCH_SHADING=phong` (measure
-//! only these rows, like `vkphong bench --scene`/`--shading`; the oracle check covers all),
+//! only these rows, like `vkphong bench --workload`/`--pipeline`; the oracle check covers all),
 //! `VKPHONG_BENCH_MESH=model.obj` (comma-separated: rows for OBJ files, loaded and framed as
 //! `vkphong bench --mesh` does; alone, without `VKPHONG_BENCH_SCENES`, only those rows; the
 //! oracle check does not cover them).

@@ -113,7 +113,8 @@ mod tests {
     /// [`Named::ALL`] holds every variant of the enum `enum_name` in `source`, in the order
     /// they are declared, and each value's help is its variant's doc comment as `--help` prints
     /// one: the lines joined, a last full stop dropped. So `--help` lists what the API
-    /// documentation lists, and says the same.
+    /// documentation lists, and says the same; in words for a terminal, without rustdoc's
+    /// links (`[`Terms`]`, `(crate::Terms)`), which `--help` would print as they are.
     fn follows_the_declaration<T: Named + fmt::Debug>(source: &str, enum_name: &str) {
         let (_, body) = (source.split_once(&format!("pub enum {enum_name} {{")))
             .unwrap_or_else(|| panic!("no enum {enum_name}"));
@@ -137,6 +138,12 @@ mod tests {
             .map(|value| (format!("{value:?}"), value.help().to_string()))
             .collect();
         assert_eq!(listed, declared, "{enum_name}");
+        for (variant, help) in &listed {
+            assert!(
+                !help.contains("[`") && !help.contains("](") && !help.contains("crate::"),
+                "{enum_name}::{variant}'s help has rustdoc syntax: {help}"
+            );
+        }
     }
 
     #[test]
@@ -154,6 +161,15 @@ mod tests {
         follows_the_declaration::<FragmentShader>(shaders, "FragmentShader");
         let choose = include_str!("vulkan/swapchain/choose.rs");
         follows_the_declaration::<PresentMode>(choose, "PresentMode");
+    }
+
+    /// `--help` prints the threshold as a number (the help is a `&'static str`, a constant
+    /// cannot be formatted into it): it must stay the constant's value.
+    #[test]
+    fn cluster_culling_s_help_names_the_threshold() {
+        let threshold = ClusterCull::AUTO_TRIANGLES;
+        let written = format!("{},{:03}", threshold / 1000, threshold % 1000);
+        assert!(ClusterCull::Auto.help().contains(&written), "{written}");
     }
 
     #[test]

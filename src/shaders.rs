@@ -23,8 +23,8 @@ pub const FLAT_FRAG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/flat.frag
 /// [`crate::ShadingModel::Flat`], a specialization of the course program.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum FragmentShader {
-    /// `phong.frag`: the course program, specialised by [`crate::ShadingModel`] and
-    /// [`crate::DebugView`].
+    /// `phong.frag`: the course program, specialised by the shading model and the view
+    /// (`--shading`, `--view`).
     #[default]
     Phong,
     /// `flat.frag`: constant colour (the diffuse colour), for measuring the cost of the Phong
@@ -45,8 +45,8 @@ impl Named for FragmentShader {
     fn help(self) -> &'static str {
         match self {
             FragmentShader::Phong => {
-                "`phong.frag`: the course program, specialised by [`crate::ShadingModel`] and \
-                 [`crate::DebugView`]"
+                "`phong.frag`: the course program, specialised by the shading model and the view \
+                 (`--shading`, `--view`)"
             }
             FragmentShader::Flat => {
                 "`flat.frag`: constant colour (the diffuse colour), for measuring the cost of the \

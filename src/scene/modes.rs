@@ -35,10 +35,11 @@ impl Named for CullMode {
 
 /// Whether the renderer skips, on the CPU, clusters of triangles that all face away from the
 /// camera (`--cluster-cull`; [`crate::mesh::clusters`]). Only with [`CullMode::Back`]: the
-/// image is the same either way, only the work differs.
+/// image is the same either way, only the work differs. `Auto` culls from
+/// [`ClusterCull::AUTO_TRIANGLES`] triangles on.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum ClusterCull {
-    /// For meshes of at least [`ClusterCull::AUTO_TRIANGLES`] triangles, where it pays.
+    /// For meshes of 50,000 triangles or more, where it pays.
     #[default]
     Auto,
     /// For every mesh.
@@ -60,9 +61,7 @@ impl Named for ClusterCull {
 
     fn help(self) -> &'static str {
         match self {
-            ClusterCull::Auto => {
-                "For meshes of at least [`ClusterCull::AUTO_TRIANGLES`] triangles, where it pays"
-            }
+            ClusterCull::Auto => "For meshes of 50,000 triangles or more, where it pays",
             ClusterCull::On => "For every mesh",
             ClusterCull::Off => {
                 "Never: every triangle goes to the pipeline, which culls back faces itself"
@@ -210,7 +209,7 @@ impl Named for ShadingModel {
 /// The specialization constant `DEBUG_VIEW` (constant id 1) selects it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum DebugView {
-    /// The lit colour, the sum of the chosen [`Terms`](crate::Terms).
+    /// The lit colour, the sum of the chosen terms (`--terms`).
     #[default]
     Shaded,
     /// The unit world-space normal N as a colour: 0.5·N + 0.5 (x → red, y → green, z → blue).
@@ -268,7 +267,7 @@ impl Named for DebugView {
 
     fn help(self) -> &'static str {
         match self {
-            DebugView::Shaded => "The lit colour, the sum of the chosen [`Terms`](crate::Terms)",
+            DebugView::Shaded => "The lit colour, the sum of the chosen terms (`--terms`)",
             DebugView::Normal => {
                 "The unit world-space normal N as a colour: 0.5·N + 0.5 (x → red, y → green, z → \
                  blue)"

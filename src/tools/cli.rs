@@ -30,7 +30,9 @@ pub struct SceneArgs {
     /// Built-in scene to draw.
     #[arg(long, value_parser = named::<SceneKind>(), default_value = "sphere", conflicts_with = "mesh")]
     pub scene: SceneKind,
-    /// Draw a Wavefront OBJ file instead of a built-in scene (normals computed if missing).
+    /// Draw a Wavefront OBJ file.
+    ///
+    /// Instead of a built-in scene; normals are computed if the file has none.
     #[arg(long, value_name = "PATH.obj")]
     pub mesh: Option<PathBuf>,
     /// Keep the OBJ's own coordinates (default: centre it and scale it to fit [-1, 1]).
@@ -99,11 +101,15 @@ pub struct SceneArgs {
     /// Which Phong terms to add, comma-separated: ambient,diffuse,specular.
     #[arg(long, default_value = "ambient,diffuse,specular", value_parser = parse_terms)]
     pub terms: Terms,
-    /// Face culling (default: none for the triangle scenes, back for closed meshes).
+    /// Face culling.
+    ///
+    /// Default: none for the triangle scenes, back for closed meshes.
     #[arg(long, value_parser = named::<CullMode>())]
     pub cull: Option<CullMode>,
-    /// Skip, on the CPU, clusters of triangles that all face away (with --cull back only;
-    /// same image, less work): auto does it for meshes of 50,000 triangles or more.
+    /// Skip, on the CPU, clusters of triangles that all face away.
+    ///
+    /// With --cull back only; the same image, less work. auto does it for meshes of 50,000
+    /// triangles or more.
     #[arg(long, value_parser = named::<ClusterCull>(), default_value = "auto")]
     pub cluster_cull: ClusterCull,
 

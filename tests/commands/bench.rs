@@ -163,9 +163,22 @@ fn bench_json_has_the_documented_schema_and_positive_times() {
     let mut command = common::vkphong_command();
     command
         .args([
-            "bench", "--width", "64", "--height", "36", "--frames", "3", "--warmup", "1",
+            "bench",
+            "--width",
+            "64",
+            "--height",
+            "36",
+            "--timed-frames",
+            "3",
+            "--warmup-frames",
+            "1",
         ])
-        .args(["--scene", "sphere-20k,fullscreen", "--gpu-time", "--json"])
+        .args([
+            "--workload",
+            "sphere-20k,fullscreen",
+            "--gpu-time",
+            "--json",
+        ])
         .env("VKPHONG_VALIDATION", "1")
         .env("VKPHONG_PIPELINE_CACHE", "0")
         .env_remove("LP_NUM_THREADS");
@@ -249,19 +262,15 @@ fn render_timings_json_breaks_the_run_down() {
     let mut command = common::vkphong_command();
     command
         .args([
-            "render",
-            "--width",
-            "64",
-            "--height",
-            "48",
-            "--timings",
-            "json",
-            "--out",
+            "render", "--width", "64", "--height", "48", "--json", "--out",
         ])
         .arg(dir.join("t.png"))
         .env("VKPHONG_PIPELINE_CACHE", "0");
     let output = run_ok(&mut command);
     let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    assert_eq!(json["width"], 64);
+    assert!(json["out"].as_str().unwrap().ends_with("t.png"), "{json}");
+    let json = &json["timings"];
     let total = json["total_ms"].as_f64().unwrap();
     let parts: f64 = [
         "instance_ms",
@@ -285,7 +294,15 @@ fn render_frames_writes_numbered_files() {
     let mut command = common::vkphong_command();
     command
         .args([
-            "render", "--width", "64", "--height", "48", "--frames", "3", "--scene", "cube",
+            "render",
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "--animation",
+            "3",
+            "--scene",
+            "cube",
             "--out",
         ])
         .arg(dir.join("anim.png"))
@@ -378,9 +395,24 @@ fn bench_times_a_mesh_file_and_rejects_a_bad_one() {
     let teapot = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/models/teapot.obj");
     let mut command = common::vkphong_command();
     command
-        .args(["bench", "--width", "64", "--height", "36", "--frames", "2"])
-        .args(["--warmup", "1", "--no-output", "--json", "--mesh", teapot])
-        .args(["--shading", "phong", "--cluster-cull", "on"])
+        .args([
+            "bench",
+            "--width",
+            "64",
+            "--height",
+            "36",
+            "--timed-frames",
+            "2",
+        ])
+        .args([
+            "--warmup-frames",
+            "1",
+            "--no-output",
+            "--json",
+            "--mesh",
+            teapot,
+        ])
+        .args(["--pipeline", "phong", "--cluster-cull", "on"])
         .env("VKPHONG_PIPELINE_CACHE", "0");
     let output = run_ok(&mut command);
     let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
@@ -404,15 +436,14 @@ fn bench_times_a_mesh_file_and_rejects_a_bad_one() {
     let bad = dir.join("bad.obj");
     std::fs::write(&bad, "v 0 0 0\nf 1 2 3\n").unwrap();
     let output = common::vkphong_command()
-        .args(["bench", "--frames", "1", "--no-output", "--mesh"])
+        .args(["bench", "--timed-frames", "1", "--no-output", "--mesh"])
         .arg(&bad)
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(
-        !output.status.success() && stderr.contains("bad.obj"),
-        "{stderr}"
-    );
+    // A file the command line names is wrong: the usage status.
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("bad.obj"), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

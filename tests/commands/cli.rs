@@ -20,19 +20,19 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// Fails unless the run failed cleanly: exit code 1 or 2, a message containing `needle`, and
-/// no panic or backtrace.
-fn assert_clean_failure(output: &Output, needle: &str) {
+/// The exit statuses of `vkphong --help`'s table (README.md's "Exit status").
+const USAGE: i32 = 2;
+const NO_VULKAN: i32 = 4;
+
+/// Fails unless the run failed cleanly: exit status `code`, a message containing `needle`,
+/// and no panic or backtrace.
+fn assert_clean_failure(output: &Output, code: i32, needle: &str) {
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(
         !output.status.success(),
         "expected failure, got success; stderr: {stderr}"
     );
-    let code = output.status.code();
-    assert!(
-        matches!(code, Some(1) | Some(2)),
-        "exit code {code:?}; stderr: {stderr}"
-    );
+    assert_eq!(output.status.code(), Some(code), "stderr: {stderr}");
     assert!(!stderr.contains("panicked"), "panicked: {stderr}");
     assert!(
         stderr.to_lowercase().contains(&needle.to_lowercase()),
@@ -133,7 +133,7 @@ fn bad_options_fail_cleanly() {
         (&["--segments", "2"], "segments"),
     ] {
         let (output, out) = render_to(&dir, args);
-        assert_clean_failure(&output, needle);
+        assert_clean_failure(&output, USAGE, needle);
         assert!(!out.exists(), "{args:?} wrote an image");
     }
     std::fs::remove_dir_all(dir).unwrap();
@@ -158,8 +158,8 @@ fn a_bad_value_names_the_flag_and_the_possible_values() {
              [possible values: fifo, mailbox, immediate]",
         ),
         (
-            &["bench", "--shading", "phong,toon"],
-            "'toon' for '--shading <SHADING>'\n  [possible values: phong, flat]",
+            &["bench", "--pipeline", "phong,toon"],
+            "'toon' for '--pipeline <PIPELINE>'\n  [possible values: phong, flat]",
         ),
         (
             &["render", "--png-compression", "max"],
@@ -220,7 +220,7 @@ fn bad_meshes_fail_cleanly_naming_the_file() {
         (&no_triangles, "no triangles"),
     ] {
         let (output, out) = render_to(&dir, &["--mesh", path.to_str().unwrap()]);
-        assert_clean_failure(&output, needle);
+        assert_clean_failure(&output, USAGE, needle);
         assert!(!out.exists());
     }
     std::fs::remove_dir_all(dir).unwrap();
@@ -229,7 +229,7 @@ fn bad_meshes_fail_cleanly_naming_the_file() {
 #[test]
 fn an_unwritable_output_fails_before_rendering() {
     let output = vkphong(&["render", "--out", "/nonexistent-dir/out.png"]);
-    assert_clean_failure(&output, "/nonexistent-dir/out.png");
+    assert_clean_failure(&output, USAGE, "/nonexistent-dir/out.png");
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(
         !stderr.contains("device"),
@@ -244,7 +244,7 @@ fn a_failed_render_leaves_the_existing_file_untouched() {
     std::fs::write(&out, b"precious").unwrap();
     // Fails after the output was opened: the size check needs the device.
     let output = vkphong(&["render", "--width", "99999", "--out", out.to_str().unwrap()]);
-    assert_clean_failure(&output, "maxImageDimension2D");
+    assert_clean_failure(&output, USAGE, "maxImageDimension2D");
     assert_eq!(std::fs::read(&out).unwrap(), b"precious");
     assert_eq!(
         std::fs::read_dir(&dir).unwrap().count(),
@@ -262,7 +262,7 @@ fn missing_driver_and_missing_layer_are_explained() {
         .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
         .output()
         .unwrap();
-    assert_clean_failure(&no_driver, "mesa-vulkan-drivers");
+    assert_clean_failure(&no_driver, NO_VULKAN, "mesa-vulkan-drivers");
 
     let dir = scratch("no-layer");
     let no_layer = common::vkphong_command()
@@ -276,7 +276,7 @@ fn missing_driver_and_missing_layer_are_explained() {
         .env_remove("VK_INSTANCE_LAYERS")
         .output()
         .unwrap();
-    assert_clean_failure(&no_layer, "vulkan-validationlayers");
+    assert_clean_failure(&no_layer, NO_VULKAN, "vulkan-validationlayers");
     std::fs::remove_dir_all(dir).unwrap();
 }
 
@@ -297,7 +297,7 @@ fn info_lists_the_device_that_would_be_used() {
 #[test]
 fn an_unknown_device_name_is_an_error_listing_the_devices() {
     let output = vkphong(&["info", "--device", "no-such-gpu"]);
-    assert_clean_failure(&output, "no-such-gpu");
+    assert_clean_failure(&output, USAGE, "no-such-gpu");
 }
 
 #[test]
@@ -391,7 +391,7 @@ fn shading_view_and_normal_matrix_flags_reach_the_renderer() {
     ] {
         std::fs::remove_file(dir.join("out.png")).ok();
         let (output, out) = render_to(&dir, args);
-        assert_clean_failure(&output, needle);
+        assert_clean_failure(&output, USAGE, needle);
         assert!(!out.exists());
     }
     std::fs::remove_dir_all(dir).unwrap();

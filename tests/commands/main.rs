@@ -3,7 +3,8 @@
 //! layer, and the short window soak. One test binary (each links the whole crate).
 //!
 //! Files: `cli.rs` (good and bad command lines), `usage.rs` (formats, messages, an empty
-//! folder, the figures' commands), `bench.rs`, `environment.rs` (the device and cache the
+//! folder, the figures' commands), `help.rs` (every `--help` against its reviewed file under
+//! help/, one meaning per option name), `exit_status.rs`, `bench.rs`, `environment.rs` (the device and cache the
 //! tests assume), `exercises.rs`, `best_practices.rs`, `soak.rs` (needs a display:
 //! `#[ignore]`d, run by `make test` under Xvfb). Run one file's tests with a filter:
 //! `cargo test --release --test commands cli::`.
@@ -19,6 +20,8 @@ mod best_practices;
 mod cli;
 mod environment;
 mod exercises;
+mod exit_status;
+mod help;
 mod mistakes;
 mod soak;
 mod usage;

@@ -38,10 +38,11 @@ fn assert_success(output: &Output) {
     assert!(output.status.success(), "failed: {}", stderr(output));
 }
 
-/// A failure that is an error message and exit code 1, not a panic.
+/// A failure that is an error message and the usage status (2: a file the command line names
+/// cannot be written), not a panic.
 fn assert_clean_failure(output: &Output) -> String {
     let message = stderr(output);
-    assert_eq!(output.status.code(), Some(1), "{message}");
+    assert_eq!(output.status.code(), Some(2), "{message}");
     assert!(!message.contains("panicked"), "{message}");
     message
 }

@@ -237,7 +237,8 @@ fn the_cli_prints_the_repair_counts_and_refuses_a_point() {
     );
     assert!(!stderr.contains("validation error"), "{stderr}");
 
-    // A mesh whose points coincide: a clear error, exit 1, and the PNG already there is kept.
+    // A mesh whose points coincide: a clear error, exit 2 (the file the command line names is
+    // wrong), and the PNG already there is kept.
     let point = TempFile::new("point.obj", "v 2 2 2\nv 2 2 2\nv 2 2 2\nf 1 2 3\n");
     let before = std::fs::read(&out.0).unwrap();
     for extra in [&[][..], &["--no-fit"][..]] {
@@ -246,7 +247,7 @@ fn the_cli_prints_the_repair_counts_and_refuses_a_point() {
         args.extend(extra);
         let output = vkphong(&args);
         let stderr = String::from_utf8_lossy(&output.stderr);
-        assert_eq!(output.status.code(), Some(1), "{stderr}");
+        assert_eq!(output.status.code(), Some(2), "{stderr}");
         assert!(stderr.contains("have zero area"), "{stderr}");
         assert!(!stderr.contains("panicked"), "{stderr}");
     }

@@ -174,7 +174,7 @@ fn without_a_display_the_window_exits_with_code_2_and_suggests_render() {
         let stderr = String::from_utf8_lossy(&output.stderr);
         assert_eq!(
             output.status.code(),
-            Some(2),
+            Some(3),
             "DISPLAY={display:?} command {command:?}: {stderr}"
         );
         assert!(stderr.contains("vkphong render"), "{stderr}");

@@ -187,7 +187,7 @@ fn wayland_exit_codes() {
     Display::Wayland("vkphong-nobody-listens".to_string()).apply(&mut command);
     let output = command.arg("window").output().expect("vkphong runs");
     let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert_eq!(output.status.code(), Some(3), "{stderr}");
     assert!(stderr.contains("vkphong render"), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
 }

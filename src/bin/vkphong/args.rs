@@ -4,7 +4,9 @@
 
 use std::path::PathBuf;
 
-use clap::{Parser, Subcommand};
+use clap::error::ErrorKind;
+use clap::parser::ValueSource::CommandLine;
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 use vkphong::output::PngCompression;
 use vkphong::shaders::FragmentShader;
@@ -14,6 +16,16 @@ use vkphong::vulkan::faults::SurfaceCall;
 use vkphong::vulkan::swapchain::PresentMode;
 use vkphong::window::CONTROLS;
 use vkphong::ContextOptions;
+
+/// What each exit status means, for `--help` (README.md has the same table).
+pub const EXIT_CODES: &str = "\
+Exit status:
+  0  Done.
+  1  A check failed: the exercise is not solved, or the validation layer reported errors.
+  2  Usage: the command line, or a file or value it names, is wrong.
+  3  Cannot run here: no display to open the window on (`vkphong render` needs none).
+  4  Cannot run here: no Vulkan loader, no usable device, or no validation layer.
+  5  The run failed: a Vulkan call, the GPU, or vkphong itself.";
 
 #[derive(Parser, Debug)]
 #[command(
@@ -25,11 +37,53 @@ use vkphong::ContextOptions;
                   Environment: VKPHONG_VALIDATION=1 turns on the Khronos validation layer, \
                   VKPHONG_SYNC_VALIDATION=1 adds synchronization validation, \
                   VKPHONG_DEVICE=NAME picks a device.",
-    after_help = format!("With no command, vkphong opens the window (see `vkphong window --help`).\n\n{CONTROLS}")
+    after_help = format!("With no command, vkphong opens the window: `vkphong --scene cube` is \
+                          `vkphong window --scene cube`.\n\n{CONTROLS}\n\n{EXIT_CODES}")
 )]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
+    /// The window's options, for `vkphong` with no command.
+    #[command(flatten, next_help_heading = "Window options (with no command)")]
+    pub window: Box<WindowArgs>,
+    #[command(flatten)]
+    pub verbosity: Verbosity,
+}
+
+impl Cli {
+    /// Parses the command line; exits with clap's message and status 2 where it is wrong,
+    /// among others where window options come before a command (`vkphong --scene cube
+    /// render`): they would be ignored.
+    pub fn parse_checked() -> Self {
+        let mut command = Cli::command();
+        let matches = command.get_matches_mut();
+        if let Some((name, _)) = matches.subcommand() {
+            let given = (command.get_arguments())
+                .filter(|arg| !arg.is_global_set())
+                .find(|arg| matches.value_source(arg.get_id().as_str()) == Some(CommandLine));
+            if let Some(arg) = given {
+                let message = format!(
+                    "{arg} is an option of the window; give it after the command: \
+                     vkphong {name} {arg}"
+                );
+                command.error(ErrorKind::ArgumentConflict, message).exit();
+            }
+        }
+        Cli::from_arg_matches(&matches).unwrap_or_else(|error| error.exit())
+    }
+}
+
+/// `-v` and `-q`, for every command: how much vkphong prints on stderr.
+#[derive(clap::Args, Debug)]
+pub struct Verbosity {
+    /// Print more on stderr: -v adds what each step did, -vv the details, -vvv everything
+    /// (RUST_LOG overrides it).
+    #[arg(short, long, action = clap::ArgAction::Count, global = true, conflicts_with = "quiet")]
+    #[arg(help_heading = "Messages (every command)")]
+    pub verbose: u8,
+    /// Print only errors on stderr: no progress lines, no summaries, no warnings.
+    #[arg(short, long, global = true, help_heading = "Messages (every command)")]
+    pub quiet: bool,
 }
 
 #[derive(Subcommand, Debug)]
@@ -40,7 +94,7 @@ pub enum Command {
     /// Render a scene offscreen and write a PNG.
     Render(Box<RenderArgs>),
     /// Print the Vulkan version and every device, and which one would be used.
-    Info(DeviceArgs),
+    Info(InfoArgs),
     /// Render a documentation figure: terms, shading, normal-matrix or views (panels side by
     /// side).
     Figure(FigureArgs),
@@ -48,6 +102,30 @@ pub enum Command {
     Bench(Box<BenchArgs>),
     /// Shader exercises that the CPU oracle checks: `exercise list`, `exercise check N`.
     Exercise(ExerciseArgs),
+    /// Print the shell completion script for SHELL on stdout.
+    ///
+    /// For example `vkphong completions bash > ~/.local/share/bash-completion/completions/vkphong`,
+    /// or `vkphong completions zsh > ~/.zfunc/_vkphong`.
+    Completions(CompletionsArgs),
+    /// Print the man page on stdout (`vkphong man | man -l -`), or write one per command.
+    Man(ManArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct CompletionsArgs {
+    /// The shell to complete in.
+    #[arg(value_enum)]
+    pub shell: clap_complete::Shell,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct ManArgs {
+    /// The folder to write the files into.
+    ///
+    /// vkphong.1 and a page per command (vkphong-render.1, …), instead of the one page on
+    /// stdout.
+    #[arg(long, value_name = "DIR")]
+    pub out_dir: Option<PathBuf>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -89,14 +167,18 @@ pub struct ExerciseCheckArgs {
     /// means the exercise's file in that folder.
     #[arg(long, value_name = "PATH")]
     pub shader: Option<PathBuf>,
-    /// Where the PNGs of a failing scene go (default: target/exercises/N-NAME).
-    #[arg(long, value_name = "DIR")]
+    /// The folder to write the files into.
+    ///
+    /// The PNGs of a failing scene (default: target/exercises/N-NAME).
+    #[arg(long = "out-dir", alias = "out", value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Width of each scene's image (the tests pin the default).
-    #[arg(long, default_value_t = 160)]
+    /// Width in pixels.
+    ///
+    /// Each scene's image is this wide (the tests pin the default).
+    #[arg(long, value_name = "PIXELS", default_value_t = 160)]
     pub width: u32,
-    /// Height of each scene's image.
-    #[arg(long, default_value_t = 120)]
+    /// Height in pixels.
+    #[arg(long, value_name = "PIXELS", default_value_t = 120)]
     pub height: u32,
     #[command(flatten)]
     pub device: DeviceArgs,
@@ -107,14 +189,18 @@ pub struct FigureArgs {
     /// Which figure.
     #[arg(value_enum, default_value = "terms")]
     pub figure: vkphong::tools::figures::Figure,
-    /// Width of one panel.
-    #[arg(long, default_value_t = 240)]
+    /// Width in pixels.
+    ///
+    /// Each panel is this wide; the figure puts its panels side by side.
+    #[arg(long, value_name = "PIXELS", default_value_t = 240)]
     pub width: u32,
-    /// Height of one panel.
-    #[arg(long, default_value_t = 240)]
+    /// Height in pixels.
+    #[arg(long, value_name = "PIXELS", default_value_t = 240)]
     pub height: u32,
-    /// Output PNG (default: docs/NAME.png).
-    #[arg(long, short)]
+    /// Where to write the image.
+    ///
+    /// A PNG (default: NAME.png in the current folder; `make docs` writes docs/NAME.png).
+    #[arg(long, short, value_name = "PATH")]
     pub out: Option<PathBuf>,
     /// Render nothing; print, one line per panel, the `vkphong render` command that renders
     /// exactly that panel.
@@ -124,11 +210,15 @@ pub struct FigureArgs {
     pub device: DeviceArgs,
 }
 
-/// `vkphong` with no command: the window with every option at its default.
-#[derive(Parser, Debug)]
-pub struct DefaultWindow {
+#[derive(clap::Args, Debug)]
+pub struct InfoArgs {
+    /// Print the report as JSON on stdout.
+    ///
+    /// The instance, every device, and the one that would be used.
+    #[arg(long)]
+    pub json: bool,
     #[command(flatten)]
-    pub args: WindowArgs,
+    pub device: DeviceArgs,
 }
 
 #[derive(clap::Args, Debug)]
@@ -160,68 +250,80 @@ impl DeviceArgs {
 pub struct RenderArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
-    /// Image width in pixels.
-    #[arg(long, default_value_t = 800)]
+    /// Width in pixels.
+    #[arg(long, value_name = "PIXELS", default_value_t = 800)]
     pub width: u32,
-    /// Image height in pixels.
-    #[arg(long, default_value_t = 600)]
+    /// Height in pixels.
+    #[arg(long, value_name = "PIXELS", default_value_t = 600)]
     pub height: u32,
-    /// Output image; its extension picks the format: .png, .jpg/.jpeg, .bmp, .tga or .ppm
-    /// (written to a temporary file, then renamed: an existing file is only
-    /// replaced once the new one is complete).
-    #[arg(long, short, default_value = "vkphong.png")]
+    /// Where to write the image.
+    ///
+    /// Its extension picks the format: .png, .jpg/.jpeg, .bmp, .tga or .ppm (written to a
+    /// temporary file, then renamed: an existing file is only replaced once the new one is
+    /// complete).
+    #[arg(long, short, value_name = "PATH", default_value = "vkphong.png")]
     pub out: PathBuf,
     /// PNG compression effort.
     #[arg(long, value_parser = named::<PngCompression>(), default_value = "fast")]
     pub png_compression: PngCompression,
-    /// Render K frames of an animation (the model turns once about Y), written as
-    /// OUT-0000.png, OUT-0001.png, …; reading back and encoding overlap with rendering.
-    #[arg(long, default_value_t = 1, value_name = "K")]
-    pub frames: usize,
-    /// With --frames: the strictly serial loop (render, read back, encode, repeat).
-    #[arg(long, requires = "frames")]
+    /// Render an animation of K frames: the model turns once about Y.
+    ///
+    /// Written as OUT-0000.png, OUT-0001.png, …; reading back and encoding overlap with
+    /// rendering.
+    #[arg(long, value_name = "K")]
+    pub animation: Option<usize>,
+    /// With --animation: the strictly serial loop (render, read back, encode, repeat).
+    #[arg(long, requires = "animation")]
     pub serial: bool,
-    /// Print how long each step took (text on stderr, or json on stdout).
-    #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "text")]
-    pub timings: Option<TimingsFormat>,
+    /// Print how long each step took, on stderr.
+    #[arg(long)]
+    pub timings: bool,
+    /// Print the report as JSON on stdout.
+    ///
+    /// What was written, on which device, and how long each step took.
+    #[arg(long)]
+    pub json: bool,
     #[command(flatten)]
     pub device: DeviceArgs,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum TimingsFormat {
-    Text,
-    Json,
-}
-
 #[derive(clap::Args, Debug)]
 pub struct BenchArgs {
-    /// Target width.
-    #[arg(long, default_value_t = 1920)]
+    /// Width in pixels.
+    #[arg(long, value_name = "PIXELS", default_value_t = 1920)]
     pub width: u32,
-    /// Target height.
-    #[arg(long, default_value_t = 1080)]
+    /// Height in pixels.
+    #[arg(long, value_name = "PIXELS", default_value_t = 1080)]
     pub height: u32,
     /// Frames timed per configuration (after the warm-up).
-    #[arg(long, default_value_t = 30)]
-    pub frames: usize,
+    #[arg(long, value_name = "N", default_value_t = 30)]
+    pub timed_frames: usize,
     /// Frames drawn before timing (the first includes lavapipe's shader JIT).
-    #[arg(long, default_value_t = 5)]
-    pub warmup: usize,
-    /// Scenes to run (default: all), comma-separated.
+    #[arg(long, value_name = "N", default_value_t = 5)]
+    pub warmup_frames: usize,
+    /// Benchmark workloads to run (default: all), comma-separated.
     #[arg(long, value_enum, value_delimiter = ',')]
-    pub scene: Vec<bench::BenchScene>,
-    /// An OBJ file to time as a row of its own (loaded and fitted as `render --mesh` does,
-    /// back faces culled); repeatable. Without --scene, only these rows run.
-    #[arg(long, value_name = "PATH")]
+    pub workload: Vec<bench::BenchScene>,
+    /// Draw a Wavefront OBJ file.
+    ///
+    /// Timed as a row of its own (loaded and fitted as `render --mesh` does, back faces
+    /// culled); repeatable. Without --workload, only these rows run.
+    #[arg(long, value_name = "PATH.obj")]
     pub mesh: Vec<PathBuf>,
-    /// Cluster culling in every row: auto (meshes of 50,000 triangles or more), on, off.
+    /// Skip, on the CPU, clusters of triangles that all face away.
+    ///
+    /// In every row; auto does it for meshes of 50,000 triangles or more.
     #[arg(long, value_parser = named::<vkphong::ClusterCull>(), default_value = "auto")]
     pub cluster_cull: vkphong::ClusterCull,
-    /// Pipelines to run (default: phong,flat), comma-separated.
+    /// Fragment-shader pipelines to run (default: phong,flat), comma-separated.
+    ///
+    /// flat is a constant colour, the floor under the Phong equation's cost (flat shading
+    /// is `render --shading flat`).
     #[arg(long, value_parser = named::<FragmentShader>(), value_delimiter = ',')]
-    pub shading: Vec<FragmentShader>,
-    /// Override back-face culling (an experiment; the benchmark as specified culls back faces).
+    pub pipeline: Vec<FragmentShader>,
+    /// Face culling.
+    ///
+    /// An experiment: the benchmark as specified culls back faces.
     #[arg(long, value_parser = named::<vkphong::CullMode>())]
     pub cull: Option<vkphong::CullMode>,
     /// Also write GPU timestamps around each frame and report the GPU time (off by default:
@@ -235,10 +337,14 @@ pub struct BenchArgs {
     /// shader caches.
     #[arg(long)]
     pub cold_start: bool,
-    /// Also render an animation of K frames to PNG files, overlapped and serial, and compare.
+    /// Render an animation of K frames: the model turns once about Y.
+    ///
+    /// To PNG files, overlapped and serial, both timed and compared.
     #[arg(long, value_name = "K")]
     pub animation: Option<usize>,
-    /// Print the report as JSON on stdout instead of a table.
+    /// Print the report as JSON on stdout.
+    ///
+    /// Instead of the tables: every row, the cold start and the animation if asked for.
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]
@@ -249,11 +355,13 @@ pub struct BenchArgs {
 pub struct WindowArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
-    /// Initial width of the window's drawable area, in pixels.
-    #[arg(long, default_value_t = 800)]
+    /// Width in pixels.
+    ///
+    /// The window's drawable area at the start; the window can be resized.
+    #[arg(long, value_name = "PIXELS", default_value_t = 800)]
     pub width: u32,
-    /// Initial height of the window's drawable area, in pixels.
-    #[arg(long, default_value_t = 600)]
+    /// Height in pixels.
+    #[arg(long, value_name = "PIXELS", default_value_t = 600)]
     pub height: u32,
     /// Presentation mode; falls back to FIFO, with a message, when the surface lacks it.
     #[arg(long, value_parser = named::<PresentMode>(), default_value = "fifo")]
@@ -271,7 +379,9 @@ pub struct WindowArgs {
     /// Where `P` saves screenshots (vkphong-001.png, vkphong-002.png, …).
     #[arg(long, value_name = "DIR", default_value = ".")]
     pub screenshot_dir: PathBuf,
-    /// PNG compression effort for screenshots.
+    /// PNG compression effort.
+    ///
+    /// For the screenshots (P, --screenshot).
     #[arg(long, value_parser = named::<PngCompression>(), default_value = "fast")]
     pub png_compression: PngCompression,
     /// Live reload: compile the shaders (vertextransform.vert, phong.frag, lighting.glsl)

@@ -1,5 +1,12 @@
 //! What the binary prints about itself: errors with what to do about them, counts in
-//! English, and the `log` warnings of the library and its dependencies on stderr.
+//! English, and the `log` records of the library and its dependencies on stderr.
+
+use std::io::Write;
+
+use vkphong::Renderer;
+
+use crate::args::Verbosity;
+use crate::exit::Failure;
 
 /// The error as the user reads it: its message and its causes (the library's errors name
 /// each cause once, in their own message), then what to do about it where the binary knows.
@@ -32,6 +39,27 @@ fn advice(error: &vkphong::Error) -> Option<&'static str> {
     })
 }
 
+/// `vkphong: device NAME (TYPE), driver DRIVER`, the device a command renders with.
+pub fn log_device(renderer: &Renderer) {
+    let info = renderer.device_info();
+    log::info!(
+        "device {} ({}), driver {}",
+        info.name,
+        info.type_name(),
+        info.driver
+    );
+}
+
+/// Fails the command, as a failed check, when the validation layer reported an error during
+/// the run.
+pub fn check_teardown(report: &vkphong::TeardownReport) -> anyhow::Result<()> {
+    if report.validation_errors > 0 {
+        let errors = count(report.validation_errors, "validation error");
+        return Err(Failure::Check(format!("{errors} (see above)")).into());
+    }
+    Ok(())
+}
+
 /// `1 triangle`, `2 triangles`.
 pub fn count(n: usize, noun: &str) -> String {
     if n == 1 {
@@ -41,29 +69,40 @@ pub fn count(n: usize, noun: &str) -> String {
     }
 }
 
-/// Prints the `log` records of warning level and above on stderr: vkphong's own (a mesh
-/// repaired on load, a cache not saved) as `vkphong: warning: …` or `vkphong: error: …`, a
-/// dependency's under its target and level, e.g.
+/// Prints the `log` records on stderr through env_logger: vkphong's own as `vkphong: …`
+/// (what it did), `vkphong: warning: …` (a mesh repaired on load, a cache not saved) or
+/// `vkphong: error: …`, a dependency's under its target and level, e.g.
 /// `vkphong: warning: [sctk_adwaita::config ERROR] XDG Settings Portal did not return …`.
-pub fn print_warnings() {
-    struct Stderr;
-    impl log::Log for Stderr {
-        fn enabled(&self, metadata: &log::Metadata) -> bool {
-            metadata.level() <= log::Level::Warn
+///
+/// Which records print: by default vkphong's from Info up and the dependencies' from Warn
+/// up; `-q` errors only; each `-v` one level more of both. `RUST_LOG`, when set, decides
+/// instead (env_logger's syntax: `RUST_LOG=debug`, `RUST_LOG=vkphong=trace,winit=warn`).
+pub fn init_logger(verbosity: &Verbosity) {
+    use log::LevelFilter::{Debug, Error, Info, Trace, Warn};
+    let mut builder = env_logger::Builder::new();
+    match std::env::var("RUST_LOG") {
+        Ok(filters) if !filters.is_empty() => {
+            builder.parse_filters(&filters);
         }
-        fn log(&self, record: &log::Record) {
-            if self.enabled(record.metadata()) {
-                // The module that logged, which a record's `target:` cannot disguise.
-                let module = record.module_path().unwrap_or(record.target());
-                let line = log_line(record.level(), module, record.target(), record.args());
-                eprintln!("{line}");
-            }
+        _ => {
+            let (ours, theirs) = match (verbosity.quiet, verbosity.verbose) {
+                (true, _) => (Error, Error),
+                (false, 0) => (Info, Warn),
+                (false, 1) => (Debug, Info),
+                (false, 2) => (Trace, Debug),
+                (false, _) => (Trace, Trace),
+            };
+            builder.filter_level(theirs).filter_module("vkphong", ours);
         }
-        fn flush(&self) {}
     }
-    if log::set_logger(&Stderr).is_ok() {
-        log::set_max_level(log::LevelFilter::Warn);
-    }
+    builder.format(|out, record| {
+        // The module that logged, which a record's `target:` cannot disguise.
+        let module = record.module_path().unwrap_or(record.target());
+        let line = log_line(record.level(), module, record.target(), record.args());
+        writeln!(out, "{line}")
+    });
+    // Only fails when a logger is already set, and none is before `main` sets this one.
+    let _ = builder.try_init();
 }
 
 /// The line a record prints as. `vkphong: error:` says that vkphong itself failed, so only
@@ -83,8 +122,14 @@ fn log_line(
     let ours = module.split("::").next() == Some("vkphong");
     match (ours, level) {
         (true, log::Level::Error) => format!("vkphong: error: {message}"),
-        (true, _) => format!("vkphong: warning: {message}"),
-        (false, _) => format!("vkphong: warning: [{target} {level}] {message}"),
+        (true, log::Level::Warn) => format!("vkphong: warning: {message}"),
+        (true, log::Level::Info) => format!("vkphong: {message}"),
+        (true, _) => format!("vkphong: {}: {message}", level.as_str().to_lowercase()),
+        (false, log::Level::Error | log::Level::Warn) => {
+            format!("vkphong: warning: [{target} {level}] {message}")
+        }
+        // Asked for with -v or RUST_LOG: the dependency's own words, nothing to warn about.
+        (false, _) => format!("vkphong: [{target} {level}] {message}"),
     }
 }
 
@@ -123,6 +168,16 @@ mod tests {
         assert_eq!(
             line(Level::Warn, "gpu_allocator::vulkan"),
             "vkphong: warning: [a::target WARN] message"
+        );
+        // What -v adds: vkphong's steps plainly, a dependency's under its target and level.
+        assert_eq!(line(Level::Info, "vkphong::render"), "vkphong: message");
+        assert_eq!(
+            line(Level::Debug, "vkphong::vulkan"),
+            "vkphong: debug: message"
+        );
+        assert_eq!(
+            line(Level::Info, "winit::platform"),
+            "vkphong: [a::target INFO] message"
         );
         // A crate whose name only begins with vkphong's is a dependency.
         assert_eq!(

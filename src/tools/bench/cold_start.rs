@@ -15,7 +15,7 @@ pub struct ProcessRun {
     pub label: String,
     /// Spawn → exit, ms.
     pub process_wall_ms: f64,
-    /// The breakdown the process printed with `--timings json`.
+    /// The breakdown the process printed under `timings` with `--json`.
     pub timings: serde_json::Value,
 }
 
@@ -28,7 +28,7 @@ pub fn cold_start(exe: &std::path::Path, width: u32, height: u32) -> Result<Vec<
     for label in ["cold", "warm", "warm"] {
         let start = Instant::now();
         let output = std::process::Command::new(exe)
-            .args(["render", "--scene", "sphere", "--timings", "json"])
+            .args(["render", "--scene", "sphere", "--json"])
             .args([
                 "--width",
                 &width.to_string(),
@@ -53,7 +53,9 @@ pub fn cold_start(exe: &std::path::Path, width: u32, height: u32) -> Result<Vec<
                 String::from_utf8_lossy(&output.stderr)
             )));
         }
-        let timings = serde_json::from_slice(&output.stdout).unwrap_or(serde_json::Value::Null);
+        let report: serde_json::Value =
+            serde_json::from_slice(&output.stdout).unwrap_or(serde_json::Value::Null);
+        let timings = report["timings"].clone();
         runs.push(ProcessRun {
             label: label.to_string(),
             process_wall_ms,

@@ -153,7 +153,7 @@ pub fn run(
 ) -> Result<Report> {
     if options.frames == 0 {
         return Err(Error::InvalidInput(
-            "--frames must be at least 1".to_string(),
+            "--timed-frames must be at least 1".to_string(),
         ));
     }
     renderer.set_gpu_time(options.gpu_time);

@@ -1,0 +1,62 @@
+//! The exit statuses: one table, in `vkphong --help` and in README.md alike, and the
+//! "cannot run here" ones a script falls back on, each its own number.
+
+use crate::common;
+
+/// `code  text` lines of the "Exit status:" block of `vkphong --help`.
+fn help_table() -> Vec<(String, String)> {
+    let output = common::vkphong_command().arg("--help").output().unwrap();
+    let help = String::from_utf8(output.stdout).unwrap();
+    let (_, table) = help
+        .split_once("\nExit status:\n")
+        .expect("an exit status table");
+    (table.lines())
+        .take_while(|line| line.starts_with("  "))
+        .map(|line| {
+            let (code, text) = line.trim().split_once("  ").expect("code  text");
+            (code.to_string(), text.trim().to_string())
+        })
+        .collect()
+}
+
+#[test]
+fn help_and_readme_give_the_same_exit_statuses() {
+    let table = help_table();
+    let codes: Vec<&str> = table.iter().map(|(code, _)| code.as_str()).collect();
+    assert_eq!(codes, ["0", "1", "2", "3", "4", "5"]);
+    let readme = include_str!("../../README.md");
+    for (code, text) in &table {
+        let row = format!("| {code} | {text} |");
+        assert!(readme.contains(&row), "README.md lacks {row:?}");
+    }
+}
+
+/// No display is status 3, for `window` and for no command at all, with the command that
+/// works without one: not 2, which says the command line is wrong.
+#[test]
+fn no_display_is_its_own_status() {
+    for args in [&["window"][..], &["--scene", "cube"]] {
+        let output = common::vkphong_command()
+            .args(args)
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY")
+            .env_remove("WAYLAND_SOCKET")
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(3), "{args:?}: {stderr}");
+        assert!(stderr.contains("vkphong render"), "{stderr}");
+    }
+}
+
+/// Window options before a command would be dropped: a usage error instead.
+#[test]
+fn window_options_before_a_command_are_a_usage_error() {
+    let output = common::vkphong_command()
+        .args(["--scene", "cube", "render"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("vkphong render --scene"), "{stderr}");
+}
