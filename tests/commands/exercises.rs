@@ -239,7 +239,8 @@ fn the_command_lists_checks_and_exits_0_only_on_a_pass() {
     assert_eq!(code, Some(0), "{stdout}{stderr}");
     assert!(stdout.contains("PASS"), "{stdout}");
     let (code, _, stderr) = run(&["exercise", "check", "9"]);
-    assert_eq!(code, Some(1));
+    // No such exercise: the command line is wrong (usage), not the student's shader.
+    assert_eq!(code, Some(2));
     assert!(stderr.contains("there is no exercise 9"), "{stderr}");
     let (code, _, stderr) = run(&["exercise", "check", "1", "--shader", "no/such.glsl"]);
     assert_eq!(code, Some(1));
