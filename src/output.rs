@@ -7,7 +7,6 @@
 //! file or the new one, never half of one. If anything fails, the temporary file is removed
 //! and the destination is untouched.
 
-use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
@@ -127,12 +126,12 @@ fn encoding_failed(format: ImageFormat) -> impl Fn(image::ImageError) -> Error {
     }
 }
 
-/// An image file that is being written to a temporary file beside its destination.
+/// An image file that is being written to a temporary file beside its destination
+/// (tempfile's: a name no other process or thread picks, removed if the write is abandoned).
 pub struct PendingImage {
     destination: PathBuf,
-    temporary: PathBuf,
     format: ImageFormat,
-    file: Option<File>,
+    file: Option<tempfile::NamedTempFile>,
 }
 
 impl PendingImage {
@@ -151,15 +150,21 @@ impl PendingImage {
             .file_name()
             .ok_or_else(|| io(std::io::Error::other("not a file path")))?;
         let format = ImageFormat::from_path(destination)?;
-        let temporary = destination.with_file_name(format!(
-            ".{}.{}.tmp",
-            name.to_string_lossy(),
-            std::process::id()
-        ));
-        let file = File::create(&temporary).map_err(io)?;
+        // Beside the destination: a rename within one file system replaces it in one step.
+        let folder = match destination.parent() {
+            Some(folder) if !folder.as_os_str().is_empty() => folder,
+            _ => Path::new("."),
+        };
+        let prefix = format!(".{}.", name.to_string_lossy());
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(&prefix).suffix(".tmp");
+        // The permissions File::create gives (0666 less the umask), not tempfile's private
+        // 0600: the image is the user's file like any other they write.
+        #[cfg(unix)]
+        builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+        let file = builder.tempfile_in(folder).map_err(io)?;
         Ok(Self {
             destination: destination.to_path_buf(),
-            temporary,
             format,
             file: Some(file),
         })
@@ -182,8 +187,6 @@ impl PendingImage {
             .file
             .take()
             .ok_or(Error::Internal("the image file was written twice"))?;
-        let mut writer = BufWriter::new(file);
-        write_image(&mut writer, image, self.format, compression)?;
         let io = |path: &Path| {
             let path = path.display().to_string();
             move |source| Error::Io {
@@ -191,12 +194,15 @@ impl PendingImage {
                 cause: source,
             }
         };
+        let temporary = file.path().to_path_buf();
+        let mut writer = BufWriter::new(file);
+        write_image(&mut writer, image, self.format, compression)?;
         let file = writer
             .into_inner()
-            .map_err(|e| io(&self.temporary)(e.into_error()))?;
-        file.sync_all().map_err(io(&self.temporary))?;
-        drop(file);
-        std::fs::rename(&self.temporary, &self.destination).map_err(io(&self.destination))?;
+            .map_err(|e| io(&temporary)(e.into_error()))?;
+        file.as_file().sync_all().map_err(io(&temporary))?;
+        file.persist(&self.destination)
+            .map_err(|e| io(&self.destination)(e.error))?;
         Ok(())
     }
 }
@@ -260,13 +266,6 @@ pub fn encode_png(image: &RgbaImage, compression: PngCompression) -> Result<Vec<
     let mut bytes = Vec::new();
     write_png(&mut bytes, image, compression)?;
     Ok(bytes)
-}
-
-impl Drop for PendingImage {
-    fn drop(&mut self) {
-        // Still there only if `finish` did not rename it: an error path. Best effort.
-        let _ = std::fs::remove_file(&self.temporary);
-    }
 }
 
 #[cfg(test)]
