@@ -82,6 +82,8 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
     );
     if args.timings {
         eprintln!("vkphong: timings (ms) {timings:.2?}");
+    } else {
+        log::debug!("timings (ms) {timings:.2?}");
     }
     if args.json {
         let report = RenderReport {
