@@ -242,7 +242,21 @@ impl DeviceArgs {
         if let Some(name) = &self.device {
             options.device = Some(name.clone());
         }
+        log::debug!(
+            "validation {}, synchronization validation {}, device {}",
+            on_off(options.validation),
+            on_off(options.synchronization_validation),
+            options.device.as_deref().unwrap_or("(the best one)")
+        );
         options
+    }
+}
+
+fn on_off(on: bool) -> &'static str {
+    if on {
+        "on"
+    } else {
+        "off"
     }
 }
 
