@@ -4,10 +4,11 @@
 //!
 //! Files: `cli.rs` (good and bad command lines), `usage.rs` (formats, messages, an empty
 //! folder, the figures' commands), `help.rs` (every `--help` against its reviewed file under
-//! help/, one meaning per option name), `exit_status.rs`, `verbosity.rs` (-q, -v, RUST_LOG), `bench.rs`, `environment.rs` (the device and cache the
-//! tests assume), `exercises.rs`, `best_practices.rs`, `soak.rs` (needs a display:
-//! `#[ignore]`d, run by `make test` under Xvfb). Run one file's tests with a filter:
-//! `cargo test --release --test commands cli::`.
+//! help/, one meaning per option name), `exit_status.rs`, `verbosity.rs` (-q, -v, RUST_LOG),
+//! `reports.rs` (completions, man pages, --json, figure's output), `bench.rs`,
+//! `environment.rs` (the device and cache the tests assume), `exercises.rs`,
+//! `best_practices.rs`, `soak.rs` (needs a display: `#[ignore]`d, run by `make test` under
+//! Xvfb). Run one file's tests with a filter: `cargo test --release --test commands cli::`.
 
 #[path = "../common/mod.rs"]
 mod common;
@@ -23,6 +24,7 @@ mod exercises;
 mod exit_status;
 mod help;
 mod mistakes;
+mod reports;
 mod soak;
 mod usage;
 mod verbosity;
