@@ -1,6 +1,6 @@
 //! The offscreen render target: colour and depth images plus a host-visible readback buffer.
 //!
-//! Owns: two [`Image`]s and one [`Buffer`]. Destroyed by [`OffscreenTarget::destroy`].
+//! Owns: two [`Image`]s and one [`Buffer`]. Destroyed through [`Destroy`].
 
 use ash::vk;
 use gpu_allocator::vulkan::Allocator;
@@ -8,6 +8,7 @@ use gpu_allocator::MemoryLocation;
 
 use crate::error::Result;
 use crate::vulkan::draw::DrawTarget;
+use crate::vulkan::gpu::{self, Destroy, Gpu, Live};
 use crate::vulkan::memory::{Buffer, Image};
 use crate::vulkan::pipeline::DEPTH_FORMAT;
 
@@ -23,6 +24,7 @@ pub struct OffscreenTarget {
     pub depth: Image,
     /// `GpuToCpu`, persistently mapped, `width · height · 4` bytes.
     pub readback: Buffer,
+    live: Live,
 }
 
 impl OffscreenTarget {
@@ -41,41 +43,34 @@ impl OffscreenTarget {
             vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
             vk::ImageAspectFlags::COLOR,
         )?;
-        let depth = match Image::new(
-            device,
-            allocator,
-            "offscreen depth",
-            extent,
-            DEPTH_FORMAT,
-            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
-            vk::ImageAspectFlags::DEPTH,
-        ) {
-            Ok(depth) => depth,
-            Err(error) => {
-                color.destroy(device, allocator);
-                return Err(error);
-            }
-        };
+        let gpu = &mut Gpu { device, allocator };
+        let (color, depth) = gpu::then(color, gpu, |gpu| {
+            Image::new(
+                gpu.device,
+                gpu.allocator,
+                "offscreen depth",
+                extent,
+                DEPTH_FORMAT,
+                vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+                vk::ImageAspectFlags::DEPTH,
+            )
+        })?;
         let size = u64::from(extent.width) * u64::from(extent.height) * 4;
-        let readback = match Buffer::new(
-            device,
-            allocator,
-            "readback",
-            size,
-            vk::BufferUsageFlags::TRANSFER_DST,
-            MemoryLocation::GpuToCpu,
-        ) {
-            Ok(buffer) => buffer,
-            Err(error) => {
-                color.destroy(device, allocator);
-                depth.destroy(device, allocator);
-                return Err(error);
-            }
-        };
+        let ((color, depth), readback) = gpu::then((color, depth), gpu, |gpu| {
+            Buffer::new(
+                gpu.device,
+                gpu.allocator,
+                "readback",
+                size,
+                vk::BufferUsageFlags::TRANSFER_DST,
+                MemoryLocation::GpuToCpu,
+            )
+        })?;
         Ok(Self {
             color,
             depth,
             readback,
+            live: Live::new("OffscreenTarget"),
         })
     }
 
@@ -94,11 +89,17 @@ impl OffscreenTarget {
             extent: self.extent(),
         }
     }
+}
 
+impl Destroy for OffscreenTarget {
     /// Destroys the buffer and both images.
-    pub fn destroy(self, device: &ash::Device, allocator: &mut Allocator) {
-        self.readback.destroy(device, allocator);
-        self.depth.destroy(device, allocator);
-        self.color.destroy(device, allocator);
+    unsafe fn destroy(self, gpu: &mut Gpu<'_>) {
+        // SAFETY: the caller keeps `Destroy`'s contract for the target, so for its parts.
+        unsafe {
+            self.readback.destroy(gpu);
+            self.depth.destroy(gpu);
+            self.color.destroy(gpu);
+        }
+        self.live.destroyed();
     }
 }

@@ -9,12 +9,13 @@
 //! [`Presenter::shutdown`] (or `Drop`) waits for the device and destroys them in reverse
 //! order; the swapchain goes before the surface, the surface before the instance.
 //!
-//! One frame, in [`Presenter::draw_frame`]: plan (draw / rebuild / skip, see
-//! [`SwapchainState`]), then the steps in `presenter/frame.rs`: wait for this frame slot's
-//! fence → acquire an image → record the same draw as the offscreen renderer
-//! ([`crate::vulkan::draw::record_draws_then`]), with the parameter panel's triangles last in
-//! the same rendering pass, plus the barrier to `PRESENT_SRC_KHR` (or a copy into a readback
-//! buffer first, for a screenshot) → submit → present.
+//! One frame, in [`Presenter::draw_frame`]: upload the parameter panel's new textures, plan
+//! (draw / rebuild / skip, see [`SwapchainState`]), then the steps in `presenter/frame.rs`:
+//! wait for this frame slot's fence → acquire an image → record the same draw as the
+//! offscreen renderer ([`crate::vulkan::draw::record_draws_then`]), then the panel (its kept
+//! pixels copied in after the pass, or its triangles last in the same pass, as
+//! [`crate::window::ui::kept`] decides), plus the barrier to `PRESENT_SRC_KHR` (or a copy
+//! into a readback buffer first, for a screenshot) → submit → present.
 //!
 //! [`ShadingResources`]: crate::vulkan::shading::ShadingResources
 //! [`OneTimeCommands`]: crate::vulkan::one_time::OneTimeCommands
@@ -36,6 +37,7 @@ use crate::shaders::ShaderProgram;
 use crate::vulkan::context::{Context, ContextOptions, TeardownReport};
 use crate::vulkan::device::{wait_idle, DeviceInfo};
 use crate::vulkan::faults::HeldGpu;
+use crate::vulkan::gpu::Destroy;
 use crate::vulkan::mesh::GpuMesh;
 use crate::vulkan::surface::Surface;
 use crate::vulkan::swapchain::PresentMode;
@@ -77,8 +79,9 @@ pub struct FrameRequest<'a> {
     /// The screenshot holds the panel too, as the window shows it; otherwise the scene
     /// alone (read back before the panel is copied in, or from a frame drawn without it).
     pub screenshot_panel: bool,
-    /// The parameter panel (`None`: not this frame).
-    pub panel: Option<&'a PanelFrame>,
+    /// The parameter panel (`None`: not this frame); its texture changes are applied, and
+    /// cleared, by [`Presenter::draw_frame`].
+    pub panel: Option<&'a mut PanelFrame>,
 }
 
 /// What became of a frame.
@@ -220,15 +223,18 @@ impl Presenter {
     /// Uploads the mesh to draw from now on (after the frames in flight are done with the old).
     pub fn set_mesh(&mut self, mesh: &Mesh) -> Result<()> {
         let parts = self.parts()?;
-        let device = &parts.context.device.device;
-        wait_idle(device)?;
-        if let Some(old) = parts.scene_mesh.take() {
-            old.destroy(device, &mut parts.context.allocator);
-        }
         let queue = parts.context.device.queue;
-        let allocator = &mut parts.context.allocator;
-        let gpu = GpuMesh::upload(device, allocator, &parts.upload, queue, mesh)?;
-        parts.scene_mesh = Some(gpu);
+        let upload = parts.upload.as_ref().ok_or(Error::Internal(
+            "the presenter's upload commands are missing after it was built",
+        ))?;
+        let mut gpu = parts.context.gpu();
+        wait_idle(gpu.device)?;
+        if let Some(old) = parts.scene_mesh.take() {
+            // SAFETY: the device is idle (just waited for): no frame uses the old mesh.
+            unsafe { old.destroy(&mut gpu) };
+        }
+        let uploaded = GpuMesh::upload(gpu.device, gpu.allocator, upload, queue, mesh)?;
+        parts.scene_mesh = Some(uploaded);
         parts.meshes_uploaded += 1;
         Ok(())
     }
@@ -242,17 +248,20 @@ impl Presenter {
     /// [`ShadingResources::set_program`]: crate::vulkan::shading::ShadingResources::set_program
     pub fn set_program(&mut self, program: ShaderProgram, scene: &Scene) -> Result<()> {
         let parts = self.parts()?;
-        let device = &parts.context.device.device;
-        wait_idle(device)?;
+        let mut gpu = parts.context.gpu();
+        wait_idle(gpu.device)?;
         // The swapchain's format, known before the first swapchain exists.
         let format = parts.config.format.format;
         let scene_key = frame::scene_key(scene, format);
         let old = parts.shading.program().clone();
-        parts.shading.set_program(device, program, scene_key)?;
+        parts.shading.set_program(&mut gpu, program, scene_key)?;
         // The marker's pipeline uses the new vertex stage too (with flat.frag): build it now,
         // so a program it cannot use is refused here instead of failing the next frame.
-        if let Err(error) = parts.shading.pipeline(device, frame::marker_key(format)) {
-            parts.shading.set_program(device, old, scene_key)?;
+        if let Err(error) = parts
+            .shading
+            .pipeline(gpu.device, frame::marker_key(format))
+        {
+            parts.shading.set_program(&mut gpu, old, scene_key)?;
             return Err(error);
         }
         Ok(())
@@ -269,22 +278,18 @@ impl Presenter {
         Ok(())
     }
 
-    /// Uploads the panel's new textures (the font atlas, new glyphs) before a frame draws it.
-    pub fn update_panel_textures(&mut self, panel: &mut PanelFrame) -> Result<()> {
+    /// Draws and presents one frame (or skips it, or finds the swapchain stale), after
+    /// uploading the panel's new textures (the font atlas, new glyphs; they stay uploaded
+    /// whatever becomes of the frame). A lost surface is replaced (with its swapchain) and the
+    /// frame reported [`FrameOutcome::Stale`]; only when that fails, or the surface is lost
+    /// again and again, is it an error.
+    pub fn draw_frame(&mut self, mut request: FrameRequest) -> Result<FrameOutcome> {
         let parts = self.parts()?;
-        let (device, queue) = (&parts.context.device.device, parts.context.device.queue);
-        match parts.ui.as_mut() {
-            Some(ui) => ui.update_textures(device, queue, panel),
-            None => Ok(()),
+        if let (Some(ui), Some(panel)) = (parts.ui.as_mut(), request.panel.as_deref_mut()) {
+            let device = &parts.context.device;
+            ui.update_textures(&device.device, device.queue, panel)?;
         }
-    }
-
-    /// Draws and presents one frame (or skips it, or finds the swapchain stale). A lost
-    /// surface is replaced (with its swapchain) and the frame reported [`FrameOutcome::Stale`];
-    /// only when that fails, or the surface is lost again and again, is it an error.
-    pub fn draw_frame(&mut self, request: &FrameRequest) -> Result<FrameOutcome> {
-        let parts = self.parts()?;
-        match Self::plan_and_draw(parts, request) {
+        match Self::plan_and_draw(parts, &request) {
             Err(lost @ Error::SurfaceLost { .. }) => {
                 parts.recreate_surface(lost)?;
                 Ok(FrameOutcome::Stale)

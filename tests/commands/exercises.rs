@@ -7,6 +7,8 @@
 
 use crate::common;
 
+mod answers;
+
 use std::path::{Path, PathBuf};
 
 use common::{vkphong_command, with_renderer};
@@ -30,17 +32,35 @@ fn check(renderer: &mut Renderer, exercise: &Exercise, shader: PathBuf, name: &s
 }
 
 /// The sentence each exercise's starting shader must get, and the scenes it must fail.
-const INTENDED: [(u32, &str, &[&str]); 5] = [
+const INTENDED: [(u32, &str, &[&str]); 9] = [
     (1, "the diffuse term Ip·kd·(N·L) is missing", LIT),
-    (2, "the specular term Ip·ks·(R·V)^n is missing", LIT),
-    (3, "where N·L ≤ 0 (the light is behind the surface)", ALL),
+    (2, "the specular term Ip·ks·(R·V)^n is missing", FRONT_LIT),
+    // Only the back light puts a highlight where N·L ≤ 0.
+    (3, "light is added where N·L ≤ 0", &["back-light"]),
     // mat3(Model) is right under a uniform scale: only the stretched sphere shows it.
     (4, "with mat3(Model)", &["stretched"]),
     (5, "the specular cosine is Phong's R·V", LIT),
+    (
+        6,
+        "the light does not dim with distance",
+        &["near-light", "far-light", "side-light"],
+    ),
+    (
+        7,
+        "L is computed from LightPosition",
+        &["from-above", "from-left", "stretched"],
+    ),
+    (
+        8,
+        "only the first light shines",
+        &["left-right", "front-back", "stretched"],
+    ),
+    (9, "the object is black", ALL),
 ];
 
 /// The scenes where some of the sphere faces the light (the back light leaves only a dark side).
 const LIT: &[&str] = &["front-light", "side-light", "stretched"];
+const FRONT_LIT: &[&str] = &["front-light", "from-above", "stretched"];
 const ALL: &[&str] = &["front-light", "side-light", "back-light", "stretched"];
 
 #[test]
@@ -91,7 +111,7 @@ fn the_scenes_show_something_in_every_region() {
             common::assert_not_blank(name, &expected.image, &scene);
         }
     }
-    let (name, behind) = EXERCISES[0].scenes().unwrap().remove(2);
+    let (name, behind) = EXERCISES[2].scenes().unwrap().remove(2);
     assert_eq!(name, "back-light");
     let mut n_dot_l = behind.clone();
     n_dot_l.view = vkphong::DebugView::NDotL;
@@ -102,108 +122,87 @@ fn the_scenes_show_something_in_every_region() {
     assert!(dark > 3000, "only {dark} pixels face away from the light");
 }
 
-/// `exercises/solutions/SLUG/FILE` with `from` replaced by `to`, written to a scratch file.
-fn variant(e: &Exercise, name: &str, from: &str, to: &str) -> PathBuf {
-    let source = std::fs::read_to_string(e.solution(root())).unwrap();
-    assert_eq!(source.matches(from).count(), 1, "{from:?} in {}", e.slug);
-    let dir = scratch(&format!("variant-{name}"));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(e.file);
-    std::fs::write(&path, source.replace(from, to)).unwrap();
-    path
+/// The lines of code an exercise's solution adds to its starting file (of some length, so
+/// that braces and common declarations do not count).
+fn answer_lines(e: &Exercise) -> Vec<String> {
+    let read = |p: PathBuf| std::fs::read_to_string(p).unwrap();
+    let start = read(e.starting_shader(root()));
+    let code = |line: &str| line.trim().to_string();
+    read(e.solution(root()))
+        .lines()
+        .map(code)
+        .filter(|l| l.len() > 16 && !l.starts_with("//") && !start.lines().any(|s| code(s) == *l))
+        .collect()
 }
 
-const GUARDED: &str = "    if (NdotL > 0.0) {
-        color += term(DIFFUSE) * LightColor * DiffuseColor * NdotL;
-        if (specular_cosine > 0.0) {
-            color += term(SPECULAR) * LightColor * SpecularColor * pow(specular_cosine, Shininess);
-        }
-    }
-";
-
-/// Diffuse clamped with max(), but the specular term not guarded by N·L > 0.
-const SPECULAR_UNGUARDED: &str =
-    "    color += term(DIFFUSE) * LightColor * DiffuseColor * max(NdotL, 0.0);
-    if (specular_cosine > 0.0) {
-        color += term(SPECULAR) * LightColor * SpecularColor * pow(specular_cosine, Shininess);
-    }
-";
-
-/// R·V > 0 as an `if`, and the same condition as a max().
-const SPECULAR_IF: &str = "        if (specular_cosine > 0.0) {
-            color += term(SPECULAR) * LightColor * SpecularColor * pow(specular_cosine, Shininess);
-        }
-";
-const SPECULAR_MAX: &str = "        color += term(SPECULAR) * LightColor * SpecularColor
-            * pow(max(specular_cosine, 0.0), Shininess);
-";
-
+/// No starting file or README up to exercise N shows a line of N's answer (the mistake:
+/// a starting file that still carries the course shader's lines, as exercise 1's once
+/// carried the whole specular term).
 #[test]
-fn wrong_answers_fail_and_other_right_answers_pass() {
-    let wrong = [
-        // The specular term's first condition forgotten: a highlight on the dark side.
-        (
-            3,
-            "unguarded",
-            GUARDED,
-            SPECULAR_UNGUARDED,
-            &["light is added where N·L ≤ 0"][..],
-        ),
-        // R with the wrong sign (GLSL's reflect() takes the incident direction, −L).
-        (
-            2,
-            "reflect",
-            "unit(2.0 * NdotL * N - L)",
-            "reflect(L, N)",
-            &[
-                "the specular term Ip·ks·(R·V)^n is missing",
-                "R = 2N(N·L) − L",
-            ],
-        ),
-        // The inverse without the transpose: right under a uniform scale, wrong only in the
-        // stretched scene.
-        (
-            4,
-            "inverse",
-            "NormalMatrix * Normal",
-            "inverse(mat3(Model)) * Normal",
-            &["stretched: FAIL", "FAIL: 1 of 4 scenes differ"],
-        ),
-        // H not normalised: N·H up to 2.
-        (
-            5,
-            "unnormalised",
-            "unit(L + V)",
-            "(L + V)",
-            &["the highlight is too bright"],
-        ),
-    ];
-    let right = [
-        (
-            4,
-            "in-shader",
-            "NormalMatrix * Normal",
-            "transpose(inverse(mat3(Model))) * Normal",
-        ),
-        (2, "max", SPECULAR_IF, SPECULAR_MAX),
-    ];
-    with_renderer(|renderer| {
-        for (number, name, from, to, words) in wrong {
-            let e = Exercise::find(number).unwrap();
-            let report = check(renderer, e, variant(e, name, from, to), name);
-            let text = report.to_string();
-            eprintln!("{text}");
-            assert!(!report.passed(), "{name} passed:\n{text}");
-            for words in words {
-                assert!(text.contains(words), "{name}: {words:?} not in:\n{text}");
+fn no_starting_file_or_readme_shows_the_answer_of_its_exercise_or_a_later_one() {
+    for (i, e) in EXERCISES.iter().enumerate() {
+        let answer = answer_lines(e);
+        assert!(
+            !answer.is_empty(),
+            "exercise {}: the solution adds nothing",
+            e.number
+        );
+        for earlier in &EXERCISES[..=i] {
+            let folder = earlier.folder(root());
+            for page in [earlier.starting_shader(root()), folder.join("README.md")] {
+                let text = std::fs::read_to_string(&page).unwrap();
+                for line in &answer {
+                    assert!(
+                        !text.lines().any(|l| l.trim() == line),
+                        "{} shows exercise {}'s answer line {line:?}",
+                        page.display(),
+                        e.number
+                    );
+                }
             }
         }
-        for (number, name, from, to) in right {
-            let e = Exercise::find(number).unwrap();
-            let report = check(renderer, e, variant(e, name, from, to), name);
-            assert!(report.passed(), "{name}: {report}");
+    }
+}
+
+/// `vkphong exercise hint N` shows the hints one at a time and remembers which, `hint N K`
+/// shows hint K; every exercise has at least two hints. Run in a scratch copy of the
+/// exercise folder, so that the state it writes under target/ is the test's own.
+#[test]
+fn hints_are_revealed_one_at_a_time() {
+    for e in &EXERCISES {
+        let hints = exercise::hints::Hints::read(&e.folder(root())).unwrap();
+        assert!(
+            hints.sections.len() >= 2,
+            "{}: {:?}",
+            e.slug,
+            hints.sections
+        );
+    }
+    let dir = scratch("hints");
+    let _ = std::fs::remove_dir_all(&dir);
+    let folder = dir.join("exercises/1-diffuse");
+    std::fs::create_dir_all(&folder).unwrap();
+    let source = Exercise::find(1).unwrap().folder(root()).join("hints.md");
+    std::fs::copy(&source, folder.join("hints.md")).unwrap();
+    let hints = exercise::hints::Hints::read(&folder).unwrap();
+    let run = |args: &[&str]| {
+        let output = vkphong_command()
+            .current_dir(&dir)
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(output.status.success(), "{output:?}");
+        String::from_utf8_lossy(&output.stdout).to_string()
+    };
+    for (k, section) in hints.sections.iter().enumerate() {
+        let shown = run(&["exercise", "hint", "1"]);
+        assert!(shown.contains(section.as_str()), "hint {}: {shown}", k + 1);
+        if k > 0 {
+            assert!(!shown.contains(hints.sections[k - 1].as_str()), "{shown}");
         }
-    });
+    }
+    assert!(run(&["exercise", "hint", "1"]).contains("Every hint of exercise 1 has been shown"));
+    assert!(run(&["exercise", "hint", "1", "1"]).contains(hints.sections[0].as_str()));
 }
 
 #[test]
@@ -225,7 +224,17 @@ fn the_command_lists_checks_and_exits_0_only_on_a_pass() {
     for e in &EXERCISES {
         assert!(stdout.contains(e.title), "{stdout}");
         assert!(e.starting_shader(root()).is_file());
-        assert!(e.folder(root()).join("README.md").is_file(), "{}", e.slug);
+        let readme = std::fs::read_to_string(e.folder(root()).join("README.md")).unwrap();
+        assert!(
+            readme.contains(&format!("vkphong exercise hint {}", e.number)),
+            "{}",
+            e.slug
+        );
+        assert!(
+            readme.contains("docs/tour.md"),
+            "{}: no link into the course",
+            e.slug
+        );
     }
     let out = scratch("command");
     let out_arg = out.to_str().unwrap();
@@ -233,15 +242,15 @@ fn the_command_lists_checks_and_exits_0_only_on_a_pass() {
     assert_eq!(code, Some(1), "{stdout}{stderr}");
     assert!(stdout.contains("where N·L ≤ 0"), "{stdout}");
     assert!(stderr.contains("exercise 3 is not solved yet"), "{stderr}");
-    assert!(out.join("front-light-compare.png").is_file(), "{stdout}");
+    assert!(out.join("back-light-compare.png").is_file(), "{stdout}");
     let solution = "exercises/solutions/3-light-behind";
     let (code, stdout, stderr) = run(&["exercise", "check", "3", "--shader", solution]);
     assert_eq!(code, Some(0), "{stdout}{stderr}");
     assert!(stdout.contains("PASS"), "{stdout}");
-    let (code, _, stderr) = run(&["exercise", "check", "9"]);
+    let (code, _, stderr) = run(&["exercise", "check", "99"]);
     // No such exercise: the command line is wrong (usage), not the student's shader.
     assert_eq!(code, Some(2));
-    assert!(stderr.contains("there is no exercise 9"), "{stderr}");
+    assert!(stderr.contains("there is no exercise 99"), "{stderr}");
     let (code, _, stderr) = run(&["exercise", "check", "1", "--shader", "no/such.glsl"]);
     assert_eq!(code, Some(1));
     assert!(stderr.contains("no/such.glsl: no such file"), "{stderr}");
@@ -250,13 +259,13 @@ fn the_command_lists_checks_and_exits_0_only_on_a_pass() {
 #[test]
 fn a_shader_that_does_not_compile_is_named_by_file_and_line() {
     let e = Exercise::find(1).unwrap();
-    let todo = "        // TODO (exercise 1)";
+    let todo = "    // TODO (exercise 1)";
     let source = std::fs::read_to_string(e.starting_shader(root())).unwrap();
     let line = source[..source.find(todo).unwrap()].matches('\n').count() + 1;
     let dir = scratch("broken");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("lighting.glsl");
-    std::fs::write(&path, source.replace(todo, "        color += kd;\n// ")).unwrap();
+    std::fs::write(&path, source.replace(todo, "    color += kd;\n// ")).unwrap();
     let output = vkphong_command()
         .args(["exercise", "check", "1", "--shader"])
         .arg(&path)
