@@ -6,7 +6,8 @@
 //! folder, the figures' commands), `help.rs` (every `--help` against its reviewed file under
 //! help/, one meaning per option name), `exit_status.rs`, `verbosity.rs` (-q, -v, RUST_LOG),
 //! `reports.rs` (completions, man pages, --json, figure's output), `bench.rs`,
-//! `environment.rs` (the device and cache the tests assume), `exercises.rs`,
+//! `environment.rs` (the device and cache the tests assume), `exercises.rs`, `installed.rs`
+//! (the exercises with the binary alone),
 //! `best_practices.rs`, `soak.rs` (needs a display: `#[ignore]`d, run by `make test` under
 //! Xvfb). Run one file's tests with a filter: `cargo test --release --test commands cli::`.
 
@@ -23,6 +24,7 @@ mod environment;
 mod exercises;
 mod exit_status;
 mod help;
+mod installed;
 mod mistakes;
 mod reports;
 mod soak;

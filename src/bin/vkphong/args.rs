@@ -139,9 +139,13 @@ pub struct ExerciseArgs {
 pub enum ExerciseCommand {
     /// List the exercises and the file each one asks you to edit.
     List,
+    /// Write the exercises' starting files into DIR (kept where they exist): then, in DIR,
+    /// `vkphong exercise check 1`. For an installed vkphong, with no checkout.
+    Init(ExerciseInitArgs),
     /// Draw exercise N with your shader and compare it with the CPU oracle: exit 0 when
     /// every scene matches, 1 when not (with what is wrong, and PNGs of the difference).
-    Check(ExerciseCheckArgs),
+    #[command(after_long_help = EXIT_CODES)]
+    Check(ExerciseCheckCommandArgs),
     /// Check exercise N again every time you save your shader: the verdict in the terminal,
     /// and for each scene that differs, your image beside the oracle's and their difference
     /// (the `*-compare.png` files) rewritten. Ctrl-C stops.
@@ -149,6 +153,23 @@ pub enum ExerciseCommand {
     /// Show exercise N's next hint, one at a time (remembered in target/exercises/), or
     /// hint K again.
     Hint(ExerciseHintArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct ExerciseInitArgs {
+    /// The folder to write into (created if missing).
+    pub dir: PathBuf,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct ExerciseCheckCommandArgs {
+    #[command(flatten)]
+    pub check: ExerciseCheckArgs,
+    /// Print the report as JSON on stdout.
+    ///
+    /// Each scene: passed or not, the findings in words, the PNGs written.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(clap::Args, Debug)]
@@ -175,8 +196,8 @@ pub struct ExerciseWatchArgs {
 pub struct ExerciseCheckArgs {
     /// Which exercise (1, 2, …; see `vkphong exercise list`).
     pub number: u32,
-    /// Your shader (default: exercises/N-NAME/FILE under the current directory). A folder
-    /// means the exercise's file in that folder.
+    /// Your shader (default: exercises/N-NAME/FILE under the current directory, as
+    /// `vkphong exercise init` writes it). A folder means the exercise's file in that folder.
     #[arg(long, value_name = "PATH")]
     pub shader: Option<PathBuf>,
     /// The folder to write the files into.

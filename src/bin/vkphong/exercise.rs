@@ -10,7 +10,9 @@ use vkphong::Renderer;
 use crate::args::{
     ExerciseArgs, ExerciseCheckArgs, ExerciseCommand, ExerciseHintArgs, ExerciseWatchArgs,
 };
-use crate::messages::count;
+use crate::args::{ExerciseCheckCommandArgs, ExerciseInitArgs};
+use crate::exit::Failure;
+use crate::messages::{check_teardown, count};
 
 pub fn run(args: ExerciseArgs) -> anyhow::Result<()> {
     match args.command {
@@ -18,6 +20,7 @@ pub fn run(args: ExerciseArgs) -> anyhow::Result<()> {
             list();
             Ok(())
         }
+        ExerciseCommand::Init(args) => init(&args),
         ExerciseCommand::Check(args) => check(&args),
         ExerciseCommand::Watch(args) => watch(&args),
         ExerciseCommand::Hint(args) => hint(&args),
@@ -82,11 +85,12 @@ fn check_options(args: &ExerciseCheckArgs) -> anyhow::Result<(&'static Exercise,
     let exercise = Exercise::find(args.number)?;
     let shader = shader_path(exercise, args.shader.as_deref());
     if !shader.is_file() {
-        anyhow::bail!(
-            "{}: no such file; run from the repository's root folder, or name your shader \
-             with --shader PATH",
+        return Err(Failure::Usage(format!(
+            "{}: no such file; run in the folder `vkphong exercise init DIR` wrote (or the \
+             repository's root folder), or name your shader with --shader PATH",
             shader.display()
-        );
+        ))
+        .into());
     }
     let out_dir = args
         .out
@@ -100,27 +104,88 @@ fn check_options(args: &ExerciseCheckArgs) -> anyhow::Result<(&'static Exercise,
     Ok((exercise, options))
 }
 
-fn check(args: &ExerciseCheckArgs) -> anyhow::Result<()> {
+/// Writes the starting files, and says what to do next.
+fn init(args: &ExerciseInitArgs) -> anyhow::Result<()> {
+    let done = exercise::init::init(&args.dir)?;
+    for path in &done.kept {
+        log::info!("kept {} (it was there already)", path.display());
+    }
+    log::info!(
+        "wrote {} into {}",
+        count(done.written.len(), "file"),
+        args.dir.display()
+    );
+    println!(
+        "The exercises are in {}: start with exercises/README.md, then, in that folder, \
+         `vkphong exercise check 1`.",
+        args.dir.join("exercises").display()
+    );
+    Ok(())
+}
+
+fn check(command: &ExerciseCheckCommandArgs) -> anyhow::Result<()> {
+    let args = &command.check;
     let (exercise, options) = check_options(args)?;
     let mut renderer = Renderer::new(&args.device.options())?;
     let report = exercise::check(&mut renderer, exercise, &options);
     let teardown = renderer.shutdown();
-    let report = report?;
-    print!("{report}");
-    if teardown.validation_errors > 0 {
-        anyhow::bail!(
-            "{} (see above)",
-            count(teardown.validation_errors, "validation error")
-        );
+    let report = report.map_err(not_solved_if_it_does_not_compile)?;
+    if command.json {
+        println!("{}", serde_json::to_string_pretty(&report_json(&report))?);
+    } else {
+        print!("{report}");
     }
+    check_teardown(&teardown)?;
     if !report.passed() {
-        anyhow::bail!(
+        return Err(Failure::Check(format!(
             "exercise {} is not solved yet; read the lines above, change {}, and check again",
             exercise.number,
             options.shader.display()
-        );
+        ))
+        .into());
     }
     Ok(())
+}
+
+/// The student's shader failing to compile is the exercise not solved (status 1), with the
+/// compiler's file:line; a compiler that is missing is the machine's.
+fn not_solved_if_it_does_not_compile(error: vkphong::Error) -> anyhow::Error {
+    use vkphong::shaders::ShaderError;
+    match error {
+        vkphong::Error::Shader(ShaderError::CompilerMissing { .. }) => error.into(),
+        vkphong::Error::Shader(_) => Failure::Check(error.to_string()).into(),
+        error => error.into(),
+    }
+}
+
+/// `exercise check --json`: the verdict, and each scene's.
+fn report_json(report: &exercise::Report) -> serde_json::Value {
+    let scenes: Vec<serde_json::Value> = (report.outcomes.iter())
+        .map(|outcome| {
+            let images = outcome.images.as_ref().map(|images| {
+                serde_json::json!({
+                    "actual": images.actual,
+                    "expected": images.expected,
+                    "diff": images.diff,
+                    "side_by_side": images.side_by_side,
+                })
+            });
+            serde_json::json!({
+                "name": outcome.name,
+                "passed": outcome.passed(),
+                "comparison": outcome.comparison.to_string(),
+                "findings": outcome.findings,
+                "images": images,
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "exercise": report.exercise.number,
+        "title": report.exercise.title,
+        "shader": report.shader,
+        "passed": report.passed(),
+        "scenes": scenes,
+    })
 }
 
 /// What identifies one saved version of a file: its modification time and length (`None`
@@ -183,10 +248,8 @@ fn watch(args: &ExerciseWatchArgs) -> anyhow::Result<()> {
     };
     let teardown = renderer.shutdown();
     if teardown.validation_errors > 0 || !solved {
-        anyhow::bail!(
-            "{} (see above)",
-            count(teardown.validation_errors, "validation error")
-        );
+        let errors = count(teardown.validation_errors, "validation error");
+        return Err(Failure::Check(format!("{errors} (see above)")).into());
     }
     Ok(())
 }

@@ -55,21 +55,6 @@ pub fn status_of(error: &anyhow::Error) -> Status {
     }
 }
 
-/// An `exercise` command's error: the student's shader not compiling, the images differing,
-/// anything the command says in words (its file missing, too) is the exercise not solved;
-/// the machine's and Vulkan's errors keep their own status.
-pub fn as_check_failure(error: anyhow::Error) -> anyhow::Error {
-    let student_s = match error.downcast_ref::<Error>() {
-        Some(error) => matches!(error, Error::Shader(_)),
-        None => error.downcast_ref::<Failure>().is_none(),
-    };
-    if student_s {
-        Failure::Check(format!("{error:#}")).into()
-    } else {
-        error
-    }
-}
-
 fn status_of_library_error(error: &Error) -> Status {
     match error {
         Error::NoDisplay(_) => Status::NoDisplay,

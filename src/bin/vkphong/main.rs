@@ -39,7 +39,7 @@ fn main() -> ExitCode {
         Some(Command::Info(args)) => info::run(args),
         Some(Command::Figure(args)) => figure(args),
         Some(Command::Bench(args)) => bench::run(*args, cli.verbosity.quiet),
-        Some(Command::Exercise(args)) => exercise::run(args).map_err(exit::as_check_failure),
+        Some(Command::Exercise(args)) => exercise::run(args),
         Some(Command::Completions(args)) => manual::completions(args),
         Some(Command::Man(args)) => manual::man(args),
         None => window(*cli.window, started),

@@ -29,6 +29,7 @@
 mod catalogue;
 pub mod diagnose;
 pub mod hints;
+pub mod init;
 pub mod program;
 mod report;
 
