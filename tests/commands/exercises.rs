@@ -252,7 +252,11 @@ fn the_command_lists_checks_and_exits_0_only_on_a_pass() {
     assert_eq!(code, Some(2));
     assert!(stderr.contains("there is no exercise 99"), "{stderr}");
     let (code, _, stderr) = run(&["exercise", "check", "1", "--shader", "no/such.glsl"]);
-    assert_eq!(code, Some(2), "a file the command line names is missing: usage");
+    assert_eq!(
+        code,
+        Some(2),
+        "a file the command line names is missing: usage"
+    );
     assert!(stderr.contains("no/such.glsl: no such file"), "{stderr}");
 }
 

@@ -116,9 +116,11 @@ fn init(args: &ExerciseInitArgs) -> anyhow::Result<()> {
         args.dir.display()
     );
     println!(
-        "The exercises are in {}: start with exercises/README.md, then, in that folder, \
-         `vkphong exercise check 1`.",
-        args.dir.join("exercises").display()
+        "The exercises are in {}: start with its README.md, then, in {}, `vkphong exercise \
+         check 1`. The Vulkan track builds your program with cargo inside vkphong's source: \
+         clone the repository for those.",
+        args.dir.join("exercises").display(),
+        args.dir.display()
     );
     Ok(())
 }

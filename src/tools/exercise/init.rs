@@ -3,10 +3,11 @@
 //! checkout anywhere) can start the exercises: `vkphong exercise init course && cd course &&
 //! vkphong exercise check 1`.
 //!
-//! What it writes is the repository's `exercises/` without the solutions (README.md, each
-//! exercise's README.md, hints.md and the file to edit) and `docs/tour.md`, the course the
-//! READMEs link to (its pictures stay in the repository). A file that is already there is
-//! kept: it may hold the student's work.
+//! What it writes is the shader track's part of the repository's `exercises/` without the
+//! solutions (README.md, each exercise's README.md, hints.md and the file to edit) and
+//! `docs/tour.md`, the course the READMEs link to (its pictures stay in the repository). A
+//! file that is already there is kept: it may hold the student's work. The Vulkan track's
+//! exercises are programs built with cargo inside vkphong's source, so they need a checkout.
 
 use std::path::{Path, PathBuf};
 
@@ -102,29 +103,25 @@ pub fn init(dir: &Path) -> Result<Initialized> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::tools::exercise::EXERCISES;
 
-    /// The list is the repository's `exercises/` less its solutions, file for file: an
-    /// exercise or a hints file added there is written by `init` too, or this fails.
+    /// The list is, file for file, `exercises/README.md` and the folder of every exercise
+    /// of [`EXERCISES`] (the shader track): a file added there is written by `init` too, or
+    /// this fails.
     #[test]
     fn every_starting_file_of_the_repository_is_embedded() {
         let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-        let mut on_disk = Vec::new();
-        let mut folders = vec![root.join("exercises")];
-        while let Some(folder) = folders.pop() {
-            for entry in std::fs::read_dir(&folder).unwrap() {
-                let path = entry.unwrap().path();
-                if path.ends_with("exercises/solutions") {
-                    continue;
-                }
-                if path.is_dir() {
-                    folders.push(path);
-                } else {
-                    let relative = path.strip_prefix(root).unwrap();
-                    on_disk.push(relative.to_string_lossy().replace('\\', "/"));
-                }
+        let mut on_disk = vec![
+            "exercises/README.md".to_string(),
+            "docs/tour.md".to_string(),
+        ];
+        for exercise in &EXERCISES {
+            let folder = exercise.folder(Path::new(""));
+            for entry in std::fs::read_dir(root.join(&folder)).unwrap() {
+                let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+                on_disk.push(format!("exercises/{}/{name}", exercise.slug));
             }
         }
-        on_disk.push("docs/tour.md".to_string());
         on_disk.sort();
         let mut embedded: Vec<String> = STARTING_FILES.iter().map(|f| f.path.to_string()).collect();
         embedded.sort();
