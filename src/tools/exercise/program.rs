@@ -9,7 +9,6 @@
 //! student's file, so an error reads `exercises/1-diffuse/lighting.glsl:97: error: …`.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU32, Ordering};
 
 use crate::error::{Error, Result};
 use crate::shader_compiler;
@@ -77,25 +76,27 @@ fn rename(error: ShaderError, scratch: &Path, file_name: &str, student: &Path) -
     }
 }
 
-/// A folder of its own under the temporary directory, removed on drop.
+/// A folder of its own under the temporary directory (tempfile's: a name no other process or
+/// thread picks), removed on drop.
 struct Scratch {
     dir: PathBuf,
+    folder: Option<tempfile::TempDir>,
 }
 
 impl Scratch {
     fn new() -> Result<Self> {
-        static COUNTER: AtomicU32 = AtomicU32::new(0);
-        let name = format!(
-            "vkphong-exercise-{}-{}",
-            std::process::id(),
-            COUNTER.fetch_add(1, Ordering::Relaxed)
-        );
-        let dir = std::env::temp_dir().join(name);
-        std::fs::create_dir_all(&dir).map_err(|source| Error::Io {
-            path: dir.display().to_string(),
+        let folder = (tempfile::Builder::new()
+            .prefix("vkphong-exercise-")
+            .tempdir())
+        .map_err(|source| Error::Io {
+            path: std::env::temp_dir().display().to_string(),
             cause: source,
         })?;
-        Ok(Self { dir })
+        let dir = folder.path().to_path_buf();
+        Ok(Self {
+            dir,
+            folder: Some(folder),
+        })
     }
 
     fn write(&self, name: &str, text: &str) -> Result<()> {
@@ -110,7 +111,7 @@ impl Scratch {
 impl Drop for Scratch {
     fn drop(&mut self) {
         // Only our own scratch files; a failure to remove them loses nothing of the user's.
-        if let Err(error) = std::fs::remove_dir_all(&self.dir) {
+        if let Some(Err(error)) = self.folder.take().map(tempfile::TempDir::close) {
             log::warn!("could not remove {}: {error}", self.dir.display());
         }
     }
