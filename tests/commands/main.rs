@@ -30,3 +30,4 @@ mod reports;
 mod soak;
 mod usage;
 mod verbosity;
+mod vulkan_exercises;

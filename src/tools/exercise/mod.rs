@@ -32,6 +32,7 @@ pub mod hints;
 pub mod init;
 pub(crate) mod program;
 mod report;
+pub mod vulkan;
 
 use std::path::{Path, PathBuf};
 
