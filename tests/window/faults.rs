@@ -195,7 +195,10 @@ fn the_spawned_binary_reads_the_test_hooks() {
         .args(["window", "--frames", "1"])
         .output()
         .expect("vkphong runs");
-    assert!(!output.status.success(), "an unknown hook must fail the run");
+    assert!(
+        !output.status.success(),
+        "an unknown hook must fail the run"
+    );
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(
         stderr.contains("VKPHONG_TEST_HOOKS: \"no-such-hook\": no such test hook"),

@@ -7,6 +7,7 @@ use std::time::Duration;
 use vkphong::tools::exercise::vulkan::{self, VulkanCheckOptions, VulkanExercise};
 
 use crate::args::{ExerciseCheckArgs, ExerciseWatchArgs};
+use crate::exit::Failure;
 
 /// The options from the command line: the checkout is the current directory.
 fn options(
@@ -15,10 +16,13 @@ fn options(
 ) -> anyhow::Result<VulkanCheckOptions> {
     let root = PathBuf::from(".");
     if !exercise.folder(&root).is_dir() {
-        anyhow::bail!(
-            "{}: no such folder; run from the repository's root folder",
+        return Err(Failure::Usage(format!(
+            "{}: no such folder; the Vulkan track builds your program inside vkphong's source: \
+             run from a checkout's root folder (`vkphong exercise init` writes the shader \
+             track only)",
             exercise.folder(Path::new("")).display()
-        );
+        ))
+        .into());
     }
     let solution = vulkan::choose_program(exercise, &root, args.shader.as_deref())?;
     let out_dir =
@@ -36,7 +40,7 @@ pub fn check(exercise: &VulkanExercise, args: &ExerciseCheckArgs) -> anyhow::Res
     let report = vulkan::check(exercise, &options(exercise, args)?)?;
     print!("{report}");
     if !report.passed() {
-        anyhow::bail!("exercise {} is not solved yet", exercise.number);
+        return Err(not_solved(exercise));
     }
     Ok(())
 }
@@ -45,7 +49,11 @@ pub fn watch(exercise: &VulkanExercise, args: &ExerciseWatchArgs) -> anyhow::Res
     let options = options(exercise, &args.check)?;
     let poll = Duration::from_millis(args.poll_ms);
     if !vulkan::watch(exercise, &options, poll, args.exit_on_pass)? {
-        anyhow::bail!("exercise {} is not solved yet", exercise.number);
+        return Err(not_solved(exercise));
     }
     Ok(())
+}
+
+fn not_solved(exercise: &VulkanExercise) -> anyhow::Error {
+    Failure::Check(format!("exercise {} is not solved yet", exercise.number)).into()
 }
