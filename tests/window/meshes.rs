@@ -109,13 +109,10 @@ fn the_panels_mesh_field_loads_a_mesh_and_shows_an_error() {
     let shot = |name: &str, keys: &str| {
         let path = dir.join(name);
         let mut args = window_args(&size, &dir, keys);
-        args.extend([
-            "--screenshot-panel",
-            "--panel-without-frame-time",
-            "--screenshot",
-        ]);
+        args.extend(["--screenshot-panel", "--screenshot"]);
         args.push(path.to_str().unwrap());
-        assert_clean(&window(&args));
+        // The frame-time line held at 0, so the two screenshots differ only where the error is.
+        assert_clean(&window_with_hooks("panel-without-frame-time", &args));
         load(&path)
     };
     let missing = dir.join("missing.obj");
