@@ -39,11 +39,13 @@ pub const CLUSTER_VERTICES: usize = 64;
 /// Most triangles in one cluster (a multiple of 4, at most 512).
 pub const CLUSTER_TRIANGLES: usize = 124;
 
-/// How far inside its cone the eye must be before a cluster is culled, as a cosine. The cone
-/// test is exact in real numbers; the margin keeps float rounding, in this test and in the
-/// rasteriser's winding test, from culling a triangle that is almost edge-on and that the
-/// pipeline would still draw.
-const CONE_MARGIN: f32 = 1e-3;
+/// How far inside its cone the eye must be before a cluster is culled, as a cosine.
+/// meshoptimizer's cone bounds the cluster's normals only approximately, and float rounding
+/// adds to that, in this test and in the rasteriser's winding test: the margin keeps them
+/// from culling a triangle that is almost edge-on and that the pipeline would still draw
+/// (`the_eye_a_property_run_reported_culls_no_front_face` is such a triangle, at a cosine
+/// of 0.004).
+const CONE_MARGIN: f32 = 1e-2;
 
 /// A run of triangles, contiguous in the index buffer, and the cone that holds the
 /// directions from which all of them are back faces.

@@ -120,6 +120,14 @@ proptest! {
     }
 }
 
+/// The eye at which a property run found a culled cluster holding a front face, nearly edge-on
+/// (the cosine between its normal and the eye direction 0.004), when the margin was 1e-3.
+#[test]
+fn the_eye_a_property_run_reported_culls_no_front_face() {
+    let order = GpuOrder::new(&uv_sphere(60, 40).unwrap());
+    check_culling(&order, Vec3::new(3.6396363, -1.4484237, -1.95323));
+}
+
 #[test]
 fn visible_ranges_merge_neighbours_and_keep_index_order() {
     let order = GpuOrder::new(&uv_sphere(100, 100).unwrap());
