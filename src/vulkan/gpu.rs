@@ -115,6 +115,15 @@ pub fn undestroyed() -> usize {
     UNDESTROYED.load(Ordering::Relaxed)
 }
 
+/// Counts one more object that leaked without being destroyed (builds with debug assertions
+/// only, like [`Live`]): a dropped token, or an owner that finds memory left in an allocator of
+/// its own. The caller logs what it was.
+pub(crate) fn count_undestroyed() {
+    if cfg!(debug_assertions) {
+        UNDESTROYED.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
 /// The guard an object that owns Vulkan handles carries: create one with the object, hand it
 /// back in `destroy` with [`Live::destroyed`]. Dropped any other way (the object went out of
 /// scope without `destroy`), it logs an error and counts a leak, in builds with debug
@@ -156,7 +165,7 @@ impl Drop for Live {
         if std::thread::panicking() {
             return;
         }
-        UNDESTROYED.fetch_add(1, Ordering::Relaxed);
+        count_undestroyed();
         log::error!(
             "a {} was dropped without being destroyed: its Vulkan handles and memory leak \
              (this is a vkphong bug)",

@@ -241,26 +241,21 @@ pub fn run(options: WindowOptions) -> Result<RunReport> {
 /// Fails early, with a clear message, when no display server is named in the environment.
 /// Only where X11 and Wayland are the display servers: Windows and macOS have one always,
 /// and no such variables.
-#[cfg(all(
-    unix,
-    not(any(target_os = "macos", target_os = "ios", target_os = "android"))
-))]
 fn check_display_variables() -> Result<()> {
+    let x11_or_wayland = cfg!(all(
+        unix,
+        not(any(
+            target_os = "macos",
+            target_os = "ios",
+            target_os = "android"
+        ))
+    ));
     let set = |name| std::env::var_os(name).is_some_and(|v| !v.is_empty());
-    if set("DISPLAY") || set("WAYLAND_DISPLAY") || set("WAYLAND_SOCKET") {
+    if !x11_or_wayland || set("DISPLAY") || set("WAYLAND_DISPLAY") || set("WAYLAND_SOCKET") {
         Ok(())
     } else {
         Err(Error::NoDisplay(
             "neither DISPLAY nor WAYLAND_DISPLAY is set".to_string(),
         ))
     }
-}
-
-/// Windows and macOS: the system's own display server is always there.
-#[cfg(not(all(
-    unix,
-    not(any(target_os = "macos", target_os = "ios", target_os = "android"))
-)))]
-fn check_display_variables() -> Result<()> {
-    Ok(())
 }

@@ -52,7 +52,7 @@ use crate::vulkan::context::Context;
 use crate::vulkan::device::wait_idle;
 use crate::vulkan::draw::{self, DrawTarget};
 use crate::vulkan::frames::MAX_FRAMES_IN_FLIGHT;
-use crate::vulkan::gpu::{Destroy, Gpu, Live};
+use crate::vulkan::gpu::{self, Destroy, Gpu, Live};
 use crate::vulkan::memory::Image;
 use crate::vulkan::pipeline::DEPTH_FORMAT;
 use crate::vulkan::readback::ImageUse;
@@ -394,8 +394,7 @@ impl Destroy for UiRenderer {
 
 /// Drops the panel's allocator, reporting each allocation still in it the way a forgotten
 /// destroy is reported: an error line naming it, and one more object in the count of
-/// undestroyed objects that teardown reports (a [`Live`] token dropped without `destroyed`
-/// is that count's one way in).
+/// undestroyed objects that teardown reports ([`gpu::count_undestroyed`]).
 fn report_leftovers(allocator: Arc<Mutex<Allocator>>) {
     let leftovers = match Arc::try_unwrap(allocator) {
         Ok(allocator) => {
@@ -416,6 +415,6 @@ fn report_leftovers(allocator: Arc<Mutex<Allocator>>) {
         log::error!(
             "the panel's allocator still holds {leftover} as it is destroyed (this is a vkphong bug)"
         );
-        drop(Live::new("panel allocation"));
+        gpu::count_undestroyed();
     }
 }
