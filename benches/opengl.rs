@@ -159,6 +159,8 @@ fn measure(
         wall_min_ms: wall.iter().copied().fold(f64::INFINITY, f64::min),
         cpu_ms_per_frame: cpu_ms / frames as f64,
         gpu_median_ms: None,
+        // GL's driver records and waits inside glDrawElements and glFinish: no steps to split.
+        breakdown: None,
     })
 }
 

@@ -126,9 +126,9 @@ fn main() -> anyhow::Result<()> {
     };
     println!(
         "window frame, median per step: fence wait {:.3} ms, acquire {:.3} ms, record + submit {:.3} ms, present {:.3} ms",
-        median_of(|p| p.wait_ms),
+        median_of(|p| p.fence_wait_ms),
         median_of(|p| p.acquire_ms),
-        median_of(|p| p.submit_ms),
+        median_of(|p| p.record_submit_ms),
         median_of(|p| p.present_ms),
     );
     println!("startup to first presented frame: {startup_ms:.1} ms");

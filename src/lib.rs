@@ -22,7 +22,7 @@
 //!
 //! | | modules |
 //! |---|---|
-//! | the renderer | [`scene`] and [`mesh`] (what is drawn), [`uniforms`] (the shader blocks' bytes), [`shaders`] and [`shader_compiler`] (SPIR-V, built in or compiled at run time), [`vulkan`] (one Vulkan concept per module), [`renderer`] (offscreen: a `Scene` in, an image out), [`window`] (the same draw, presented), [`output`], [`error`], [`names`] (how the enums' values are written as text) |
+//! | the renderer | [`scene`] and [`mesh`] (what is drawn), [`uniforms`] (the shader blocks' bytes), [`shaders`] and [`shader_compiler`] (SPIR-V, built in or compiled at run time), [`vulkan`] (one Vulkan concept per module), [`renderer`] (offscreen: a `Scene` in, an image out), [`window`] (the same draw, presented), [`frame_time`] (where a frame's time goes, for both), [`output`], [`error`], [`names`] (how the enums' values are written as text) |
 //! | the tools built on it | [`tools`]: the command line's scene options, `vkphong bench`, animations to files, the documentation's figures, process set-up, the shader exercises the oracle checks; the `vkphong` binary (`src/bin/vkphong/`) |
 //! | the checks | [`check`]: [`check::oracle`] (the CPU reference renderer, with its own matrices) and [`check::compare`] (the image comparator) |
 //!
@@ -163,6 +163,7 @@
 
 // The renderer.
 pub mod error;
+pub mod frame_time;
 pub mod mesh;
 pub mod names;
 pub mod output;

@@ -18,6 +18,7 @@ use ash::vk;
 use image::RgbaImage;
 
 use crate::error::{Error, Result};
+use crate::frame_time::{FramePhases, PhaseClock, Triangles};
 use crate::scene::Scene;
 use crate::shaders::{FragmentShader, ShaderProgram};
 use crate::vulkan::context::{Context, ContextOptions, StartupTimings, TeardownReport};
@@ -156,10 +157,11 @@ impl Renderer {
         parts.context.allocator.generate_report().allocations.len()
     }
 
-    /// How many indices the last frame drew: the whole mesh's, or fewer when
-    /// [`crate::ClusterCull`] skipped the clusters that face away from the camera.
-    pub fn drawn_indices(&self) -> u32 {
-        self.parts_ref().drawn_indices
+    /// The last frame's triangles: the mesh's, and those it drew, fewer when
+    /// [`crate::ClusterCull`] skipped the clusters that face away from the camera (none for
+    /// a clear-only frame).
+    pub fn triangles(&self) -> Triangles {
+        self.parts_ref().triangles
     }
 
     /// The raw `ash::Device`, for code that wants to issue its own Vulkan calls (tests do, to
@@ -222,14 +224,24 @@ impl Renderer {
 
     /// Draws one frame of the [`prepare`](Self::prepare)d mesh with `scene`'s uniforms into
     /// slot 0's target, without reading it back, and waits for it: the steady-state frame of
-    /// the benchmark. Returns the GPU time in milliseconds (from timestamps; `None` unless
-    /// [`set_gpu_time`](Self::set_gpu_time) turned them on, or when the queue has none).
-    pub fn frame(&mut self, scene: &Scene, work: FrameWork) -> Result<Option<f64>> {
+    /// the benchmark. Returns how long its steps took: record + submit, the fence wait, and
+    /// the GPU time (from timestamps; `None` unless [`set_gpu_time`](Self::set_gpu_time)
+    /// turned them on, or when the queue has none).
+    pub fn frame(&mut self, scene: &Scene, work: FrameWork) -> Result<FramePhases> {
         self.with_parts(|parts| {
             require_prepared(parts, "Renderer::frame")?;
+            let mut clock = PhaseClock::start();
             parts.submit(0, scene, work, false)?;
+            let record_submit_ms = clock.lap();
             parts.wait(0)?;
-            parts.gpu_ms(0)
+            let gpu_ms = parts.gpu_ms(0)?;
+            let fence_wait_ms = clock.lap();
+            Ok(FramePhases {
+                record_submit_ms,
+                fence_wait_ms,
+                gpu_ms,
+                ..FramePhases::default()
+            })
         })
     }
 

@@ -12,6 +12,7 @@ use image::RgbaImage;
 
 use super::{FrameWork, SLOTS};
 use crate::error::{Error, Result};
+use crate::frame_time::Triangles;
 use crate::mesh::clusters::IndexRange;
 use crate::mesh::Mesh;
 use crate::scene::Scene;
@@ -56,8 +57,8 @@ pub(super) struct Parts {
     pub(super) last_key: Option<PipelineKey>,
     /// The mesh's cluster ranges that can face the camera, rewritten every frame.
     pub(super) visible: Vec<IndexRange>,
-    /// Indices the last frame drew (fewer than the mesh's when clusters were culled).
-    pub(super) drawn_indices: u32,
+    /// The last frame's triangles (fewer submitted than the mesh's when clusters were culled).
+    pub(super) triangles: Triangles,
     // Declared last: destroyed after everything made from it.
     pub(super) context: Context,
 }
@@ -91,7 +92,7 @@ impl Parts {
             pipeline_cache,
             last_key: None,
             visible: Vec::new(),
-            drawn_indices: 0,
+            triangles: Triangles::default(),
             context,
         };
         match parts.create_rest() {
@@ -208,14 +209,15 @@ impl Parts {
         let clear_color = [b.x, b.y, b.z, 1.0];
         let draw_target = target.draw_target();
         match drawing {
-            None => draw::record_clear(device, cmd, &draw_target, clear_color, start),
+            None => {
+                self.triangles = Triangles::default();
+                draw::record_clear(device, cmd, &draw_target, clear_color, start);
+            }
             Some((pipeline, mesh)) => {
                 let aspect = draw_target.extent.width as f32 / draw_target.extent.height as f32;
                 let per_draw = PerDraw::new(scene, aspect);
                 let ranges = mesh.cull_clusters(scene, &mut self.visible);
-                self.drawn_indices = ranges.map_or(mesh.index_count, |ranges| {
-                    ranges.iter().map(|range| range.count).sum()
-                });
+                self.triangles = mesh.triangles(ranges);
                 let call = DrawCall {
                     pipeline,
                     pipeline_layout: self.shading.layout.pipeline_layout,

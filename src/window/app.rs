@@ -10,7 +10,8 @@
 //! and the last good pipeline draws on.
 //!
 //! winit's callbacks (`ApplicationHandler`) are in `app/events.rs`; loading a mesh while the
-//! window runs in `app/meshes.rs`; the test mode's methods (scripted steps, the last frame,
+//! window runs in `app/meshes.rs`; the frame meter behind the title and the panel's frame
+//! breakdown in `app/meter.rs`; the test mode's methods (scripted steps, the last frame,
 //! giving up) in `app/test_mode.rs`.
 
 use std::path::PathBuf;
@@ -21,6 +22,7 @@ use winit::event_loop::ActiveEventLoop;
 use winit::window::Window;
 
 use crate::error::{Error, Result};
+use crate::frame_time::{FrameBreakdown, FramePhases, PhaseClock, Triangles};
 use crate::output::PendingImage;
 use crate::vulkan::context::TeardownReport;
 use crate::window::controls::{Action, Effect, Errors, ViewState};
@@ -31,14 +33,14 @@ use crate::window::script::Script;
 use crate::window::settle::Settle;
 use crate::window::ui::Panel;
 use crate::window::{RunReport, RunStats, WindowOptions, CONTROLS};
+use meter::FrameMeter;
 
 mod events;
 mod exercise;
 mod meshes;
+mod meter;
 mod test_mode;
 
-/// How often the title is refreshed.
-const TITLE_PERIOD_S: f64 = 0.25;
 /// Wheel pixels per notch, for touchpads that report pixels.
 const PIXELS_PER_NOTCH: f64 = 40.0;
 
@@ -64,10 +66,8 @@ pub struct App {
     /// them, and only there do a drag orbit and the wheel zoom.
     scene_left: u32,
     last_present: Option<Instant>,
-    /// Since when, how many frames, and their total milliseconds, for the title's mean.
-    title: (Instant, u32, f64),
-    /// The mean frame time the title shows now.
-    title_frame_ms: f64,
+    /// The last quarter second's frames, averaged for the title and the panel.
+    meter: FrameMeter,
     next_screenshot_number: u32,
     /// `None` when live reload is off ([`LiveShaders::Off`]).
     live_reload: Option<LiveReload>,
@@ -116,7 +116,6 @@ impl App {
             waited_frames: 0,
             settle: Settle::default(),
             exercise,
-            title_frame_ms: 0.0,
             script_resizes: script.resize_count() > 0,
             script,
             view,
@@ -133,7 +132,7 @@ impl App {
             scene_left: 0,
             mesh_error: None,
             last_present: None,
-            title: (Instant::now(), 0, 0.0),
+            meter: FrameMeter::new(),
             next_screenshot_number: 1,
         })
     }
@@ -265,7 +264,7 @@ impl App {
                     .or(self.exercise.as_ref().and_then(|e| e.error.as_deref())),
                 mesh: self.mesh_error.as_deref(),
             };
-            let title = self.view.title(self.title_frame_ms, errors);
+            let title = self.view.title(self.meter.shown().frame_ms, errors);
             let title = match &self.exercise {
                 Some(exercise) => format!("{} · {title}", exercise.title()),
                 None => title,
@@ -361,15 +360,17 @@ impl App {
         else {
             return;
         };
-        let frame_ms = if self.options.test.panel_frame_time() {
-            self.title_frame_ms
+        let breakdown = if self.options.test.panel_frame_time() {
+            *self.meter.shown()
         } else {
-            0.0
+            FrameBreakdown::default()
         };
+        let mut clock = PhaseClock::start();
         let panel = self
             .panel
             .as_mut()
-            .and_then(|panel| panel.update(window, &mut self.view.scene, frame_ms));
+            .and_then(|panel| panel.update(window, &mut self.view.scene, &breakdown));
+        let panel_ms = clock.lap();
         #[cfg(feature = "test-hooks")]
         if self.options.test.gpu_hang == Some(self.stats.frames_presented) {
             if let Err(error) = presenter.hold_gpu(super::GPU_HOLD) {
@@ -394,13 +395,14 @@ impl App {
                 screenshot,
                 extent,
                 phases,
+                triangles,
                 panel_shown,
             }) => {
                 if asked_panel && !panel_shown {
                     self.stats.panel_left_out += 1;
                 }
-                self.presented(panel_shown);
-                self.stats.frame_phases.push(phases);
+                let phases = FramePhases { panel_ms, ..phases };
+                self.presented(panel_shown, phases, triangles);
                 let at_size =
                     (extent.width, extent.height) == (self.options.width, self.options.height);
                 let screenshot = screenshot.map(|image| (image, at_size));
@@ -413,19 +415,22 @@ impl App {
         }
     }
 
-    /// Frame statistics and the title.
-    fn presented(&mut self, drew_panel: bool) {
+    /// Frame statistics, the title and the panel's frame breakdown.
+    fn presented(&mut self, drew_panel: bool, phases: FramePhases, triangles: Triangles) {
         let now = Instant::now();
         self.stats.frames_presented += 1;
         if self.stats.startup_to_first_present.is_none() {
             self.stats.startup_to_first_present = Some(now - self.options.started);
         }
+        self.stats.frame_phases.push(phases);
+        self.stats.triangles = triangles;
         if let Some(last) = self.last_present {
             let ms = (now - last).as_secs_f64() * 1e3;
             self.stats.frame_intervals_ms.push(ms);
             self.stats.frame_drew_panel.push(drew_panel);
-            self.title.1 += 1;
-            self.title.2 += ms;
+            if self.meter.push(now, ms, phases, triangles) {
+                self.show_title();
+            }
         }
         self.last_present = Some(now);
         let work = self.presenter.as_ref().map_or(0, Presenter::heavy_work);
@@ -435,11 +440,6 @@ impl App {
         ) {
             release();
             self.stats.memory_releases += 1;
-        }
-        if (now - self.title.0).as_secs_f64() >= TITLE_PERIOD_S && self.title.1 > 0 {
-            self.title_frame_ms = self.title.2 / f64::from(self.title.1);
-            self.show_title();
-            self.title = (now, 0, 0.0);
         }
     }
 

@@ -50,6 +50,7 @@ use std::time::{Duration, Instant};
 use winit::event_loop::EventLoop;
 
 use crate::error::{Error, Result};
+pub use crate::frame_time::{FrameBreakdown, FramePhases, Triangles};
 use crate::output::PngCompression;
 use crate::scene::{MeshSource, Scene, SphereDetail};
 use crate::vulkan::context::{ContextOptions, TeardownReport};
@@ -57,7 +58,6 @@ use crate::vulkan::swapchain::PresentMode;
 pub use crate::window::reload::LiveShaders;
 use crate::window::resize::ResizeCounters;
 use crate::window::script::Script;
-pub use presenter::FramePhases;
 pub use test_hooks::TestHooks;
 
 pub use controls::CONTROLS;
@@ -124,8 +124,11 @@ pub struct RunStats {
     pub frame_intervals_ms: Vec<f64>,
     /// For each interval: whether the frame that ended it drew the parameter panel.
     pub frame_drew_panel: Vec<bool>,
-    /// Each presented frame's host-side steps, in order.
+    /// Each presented frame's steps, in order: `frame_intervals_ms[i]` ends with
+    /// `frame_phases[i + 1]`.
     pub frame_phases: Vec<FramePhases>,
+    /// The last presented frame's triangles.
+    pub triangles: Triangles,
     /// Swapchain bookkeeping.
     pub resize: ResizeCounters,
     /// Screenshots written.
@@ -174,16 +177,31 @@ impl RunStats {
         (!steady.is_empty()).then(|| steady.iter().sum::<f64>() / steady.len() as f64)
     }
 
+    /// The frames after the warm-up, step by step ([`crate::frame_time`]): what the panel
+    /// shows for each quarter second, for the whole run.
+    pub fn breakdown(&self) -> FrameBreakdown {
+        // Interval i is the time from frame i's present to frame i + 1's.
+        let steady = self
+            .frame_intervals_ms
+            .iter()
+            .copied()
+            .zip(self.frame_phases.iter().skip(1))
+            .skip(WARMUP_FRAMES);
+        FrameBreakdown::of(steady, self.triangles)
+    }
+
     /// One `key=value` line that tests and scripts can read.
     pub fn summary(&self, teardown: &TeardownReport) -> String {
         let frame_ms = self.mean_frame_ms().unwrap_or(0.0);
+        let breakdown = self.breakdown();
+        let mean = &breakdown.mean;
         let fps = if frame_ms > 0.0 {
             1000.0 / frame_ms
         } else {
             0.0
         };
         format!(
-            "frames={} redraws={} skipped={} rebuilds={} resize_events={} stale={} surfaces_recreated={} screenshots={} shader_reloads={} shader_errors={} memory_releases={} panel_left_out={} startup_ms={:.1} frame_ms={:.3} fps={:.1} longest_frame_ms={:.1} frame_ms_panel_shown={:.3} frame_ms_panel_hidden={:.3} validation_errors={} leaked_allocations={}",
+            "frames={} redraws={} skipped={} rebuilds={} resize_events={} stale={} surfaces_recreated={} screenshots={} shader_reloads={} shader_errors={} memory_releases={} panel_left_out={} startup_ms={:.1} frame_ms={:.3} fps={:.1} longest_frame_ms={:.1} frame_ms_panel_shown={:.3} frame_ms_panel_hidden={:.3} record_submit_ms={:.3} fence_wait_ms={:.3} acquire_ms={:.3} present_ms={:.3} panel_ms={:.3} other_ms={:.3} gpu_ms={} triangles={} submitted_triangles={} validation_errors={} leaked_allocations={} undestroyed_objects={}",
             self.frames_presented,
             self.redraws,
             self.resize.skipped_frames,
@@ -203,8 +221,18 @@ impl RunStats {
             self.frame_intervals_ms.iter().copied().fold(0.0, f64::max),
             self.mean_frame_ms_with_panel(true).unwrap_or(0.0),
             self.mean_frame_ms_with_panel(false).unwrap_or(0.0),
+            mean.record_submit_ms,
+            mean.fence_wait_ms,
+            mean.acquire_ms,
+            mean.present_ms,
+            mean.panel_ms,
+            breakdown.other_ms(),
+            mean.gpu_ms.map_or("none".to_string(), |ms| format!("{ms:.3}")),
+            breakdown.triangles.mesh,
+            breakdown.triangles.submitted,
             teardown.validation_errors,
             teardown.leaked_allocations,
+            teardown.undestroyed_objects,
         )
     }
 }

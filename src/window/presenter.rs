@@ -4,7 +4,8 @@
 //! [`Surface`], a device that can present to it, with `VK_KHR_swapchain`, allocator), the
 //! [`ShadingResources`] (uniforms and descriptor sets for every frame in flight, for the
 //! scene and for the light marker), a [`OneTimeCommands`] for uploads, the light marker's
-//! and the scene's [`GpuMesh`]es, the [`MAX_FRAMES_IN_FLIGHT`] [`FrameInFlight`]s, and the
+//! and the scene's [`GpuMesh`]es, the [`MAX_FRAMES_IN_FLIGHT`] [`FrameInFlight`]s, a timestamp
+//! query pool with a start/end pair per frame slot (where the queue has timestamps), and the
 //! current [`Swapchain`] (with its depth image): all in `presenter/parts.rs`, built once.
 //! [`Presenter::shutdown`] (or `Drop`) waits for the device and destroys them in reverse
 //! order; the swapchain goes before the surface, the surface before the instance.
@@ -30,6 +31,8 @@ use raw_window_handle::{HasDisplayHandle, HasWindowHandle};
 use winit::window::Window;
 
 use crate::error::{Error, Result};
+pub use crate::frame_time::FramePhases;
+use crate::frame_time::Triangles;
 use crate::mesh::Mesh;
 use crate::renderer::CreationFailed;
 use crate::scene::Scene;
@@ -53,23 +56,6 @@ pub mod overlay;
 mod parts;
 
 use parts::Parts;
-
-/// Host time of one window frame's steps, milliseconds: what [`Presenter::draw_frame`] spent
-/// waiting for its frame slot's fence, in `vkAcquireNextImageKHR`, recording and submitting,
-/// and in `vkQueuePresentKHR`. On lavapipe the present includes waiting for the frame to be
-/// rendered and copying it to the X server: its software presentation does both inside
-/// that call.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct FramePhases {
-    /// `vkWaitForFences` on this slot's previous frame.
-    pub wait_ms: f64,
-    /// `vkAcquireNextImageKHR`.
-    pub acquire_ms: f64,
-    /// Uniforms, command recording, `vkQueueSubmit2`.
-    pub submit_ms: f64,
-    /// `vkQueuePresentKHR` (plus the screenshot's readback, on a screenshot frame).
-    pub present_ms: f64,
-}
 
 /// What one frame should show.
 pub struct FrameRequest<'a> {
@@ -100,8 +86,11 @@ pub enum FrameOutcome {
         screenshot: Option<RgbaImage>,
         /// The size of the image drawn (the window's, as the swapchain has it).
         extent: vk::Extent2D,
-        /// Where the host spent the frame.
+        /// Where the host spent the frame (`panel_ms` is the caller's to fill in), and the
+        /// GPU time of this frame slot's previous frame.
         phases: FramePhases,
+        /// The scene mesh's triangles, and those submitted after cluster culling.
+        triangles: Triangles,
         /// Whether the panel is in the image shown (asked for, and not left out for a
         /// screenshot of the scene alone).
         panel_shown: bool,

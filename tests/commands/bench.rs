@@ -18,10 +18,10 @@ fn steady_state_frame_then_readback_equals_a_render_and_the_oracle() {
         let work = FrameWork::Draw(FragmentShader::Phong);
         renderer.prepare(&scene, 160, 90, work).unwrap();
         // Timestamps are written only when asked for.
-        let gpu_ms = renderer.frame(&scene, work).unwrap();
+        let gpu_ms = renderer.frame(&scene, work).unwrap().gpu_ms;
         assert_eq!(gpu_ms, None, "GPU time without set_gpu_time(true)");
         renderer.set_gpu_time(true);
-        let gpu_ms = renderer.frame(&scene, work).unwrap();
+        let gpu_ms = renderer.frame(&scene, work).unwrap().gpu_ms;
         renderer.set_gpu_time(false);
         assert!(gpu_ms.is_some_and(|ms| ms > 0.0), "no GPU time: {gpu_ms:?}");
         let read = renderer.read_back().unwrap();
@@ -195,6 +195,16 @@ fn bench_json_has_the_documented_schema_and_positive_times() {
             "drawn_triangles: integer",
             "wall_median_ms: number",
             "wall_min_ms: number",
+            "breakdown.frames: integer",
+            "breakdown.frame_ms: number",
+            "breakdown.mean.record_submit_ms: number",
+            "breakdown.mean.fence_wait_ms: number",
+            "breakdown.mean.acquire_ms: number",
+            "breakdown.mean.present_ms: number",
+            "breakdown.mean.panel_ms: number",
+            "breakdown.mean.gpu_ms: number",
+            "breakdown.triangles.mesh: integer",
+            "breakdown.triangles.submitted: integer",
         ]
         .map(|field| format!("{prefix}.{field}"))
     };
@@ -244,6 +254,7 @@ fn bench_json_has_the_documented_schema_and_positive_times() {
             let value = row[key].as_f64().unwrap_or(-1.0);
             assert!(value > 0.0, "{key} = {value} in {row}");
         }
+        assert_steps_add_up(row);
     }
     // Each PNG setting: name, milliseconds, bytes.
     for setting in json["bench"]["output"]["png_encode"].as_array().unwrap() {
@@ -253,6 +264,39 @@ fn bench_json_has_the_documented_schema_and_positive_times() {
             "{setting}"
         );
     }
+}
+
+/// A bench row's breakdown: its two steps, each timed, cover the frame (what is left is the
+/// clock's and the call's overhead, and reading the timestamps); the triangles are the row's.
+fn assert_steps_add_up(row: &serde_json::Value) {
+    let breakdown = &row["breakdown"];
+    let number = |value: &serde_json::Value| value.as_f64().unwrap_or(f64::NAN);
+    let frame_ms = number(&breakdown["frame_ms"]);
+    let mean = &breakdown["mean"];
+    let (record, wait) = (
+        number(&mean["record_submit_ms"]),
+        number(&mean["fence_wait_ms"]),
+    );
+    assert!(record > 0.0 && wait > 0.0, "{breakdown}");
+    let other = frame_ms - record - wait;
+    assert!(
+        (0.0..=0.1 + 0.05 * frame_ms).contains(&other),
+        "record + submit {record} ms and fence wait {wait} ms leave {other} ms of a {frame_ms} ms frame: {row}"
+    );
+    for step in ["acquire_ms", "present_ms", "panel_ms"] {
+        assert_eq!(
+            number(&mean[step]),
+            0.0,
+            "{step}: an offscreen frame has none: {row}"
+        );
+    }
+    assert!(number(&mean["gpu_ms"]) <= frame_ms, "{row}");
+    assert_eq!(breakdown["frames"], row["frames"], "{row}");
+    assert_eq!(breakdown["triangles"]["mesh"], row["triangles"], "{row}");
+    assert_eq!(
+        breakdown["triangles"]["submitted"], row["drawn_triangles"],
+        "{row}"
+    );
 }
 
 #[test]

@@ -257,7 +257,8 @@ pub fn summary(output: &Output) -> HashMap<String, f64> {
         .collect()
 }
 
-/// Asserts a clean exit: code 0, no validation errors, nothing leaked.
+/// Asserts a clean exit: code 0, no validation errors, nothing leaked, no object left for
+/// its owner to destroy.
 pub fn assert_clean(output: &Output) -> HashMap<String, f64> {
     assert!(
         output.status.success(),
@@ -267,6 +268,7 @@ pub fn assert_clean(output: &Output) -> HashMap<String, f64> {
     let summary = summary(output);
     assert_eq!(summary["validation_errors"], 0.0);
     assert_eq!(summary["leaked_allocations"], 0.0);
+    assert_eq!(summary["undestroyed_objects"], 0.0);
     summary
 }
 

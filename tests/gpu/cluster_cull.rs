@@ -64,7 +64,7 @@ fn render(renderer: &mut Renderer, scene: &Scene, mode: ClusterCull) -> (image::
     let mut scene = scene.clone();
     scene.cluster_cull = mode;
     let image = renderer.render(&scene, W, H).expect("render");
-    (image, renderer.drawn_indices())
+    (image, 3 * renderer.triangles().submitted as u32)
 }
 
 #[test]

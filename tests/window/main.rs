@@ -10,7 +10,8 @@
 //! under Xvfb. Run without a display they fail and say so. The display (X11 or Wayland) is
 //! chosen in one place, `harness::Display::find`.
 //!
-//! Files: `area.rs` (the scene beside the panel), `exact.rs` (the window's image), `exercise.rs` (`--exercise N`), `input.rs` (scripted and real input), `meshes.rs` (meshes loaded while it runs),
+//! Files: `area.rs` (the scene beside the panel), `breakdown.rs` (the frame's steps add up),
+//! `exact.rs` (the window's image), `exercise.rs` (`--exercise N`), `input.rs` (scripted and real input), `meshes.rs` (meshes loaded while it runs),
 //! `reload.rs` (live reload), `panel.rs` (the parameter panel); the harness is `tests/common/window.rs`.
 
 #[path = "../common/mod.rs"]
@@ -19,6 +20,7 @@ mod common;
 mod harness;
 
 mod area;
+mod breakdown;
 mod exact;
 mod exercise;
 mod faults;

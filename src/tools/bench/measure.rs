@@ -7,6 +7,7 @@ use serde::Serialize;
 
 use super::{BenchOptions, BenchScene};
 use crate::error::Result;
+use crate::frame_time::{median, process_cpu_ms, FrameBreakdown};
 use crate::names::Named;
 use crate::output::{encode_png, PngCompression};
 use crate::renderer::{FrameWork, Renderer};
@@ -36,6 +37,10 @@ pub struct Row {
     /// Median GPU time from timestamps, ms (absent without `--gpu-time`, or if the queue has
     /// no timestamps).
     pub gpu_median_ms: Option<f64>,
+    /// The timed frames' means, step by step (record + submit, fence wait; the window's panel
+    /// shows the same breakdown): absent for the OpenGL reference, whose driver does both
+    /// inside its calls.
+    pub breakdown: Option<FrameBreakdown>,
 }
 
 /// Times steady-state frames of `scene` with `work`; `progress` is called after each frame.
@@ -52,37 +57,33 @@ pub fn measure(
         renderer.frame(scene, work)?;
     }
     let mut wall = Vec::with_capacity(options.frames);
-    let mut gpu = Vec::with_capacity(options.frames);
+    let mut steps = Vec::with_capacity(options.frames);
     let cpu_start = process_cpu_ms();
     for _ in 0..options.frames.max(1) {
         let start = Instant::now();
-        let gpu_ms = renderer.frame(scene, work)?;
+        let phases = renderer.frame(scene, work)?;
         wall.push(start.elapsed().as_secs_f64() * 1e3);
-        gpu.extend(gpu_ms);
+        steps.push(phases);
         progress();
     }
     let cpu_ms = process_cpu_ms() - cpu_start;
-    let drawn_triangles = match work {
-        FrameWork::Clear => 0,
-        FrameWork::Draw(_) => renderer.drawn_indices() as usize / 3,
-    };
+    let triangles = renderer.triangles();
+    let breakdown = FrameBreakdown::of(wall.iter().copied().zip(&steps), triangles);
+    let mut gpu: Vec<f64> = steps.iter().filter_map(|phases| phases.gpu_ms).collect();
     Ok(Row {
         scene: name.to_string(),
         shading: match work {
             FrameWork::Clear => "clear".to_string(),
             FrameWork::Draw(shader) => shader.name().to_string(),
         },
-        triangles: if work == FrameWork::Clear {
-            0
-        } else {
-            scene.mesh.triangle_count()
-        },
-        drawn_triangles,
+        triangles: triangles.mesh,
+        drawn_triangles: triangles.submitted,
         frames: wall.len(),
         wall_median_ms: median(&mut wall.clone()),
         wall_min_ms: wall.iter().copied().fold(f64::INFINITY, f64::min),
         cpu_ms_per_frame: cpu_ms / wall.len() as f64,
         gpu_median_ms: (!gpu.is_empty()).then(|| median(&mut gpu)),
+        breakdown: Some(breakdown),
     })
 }
 
@@ -135,51 +136,4 @@ pub fn measure_output(renderer: &mut Renderer, options: &BenchOptions) -> Result
         png_encode,
         frame_ms: median(&mut frames),
     })
-}
-
-/// The median of `values` (sorted in place); NaN when there are none.
-pub fn median(values: &mut [f64]) -> f64 {
-    if values.is_empty() {
-        return f64::NAN;
-    }
-    values.sort_by(f64::total_cmp);
-    let mid = values.len() / 2;
-    if values.len() % 2 == 1 {
-        values[mid]
-    } else {
-        (values[mid - 1] + values[mid]) / 2.0
-    }
-}
-
-/// User + system CPU time of the whole process (every thread, the driver's too), ms.
-/// Unix only (`getrusage`); elsewhere NaN, and the tables show `NaN` for it.
-#[cfg(unix)]
-pub fn process_cpu_ms() -> f64 {
-    let mut usage = std::mem::MaybeUninit::<libc::rusage>::zeroed();
-    // SAFETY: getrusage writes a rusage into the pointer we pass; RUSAGE_SELF is valid.
-    let ok = unsafe { libc::getrusage(libc::RUSAGE_SELF, usage.as_mut_ptr()) } == 0;
-    if !ok {
-        return f64::NAN;
-    }
-    // SAFETY: getrusage succeeded, so the struct is initialised.
-    let usage = unsafe { usage.assume_init() };
-    let ms = |t: libc::timeval| t.tv_sec as f64 * 1e3 + t.tv_usec as f64 / 1e3;
-    ms(usage.ru_utime) + ms(usage.ru_stime)
-}
-
-/// User + system CPU time of the whole process: not measured on this platform (NaN).
-#[cfg(not(unix))]
-pub fn process_cpu_ms() -> f64 {
-    f64::NAN
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn median_of_odd_and_even() {
-        assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
-        assert_eq!(median(&mut [4.0, 1.0, 2.0, 3.0]), 2.5);
-    }
 }

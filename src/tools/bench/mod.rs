@@ -9,9 +9,10 @@
 //! pipeline of the same layout (`flat.frag`), and a clear-only frame gives the floor.
 //!
 //! A steady-state frame is: clear + draw into the offscreen target, submit, wait on the fence;
-//! no readback. For each, the wall time (median and min), the process CPU time per frame
-//! (`getrusage`, which includes the driver's threads) and, with `--gpu-time`, the GPU time
-//! (timestamps) are taken.
+//! no readback. For each, the wall time (median and min), the mean of each step (record +
+//! submit, fence wait: [`crate::frame_time`], the code the window's panel shows its frame with),
+//! the process CPU time per frame (`getrusage`, which includes the driver's threads) and, with
+//! `--gpu-time`, the GPU time (timestamps) are taken.
 
 //!
 //! | module | what |
@@ -30,9 +31,10 @@ pub(crate) mod tables;
 
 use serde::Serialize;
 
+pub use crate::frame_time::{median, process_cpu_ms};
 pub use animation::{animation, AnimationRun};
 pub use cold_start::{cold_start, ProcessRun};
-pub use measure::{measure, measure_output, median, process_cpu_ms, OutputCosts, Row};
+pub use measure::{measure, measure_output, OutputCosts, Row};
 pub use scenes::{mesh_scene, BenchScene};
 pub use tables::{animation_table, cold_start_table, table};
 

@@ -1,6 +1,7 @@
 //! The measurements as text: what `vkphong bench` prints without `--json`.
 
-use super::{AnimationRun, ProcessRun, Report};
+use super::{AnimationRun, ProcessRun, Report, Row};
+use crate::frame_time::FramePhases;
 
 /// The report as a readable table.
 pub fn table(report: &Report) -> String {
@@ -9,13 +10,15 @@ pub fn table(report: &Report) -> String {
         report.device, report.driver, report.width, report.height
     );
     out += &format!(
-        "{:<12} {:<6} {:>10} {:>10} {:>10} {:>9} {:>10} {:>10} {:>8}\n",
+        "{:<12} {:<6} {:>10} {:>10} {:>10} {:>9} {:>9} {:>9} {:>10} {:>10} {:>8}\n",
         "scene",
         "pipe",
         "triangles",
         "submitted",
         "median ms",
         "min ms",
+        "record ms",
+        "wait ms",
         "CPU ms/fr",
         "GPU ms",
         "÷ clear"
@@ -23,13 +26,15 @@ pub fn table(report: &Report) -> String {
     let floor = report.clear.wall_median_ms;
     for row in std::iter::once(&report.clear).chain(&report.rows) {
         out += &format!(
-            "{:<12} {:<6} {:>10} {:>10} {:>10.2} {:>9.2} {:>10.2} {:>10} {:>8.1}\n",
+            "{:<12} {:<6} {:>10} {:>10} {:>10.2} {:>9.2} {:>9} {:>9} {:>10.2} {:>10} {:>8.1}\n",
             row.scene,
             row.shading,
             row.triangles,
             row.drawn_triangles,
             row.wall_median_ms,
             row.wall_min_ms,
+            mean_of(row, |phases| phases.record_submit_ms),
+            mean_of(row, |phases| phases.fence_wait_ms),
             row.cpu_ms_per_frame,
             row.gpu_median_ms
                 .map_or("-".to_string(), |g| format!("{g:.2}")),
@@ -136,4 +141,11 @@ pub fn animation_table(run: &AnimationRun) -> String {
         run.overlapped_fps / run.serial_fps,
         run.identical
     )
+}
+
+/// A step's mean over the row's frames, or "-" where the row has no breakdown.
+fn mean_of(row: &Row, step: fn(&FramePhases) -> f64) -> String {
+    row.breakdown.map_or("-".to_string(), |breakdown| {
+        format!("{:.2}", step(&breakdown.mean))
+    })
 }

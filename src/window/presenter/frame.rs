@@ -1,4 +1,6 @@
-//! One window frame, step by step: wait → acquire → uniforms → record → submit → present.
+//! One window frame, step by step: wait → acquire → uniforms → record → submit → present,
+//! each step timed by a [`PhaseClock`] lap ([`crate::frame_time`]), the commands between two
+//! GPU timestamps.
 //!
 //! Owns nothing beyond one call: a screenshot frame creates a [`Readback`] buffer and
 //! destroys it once the frame's fence says the copy is done.
@@ -9,8 +11,9 @@ use image::RgbaImage;
 
 use gpu_allocator::vulkan::Allocator;
 
-use super::{area, FrameOutcome, FramePhases, FrameRequest, Parts};
+use super::{area, FrameOutcome, FrameRequest, Parts};
 use crate::error::{Error, Result};
+use crate::frame_time::{FramePhases, PhaseClock, Triangles};
 use crate::mesh::clusters::IndexRange;
 use crate::scene::{CullMode, Scene};
 use crate::shaders::FragmentShader;
@@ -24,6 +27,7 @@ use crate::vulkan::pipeline::PipelineKey;
 use crate::vulkan::readback::ImageUse;
 use crate::vulkan::shading::ShadingResources;
 use crate::vulkan::swapchain::{Acquired, Presented, Swapchain};
+use crate::vulkan::timestamps::{StartTimestamp, Timestamps};
 use crate::window::marker;
 use crate::window::readback::{self, Readback};
 
@@ -53,6 +57,9 @@ struct Frame<'a> {
     state: &'a mut SwapchainState,
     slot: &'a FrameInFlight,
     frame_index: usize,
+    timestamps: Option<&'a Timestamps>,
+    /// Whether this slot's timestamp pair holds a submitted frame's times, not yet read.
+    timed: &'a mut bool,
     shading: &'a mut ShadingResources,
     scene_mesh: Option<&'a GpuMesh>,
     marker_mesh: Option<&'a GpuMesh>,
@@ -74,6 +81,8 @@ impl Parts {
             state: &mut self.state,
             slot: &self.frames[self.frame_index],
             frame_index: self.frame_index,
+            timestamps: self.timestamps.as_ref(),
+            timed: &mut self.timed[self.frame_index],
             shading: &mut self.shading,
             scene_mesh: self.scene_mesh.as_ref(),
             marker_mesh: self.marker_mesh.as_ref(),
@@ -94,7 +103,9 @@ impl<'a> Frame<'a> {
         // This slot's previous submission must be done before its command buffer, uniform
         // buffers and semaphore are used again.
         self.slot.wait(self.device)?;
-        let wait_ms = clock.lap();
+        // That submission's timestamps are final now that its fence has signalled.
+        let gpu_ms = self.read_gpu_ms()?;
+        let fence_wait_ms = clock.lap();
         let Some(index) = self.acquire()? else {
             return Ok(FrameOutcome::Stale);
         };
@@ -102,17 +113,20 @@ impl<'a> Frame<'a> {
         let setup = self.prepare(request.scene, request.scene_left)?;
         let readback = self.create_readback(request.screenshot)?;
         let submitted = self.record_and_submit(index, &setup, request, readback.as_ref());
-        let submit_ms = clock.lap();
-        let panel_shown = matches!(submitted, Ok(true));
+        let record_submit_ms = clock.lap();
+        let panel_shown = matches!(submitted, Ok((true, _)));
+        let triangles = submitted.as_ref().map_or(Triangles::default(), |(_, t)| *t);
         let outcome = submitted.and_then(|_| self.present_and_read_back(index, readback.as_ref()));
         // A screenshot holds the scene's area, unless it is to show the window as it is.
         let crop = (!request.screenshot_panel).then_some(setup.area);
         let outcome = outcome.map(|image| image.map(|image| area::crop(image, crop)));
         let phases = FramePhases {
-            wait_ms,
+            fence_wait_ms,
             acquire_ms,
-            submit_ms,
+            record_submit_ms,
             present_ms: clock.lap(),
+            panel_ms: 0.0,
+            gpu_ms,
         };
         if let Some(readback) = readback {
             if outcome.is_err() {
@@ -131,8 +145,20 @@ impl<'a> Frame<'a> {
             screenshot: outcome?,
             extent: self.swapchain.extent,
             phases,
+            triangles,
             panel_shown,
         })
+    }
+
+    /// The GPU time of this slot's previous frame, once: its fence has signalled. `None`
+    /// before the slot's first frame, or without timestamps.
+    fn read_gpu_ms(&mut self) -> Result<Option<f64>> {
+        match self.timestamps {
+            Some(timestamps) if std::mem::take(self.timed) => timestamps
+                .read_ms(self.device, self.frame_index as u32)
+                .map(Some),
+            _ => Ok(None),
+        }
     }
 
     /// The next swapchain image, or `None` when the swapchain is out of date. The images
@@ -191,20 +217,25 @@ impl<'a> Frame<'a> {
         .map(Some)
     }
 
-    /// Records the frame — the scene, the panel, the way to presentation — and submits it.
-    /// Returns whether the panel is in the image shown.
+    /// Records the frame — the scene, the panel, the way to presentation, between two
+    /// timestamps — and submits it. Returns whether the panel is in the image shown, and the
+    /// scene's triangles.
     fn record_and_submit(
         &mut self,
         index: u32,
         setup: &FrameSetup,
         request: &FrameRequest,
         readback: Option<&Readback>,
-    ) -> Result<bool> {
+    ) -> Result<(bool, Triangles)> {
         let meshes = self.meshes()?;
         let screenshot = self.screenshot(request, readback.is_some());
         let panel = self.decide_panel(request.panel.as_deref(), screenshot);
         let cmd = self.slot.begin(self.device)?;
-        self.record_scene(cmd, index, setup, request, meshes, panel)?;
+        let slot = self.frame_index as u32;
+        let start = self
+            .timestamps
+            .map(|t| t.record_reset(self.device, cmd, slot));
+        let triangles = self.record_scene(cmd, index, setup, request, meshes, (panel, start))?;
         let image = self.swapchain.images[index as usize];
         let drawn = ImageUse::ColorAttachment;
         let drawn = self.overlay.map_or(drawn, |overlay| {
@@ -221,10 +252,14 @@ impl<'a> Frame<'a> {
             last_use,
             self.inject_sync_hazard,
         );
+        if let Some(timestamps) = self.timestamps {
+            timestamps.record_end(self.device, cmd, slot);
+        }
         // Signals the semaphore of *this image*: see the swapchain module for why.
         let render_finished = self.swapchain.render_finished[index as usize];
         self.slot.submit(self.device, self.queue, render_finished)?;
-        Ok(panel.shown())
+        *self.timed = self.timestamps.is_some();
+        Ok((panel.shown(), triangles))
     }
 
     /// The scene's mesh and the light marker's.
@@ -269,6 +304,7 @@ impl<'a> Frame<'a> {
     /// The scene's pass: the same draws as the offscreen renderer, the light marker if asked
     /// for, and, when the panel is drawn over the scene ([`PanelDraw::DrawOver`]: it reaches
     /// over it, a colour picker is open), the panel's triangles last, into the same image.
+    /// Returns the scene's triangles.
     fn record_scene(
         &mut self,
         cmd: vk::CommandBuffer,
@@ -276,10 +312,11 @@ impl<'a> Frame<'a> {
         setup: &FrameSetup,
         request: &FrameRequest,
         (scene_mesh, marker_mesh): (&GpuMesh, &GpuMesh),
-        panel: PanelDraw,
-    ) -> Result<()> {
+        (panel, start): (PanelDraw, Option<StartTimestamp>),
+    ) -> Result<Triangles> {
         let b = request.scene.background;
         let ranges = scene_mesh.cull_clusters(request.scene, self.visible);
+        let triangles = scene_mesh.triangles(ranges);
         let scene_draw = DrawCall {
             pipeline: setup.scene_pipeline,
             pipeline_layout: self.shading.layout.pipeline_layout,
@@ -312,8 +349,8 @@ impl<'a> Frame<'a> {
             }
         };
         let in_area = (&target, setup.area);
-        draw::record_draws_in(self.device, cmd, in_area, draws, None, &mut over_the_scene);
-        panel_recorded
+        draw::record_draws_in(self.device, cmd, in_area, draws, start, &mut over_the_scene);
+        panel_recorded.map(|()| triangles)
     }
 
     /// After the scene's pass (and the overlay's copy, if any: `drawn` says how the image was
@@ -369,23 +406,6 @@ impl<'a> Frame<'a> {
         // The copy is done once this slot's fence is signalled.
         self.slot.wait(self.device)?;
         readback.image().map(Some)
-    }
-}
-
-/// Milliseconds between successive [`PhaseClock::lap`]s.
-struct PhaseClock(std::time::Instant);
-
-impl PhaseClock {
-    fn start() -> Self {
-        Self(std::time::Instant::now())
-    }
-
-    /// Time since the previous lap (or the start), in milliseconds.
-    fn lap(&mut self) -> f64 {
-        let now = std::time::Instant::now();
-        let ms = (now - self.0).as_secs_f64() * 1e3;
-        self.0 = now;
-        ms
     }
 }
 

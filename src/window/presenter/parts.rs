@@ -2,11 +2,12 @@
 //!
 //! Created in [`Parts::new`], in order: the swapchain configuration (chosen from what the
 //! surface supports, before anything else is built), the shading resources, the upload
-//! commands, the light marker's mesh and the frames in flight. The swapchain itself comes
-//! with the first frame ([`Parts::rebuild`]). [`Parts::destroy`] waits for the device and
-//! destroys everything in reverse: swapchain, meshes, frames, upload commands, shading,
-//! surface, context. A failure part-way through `new` calls the same `destroy`: what was
-//! not built yet is an empty list, a `None` or null handles, which it skips.
+//! commands, the light marker's mesh, the frames in flight and their timestamp pool. The
+//! swapchain itself comes with the first frame ([`Parts::rebuild`]). [`Parts::destroy`] waits
+//! for the device and destroys everything in reverse: swapchain, meshes, timestamps, frames,
+//! upload commands, shading, surface, context. A failure part-way through `new` calls the
+//! same `destroy`: what was not built yet is an empty list, a `None` or null handles, which
+//! it skips.
 
 use ash::vk;
 
@@ -23,6 +24,7 @@ use crate::vulkan::one_time::OneTimeCommands;
 use crate::vulkan::shading::ShadingResources;
 use crate::vulkan::surface::Surface;
 use crate::vulkan::swapchain::{PresentMode, Swapchain, SwapchainConfig};
+use crate::vulkan::timestamps::Timestamps;
 use crate::window::marker;
 use crate::window::resize::{CapabilitySource, SwapchainState};
 use crate::window::ui::renderer::UiRenderer;
@@ -33,6 +35,10 @@ pub(super) struct Parts {
     pub(super) swapchain: Option<Swapchain>,
     pub(super) frames: Vec<FrameInFlight>,
     pub(super) frame_index: usize,
+    /// GPU timestamps around each frame's commands, a pair per frame slot (`None` when the
+    /// queue has none), and which slots' pairs a submitted frame wrote and nobody read yet.
+    pub(super) timestamps: Option<Timestamps>,
+    pub(super) timed: [bool; MAX_FRAMES_IN_FLIGHT],
     pub(super) scene_mesh: Option<GpuMesh>,
     pub(super) marker_mesh: Option<GpuMesh>,
     /// The scene mesh's visible cluster ranges, reused from frame to frame.
@@ -105,6 +111,8 @@ impl Parts {
             swapchain: None,
             frames: Vec::with_capacity(MAX_FRAMES_IN_FLIGHT),
             frame_index: 0,
+            timestamps: None,
+            timed: [false; MAX_FRAMES_IN_FLIGHT],
             scene_mesh: None,
             marker_mesh: None,
             visible: Vec::new(),
@@ -138,6 +146,13 @@ impl Parts {
         for _ in 0..MAX_FRAMES_IN_FLIGHT {
             self.frames.push(FrameInFlight::new(&mut gpu, family)?);
         }
+        let info = &self.context.device.info;
+        self.timestamps = Timestamps::new(
+            &self.context.device.device,
+            MAX_FRAMES_IN_FLIGHT as u32,
+            info.timestamp_period,
+            info.timestamp_valid_bits,
+        )?;
         // The swapchain's format is chosen already, before the first swapchain exists.
         self.ui = Some(UiRenderer::new(&self.context, self.config.format.format)?);
         Ok(())
@@ -190,6 +205,10 @@ impl Parts {
         for mesh in [self.scene_mesh, self.marker_mesh].into_iter().flatten() {
             // SAFETY: see above.
             unsafe { mesh.destroy(&mut gpu) };
+        }
+        if let Some(timestamps) = self.timestamps {
+            // SAFETY: see above.
+            unsafe { timestamps.destroy(&mut gpu) };
         }
         for frame in self.frames {
             // SAFETY: see above.

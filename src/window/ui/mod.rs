@@ -18,6 +18,7 @@
 //! repaint egui asked for (an animation), or a change of the numbers it displays. Otherwise
 //! the last frame's triangles are drawn again, with no layout or tessellation.
 
+mod breakdown;
 pub mod kept;
 pub mod renderer;
 mod widgets;
@@ -32,6 +33,7 @@ use winit::window::Window;
 
 #[cfg(feature = "test-hooks")]
 use crate::error::{Error, Result};
+use crate::frame_time::FrameBreakdown;
 use crate::scene::Scene;
 use crate::uniforms::PhongUniforms;
 
@@ -41,12 +43,12 @@ use crate::uniforms::PhongUniforms;
 struct Shown {
     uniforms: [u8; std::mem::size_of::<PhongUniforms>()],
     modes: (u8, u8, u8, u8),
-    frame_ms: f64,
+    breakdown: FrameBreakdown,
     screen: (u32, u32),
 }
 
 impl Shown {
-    fn new(scene: &Scene, frame_ms: f64, window: &Window) -> Self {
+    fn new(scene: &Scene, breakdown: &FrameBreakdown, window: &Window) -> Self {
         let size = window.inner_size();
         Self {
             uniforms: bytemuck::cast(PhongUniforms::new(scene)),
@@ -56,7 +58,7 @@ impl Shown {
                 scene.normal_matrix_mode as u8,
                 scene.cull as u8,
             ),
-            frame_ms,
+            breakdown: *breakdown,
             screen: (size.width, size.height),
         }
     }
@@ -226,7 +228,7 @@ impl Panel {
         &mut self,
         window: &Window,
         scene: &mut Scene,
-        frame_ms: f64,
+        breakdown: &FrameBreakdown,
     ) -> Option<&mut PanelFrame> {
         if !self.visible {
             return None;
@@ -237,12 +239,12 @@ impl Panel {
             self.release = None;
             self.dirty = true;
         }
-        let shown = Shown::new(scene, frame_ms, window);
+        let shown = Shown::new(scene, breakdown, window);
         let due = self.repaint_at.is_some_and(|at| Instant::now() >= at);
         if self.dirty || due || self.shown != Some(shown) {
-            self.run(window, scene, frame_ms);
+            self.run(window, scene, breakdown);
             // The widgets may have changed the scene; this run already drew the new values.
-            self.shown = Some(Shown::new(scene, frame_ms, window));
+            self.shown = Some(Shown::new(scene, breakdown, window));
             #[cfg(feature = "test-hooks")]
             if let Some((pos, false)) = self.release {
                 self.release = Some((pos, true));
@@ -251,13 +253,13 @@ impl Panel {
         Some(&mut self.frame)
     }
 
-    fn run(&mut self, window: &Window, scene: &mut Scene, frame_ms: f64) {
+    fn run(&mut self, window: &Window, scene: &mut Scene, breakdown: &FrameBreakdown) {
         let raw = self.input.take_egui_input(window);
         let rects = &mut self.rects;
         let mut layout = widgets::Layout::Beside;
         let mesh = &mut self.mesh;
         let output = self.context.run(raw, |context| {
-            layout = widgets::show(context, (scene, mesh), frame_ms, rects);
+            layout = widgets::show(context, (scene, mesh), breakdown, rects);
         });
         self.input
             .handle_platform_output(window, output.platform_output);

@@ -16,6 +16,7 @@ use std::path::PathBuf;
 use egui::{Color32, DragValue, Rect, RichText, Slider, SliderClamping, TextEdit, Ui};
 use glam::Vec3;
 
+use crate::frame_time::FrameBreakdown;
 use crate::scene::{CullMode, DebugView, NormalMatrixMode, Scene, ShadingModel};
 use crate::uniforms::PhongUniforms;
 
@@ -54,7 +55,7 @@ pub enum Layout {
 pub fn show(
     context: &egui::Context,
     (scene, mesh): (&mut Scene, &mut MeshField),
-    frame_ms: f64,
+    breakdown: &FrameBreakdown,
     rects: &mut HashMap<String, Rect>,
 ) -> Layout {
     if context.content_rect().width() < WIDTH + MIN_SCENE_WIDTH {
@@ -69,8 +70,7 @@ pub fn show(
         .show(context, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
                 ui.label(RichText::new("F1 hides this panel").weak());
-                let fps = if frame_ms > 0.0 { 1e3 / frame_ms } else { 0.0 };
-                ui.label(format!("frame time {frame_ms:.2} ms ({fps:.0} fps)"));
+                super::breakdown::show(ui, breakdown);
                 let mut rows = Rows { ui, rects };
                 rows.mesh(mesh);
                 rows.material(scene);
@@ -322,82 +322,4 @@ fn readout(ui: &mut Ui, uniforms: &PhongUniforms) {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Every text the panel's run of `width`×600 points shows, and where the panel went.
-    fn run(width: f32) -> (Layout, Vec<String>) {
-        let context = egui::Context::default();
-        let input = egui::RawInput {
-            screen_rect: Some(Rect::from_min_size(
-                egui::Pos2::ZERO,
-                egui::vec2(width, 600.0),
-            )),
-            ..Default::default()
-        };
-        let mut scene = Scene::new(crate::mesh::uv_sphere(8, 4).unwrap());
-        let (mut mesh, mut rects) = (MeshField::default(), HashMap::new());
-        let mut layout = Layout::Beside;
-        // egui lays a panel out in its second run (the first sizes it).
-        let mut output = None;
-        for _ in 0..2 {
-            output = Some(context.run(input.clone(), |context| {
-                layout = show(context, (&mut scene, &mut mesh), 0.0, &mut rects);
-            }));
-        }
-        let mut texts = Vec::new();
-        for clipped in output.unwrap().shapes {
-            collect_text(&clipped.shape, &mut texts);
-        }
-        (layout, texts)
-    }
-
-    fn collect_text(shape: &egui::Shape, texts: &mut Vec<String>) {
-        match shape {
-            egui::Shape::Text(text) => texts.push(text.galley.text().to_string()),
-            egui::Shape::Vec(shapes) => shapes.iter().for_each(|s| collect_text(s, texts)),
-            _ => {}
-        }
-    }
-
-    #[test]
-    fn a_window_too_narrow_for_both_folds_the_panel_into_a_note_naming_f1() {
-        let (layout, texts) = run(WIDTH + MIN_SCENE_WIDTH - 1.0);
-        assert_eq!(layout, Layout::Folded);
-        let all = texts.join(" ");
-        assert!(all.contains("F1") && all.contains("too narrow"), "{all}");
-        assert!(
-            !all.contains("Material"),
-            "no sliders in the folded note: {all}"
-        );
-        let (layout, texts) = run(WIDTH + MIN_SCENE_WIDTH);
-        assert_eq!(layout, Layout::Beside);
-        assert!(texts.iter().any(|t| t == "Material"), "{texts:?}");
-    }
-
-    /// The default window's panel lies inside its column, opaque: the presenter keeps its
-    /// pixels and copies them instead of drawing egui's triangles every frame.
-    #[test]
-    fn the_default_windows_panel_is_kept_in_its_column() {
-        let context = egui::Context::default();
-        let input = egui::RawInput {
-            screen_rect: Some(Rect::from_min_size(
-                egui::Pos2::ZERO,
-                egui::vec2(800.0, 600.0),
-            )),
-            ..Default::default()
-        };
-        let mut scene = Scene::new(crate::mesh::uv_sphere(8, 4).unwrap());
-        let (mut mesh, mut rects) = (MeshField::default(), HashMap::new());
-        let mut output = None;
-        for _ in 0..2 {
-            output = Some(context.run(input.clone(), |context| {
-                show(context, (&mut scene, &mut mesh), 12.5, &mut rects);
-            }));
-        }
-        let output = output.unwrap();
-        let primitives = context.tessellate(output.shapes, output.pixels_per_point);
-        let column = super::super::PanelFrame::column_of(&primitives, rects[PANEL], 1.0);
-        assert_eq!(column, Some(300));
-    }
-}
+mod tests;
