@@ -204,9 +204,10 @@ fn build_wrong_answers(wanted: &[&WrongAnswer]) -> Vec<(PathBuf, PathBuf)> {
         manifest += &line.replace(", optional = true", "");
         manifest += "\n";
     }
-    // vkphong's profile settings, so the release build is the one the checkout makes.
-    manifest +=
-        "\n[profile.release.package.vkphong]\ndebug-assertions = true\noverflow-checks = true\n";
+    // The checkout's profile settings, every one of them: with the same settings for every
+    // package, vkphong and its dependencies are the very units `make render` built (the same
+    // hashes in the same target folder), and nothing is compiled again but the programs.
+    manifest += &profile_sections(&cargo_toml);
     let mut built = Vec::new();
     let mut build: Vec<String> = ["build", "--release", "--quiet", "--offline"]
         .map(String::from)
@@ -257,6 +258,23 @@ fn build_wrong_answers(wanted: &[&WrongAnswer]) -> Vec<(PathBuf, PathBuf)> {
     (built.into_iter())
         .map(|(name, source)| (target.join("release").join(name), source))
         .collect()
+}
+
+/// The `[profile…]` sections of a manifest, each with its lines up to the next section.
+fn profile_sections(manifest: &str) -> String {
+    let mut out = String::new();
+    let mut in_profile = false;
+    for line in manifest.lines() {
+        if line.starts_with('[') {
+            in_profile = line.starts_with("[profile");
+            out.push('\n');
+        }
+        if in_profile && !line.trim_start().starts_with('#') {
+            out += line;
+            out.push('\n');
+        }
+    }
+    out
 }
 
 #[test]
