@@ -129,14 +129,14 @@
 //! window's live reload uses. The window uses the same pieces directly: `G` and `V` cycle
 //! [`ShadingModel::next`] / [`DebugView::next`] on its scene, each frame asks
 //! [`vulkan::shading::ShadingResources::pipeline`] for [`vulkan::pipeline::PipelineKey::new`], and
-//! [`window::reload::LiveReload`] polls the shader sources once per frame (or `R` asks) and
-//! hands the new program to [`window::presenter::Presenter::set_program`], which waits for
+//! `window::reload::LiveReload` polls the shader sources once per frame (or `R` asks) and
+//! hands the new program to `window::presenter::Presenter::set_program`, which waits for
 //! the frames in flight and calls [`vulkan::shading::ShadingResources::set_program`].
 //!
-//! The window's parameter panel ([`window::ui`]) edits the same [`Scene`] the keys do; egui's
+//! The window's parameter panel (`window::ui`) edits the same [`Scene`] the keys do; egui's
 //! triangles are recorded after the scene's draws, in the same rendering pass
 //! ([`vulkan::draw::record_draws_then`]), with memory from their own gpu-allocator
-//! ([`window::ui::renderer`]).
+//! (`window::ui::renderer`).
 //!
 //! ## Testing
 //!

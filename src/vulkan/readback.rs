@@ -2,7 +2,7 @@
 //! copy-to-readback sequence, used by the offscreen renderer and by the window's screenshots.
 //!
 //! Owns nothing; the buffer belongs to the caller ([`crate::vulkan::target::OffscreenTarget`]
-//! or [`crate::window::readback::Readback`]).
+//! or `crate::window::readback::Readback`).
 
 use ash::vk;
 

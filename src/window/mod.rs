@@ -2,47 +2,47 @@
 //!
 //! | module | owns |
 //! |---|---|
-//! | [`app`] | the winit `Window` and event handling (`ApplicationHandler`) |
-//! | [`presenter`] | context, `VkSurfaceKHR`, swapchain, frames in flight, meshes, shading |
-//! | [`resize`] | nothing: when to rebuild the swapchain (unit-tested with a fake surface) |
-//! | [`controls`] | nothing: keys and mouse → [`controls::Action`] → changes to the scene |
-//! | [`exercise`] | `--exercise N`: the student's file, the expected image, an offscreen renderer |
-//! | [`readback`] | a screenshot's readback buffer; the barriers before presentation |
-//! | [`marker`] | nothing: the light marker's mesh |
-//! | [`reload`] | nothing Vulkan: which shader files changed, compiling them, the last error |
+//! | `app` | the winit `Window` and event handling (`ApplicationHandler`) |
+//! | `presenter` | context, `VkSurfaceKHR`, swapchain, frames in flight, meshes, shading |
+//! | `resize` | nothing: when to rebuild the swapchain (unit-tested with a fake surface) |
+//! | `controls` | nothing: keys and mouse → `controls::Action` → changes to the scene |
+//! | `exercise` | `--exercise N`: the student's file, the expected image, an offscreen renderer |
+//! | `readback` | a screenshot's readback buffer; the barriers before presentation |
+//! | `marker` | nothing: the light marker's mesh |
+//! | `reload` | nothing Vulkan: which shader files changed, compiling them, the last error |
 //! | [`script`] | nothing: the test mode's per-frame input |
-//! | [`settle`] | nothing: when to hand freed heap memory back after heavy work |
+//! | `settle` | nothing: when to hand freed heap memory back after heavy work |
 //! | [`test_hooks`] | nothing: what a test sets on a run ([`TestHooks`]; empty without the `test-hooks` feature) |
-//! | [`ui`] | the parameter panel: egui's context and input; [`ui::renderer`] its Vulkan side |
+//! | `ui` | the parameter panel: egui's context and input; `ui::renderer` its Vulkan side |
 //!
 //! The Vulkan objects of the window path live in [`crate::vulkan::surface`],
 //! [`crate::vulkan::swapchain`] and [`crate::vulkan::frames`].
 //!
-//! Data flow of a frame: winit event → [`controls::action_for_key`] (or a mouse action) →
-//! [`controls::ViewState::apply`] changes the [`crate::Scene`] → `RedrawRequested` →
-//! [`presenter::Presenter::draw_frame`] → the title shows the frame time. With the parameter
-//! panel shown, each event goes to [`ui::Panel::on_window_event`] first (what it uses goes no
-//! further), and before drawing [`ui::Panel::update`] lets the widgets edit the same scene and
+//! Data flow of a frame: winit event → `controls::action_for_key` (or a mouse action) →
+//! `controls::ViewState::apply` changes the [`crate::Scene`] → `RedrawRequested` →
+//! `presenter::Presenter::draw_frame` → the title shows the frame time. With the parameter
+//! panel shown, each event goes to `ui::Panel::on_window_event` first (what it uses goes no
+//! further), and before drawing `ui::Panel::update` lets the widgets edit the same scene and
 //! hands the presenter the triangles it records last in the scene's pass.
 //!
-//! Live shader reload, once per frame before drawing: [`reload::LiveReload::poll`] sees a
+//! Live shader reload, once per frame before drawing: `reload::LiveReload::poll` sees a
 //! shader source change (or `R` asks) → [`crate::shader_compiler::compile_program`] →
-//! [`presenter::Presenter::set_program`] waits for the frames in flight and rebuilds the
+//! `presenter::Presenter::set_program` waits for the frames in flight and rebuilds the
 //! pipelines, or on a compile error the terminal gets `file:line: message`, the title the
 //! first line, and the old pipelines draw on.
 
-pub mod app;
-pub mod controls;
-pub mod exercise;
-pub mod marker;
-pub mod presenter;
-pub mod readback;
-pub mod reload;
-pub mod resize;
+pub(crate) mod app;
+pub(crate) mod controls;
+pub(crate) mod exercise;
+pub(crate) mod marker;
+pub(crate) mod presenter;
+pub(crate) mod readback;
+pub(crate) mod reload;
+pub(crate) mod resize;
 pub mod script;
-pub mod settle;
+pub(crate) mod settle;
 pub mod test_hooks;
-pub mod ui;
+pub(crate) mod ui;
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -56,7 +56,7 @@ use crate::scene::{MeshSource, Scene, SphereDetail};
 use crate::vulkan::context::{ContextOptions, TeardownReport};
 use crate::vulkan::swapchain::PresentMode;
 pub use crate::window::reload::LiveShaders;
-use crate::window::resize::ResizeCounters;
+pub use crate::window::resize::ResizeCounters;
 use crate::window::script::Script;
 pub use test_hooks::TestHooks;
 
@@ -83,7 +83,7 @@ pub struct WindowOptions {
     pub light_marker: bool,
     /// Start with the parameter panel shown (F1 toggles it).
     pub panel: bool,
-    /// Run this shader exercise live ([`exercise`]): its first scene, the student's file in
+    /// Run this shader exercise live (`exercise`): its first scene, the student's file in
     /// place of the course's, `T` toggling yours / expected / difference.
     pub exercise: Option<u32>,
     /// Screenshots (`P`, `--screenshot`) show the panel too, as the window does; by default
@@ -102,7 +102,7 @@ pub struct WindowOptions {
     pub shaders: LiveShaders,
     /// PNG effort for screenshots.
     pub png_compression: PngCompression,
-    /// Called once the window has settled after heavy work ([`settle`]): the binary hands
+    /// Called once the window has settled after heavy work (`settle`): the binary hands
     /// freed heap memory back to the system here (`tools::process::release_freed_heap_memory`).
     pub release_freed_memory: Option<fn()>,
     /// When the program started, for "startup to first frame".

@@ -110,6 +110,7 @@ impl SwapchainState {
     }
 
     /// Whether the window currently has no area.
+    #[cfg(test)]
     pub fn minimised(&self) -> bool {
         has_no_area(self.window_size)
     }

@@ -7,7 +7,7 @@
 //!
 //! | entry | what it does |
 //! |---|---|
-//! | `inject-sync-hazard` | leaves out one barrier on purpose (needs `--screenshot`): synchronization validation must report a hazard ([`super::readback::record_present_barriers`]) |
+//! | `inject-sync-hazard` | leaves out one barrier on purpose (needs `--screenshot`): synchronization validation must report a hazard (`super::readback::record_present_barriers`) |
 //! | `inject-surface-loss=acquire:N` / `present:N` | call N (from 0) of `vkAcquireNextImageKHR` / `vkQueuePresentKHR` reports `VK_ERROR_SURFACE_LOST_KHR` |
 //! | `inject-gpu-hang=N` | holds the GPU back from frame N (from 0) for 3 s (`GPU_HOLD`), with fence waits timing out after 1 s |
 //! | `inject-allocation-failure=NAME:N` | allocation N (from 0) of the buffer or image NAME fails (`window depth:0`) |

@@ -175,6 +175,7 @@ impl Panel {
     }
 
     /// Whether the panel is drawn.
+    #[cfg(feature = "test-hooks")]
     pub fn visible(&self) -> bool {
         self.visible
     }

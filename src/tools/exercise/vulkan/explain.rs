@@ -23,7 +23,7 @@ pub struct LayerMessage {
 
 /// The errors in a program's standard error: the lines its messenger
 /// (`examples/course/checks.rs`) starts with `validation error: `, each VUID once (once per
-/// cause, where [`KNOWN`] tells one VUID's causes apart): a frame loop repeats its messages.
+/// cause, where `KNOWN` tells one VUID's causes apart): a frame loop repeats its messages.
 pub fn layer_messages(stderr: &str) -> Vec<LayerMessage> {
     let messages = stderr
         .lines()
