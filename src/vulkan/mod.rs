@@ -22,6 +22,12 @@
 //! | [`faults`] | nothing: test-only hooks (a GPU that never finishes, lost device, lost surface) |
 //! | [`frames`] | per frame in flight: `VkCommandPool` + buffer, `VkFence`, image-available `VkSemaphore` |
 //!
+//! Every module here is public, on purpose: this layer is what a student reads the crate for,
+//! module by module, and the course's stages (`examples/`) build on its [`memory`] buffers and
+//! images and on [`gpu::Destroy`]. It is the crate's lowest level and follows the renderer's
+//! needs: before 1.0 a minor version may change it (CHANGELOG.md says how), while
+//! [`crate::Renderer`], [`crate::Scene`] and the window's `run` are the API to build on.
+//!
 //! # How objects are destroyed: one pattern
 //!
 //! - **One trait.** Every device object (buffer, image, mesh, target, pipeline, swapchain,
