@@ -2,7 +2,7 @@
 //! attachment layout, one rendering pass cleared to the background around the exercise's
 //! draw commands, the image to the copy's layout, the copy into the readback buffer, the
 //! buffer to the host. Exercises 12 (depth) and 13 (the barrier) record their own, because
-//! their task is in it.
+//! their task is in it, with this file's `color_barrier`.
 
 use ash::vk;
 use vkphong::vulkan::memory::subresource_range;

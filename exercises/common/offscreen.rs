@@ -2,7 +2,8 @@
 //! instance (with the validation layer and synchronization validation, and the messenger that
 //! counts their errors), device, queue and allocator; a colour image with a buffer to read it
 //! back into; one submission waited for; the graphics pipeline made from any two SPIR-V
-//! modules; the frame most of them record ([`frame`]); the PNG. Read `examples/01-triangle.rs` for why each step is so. Included with
+//! modules; the frame most of them record ([`frame`]); stage 1's sphere, drawn by 12 and 13
+//! ([`sphere`]); the PNG. Read `examples/01-triangle.rs` for why each step is so. Included with
 //! `#[path = "../common/offscreen.rs"] mod offscreen;` (one `../` more from a solution).
 //!
 //! Every exercise program takes `OUT.png` as its first argument and writes its image there;
@@ -24,6 +25,8 @@ use vkphong::vulkan::memory::{Buffer, Image};
 pub mod checks;
 #[path = "frame.rs"]
 pub mod frame;
+#[path = "sphere.rs"]
+pub mod sphere;
 #[path = "../../examples/course/stage1.rs"]
 pub mod stage1;
 

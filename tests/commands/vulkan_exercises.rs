@@ -171,6 +171,7 @@ fn build_wrong_answers(wanted: &[&WrongAnswer]) -> Vec<(PathBuf, PathBuf)> {
     for shared in [
         "exercises/common/offscreen.rs",
         "exercises/common/frame.rs",
+        "exercises/common/sphere.rs",
         "exercises/common/windowed.rs",
         "examples/course/checks.rs",
         "examples/course/stage1.rs",

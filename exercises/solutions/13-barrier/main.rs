@@ -10,10 +10,9 @@
 mod offscreen;
 
 use ash::vk;
+use offscreen::frame::color_barrier;
+use offscreen::sphere::SphereDraw;
 use offscreen::{stage1, Gpu, Result, Target};
-use vkphong::uniforms::{PerDraw, PhongUniforms};
-use vkphong::vulkan::gpu::Destroy;
-use vkphong::vulkan::memory::subresource_range;
 
 fn main() -> std::process::ExitCode {
     offscreen::exit_code(run())
@@ -23,37 +22,17 @@ fn run() -> Result<()> {
     let args = offscreen::args()?;
     let scene = offscreen::sphere_scene()?;
     let mut gpu = Gpu::new(c"13-barrier")?;
-    let device = gpu.device.clone();
     let target = Target::new(&mut gpu)?;
 
-    // ## Layouts, pipeline, buffers and descriptor set, as in stage 1 -----------------------
-    let (set_layout, pipeline_layout) = stage1::create_layouts(&device)?;
+    // ## The pipeline's shape; layouts, buffers and descriptor set as in stage 1 -------------
     let shape = stage1::PipelineShape {
         color_format: offscreen::FORMAT,
         viewport: Some(offscreen::EXTENT),
         depth: None,
         cull: vk::CullModeFlags::BACK,
     };
-    let pipeline = stage1::create_pipeline(&device, pipeline_layout, &shape)?;
-    let buffers = stage1::mesh_buffers(&device, &mut gpu.allocator, &scene)?;
-    let uniforms = PhongUniforms::new(&scene);
-    let (bytes, usage) = (
-        bytemuck::bytes_of(&uniforms),
-        vk::BufferUsageFlags::UNIFORM_BUFFER,
-    );
-    let phong = stage1::host_buffer(&device, &mut gpu.allocator, "PhongUniforms", bytes, usage)?;
-    let (descriptor_pool, sets) =
-        stage1::create_descriptor_sets(&device, set_layout, &[&phong], &buffers[2])?;
-    let aspect = offscreen::WIDTH as f32 / offscreen::HEIGHT as f32;
-    let draw = stage1::Draw {
-        pipeline,
-        layout: pipeline_layout,
-        set: sets[0],
-        per_draw: PerDraw::new(&scene, aspect),
-        vertices: &buffers[0],
-        indices: &buffers[1],
-        index_count: scene.mesh.indices.len() as u32,
-    };
+    let sphere = SphereDraw::new(&mut gpu, &scene, &shape)?;
+    let draw = sphere.draw();
 
     // ## Record, submit, wait, write the PNG -------------------------------------------------
     gpu.submit_and_wait(|device, cmd| {
@@ -63,39 +42,11 @@ fn run() -> Result<()> {
     target.save_png(&args.out)?;
 
     // ## Clean up, in reverse order of creation ------------------------------------------------
-    // SAFETY: `submit_and_wait` waited: the GPU is done with everything.
-    unsafe {
-        device.destroy_descriptor_pool(descriptor_pool, None);
-        device.destroy_pipeline(pipeline, None);
-        device.destroy_pipeline_layout(pipeline_layout, None);
-        device.destroy_descriptor_set_layout(set_layout, None);
-    }
-    for buffer in buffers.into_iter().chain([phong]) {
-        // SAFETY: the device is idle and buffer came from this gpu.
-        unsafe { buffer.destroy(&mut gpu.objects()) };
-    }
+    // `submit_and_wait` waited: the GPU is done with everything.
+    sphere.destroy(&mut gpu);
     target.destroy(&mut gpu);
     gpu.destroy();
     Ok(())
-}
-
-/// One image barrier on the colour image: what must be finished before (`src`), what must
-/// wait for it (`dst`), and the layout it moves the image from and to.
-fn color_barrier(
-    image: vk::Image,
-    src: (vk::PipelineStageFlags2, vk::AccessFlags2),
-    dst: (vk::PipelineStageFlags2, vk::AccessFlags2),
-    layouts: (vk::ImageLayout, vk::ImageLayout),
-) -> vk::ImageMemoryBarrier2<'static> {
-    vk::ImageMemoryBarrier2::default()
-        .src_stage_mask(src.0)
-        .src_access_mask(src.1)
-        .dst_stage_mask(dst.0)
-        .dst_access_mask(dst.1)
-        .old_layout(layouts.0)
-        .new_layout(layouts.1)
-        .image(image)
-        .subresource_range(subresource_range(vk::ImageAspectFlags::COLOR))
 }
 
 /// The frame: to the attachment layout, draw, to the copy's layout, copy, to the host.
