@@ -182,3 +182,41 @@ fn normals_can_cancel(mesh: &mesh::Mesh) -> bool {
         n(0).dot(n(1)) <= 0.0 || n(1).dot(n(2)) <= 0.0 || n(2).dot(n(0)) <= 0.0
     })
 }
+
+/// The loaded-mesh property's counterexample: two triangles that share only vertex 4, with a
+/// gap between them too thin to hold a pixel centre; at 32×32 one centre lies within 1/256 px
+/// of the second triangle's edge on the gap's side, all eight neighbours covered. lavapipe's
+/// rasterizer leaves it uncovered, and the oracle calls it a Tie with the background instead
+/// of an Interior pixel of that triangle.
+#[test]
+fn a_pixel_centre_on_the_side_of_a_thin_gap_may_show_the_background() {
+    let text = "v -1 0.5 0.5\nv -1.5 0.5 1\nv 0 1.5 0\nv 1.5 -1.5 0\nv 1.5 -0.5 -0.5\n\
+                vn 0 0 0\nvt 0 0\nvt 1 1\nf 5 4 2\nf 1 4 3\n";
+    let LoadOutcome::Loaded(mut mesh, _) = check_load("gpu", text.as_bytes()) else {
+        panic!("the counterexample loads");
+    };
+    mesh::fit_to_unit(&mut mesh).expect("a mesh with a triangle has an extent");
+    let mut scene = Scene::new(mesh);
+    scene.view = DebugView::Normal;
+    with_renderer(|renderer| {
+        let image = renderer.render(&scene, 32, 32).expect("render");
+        let reference = oracle::render_reference(&scene, 32, 32);
+        let background = reference.background.0;
+        let missing: Vec<usize> = (0..reference.classes.len())
+            .filter(|&i| {
+                reference.classes[i] == PixelClass::Interior
+                    && reference.triangle_ids[i] != oracle::BACKGROUND
+                    && image.as_raw()[4 * i..4 * i + 4] == background
+            })
+            .collect();
+        assert_eq!(
+            missing,
+            Vec::<usize>::new(),
+            "interior pixels left as background"
+        );
+        // Not compared colour by colour: the two triangles, joined by a vertex alone, overlap
+        // on screen at different depths, which the oracle's notion of connected triangles
+        // (attributes that join up) does not describe; the property is coverage.
+        assert!(image.pixels().any(|p| p.0 != background), "nothing drawn");
+    });
+}

@@ -92,8 +92,14 @@ pub(super) struct Ties {
     /// winning depth or nearer.
     near: Vec<bool>,
     /// The winner covers the centre by less than [`COVERAGE_TIE_PX`]: whatever lies beyond
-    /// that edge could win instead (it matters only where the pixel is at a discontinuity).
+    /// that edge could win instead (it matters where the pixel is at a discontinuity, or
+    /// where nothing connected lies beyond: `gap`).
     pub(super) barely_covered: Vec<bool>,
+    /// Barely covered, and no triangle connected to the winner covers the centre from the
+    /// other side: the edge is not shared, and what lies beyond it (a gap between triangles
+    /// that share only a vertex, too thin to hold a neighbour's centre) may show instead, so
+    /// the centre can be left uncovered even where all eight neighbours are covered.
+    gap: Vec<bool>,
 }
 
 /// Second rasterization pass: finds the [`Ties`].
@@ -105,10 +111,19 @@ pub(super) fn find_near_ties(
     screen: Screen,
 ) -> Ties {
     let mut near = vec![false; screen.pixel_count()];
+    // A triangle connected to the winner, other than it, covers the centre (or nearly).
+    let mut shared = vec![false; screen.pixel_count()];
     for triangle in triangles {
         for (x, y) in triangle.pixels(COVERAGE_TIE_PX, screen) {
             let i = screen.index(x, y);
-            if near[i] || !connectivity.discontinuous(triangle.id, triangle_ids[i]) {
+            if !connectivity.discontinuous(triangle.id, triangle_ids[i]) {
+                if triangle.id != triangle_ids[i] && !shared[i] {
+                    let b = triangle.barycentrics(pixel_centre(x, y));
+                    shared[i] = triangle.inside_distance(b) >= -COVERAGE_TIE_PX;
+                }
+                continue;
+            }
+            if near[i] {
                 continue;
             }
             let b = triangle.barycentrics(pixel_centre(x, y));
@@ -128,10 +143,14 @@ pub(super) fn find_near_ties(
                     < COVERAGE_TIE_PX
             })
         })
+        .collect::<Vec<bool>>();
+    let gap = (barely_covered.iter().zip(&shared))
+        .map(|(&barely, &shared)| barely && !shared)
         .collect();
     Ties {
         near,
         barely_covered,
+        gap,
     }
 }
 
@@ -153,7 +172,9 @@ pub(super) fn classify(
             let edge = neighbours
                 .any(|(nx, ny)| connectivity.discontinuous(id, triangle_ids[screen.index(nx, ny)]));
             classes.push(match () {
-                _ if ties.near[i] || (edge && ties.barely_covered[i]) => PixelClass::Tie,
+                _ if ties.near[i] || ties.gap[i] || (edge && ties.barely_covered[i]) => {
+                    PixelClass::Tie
+                }
                 _ if edge => PixelClass::Edge,
                 _ => PixelClass::Interior,
             });
