@@ -18,7 +18,7 @@ use common::with_renderer;
 use corpus::{check_load, LoadOutcome};
 use obj_inputs::{edit, obj_text, valid_obj, TRIANGLE};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestRunner};
+use proptest::test_runner::TestRunner;
 use vkphong::check::oracle::{self, PixelClass};
 use vkphong::{mesh, DebugView, Scene};
 
@@ -110,11 +110,7 @@ fn a_sample_of_loaded_meshes_renders_cleanly_on_the_gpu() {
             format!("{TRIANGLE}f 1 2 3\n{text}")
         }
     });
-    let mut runner = TestRunner::new(Config {
-        cases: 64,
-        failure_persistence: None,
-        ..Config::default()
-    });
+    let mut runner = TestRunner::new(config(64));
     let drawn = std::cell::Cell::new(0);
     with_renderer(|renderer| {
         let renderer = std::cell::RefCell::new(renderer);
@@ -183,15 +179,28 @@ fn normals_can_cancel(mesh: &mesh::Mesh) -> bool {
     })
 }
 
-/// The loaded-mesh property's counterexample: two triangles that share only vertex 4, with a
-/// gap between them too thin to hold a pixel centre; at 32×32 one centre lies within 1/256 px
-/// of the second triangle's edge on the gap's side, all eight neighbours covered. lavapipe's
-/// rasterizer leaves it uncovered, and the oracle calls it a Tie with the background instead
-/// of an Interior pixel of that triangle.
+/// The loaded-mesh property's counterexamples: two triangles that share only one vertex. In
+/// the first a gap between them is too thin to hold a pixel centre, and at 32×32 one centre
+/// lies within 1/256 px of the second triangle's edge on the gap's side; in the second an
+/// edge of each lies on the same line on screen, and a centre lies on it. All eight
+/// neighbours are covered, yet lavapipe's rasterizer, which snaps each triangle's vertices to
+/// its sub-pixel grid on its own, leaves that centre uncovered: the oracle calls such a pixel
+/// a Tie with the background, not an Interior pixel of the triangle.
 #[test]
-fn a_pixel_centre_on_the_side_of_a_thin_gap_may_show_the_background() {
-    let text = "v -1 0.5 0.5\nv -1.5 0.5 1\nv 0 1.5 0\nv 1.5 -1.5 0\nv 1.5 -0.5 -0.5\n\
-                vn 0 0 0\nvt 0 0\nvt 1 1\nf 5 4 2\nf 1 4 3\n";
+fn a_pixel_centre_on_an_edge_shared_with_nothing_may_show_the_background() {
+    let counterexamples = [
+        "v -1 0.5 0.5\nv -1.5 0.5 1\nv 0 1.5 0\nv 1.5 -1.5 0\nv 1.5 -0.5 -0.5\n\
+         vn 0 0 0\nvt 0 0\nvt 1 1\nf 5 4 2\nf 1 4 3\n",
+        "v 0.5 0.5 0\nv 0 -1 0\nv 1 -2 1.5\nv 1 -2 0\nv -0.5 0.5 0\n\
+         vn 0 0 0\nvt 0 0\nvt 1 1\nf 3 5 1\nf 2 5 4\n",
+    ];
+    for text in counterexamples {
+        assert_no_interior_pixel_left_as_background(text);
+    }
+}
+
+/// The property's coverage check on one OBJ text, at 32×32 in the normal view.
+fn assert_no_interior_pixel_left_as_background(text: &str) {
     let LoadOutcome::Loaded(mut mesh, _) = check_load("gpu", text.as_bytes()) else {
         panic!("the counterexample loads");
     };

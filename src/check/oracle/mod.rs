@@ -121,11 +121,12 @@ pub fn to_unorm8(c: Vec3) -> [u8; 3] {
 ///   background pixel, the winner's depth is the clear depth 1.0);
 /// - or the pixel is at an Edge and the winner covers its centre by less than
 ///   [`COVERAGE_TIE_PX`], so what lies beyond that edge could show instead;
-/// - or the winner covers its centre by less than [`COVERAGE_TIE_PX`] and no triangle
-///   connected to it covers the centre from the other side: an edge shared with nothing, such
-///   as the side of a gap between two triangles that share only a vertex, too thin to hold a
-///   neighbour's centre, so that all eight neighbours are covered and yet the centre may be
-///   left to the background.
+/// - or the winner covers its centre by less than [`COVERAGE_TIE_PX`] and no triangle that
+///   shares that edge with it (two vertex indices) covers the centre from the other side:
+///   the side of a gap between two triangles that share only a vertex, too thin to hold a
+///   neighbour's centre, or an edge that another triangle's edge only meets on screen (the
+///   rasterizer snaps each to its sub-pixel grid on its own); all eight neighbours may be
+///   covered, and yet the centre may be left to the background.
 ///
 /// Two triangles are connected when a vertex index of one equals, or is joined by a mesh
 /// edge to, a vertex index of the other (and, for flat shading, they are coplanar).

@@ -71,6 +71,15 @@ impl<'a> Connectivity<'a> {
         &self.indices[3 * triangle as usize..3 * triangle as usize + 3]
     }
 
+    /// Whether triangles `a` and `b` share an edge: two vertex indices, so that the
+    /// rasterizer snaps both to the same positions and covers each centre along it once.
+    fn share_an_edge(&self, a: u32, b: u32) -> bool {
+        let shared = (self.corners(a).iter())
+            .filter(|u| self.corners(b).contains(u))
+            .count();
+        shared >= 2
+    }
+
     fn connected(&self, a: u32, b: u32) -> bool {
         self.coplanar(a, b)
             && (self.corners(a).iter()).any(|&u| {
@@ -95,10 +104,12 @@ pub(super) struct Ties {
     /// that edge could win instead (it matters where the pixel is at a discontinuity, or
     /// where nothing connected lies beyond: `gap`).
     pub(super) barely_covered: Vec<bool>,
-    /// Barely covered, and no triangle connected to the winner covers the centre from the
-    /// other side: the edge is not shared, and what lies beyond it (a gap between triangles
-    /// that share only a vertex, too thin to hold a neighbour's centre) may show instead, so
-    /// the centre can be left uncovered even where all eight neighbours are covered.
+    /// Barely covered, and no triangle that shares an edge with the winner covers the centre
+    /// from the other side: the edge is shared with nothing, and what lies beyond it may show
+    /// instead — a gap between triangles that share only a vertex, too thin to hold a
+    /// neighbour's centre, or another triangle's edge that only lies on the same line on
+    /// screen (each snapped to the rasterizer's sub-pixel grid on its own) — so the centre can
+    /// be left uncovered even where all eight neighbours are covered.
     gap: Vec<bool>,
 }
 
@@ -111,16 +122,21 @@ pub(super) fn find_near_ties(
     screen: Screen,
 ) -> Ties {
     let mut near = vec![false; screen.pixel_count()];
-    // A triangle connected to the winner, other than it, covers the centre (or nearly).
+    // A triangle that shares an edge with the winner covers the centre (or nearly).
     let mut shared = vec![false; screen.pixel_count()];
     for triangle in triangles {
         for (x, y) in triangle.pixels(COVERAGE_TIE_PX, screen) {
             let i = screen.index(x, y);
-            if !connectivity.discontinuous(triangle.id, triangle_ids[i]) {
-                if triangle.id != triangle_ids[i] && !shared[i] {
-                    let b = triangle.barycentrics(pixel_centre(x, y));
-                    shared[i] = triangle.inside_distance(b) >= -COVERAGE_TIE_PX;
-                }
+            let winner = triangle_ids[i];
+            if winner != BACKGROUND
+                && winner != triangle.id
+                && !shared[i]
+                && connectivity.share_an_edge(triangle.id, winner)
+            {
+                let b = triangle.barycentrics(pixel_centre(x, y));
+                shared[i] = triangle.inside_distance(b) >= -COVERAGE_TIE_PX;
+            }
+            if !connectivity.discontinuous(triangle.id, winner) {
                 continue;
             }
             if near[i] {
