@@ -6,6 +6,8 @@
 //! The messenger counts every message of severity error in a [`ValidationLog`] that outlives
 //! the instance, so a test can assert "zero validation errors" even for the messages the
 //! layer prints while the device is being destroyed (that is where it reports leaked objects).
+//! Each message is also a `log` record, an error or a warning as the layer rates it, which
+//! the `vkphong` binary prints as `vkphong: error: validation layer: Validation Error: [ VUID… ]`.
 
 use std::ffi::{c_void, CStr};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -42,14 +44,15 @@ impl ValidationLog {
     }
 
     fn record(&self, severity: vk::DebugUtilsMessageSeverityFlagsEXT, message: String) {
-        let label = if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
+        // An error of the layer's is vkphong's own: a call that broke a rule of the spec,
+        // which fails the run at teardown.
+        if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
             self.errors.fetch_add(1, Ordering::SeqCst);
-            "error"
+            log::error!("validation layer: {message}");
         } else {
             self.warnings.fetch_add(1, Ordering::SeqCst);
-            "warning"
-        };
-        eprintln!("vkphong: validation {label}: {message}");
+            log::warn!("validation layer: {message}");
+        }
         if let Ok(mut messages) = self.messages.lock() {
             messages.push(message);
         }

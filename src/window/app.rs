@@ -6,7 +6,7 @@
 //!
 //! Errors cannot be returned from winit's callbacks: the first one is kept, the event loop
 //! is told to exit, and [`App::finish`] hands it back to [`crate::window::run`]. A shader
-//! that does not compile is not such an error: [`LiveReload`] prints it, the title shows it,
+//! that does not compile is not such an error: [`LiveReload`] logs it, the title shows it,
 //! and the last good pipeline draws on.
 //!
 //! winit's callbacks (`ApplicationHandler`) are in `app/events.rs`; loading a mesh while the
@@ -83,7 +83,7 @@ pub struct App {
 }
 
 /// What the window says when it has no shader sources to reload.
-const LIVE_RELOAD_OFF: &str = "vkphong: live shader reload is off: there is no ./shaders with the course shaders here; run from a checkout or pass --shaders DIR";
+const LIVE_RELOAD_OFF: &str = "live shader reload is off: there is no ./shaders with the course shaders here; run from a checkout or pass --shaders DIR";
 
 impl App {
     /// Builds the scene; the window itself is created when winit says the app has resumed.
@@ -144,7 +144,7 @@ impl App {
             // A failed run was still torn down: say what that found (validation errors,
             // leaks), since the caller only gets the error.
             if let Some(teardown) = &self.teardown {
-                eprintln!("vkphong: summary {}", self.stats.summary(teardown));
+                self.stats.print_summary(teardown);
             }
             return Err(error);
         }
@@ -200,12 +200,13 @@ impl App {
                 return Err(failed.error);
             }
         };
+        // A surface format or present mode other than the one asked for: the window draws on.
         for message in messages {
-            eprintln!("vkphong: {message}");
+            log::warn!("{message}");
         }
         if let (Some(info), Some(mode)) = (presenter.device_info(), presenter.present_mode()) {
-            eprintln!(
-                "vkphong: device {} ({}), present mode {mode:?}",
+            log::info!(
+                "device {} ({}), present mode {mode:?}",
                 info.name,
                 info.type_name()
             );
@@ -215,16 +216,16 @@ impl App {
             self.teardown = Some(presenter.shutdown());
             return Err(error);
         }
-        eprintln!("{CONTROLS}");
+        log::info!("{CONTROLS}");
         match &self.live_reload {
-            Some(live_reload) => eprintln!(
-                "vkphong: watching {} for shader changes ({})",
+            Some(live_reload) => log::info!(
+                "watching {} for shader changes ({})",
                 live_reload.dir().display(),
                 crate::shader_compiler::PROGRAM_SOURCES.join(", ")
             ),
             // The exercise says what it watches when it compiles.
             None if self.exercise.is_some() => {}
-            None => eprintln!("{LIVE_RELOAD_OFF}"),
+            None => log::info!("{LIVE_RELOAD_OFF}"),
         }
         window.request_redraw();
         self.panel = Some(Panel::new(
@@ -247,7 +248,7 @@ impl App {
     /// The title says which, at once.
     fn reload_shaders(&mut self) {
         let Some(live_reload) = self.live_reload.as_mut() else {
-            eprintln!("{LIVE_RELOAD_OFF}");
+            log::info!("{LIVE_RELOAD_OFF}");
             return;
         };
         let (Some(presenter), scene) = (self.presenter.as_mut(), &self.view.scene) else {
@@ -297,7 +298,7 @@ impl App {
                 {
                     self.screenshot_pending = true;
                 } else {
-                    eprintln!("vkphong: this surface does not allow reading back its images (no TRANSFER_SRC usage); no screenshot");
+                    log::warn!("this surface does not allow reading back its images (no TRANSFER_SRC usage); no screenshot");
                 }
             }
             action => match self.view.apply(action) {
@@ -484,8 +485,8 @@ impl App {
 
     fn save(&mut self, path: &std::path::Path, image: &image::RgbaImage) -> Result<()> {
         PendingImage::create(path)?.finish(image, self.options.png_compression)?;
-        eprintln!(
-            "vkphong: saved {} ({}×{})",
+        log::info!(
+            "saved {} ({}×{})",
             path.display(),
             image.width(),
             image.height()

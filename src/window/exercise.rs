@@ -120,8 +120,8 @@ impl ExerciseView {
         self.stamp = stamp(&self.student);
         match self.exercise.compile(&self.student) {
             Ok(program) => {
-                eprintln!(
-                    "vkphong: exercise {}: compiled {} (watched: saving it compiles it again; T: yours / expected / difference)",
+                log::info!(
+                    "exercise {}: compiled {} (watched: saving it compiles it again; T: yours / expected / difference)",
                     self.exercise.number,
                     self.student.display()
                 );
@@ -137,7 +137,7 @@ impl ExerciseView {
                 Some(program)
             }
             Err(error) => {
-                eprintln!("vkphong: {error}");
+                log::warn!("{error}");
                 self.error = Some(error.to_string().lines().next().unwrap_or("").to_string());
                 None
             }

@@ -28,8 +28,13 @@
 //! Live shader reload, once per frame before drawing: `reload::LiveReload::poll` sees a
 //! shader source change (or `R` asks) → [`crate::shader_compiler::compile_program`] →
 //! `presenter::Presenter::set_program` waits for the frames in flight and rebuilds the
-//! pipelines, or on a compile error the terminal gets `file:line: message`, the title the
+//! pipelines, or on a compile error a warning gives `file:line: message`, the title the
 //! first line, and the old pipelines draw on.
+//!
+//! What the window tells its user (the controls, a screenshot saved, a mesh or shader that
+//! did not load) goes out as [`log`] records: the `vkphong` binary prints them on stderr, a
+//! program of its own sees them once it sets a logger (`env_logger`, say). The one exception
+//! is the summary line ([`RunStats::print_summary`]).
 
 pub(crate) mod app;
 pub(crate) mod controls;
@@ -188,6 +193,14 @@ impl RunStats {
             .zip(self.frame_phases.iter().skip(1))
             .skip(WARMUP_FRAMES);
         FrameBreakdown::of(steady, self.triangles)
+    }
+
+    /// Prints the [`summary`](Self::summary) on stderr as `vkphong: summary …`, whatever
+    /// the `log` filter: it is the run's result, which scripts and the tests read, not a
+    /// message about the run, so neither `-q` nor a `RUST_LOG` that names other crates only
+    /// may take it away.
+    pub fn print_summary(&self, teardown: &TeardownReport) {
+        eprintln!("vkphong: summary {}", self.summary(teardown));
     }
 
     /// One `key=value` line that tests and scripts can read.

@@ -111,7 +111,7 @@ impl LiveReload {
     }
 
     /// Compiles the sources and hands the program to `install`, which swaps it in (and
-    /// leaves the old one in place when it fails). Prints the outcome to stderr: on error one
+    /// leaves the old one in place when it fails). Logs the outcome: on error a warning with one
     /// `file:line: message` line per compiler diagnostic.
     pub fn reload(&mut self, install: impl FnOnce(ShaderProgram) -> Result<()>) -> Outcome {
         // Whatever is compiled now is what the watch has seen.
@@ -134,14 +134,13 @@ impl LiveReload {
         match &outcome {
             Outcome::Reloaded => {
                 self.reloads += 1;
-                eprintln!("vkphong: shaders reloaded from {}", self.dir.display());
+                log::info!("shaders reloaded from {}", self.dir.display());
             }
             Outcome::Failed(message) => {
                 self.failures += 1;
-                eprintln!("vkphong: shader reload failed; the last good shaders keep drawing:");
-                for line in message.lines() {
-                    eprintln!("{line}");
-                }
+                // One record: the compiler's `file:line: error` lines follow the first as
+                // they are, each on its own line.
+                log::warn!("shader reload failed; the last good shaders keep drawing:\n{message}");
             }
         }
         outcome

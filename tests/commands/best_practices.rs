@@ -51,7 +51,7 @@ const SCENES: [&[&str]; 6] = [
 fn message_ids(stderr: &str) -> Vec<String> {
     stderr
         .lines()
-        .filter(|line| line.starts_with("vkphong: validation"))
+        .filter(|line| line.contains(": validation layer: "))
         .filter_map(|line| {
             let (_, rest) = line.split_once("[ ")?;
             let (id, _) = rest.split_once(" ]")?;

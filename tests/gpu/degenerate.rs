@@ -235,7 +235,7 @@ fn the_cli_prints_the_repair_counts_and_refuses_a_point() {
         stderr.contains("2 triangle(s) of zero area (coincident or collinear corners) dropped"),
         "{stderr}"
     );
-    assert!(!stderr.contains("validation error"), "{stderr}");
+    assert!(!stderr.contains("error: validation layer"), "{stderr}");
 
     // A mesh whose points coincide: a clear error, exit 2 (the file the command line names is
     // wrong), and the PNG already there is kept.

@@ -12,7 +12,7 @@
 //!
 //! Files: `area.rs` (the scene beside the panel), `breakdown.rs` (the frame's steps add up),
 //! `exact.rs` (the window's image), `exercise.rs` (`--exercise N`), `input.rs` (scripted and real input), `meshes.rs` (meshes loaded while it runs),
-//! `reload.rs` (live reload), `panel.rs` (the parameter panel); the harness is `tests/common/window.rs`.
+//! `messages.rs` (what it says on stderr, and what `-q` leaves), `reload.rs` (live reload), `panel.rs` (the parameter panel); the harness is `tests/common/window.rs`.
 
 #[path = "../common/mod.rs"]
 mod common;
@@ -26,6 +26,7 @@ mod exercise;
 mod faults;
 mod input;
 mod meshes;
+mod messages;
 mod panel;
 mod reload;
 mod wayland;

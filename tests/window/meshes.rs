@@ -76,7 +76,10 @@ fn a_dropped_obj_replaces_the_mesh_and_a_broken_one_keeps_it() {
     let summary = assert_clean(&output);
     assert_eq!(summary["screenshots"], 3.0);
     let stderr = String::from_utf8_lossy(&output.stderr);
-    let said = format!("vkphong: mesh not loaded: {}:3: ", broken.display());
+    let said = format!(
+        "vkphong: warning: mesh not loaded: {}:3: ",
+        broken.display()
+    );
     assert!(
         stderr.contains(&said),
         "the broken file's error, with its line: {stderr}"

@@ -80,7 +80,8 @@ pub struct Verbosity {
     #[arg(short, long, action = clap::ArgAction::Count, global = true, conflicts_with = "quiet")]
     #[arg(help_heading = "Messages (every command)")]
     pub verbose: u8,
-    /// Print only errors on stderr: no progress lines, no summaries, no warnings.
+    /// Print only errors on stderr: no progress lines, no summaries, no warnings (the
+    /// window's `vkphong: summary` line, which scripts read, stays).
     #[arg(short, long, global = true, help_heading = "Messages (every command)")]
     pub quiet: bool,
 }

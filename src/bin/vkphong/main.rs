@@ -94,7 +94,7 @@ fn window(args: WindowArgs, started: Instant) -> anyhow::Result<()> {
             count(vkphong::window::WARMUP_FRAMES, "warm-up frame")
         );
     }
-    log::info!("summary {}", stats.summary(&report.teardown));
+    stats.print_summary(&report.teardown);
     let teardown = &report.teardown;
     if teardown.validation_errors > 0 || teardown.leaked_allocations > 0 {
         return Err(Failure::Check(format!(

@@ -20,7 +20,7 @@ impl App {
         };
         if let Some(program) = exercise.compile() {
             if let Err(error) = presenter.set_program(program, &self.view.scene) {
-                eprintln!("vkphong: {error}");
+                log::warn!("{error}");
                 exercise.error = Some(error.to_string());
             }
         }

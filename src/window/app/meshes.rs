@@ -10,12 +10,12 @@ use super::App;
 impl App {
     /// Loads the OBJ file at `path` (dropped on the window, typed into the panel) as the
     /// scene's mesh. A file that does not load is no failure of the window: its error goes to
-    /// the terminal, the title and the panel, and the last good mesh draws on.
+    /// the log (a warning), the title and the panel, and the last good mesh draws on.
     pub(super) fn load_mesh(&mut self, event_loop: &ActiveEventLoop, path: &std::path::Path) {
         match self.view.load_mesh(path) {
             Ok(()) => {
-                eprintln!(
-                    "vkphong: loaded {} ({} triangles)",
+                log::info!(
+                    "loaded {} ({} triangles)",
                     path.display(),
                     self.view.scene.mesh.triangle_count()
                 );
@@ -29,7 +29,7 @@ impl App {
                 }
             }
             Err(error) => {
-                eprintln!("vkphong: mesh not loaded: {error}");
+                log::warn!("mesh not loaded: {error}");
                 self.mesh_error = Some(error.to_string());
             }
         }

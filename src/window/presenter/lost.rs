@@ -54,7 +54,7 @@ impl Parts {
         let (config, _) = SwapchainConfig::choose(&support, self.requested_present_mode);
         self.config = config;
         self.state.surface_recreated();
-        eprintln!("vkphong: {lost}; created a new surface and swapchain for the window");
+        log::warn!("{lost}; created a new surface and swapchain for the window");
         Ok(())
     }
 }
