@@ -7,6 +7,7 @@
 //! 22.x returns only the header (its cache is a stub), so the file stays 32 bytes there; Mesa's
 //! own on-disk shader cache (`~/.cache/mesa_shader_cache`) is what saves time on this driver.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use ash::vk;
@@ -66,7 +67,9 @@ impl PipelineCache {
         })
     }
 
-    /// Writes the cache's data to its file if it changed (temporary file, then rename).
+    /// Writes the cache's data to its file if it changed: into a temporary file beside it,
+    /// renamed over it once written, so that another run starting meanwhile reads the old
+    /// file or the new one, never half of one. A failed save leaves no temporary file.
     fn save(&self, device: &ash::Device) -> std::io::Result<()> {
         let Some(path) = &self.path else {
             return Ok(());
@@ -77,12 +80,19 @@ impl PipelineCache {
         if data == self.loaded {
             return Ok(());
         }
-        if let Some(dir) = path.parent() {
-            std::fs::create_dir_all(dir)?;
-        }
-        let temporary = path.with_extension(format!("{}.tmp", std::process::id()));
-        std::fs::write(&temporary, &data)?;
-        std::fs::rename(&temporary, path)
+        let folder = match path.parent() {
+            Some(folder) if !folder.as_os_str().is_empty() => folder,
+            _ => Path::new("."),
+        };
+        std::fs::create_dir_all(folder)?;
+        let name = path.file_name().unwrap_or_default().to_string_lossy();
+        let mut file = tempfile::Builder::new()
+            .prefix(&format!(".{name}."))
+            .suffix(".tmp")
+            .tempfile_in(folder)?;
+        file.write_all(&data)?;
+        file.persist(path).map_err(|e| e.error)?;
+        Ok(())
     }
 }
 
