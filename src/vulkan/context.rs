@@ -39,8 +39,10 @@ pub struct ContextOptions {
 impl ContextOptions {
     /// Options from the environment: `VKPHONG_VALIDATION=1` turns validation on,
     /// `VKPHONG_SYNC_VALIDATION=1` adds synchronization validation, `VKPHONG_DEVICE=NAME`
-    /// picks a device. The pipeline cache file lives in `VKPHONG_CACHE_DIR`, else
-    /// `$XDG_CACHE_HOME/vkphong`, else `~/.cache/vkphong`; `VKPHONG_PIPELINE_CACHE=0` turns it off.
+    /// picks a device. The pipeline cache file lives in `VKPHONG_CACHE_DIR`, else in the
+    /// folder `vkphong` of the system's cache folder (`$XDG_CACHE_HOME` or `~/.cache` on
+    /// Linux, `~/Library/Caches` on macOS, `%LOCALAPPDATA%` on Windows);
+    /// `VKPHONG_PIPELINE_CACHE=0` turns it off.
     pub fn from_env() -> Self {
         let flag = |name| std::env::var(name).is_ok_and(|v| v == "1" || v == "true");
         let synchronization_validation = flag("VKPHONG_SYNC_VALIDATION");
@@ -59,15 +61,13 @@ impl ContextOptions {
     }
 }
 
+/// `VKPHONG_CACHE_DIR`, else `vkphong` in the platform's cache folder ([`dirs::cache_dir`]);
+/// `None` where there is neither.
 fn default_cache_dir() -> Option<std::path::PathBuf> {
-    let var = |name| {
-        std::env::var_os(name)
-            .filter(|v| !v.is_empty())
-            .map(std::path::PathBuf::from)
-    };
-    var("VKPHONG_CACHE_DIR")
-        .or_else(|| var("XDG_CACHE_HOME").map(|d| d.join("vkphong")))
-        .or_else(|| var("HOME").map(|d| d.join(".cache").join("vkphong")))
+    std::env::var_os("VKPHONG_CACHE_DIR")
+        .filter(|dir| !dir.is_empty())
+        .map(std::path::PathBuf::from)
+        .or_else(|| dirs::cache_dir().map(|dir| dir.join("vkphong")))
 }
 
 /// How long each step of start-up took, in milliseconds.
