@@ -238,7 +238,7 @@ fn the_command_lists_checks_and_exits_0_only_on_a_pass() {
     }
     let out = scratch("command");
     let out_arg = out.to_str().unwrap();
-    let (code, stdout, stderr) = run(&["exercise", "check", "3", "--out", out_arg]);
+    let (code, stdout, stderr) = run(&["exercise", "check", "3", "--out-dir", out_arg]);
     assert_eq!(code, Some(1), "{stdout}{stderr}");
     assert!(stdout.contains("where N·L ≤ 0"), "{stdout}");
     assert!(stderr.contains("exercise 3 is not solved yet"), "{stderr}");
@@ -350,7 +350,7 @@ fn watch_checks_again_after_every_save() {
             "--shader",
         ])
         .arg(&shader)
-        .arg("--out")
+        .arg("--out-dir")
         .arg(dir.join("out"))
         .env("VKPHONG_VALIDATION", "1")
         .stdout(std::process::Stdio::piped())

@@ -203,8 +203,8 @@ pub struct ExerciseCheckArgs {
     /// The folder to write the files into.
     ///
     /// The PNGs of a failing scene (default: target/exercises/N-NAME).
-    #[arg(long = "out-dir", alias = "out", value_name = "DIR")]
-    pub out: Option<PathBuf>,
+    #[arg(long, value_name = "DIR")]
+    pub out_dir: Option<PathBuf>,
     /// Width in pixels.
     ///
     /// Each scene's image is this wide (the tests pin the default).

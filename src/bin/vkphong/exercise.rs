@@ -101,7 +101,7 @@ fn check_options(args: &ExerciseCheckArgs) -> anyhow::Result<(&'static Exercise,
         .into());
     }
     let out_dir = args
-        .out
+        .out_dir
         .clone()
         .unwrap_or_else(|| Path::new("target/exercises").join(exercise.slug));
     let options = CheckOptions {

@@ -26,7 +26,7 @@ fn options(
     }
     let solution = vulkan::choose_program(exercise, &root, args.shader.as_deref())?;
     let out_dir =
-        (args.out.clone()).unwrap_or_else(|| Path::new("target/exercises").join(exercise.slug));
+        (args.out_dir.clone()).unwrap_or_else(|| Path::new("target/exercises").join(exercise.slug));
     Ok(VulkanCheckOptions {
         root,
         solution,
