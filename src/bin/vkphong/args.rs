@@ -80,7 +80,8 @@ pub struct Verbosity {
     #[arg(short, long, action = clap::ArgAction::Count, global = true, conflicts_with = "quiet")]
     #[arg(help_heading = "Messages (every command)")]
     pub verbose: u8,
-    /// Print only errors on stderr: no progress lines, no summaries, no warnings.
+    /// Print only errors on stderr: no progress lines, no summaries, no warnings (the
+    /// window's `vkphong: summary` line, which scripts read, stays).
     #[arg(short, long, global = true, help_heading = "Messages (every command)")]
     pub quiet: bool,
 }
@@ -202,8 +203,8 @@ pub struct ExerciseCheckArgs {
     /// The folder to write the files into.
     ///
     /// The PNGs of a failing scene (default: target/exercises/N-NAME).
-    #[arg(long = "out-dir", alias = "out", value_name = "DIR")]
-    pub out: Option<PathBuf>,
+    #[arg(long, value_name = "DIR")]
+    pub out_dir: Option<PathBuf>,
     /// Width in pixels.
     ///
     /// Each scene's image is this wide (the tests pin the default).
