@@ -31,7 +31,7 @@ pub enum LoadOutcome {
 /// line's fault, an existing line.
 pub fn check_load(name: &str, bytes: &[u8]) -> LoadOutcome {
     let file = TempObj::new(name, bytes);
-    let path = file.0.clone();
+    let path = file.0.to_path_buf();
     let (sender, receiver) = mpsc::channel();
     std::thread::spawn(move || {
         let _ = sender.send(mesh::load_obj_report(&path));
@@ -105,20 +105,19 @@ fn assert_names_file_and_line(message: &str, path: &Path, bytes: &[u8]) {
 }
 
 /// A file under the temporary folder, removed when dropped.
-struct TempObj(PathBuf);
+/// A file of its own for each load (tempfile's name), removed when dropped: tests that load
+/// in parallel never read or delete each other's.
+struct TempObj(tempfile::TempPath);
 
 impl TempObj {
     fn new(name: &str, contents: &[u8]) -> Self {
-        let name = format!("vkphong-properties-{}-{name}.obj", std::process::id());
-        let path = std::env::temp_dir().join(name);
-        std::fs::write(&path, contents).unwrap();
-        TempObj(path)
-    }
-}
-
-impl Drop for TempObj {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.0);
+        let file = tempfile::Builder::new()
+            .prefix(&format!("vkphong-properties-{name}-"))
+            .suffix(".obj")
+            .tempfile()
+            .unwrap();
+        std::fs::write(file.path(), contents).unwrap();
+        TempObj(file.into_temp_path())
     }
 }
 
