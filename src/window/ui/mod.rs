@@ -48,8 +48,7 @@ struct Shown {
 }
 
 impl Shown {
-    fn new(scene: &Scene, breakdown: &FrameBreakdown, window: &Window) -> Self {
-        let size = window.inner_size();
+    fn new(scene: &Scene, breakdown: &FrameBreakdown, screen: (u32, u32)) -> Self {
         Self {
             uniforms: bytemuck::cast(PhongUniforms::new(scene)),
             modes: (
@@ -59,7 +58,7 @@ impl Shown {
                 scene.cull as u8,
             ),
             breakdown: *breakdown,
-            screen: (size.width, size.height),
+            screen,
         }
     }
 }
@@ -141,6 +140,11 @@ pub struct Panel {
     keep_pixels: bool,
     /// The mesh field's path, request and error.
     mesh: widgets::MeshField,
+    /// The window's size in physical pixels, as the latest `Resized` event gave it (egui-winit
+    /// also asks for a run on that event; this holds even if it did not): asking winit every
+    /// frame is a round trip to the X server, which waits there for the server to take the
+    /// last frame's image.
+    screen: (u32, u32),
 }
 
 impl Panel {
@@ -171,6 +175,7 @@ impl Panel {
             cursor: None,
             keep_pixels,
             mesh: widgets::MeshField::default(),
+            screen: window.inner_size().into(),
         }
     }
 
@@ -189,6 +194,9 @@ impl Panel {
     /// Gives `event` to egui first. Returns whether egui used it (a click or drag on a
     /// widget, typing into a field): then it must not also move the camera.
     pub fn on_window_event(&mut self, window: &Window, event: &WindowEvent) -> bool {
+        if let WindowEvent::Resized(size) = event {
+            self.screen = (*size).into();
+        }
         // egui-winit asks for a repaint on every RedrawRequested; the panel redraws its last
         // triangles instead, and runs egui only when something egui sees has changed.
         if !self.visible || matches!(event, WindowEvent::RedrawRequested) {
@@ -240,12 +248,12 @@ impl Panel {
             self.release = None;
             self.dirty = true;
         }
-        let shown = Shown::new(scene, breakdown, window);
+        let shown = Shown::new(scene, breakdown, self.screen);
         let due = self.repaint_at.is_some_and(|at| Instant::now() >= at);
         if self.dirty || due || self.shown != Some(shown) {
             self.run(window, scene, breakdown);
             // The widgets may have changed the scene; this run already drew the new values.
-            self.shown = Some(Shown::new(scene, breakdown, window));
+            self.shown = Some(Shown::new(scene, breakdown, self.screen));
             #[cfg(feature = "test-hooks")]
             if let Some((pos, false)) = self.release {
                 self.release = Some((pos, true));
