@@ -104,14 +104,8 @@ impl Parts {
     /// The parts [`Parts::new`] fills in after the struct exists, so that a failure is
     /// cleaned up by [`Parts::destroy`], which skips what is still empty.
     fn create_rest(&mut self) -> Result<()> {
-        let info = &self.context.device.info;
         let family = self.context.device.queue_family;
-        self.timestamps = Timestamps::new(
-            &self.context.device.device,
-            SLOTS as u32,
-            info.timestamp_period,
-            info.timestamp_valid_bits,
-        )?;
+        self.timestamps = Timestamps::for_queue(&self.context.device, SLOTS as u32)?;
         for _ in 0..SLOTS {
             let commands = OneTimeCommands::new(&mut self.context.gpu(), family)?;
             self.slots.push(Slot {

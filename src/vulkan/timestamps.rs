@@ -11,6 +11,7 @@
 use ash::vk;
 
 use crate::error::{Result, VkContext};
+use crate::vulkan::device::Device;
 use crate::vulkan::gpu::{Destroy, Gpu, Live};
 
 /// Where a frame's start timestamp goes: a query of a TIMESTAMP pool, already reset.
@@ -72,6 +73,18 @@ impl Timestamps {
             mask,
             live: Live::new("Timestamps"),
         }))
+    }
+
+    /// [`Timestamps::new`] for `device`'s queue: its family's valid bits, its
+    /// `timestampPeriod`.
+    pub fn for_queue(device: &Device, slots: u32) -> Result<Option<Self>> {
+        let info = &device.info;
+        Self::new(
+            &device.device,
+            slots,
+            info.timestamp_period,
+            info.timestamp_valid_bits,
+        )
     }
 
     /// Records the reset of `slot`'s two queries and returns the start query, for

@@ -146,13 +146,7 @@ impl Parts {
         for _ in 0..MAX_FRAMES_IN_FLIGHT {
             self.frames.push(FrameInFlight::new(&mut gpu, family)?);
         }
-        let info = &self.context.device.info;
-        self.timestamps = Timestamps::new(
-            &self.context.device.device,
-            MAX_FRAMES_IN_FLIGHT as u32,
-            info.timestamp_period,
-            info.timestamp_valid_bits,
-        )?;
+        self.timestamps = Timestamps::for_queue(&self.context.device, MAX_FRAMES_IN_FLIGHT as u32)?;
         // The swapchain's format is chosen already, before the first swapchain exists.
         self.ui = Some(UiRenderer::new(&self.context, self.config.format.format)?);
         Ok(())
