@@ -21,6 +21,8 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use crate::mesh::clusters::IndexRange;
+
 /// Milliseconds between successive [`PhaseClock::lap`]s.
 #[derive(Clone, Copy, Debug)]
 pub struct PhaseClock(Instant);
@@ -86,10 +88,10 @@ pub struct Triangles {
 }
 
 impl Triangles {
-    /// The counts for a mesh of `index_count` indices drawn as `ranges` (`None`: whole),
-    /// the `(first, count)` index ranges of the draw calls.
-    pub fn of(index_count: u32, ranges: Option<impl Iterator<Item = u32>>) -> Self {
-        let submitted = ranges.map_or(index_count, |counts| counts.sum());
+    /// The counts for a mesh of `index_count` indices drawn as `ranges` (`None`: whole), the
+    /// index ranges of the draw calls (`GpuMesh::cull_clusters`'s answer).
+    pub fn of(index_count: u32, ranges: Option<&[IndexRange]>) -> Self {
+        let submitted = ranges.map_or(index_count, |ranges| ranges.iter().map(|r| r.count).sum());
         Self {
             mesh: index_count as usize / 3,
             submitted: submitted as usize / 3,
@@ -246,7 +248,8 @@ mod tests {
 
     #[test]
     fn triangles_submitted_are_the_ranges_counts_or_the_whole_mesh() {
-        let whole = Triangles::of(30, None::<std::iter::Empty<u32>>);
+        let range = |first, count| IndexRange { first, count };
+        let whole = Triangles::of(30, None);
         assert_eq!(
             whole,
             Triangles {
@@ -254,7 +257,7 @@ mod tests {
                 submitted: 10
             }
         );
-        let culled = Triangles::of(30, Some([6, 9].into_iter()));
+        let culled = Triangles::of(30, Some(&[range(0, 6), range(12, 9)]));
         assert_eq!(
             culled,
             Triangles {

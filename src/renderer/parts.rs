@@ -105,7 +105,7 @@ impl Parts {
     /// cleaned up by [`Parts::destroy`], which skips what is still empty.
     fn create_rest(&mut self) -> Result<()> {
         let family = self.context.device.queue_family;
-        self.timestamps = Timestamps::for_queue(&self.context.device, SLOTS as u32)?;
+        self.timestamps = Timestamps::new(&self.context.device, SLOTS as u32)?;
         for _ in 0..SLOTS {
             let commands = OneTimeCommands::new(&mut self.context.gpu(), family)?;
             self.slots.push(Slot {
@@ -211,7 +211,7 @@ impl Parts {
                 let aspect = draw_target.extent.width as f32 / draw_target.extent.height as f32;
                 let per_draw = PerDraw::new(scene, aspect);
                 let ranges = mesh.cull_clusters(scene, &mut self.visible);
-                self.triangles = mesh.triangles(ranges);
+                self.triangles = Triangles::of(mesh.index_count, ranges);
                 let call = DrawCall {
                     pipeline,
                     pipeline_layout: self.shading.layout.pipeline_layout,

@@ -9,7 +9,6 @@ use gpu_allocator::vulkan::Allocator;
 use gpu_allocator::MemoryLocation;
 
 use crate::error::{Error, Result};
-use crate::frame_time::Triangles;
 use crate::mesh::clusters::{visible_ranges, Cluster, GpuOrder, IndexRange};
 use crate::mesh::Mesh;
 use crate::scene::Scene;
@@ -108,15 +107,6 @@ impl GpuMesh {
         let eye = model.inverse().transform_point3(scene.camera.eye);
         visible_ranges(&self.clusters, eye, ranges);
         Some(ranges)
-    }
-
-    /// The triangles of a draw of this mesh as `ranges` ([`GpuMesh::cull_clusters`]'s
-    /// answer): the mesh's, and those submitted.
-    pub fn triangles(&self, ranges: Option<&[IndexRange]>) -> Triangles {
-        Triangles::of(
-            self.index_count,
-            ranges.map(|ranges| ranges.iter().map(|range| range.count)),
-        )
     }
 
     fn copy_from_staging(

@@ -47,13 +47,13 @@ pub struct Timestamps {
 }
 
 impl Timestamps {
-    /// `None` when the queue family writes no timestamps (`timestampValidBits == 0`).
-    pub fn new(
-        device: &ash::Device,
-        slots: u32,
-        period_ns: f32,
-        valid_bits: u32,
-    ) -> Result<Option<Self>> {
+    /// A pool for `device`'s queue (its family's `timestampValidBits`, the device's
+    /// `timestampPeriod`); `None` when that family writes no timestamps (0 valid bits).
+    pub fn new(device: &Device, slots: u32) -> Result<Option<Self>> {
+        let (period_ns, valid_bits) = (
+            device.info.timestamp_period,
+            device.info.timestamp_valid_bits,
+        );
         if valid_bits == 0 {
             return Ok(None);
         }
@@ -61,7 +61,8 @@ impl Timestamps {
             .query_type(vk::QueryType::TIMESTAMP)
             .query_count(2 * slots);
         // SAFETY: `device` is a live VkDevice; the create-info is a local with no pointers.
-        let pool = unsafe { device.create_query_pool(&info, None) }.vk("vkCreateQueryPool")?;
+        let pool =
+            unsafe { device.device.create_query_pool(&info, None) }.vk("vkCreateQueryPool")?;
         let mask = if valid_bits >= 64 {
             u64::MAX
         } else {
@@ -73,18 +74,6 @@ impl Timestamps {
             mask,
             live: Live::new("Timestamps"),
         }))
-    }
-
-    /// [`Timestamps::new`] for `device`'s queue: its family's valid bits, its
-    /// `timestampPeriod`.
-    pub fn for_queue(device: &Device, slots: u32) -> Result<Option<Self>> {
-        let info = &device.info;
-        Self::new(
-            &device.device,
-            slots,
-            info.timestamp_period,
-            info.timestamp_valid_bits,
-        )
     }
 
     /// Records the reset of `slot`'s two queries and returns the start query, for

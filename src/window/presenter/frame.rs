@@ -316,7 +316,7 @@ impl<'a> Frame<'a> {
     ) -> Result<Triangles> {
         let b = request.scene.background;
         let ranges = scene_mesh.cull_clusters(request.scene, self.visible);
-        let triangles = scene_mesh.triangles(ranges);
+        let triangles = Triangles::of(scene_mesh.index_count, ranges);
         let scene_draw = DrawCall {
             pipeline: setup.scene_pipeline,
             pipeline_layout: self.shading.layout.pipeline_layout,

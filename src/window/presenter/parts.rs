@@ -146,7 +146,7 @@ impl Parts {
         for _ in 0..MAX_FRAMES_IN_FLIGHT {
             self.frames.push(FrameInFlight::new(&mut gpu, family)?);
         }
-        self.timestamps = Timestamps::for_queue(&self.context.device, MAX_FRAMES_IN_FLIGHT as u32)?;
+        self.timestamps = Timestamps::new(&self.context.device, MAX_FRAMES_IN_FLIGHT as u32)?;
         // The swapchain's format is chosen already, before the first swapchain exists.
         self.ui = Some(UiRenderer::new(&self.context, self.config.format.format)?);
         Ok(())
