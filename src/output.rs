@@ -126,6 +126,47 @@ fn encoding_failed(format: ImageFormat) -> impl Fn(image::ImageError) -> Error {
     }
 }
 
+/// Who may read a [`temporary_beside`] file, once persisted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Permissions {
+    /// tempfile's own: the owner only (0600 on Unix).
+    Private,
+    /// What `File::create` gives: 0666 less the umask on Unix.
+    Users,
+}
+
+/// The folder `path` is in: its parent, or `.` for a bare file name.
+pub(crate) fn folder_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(folder) if !folder.as_os_str().is_empty() => folder,
+        _ => Path::new("."),
+    }
+}
+
+/// A temporary file beside `destination` (`.NAME.XXXXXX.tmp` in its folder; tempfile's name,
+/// which no other process or thread picks, removed if dropped unpersisted), to be written and
+/// then persisted over it: a rename within one folder replaces the file in one step, so a
+/// reader sees the old file or the new one, never half of one.
+pub(crate) fn temporary_beside(
+    destination: &Path,
+    permissions: Permissions,
+) -> std::io::Result<tempfile::NamedTempFile> {
+    let name = destination
+        .file_name()
+        .unwrap_or_default()
+        .to_string_lossy();
+    let prefix = format!(".{name}.");
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(".tmp");
+    #[cfg(unix)]
+    if permissions == Permissions::Users {
+        builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+    }
+    #[cfg(not(unix))]
+    let _ = permissions;
+    builder.tempfile_in(folder_of(destination))
+}
+
 /// An image file that is being written to a temporary file beside its destination
 /// (tempfile's: a name no other process or thread picks, removed if the write is abandoned).
 pub struct PendingImage {
@@ -146,23 +187,13 @@ impl PendingImage {
         if destination.is_dir() {
             return Err(io(std::io::Error::other("is a directory")));
         }
-        let name = destination
+        destination
             .file_name()
             .ok_or_else(|| io(std::io::Error::other("not a file path")))?;
         let format = ImageFormat::from_path(destination)?;
-        // Beside the destination: a rename within one file system replaces it in one step.
-        let folder = match destination.parent() {
-            Some(folder) if !folder.as_os_str().is_empty() => folder,
-            _ => Path::new("."),
-        };
-        let prefix = format!(".{}.", name.to_string_lossy());
-        let mut builder = tempfile::Builder::new();
-        builder.prefix(&prefix).suffix(".tmp");
         // The permissions File::create gives (0666 less the umask), not tempfile's private
         // 0600: the image is the user's file like any other they write.
-        #[cfg(unix)]
-        builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
-        let file = builder.tempfile_in(folder).map_err(io)?;
+        let file = temporary_beside(destination, Permissions::Users).map_err(io)?;
         Ok(Self {
             destination: destination.to_path_buf(),
             format,

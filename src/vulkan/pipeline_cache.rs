@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 use ash::vk;
 
 use crate::error::{Result, VkContext};
+use crate::output::{self, Permissions};
 use crate::vulkan::device::DeviceInfo;
 use crate::vulkan::gpu::{Destroy, Gpu, Live};
 
@@ -80,16 +81,8 @@ impl PipelineCache {
         if data == self.loaded {
             return Ok(());
         }
-        let folder = match path.parent() {
-            Some(folder) if !folder.as_os_str().is_empty() => folder,
-            _ => Path::new("."),
-        };
-        std::fs::create_dir_all(folder)?;
-        let name = path.file_name().unwrap_or_default().to_string_lossy();
-        let mut file = tempfile::Builder::new()
-            .prefix(&format!(".{name}."))
-            .suffix(".tmp")
-            .tempfile_in(folder)?;
+        std::fs::create_dir_all(output::folder_of(path))?;
+        let mut file = output::temporary_beside(path, Permissions::Private)?;
         file.write_all(&data)?;
         file.persist(path).map_err(|e| e.error)?;
         Ok(())
