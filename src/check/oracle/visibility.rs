@@ -102,15 +102,16 @@ pub(super) struct Ties {
     near: Vec<bool>,
     /// The winner covers the centre by less than [`COVERAGE_TIE_PX`]: whatever lies beyond
     /// that edge could win instead (it matters where the pixel is at a discontinuity, or
-    /// where nothing connected lies beyond: `gap`).
+    /// where no `shared_edge` covers the centre).
     pub(super) barely_covered: Vec<bool>,
-    /// Barely covered, and no triangle that shares an edge with the winner covers the centre
-    /// from the other side: the edge is shared with nothing, and what lies beyond it may show
-    /// instead — a gap between triangles that share only a vertex, too thin to hold a
-    /// neighbour's centre, or another triangle's edge that only lies on the same line on
-    /// screen (each snapped to the rasterizer's sub-pixel grid on its own) — so the centre can
-    /// be left uncovered even where all eight neighbours are covered.
-    gap: Vec<bool>,
+    /// A triangle that shares an edge with the winner (two vertex indices) covers, or almost
+    /// covers, the centre. Where none does, a barely covered centre's edge is shared with
+    /// nothing, and what lies beyond it may show instead — a gap between triangles that share
+    /// only a vertex, too thin to hold a neighbour's centre, or another triangle's edge that
+    /// only lies on the same line on screen (each snapped to the rasterizer's sub-pixel grid
+    /// on its own) — so the centre can be left uncovered even where all eight neighbours are
+    /// covered.
+    shared_edge: Vec<bool>,
 }
 
 /// Second rasterization pass: finds the [`Ties`].
@@ -123,18 +124,18 @@ pub(super) fn find_near_ties(
 ) -> Ties {
     let mut near = vec![false; screen.pixel_count()];
     // A triangle that shares an edge with the winner covers the centre (or nearly).
-    let mut shared = vec![false; screen.pixel_count()];
+    let mut shared_edge = vec![false; screen.pixel_count()];
     for triangle in triangles {
         for (x, y) in triangle.pixels(COVERAGE_TIE_PX, screen) {
             let i = screen.index(x, y);
             let winner = triangle_ids[i];
             if winner != BACKGROUND
                 && winner != triangle.id
-                && !shared[i]
+                && !shared_edge[i]
                 && connectivity.share_an_edge(triangle.id, winner)
             {
                 let b = triangle.barycentrics(pixel_centre(x, y));
-                shared[i] = triangle.inside_distance(b) >= -COVERAGE_TIE_PX;
+                shared_edge[i] = triangle.inside_distance(b) >= -COVERAGE_TIE_PX;
             }
             if !connectivity.discontinuous(triangle.id, winner) {
                 continue;
@@ -159,14 +160,11 @@ pub(super) fn find_near_ties(
                     < COVERAGE_TIE_PX
             })
         })
-        .collect::<Vec<bool>>();
-    let gap = (barely_covered.iter().zip(&shared))
-        .map(|(&barely, &shared)| barely && !shared)
         .collect();
     Ties {
         near,
         barely_covered,
-        gap,
+        shared_edge,
     }
 }
 
@@ -188,7 +186,7 @@ pub(super) fn classify(
             let edge = neighbours
                 .any(|(nx, ny)| connectivity.discontinuous(id, triangle_ids[screen.index(nx, ny)]));
             classes.push(match () {
-                _ if ties.near[i] || ties.gap[i] || (edge && ties.barely_covered[i]) => {
+                _ if ties.near[i] || (ties.barely_covered[i] && (edge || !ties.shared_edge[i])) => {
                     PixelClass::Tie
                 }
                 _ if edge => PixelClass::Edge,
