@@ -43,3 +43,21 @@ bench: deps
 .PHONY: mistakes
 mistakes: deps
 	./.ci/mistakes run
+
+# The course as a web book (book/): book/build.py generates its pages from docs/learn.md,
+# docs/tour.md, examples/0N-*.rs and exercises/ at each build, and mdBook (the version
+# .ci/install-book pins, with KaTeX shipped in the book) renders them.
+#   make book        writes target/book/ (target/book/index.html works offline)
+#   make book-check  builds it, then loads every page in headless Chromium (book/check.py):
+#                    script errors, links and anchors, images, equations, stages, search
+# Apart from `make test`: they install mdBook, Chromium and KaTeX (.ci/install-book). Debian's
+# python3, which has the python3-pygments and python3-selenium that .ci/install-book installs.
+BOOK_PYTHON ?= /usr/bin/python3
+BOOK_SITE_URL ?= /
+.PHONY: book book-check
+book:
+	./.ci/install-book
+	$(BOOK_PYTHON) book/build.py --mdbook "$${CARGO_HOME:-$$HOME/.cargo}/bin/mdbook" --site-url "$(BOOK_SITE_URL)"
+
+book-check: book
+	$(BOOK_PYTHON) book/check.py
