@@ -538,8 +538,8 @@ def source_html(path, code):
         lines.pop()
     rows = [f'<span class="line" id="L{n}"><a class="ln" href="#L{n}">{n}</a>{text}</span>'
             for n, text in enumerate(lines, 1)]
-    # No blank line may end the HTML block early: an empty line holds its anchor span.
-    return '<pre class="source">' + "\n".join(rows) + "</pre>"
+    # One line of HTML: no blank line can end the block early, and each span is a line.
+    return '<pre class="source">' + "".join(rows) + "</pre>"
 
 
 def summary(book, pages):

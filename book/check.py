@@ -272,7 +272,8 @@ class Check:
 
 
 def self_test(repo, book, out, driver):
-    """A broken copy of one stage page must fail each check it breaks."""
+    """A broken copy of one stage page must fail each check it breaks: the names of the checks
+    that let it pass (none, when the check works)."""
     scratch = out / "broken-book"
     if scratch.exists():
         shutil.rmtree(scratch)
@@ -282,7 +283,8 @@ def self_test(repo, book, out, driver):
     text = (scratch / page).read_text(encoding="utf-8")
     text = re.sub(r'<pre class="stage-diff".*?</pre>', "", text, count=1, flags=re.S)
     text = text.replace("</main>", '<a href="no-such-page.html">x</a><a href="#no-such-anchor">y</a>'
-                                   '<img src="no-such-image.png"><script>noSuchFunction();</script></main>', 1)
+                                   '<img src="no-such-image.png"><script>noSuchFunction();</script>'
+                                   '<span class="math" data-tex="\\frac{">x</span></main>', 1)
     (scratch / page).write_text(text, encoding="utf-8")
     server = Server(scratch)
     try:
@@ -294,9 +296,11 @@ def self_test(repo, book, out, driver):
         server.close()
     expected = {"a missing file": "link to a missing file", "a missing anchor": "link to a missing anchor",
                 "an image that does not decode": "image does not decode", "a script error": "console error",
-                "no diff": "no visible diff"}
+                "no diff": "no visible diff", "an equation KaTeX cannot read": "equations not typeset"}
     missed = [what for what, text in expected.items() if not any(text in p for p in check.problems)]
-    print(f"book-check: self-test on a broken copy of {page}: {len(check.problems)} problems found")
+    print(f"book-check: self-test on a broken copy of {page} (each of these must be found):")
+    for problem in check.problems:
+        print(f"book-check:   found {problem[:160]}")
     return missed
 
 

@@ -83,17 +83,26 @@ def inline(text):
     """`text` (markdown outside code spans and link targets) with its equations marked."""
     out, last = [], 0
     for match in RUN.finditer(text):
-        run = match.group(1)
-        start, end = trim(run)
-        candidate = run[start:end]
-        if not candidate or not is_equation(candidate):
+        found = longest_equation(match.group(1))
+        if found is None:
             continue
+        start, end = found
         at = match.start(1)
         out.append(text[last:at + start])
-        out.append(span(candidate))
+        out.append(span(text[at + start:at + end]))
         last = at + end
     out.append(text[last:])
     return "".join(out)
+
+
+def longest_equation(run):
+    """(start, end) of the longest equation that starts the run (N·L of "N·L = cos"), or None."""
+    ends = [m.start() for m in re.finditer(rf" {OPERATOR} ", run)] + [len(run)]
+    for end in reversed(ends):
+        start, stop = trim(run[:end])
+        if stop > start and is_equation(run[start:stop]):
+            return start, stop
+    return None
 
 
 def display(lines):
