@@ -131,7 +131,10 @@ class Book:
             return self.relative(target, page)
         if suffix == ".md":
             if target not in self.src:
-                self.src[target] = f"other/{target}"
+                # mdBook renders a chapter named README.md as index.html: name it so.
+                folder, name = posixpath.split(target)
+                name = "index.md" if name.lower() == "readme.md" else name
+                self.src[target] = posixpath.join("other", folder, name)
             book_path = self.anchors.get((target, anchor), self.src[target]) if anchor else self.src[target]
         else:
             book_path = self.sources.setdefault(target, f"source/{target}.md")
