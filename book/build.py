@@ -189,8 +189,9 @@ class Book:
                 flush()
                 level = max(1, len(heading.group(1)) - shift)
                 title = heading.group(2)
+                # The repository's anchor, given explicitly: the title may now hold typeset math.
                 anchor = anchors.pop(0) if anchors else slug(title)
-                out.append(f"{'#' * level} {self.inline(title, source, page, math=False)} {{#{anchor}}}")
+                out.append(f"{'#' * level} {self.inline(title, source, page)} {{#{anchor}}}")
             elif not line.strip():
                 flush()
                 out.append(line)
