@@ -4,8 +4,9 @@
     book/check.py [--repo DIR] [--book DIR] [--out DIR]
 
 For every page (served over HTTP from target/book/, as GitHub Pages serves it): no script
-error in the console; every internal link leads to a file of the book and every #anchor to an
-element of its page; every image decodes (naturalWidth > 0); every equation is typeset (each
+error in the console; nothing loaded from outside the book (scripts, styles, fonts: it works
+offline); every internal link leads to a file of the book and every #anchor to an element of
+its page; every image decodes (naturalWidth > 0); every equation is typeset (each
 .math element holds KaTeX's output, none is a KaTeX error). Against the repository, found here
 and not from the generator: every stage examples/0N-*.rs has a page that shows its whole
 program, byte for byte, and a coloured diff whose added lines are the stage's and whose
@@ -13,8 +14,9 @@ removed lines are the stage before's; every exercise has a page with its title, 
 hint per `## ` of its hints.md (shown one at a time) and a link to its solution. Search for
 "swapchain" must list stage pages and land on one. Screenshots of the front page, a stage page
 and an exercise page go to target/book-check/. Last, a self-test: a copy of one stage page
-with a broken link, a broken anchor, a missing image, a script error and no diff must fail
-each of those checks, or the check itself is broken.
+with a broken link, a broken anchor, a missing image, a script error, an equation KaTeX cannot
+read, a script from a CDN and no diff must fail each of those checks, or the check itself is
+broken.
 """
 
 import argparse
@@ -46,6 +48,7 @@ return {
   links: Array.from(document.querySelectorAll('a[href]')).map((a) => a.href),
   ids: Array.from(document.querySelectorAll('[id]')).map((e) => e.id)
         .concat(Array.from(document.querySelectorAll('a[name]')).map((a) => a.name)),
+  resources: performance.getEntriesByType('resource').map((e) => e.name),
   images: Array.from(document.images).map((i) => [i.currentSrc || i.src, i.complete && i.naturalWidth > 0]),
   math: math.length,
   typeset: math.filter((e) => e.querySelector('.katex') !== null).length,
@@ -126,6 +129,9 @@ class Check:
                 continue
             if entry["level"] == "SEVERE":
                 self.fail(page, f"console error: {entry['message']}")
+        for resource in facts["resources"]:
+            if not resource.startswith(self.base) and not resource.startswith("data:"):
+                self.fail(page, f"loads {resource} from outside the book (it must work offline)")
         for src, ok in facts["images"]:
             if not ok:
                 self.fail(page, f"image does not decode: {src}")
@@ -284,7 +290,8 @@ def self_test(repo, book, out, driver):
     text = re.sub(r'<pre class="stage-diff".*?</pre>', "", text, count=1, flags=re.S)
     text = text.replace("</main>", '<a href="no-such-page.html">x</a><a href="#no-such-anchor">y</a>'
                                    '<img src="no-such-image.png"><script>noSuchFunction();</script>'
-                                   '<span class="math" data-tex="\\frac{">x</span></main>', 1)
+                                   '<span class="math" data-tex="\\frac{">x</span>'
+                                   '<script src="http://cdn.invalid/x.js"></script></main>', 1)
     (scratch / page).write_text(text, encoding="utf-8")
     server = Server(scratch)
     try:
@@ -294,9 +301,11 @@ def self_test(repo, book, out, driver):
         check.stages()
     finally:
         server.close()
+        shutil.rmtree(scratch)
     expected = {"a missing file": "link to a missing file", "a missing anchor": "link to a missing anchor",
                 "an image that does not decode": "image does not decode", "a script error": "console error",
-                "no diff": "no visible diff", "an equation KaTeX cannot read": "equations not typeset"}
+                "no diff": "no visible diff", "an equation KaTeX cannot read": "equations not typeset",
+                "a script from a CDN": "from outside the book"}
     missed = [what for what, text in expected.items() if not any(text in p for p in check.problems)]
     print(f"book-check: self-test on a broken copy of {page} (each of these must be found):")
     for problem in check.problems:
@@ -347,6 +356,7 @@ def main():
         check.screenshot("index.html", "front.png", out)
         if len(check.stage_pages) > 1:
             check.screenshot(check.stage_pages[1], "stage.png", out)
+            check.screenshot(check.stage_pages[1], "stage-program.png", out, scroll=".stage-program")
             check.screenshot(check.stage_pages[1], "stage-diff.png", out, scroll=".stage-diff")
         if exercise:
             check.screenshot(exercise, "exercise.png", out)
