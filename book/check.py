@@ -6,17 +6,17 @@
 For every page (served over HTTP from target/book/, as GitHub Pages serves it): no script
 error in the console; nothing loaded from outside the book (scripts, styles, fonts: it works
 offline); every internal link leads to a file of the book and every #anchor to an element of
-its page; every image decodes (naturalWidth > 0); every equation is typeset (each
-.math element holds KaTeX's output, none is a KaTeX error). Against the repository, found here
-and not from the generator: every stage examples/0N-*.rs has a page that shows its whole
-program, byte for byte, and a coloured diff whose added lines are the stage's and whose
-removed lines are the stage before's; every exercise has a page with its title, one folded
-hint per `## ` of its hints.md (shown one at a time) and a link to its solution. Search for
-"swapchain" must list stage pages and land on one. Screenshots of the front page, a stage page
-and an exercise page go to target/book-check/. Last, a self-test: a copy of one stage page
-with a broken link, a broken anchor, a missing image, a script error, an equation KaTeX cannot
-read, a script from a CDN and no diff must fail each of those checks, or the check itself is
-broken.
+its page; every image decodes (naturalWidth > 0); every equation is typeset (each .math
+element holds KaTeX's output, none is a KaTeX error). Against the repository, found here and
+not from the generator: every stage examples/0N-*.rs has a page that shows its whole program,
+byte for byte, with a copy button, and a coloured diff whose added lines are the stage's and
+whose removed lines are the stage before's; every exercise has a page with its title, one
+folded hint per `## ` of its hints.md (shown one at a time) and a link to its solution.
+Search for "swapchain" must list stage pages and land on one. Screenshots of the front page,
+a stage page and an exercise page go to target/book-check/. Last, a self-test: a copy of one
+stage page with a broken link, a broken anchor, a missing image, a script error, an equation
+KaTeX cannot read, a script from a CDN and no diff must fail each of those checks, or the
+check itself is broken.
 """
 
 import argparse
@@ -56,6 +56,7 @@ return {
   stage: program ? program.dataset.stage : null,
   program: program && program.querySelector('pre code') ? program.querySelector('pre code').textContent : null,
   programVisible: program ? visible(program.querySelector('pre')) : false,
+  copyButton: program ? program.querySelector('button.clip-button') !== null : false,
   diffBefore: diff ? diff.dataset.before : null,
   diffVisible: visible(diff),
   added: diff ? Array.from(diff.querySelectorAll('.add')).map((e) => e.textContent) : [],
@@ -185,6 +186,8 @@ class Check:
                 self.fail(page, f"the program shown is not {stage} as the repository holds it")
             if not facts["programVisible"]:
                 self.fail(page, f"the program of {stage} is not visible")
+            if not facts["copyButton"]:
+                self.fail(page, f"the program of {stage} has no copy button")
             if at == 0:
                 continue
             before = stages[at - 1]
