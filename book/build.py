@@ -6,7 +6,8 @@ docs/learn.md (the front page), docs/tour.md (split at its `## ` chapters; chapt
 `### ` sections, one page per stage), the stage programs examples/0N-*.rs (shown whole, with
 their diff from the stage before), exercises/*/README.md + hints.md + solutions/, the other
 docs/*.md, and every source file the course links (one page each, with line anchors, so that
-`file#L42` links land on the line).
+`file#L42` links land on the line). links.py rewrites the markdown for the book (links,
+anchors, equations by mathtext.py); snippets.py makes the diffs' and source pages' HTML.
 
     book/build.py [--repo DIR] [--out DIR]
 
@@ -15,7 +16,6 @@ writes the mdBook project to target/book-project/ and the book to target/book/ (
 
 import argparse
 import difflib
-import html
 import os
 import posixpath
 import re
@@ -24,48 +24,14 @@ import subprocess
 import sys
 from pathlib import Path
 
-sys.dont_write_bytecode = True  # mathtext, beside this file: no __pycache__ in the repository
+sys.dont_write_bytecode = True  # the modules beside this file: no __pycache__ in the repository
 
-from pygments import lex
-from pygments.formatters import HtmlFormatter
-from pygments.lexers import TextLexer, get_lexer_by_name, get_lexer_for_filename
-from pygments.token import STANDARD_TYPES, Token
-from pygments.util import ClassNotFound
-
-import mathtext
+from links import HEADING, Rewriter, headings, md_code, plain, slug, split, title_of  # noqa: E402
+from snippets import diff_html, pygments_css, source_html  # noqa: E402
 
 BOOK = Path(__file__).resolve().parent
-IMAGE_SUFFIXES = {".png", ".svg", ".jpg", ".jpeg", ".gif", ".webp"}
 STAGE_FILE = re.compile(r"^0(\d)-.*\.rs$")
 EXERCISE_DIR = re.compile(r"^(\d+)-")
-LINK = re.compile(r"(!?)\[((?:[^\[\]]|\[[^\]]*\])*)\]\(([^()\s]*(?:\([^()\s]*\)[^()\s]*)*)(\s+\"[^\"]*\")?\)")
-FENCE = re.compile(r"^(\s*)(`{3,}|~{3,})(.*)$")
-HEADING = re.compile(r"^(#{1,6})\s+(.*?)\s*#*\s*$")
-
-
-def slug(text):
-    """GitHub's heading anchor, which the repository's links use (and tests/docs.rs checks)."""
-    text = re.sub(r"\[([^\]]*)\]\([^)]*\)", r"\1", text)  # a link keeps its text
-    text = re.sub(r"<[^>]+>", "", text).strip().lower()
-    return "".join(c for c in text.replace(" ", "-") if c.isalnum() or c in "-_")
-
-
-def plain(text):
-    """A heading as sidebar text: no code marks, links or emphasis."""
-    text = re.sub(r"\[([^\]]*)\]\([^)]*\)", r"\1", text)
-    return text.replace("`", "").replace("**", "").replace("*", "")
-
-
-def code_spans(text):
-    """(start, end) of each code span of a paragraph."""
-    return [(m.start(), m.end()) for m in re.finditer(r"(`+)(?!`).*?(?<!`)\1(?!`)", text, re.S)]
-
-
-def md_code(text, language):
-    """A fenced code block holding `text` exactly, whatever backticks it contains."""
-    longest = max((len(run) for run in re.findall(r"`+", text)), default=0)
-    fence = "`" * max(3, longest + 1)
-    return f"{fence}{language}\n{text.rstrip(chr(10))}\n{fence}\n"
 
 
 class Page:
@@ -79,15 +45,8 @@ class Page:
         self.children = []
 
 
-class Book:
-    def __init__(self, repo):
-        self.repo = repo
-        self.src = {}  # repo markdown path -> default page path
-        self.anchors = {}  # (repo markdown path, anchor) -> page path
-        self.sources = {}  # repo file path -> source page path (filled while links resolve)
-        self.images = set()  # repo paths of images the pages show
-        self.dirs = {}  # repo directory -> page path
-        self.warnings = []
+class Book(Rewriter):
+    """The book's pages: which there are, their place in the sidebar, their markdown."""
 
     # --- discovery -------------------------------------------------------------------------
 
@@ -101,185 +60,10 @@ class Book:
         folders.sort(key=lambda p: int(EXERCISE_DIR.match(p.name).group(1)))
         return [f"exercises/{p.name}" for p in folders]
 
-    # --- markdown transforms ---------------------------------------------------------------
-
-    def resolve(self, url, source, page):
-        """The book's link for a repository link `url` written in `source`, shown on `page`."""
-        if re.match(r"^[a-z][a-z0-9+.-]*:", url) or url.startswith("//"):
-            return url
-        path, _, anchor = url.partition("#")
-        if path:
-            target = posixpath.normpath(posixpath.join(posixpath.dirname(source), path))
-        else:
-            target = source
-        if target.startswith("../") or target == "..":
-            self.warnings.append(f"{source}: link {url} leaves the repository")
-            return url
-        full = self.repo / target
-        if full.is_dir():
-            if (full / "README.md").exists():
-                target = posixpath.join(target, "README.md").lstrip("./") if target != "." else "README.md"
-            else:
-                book_path = self.dirs.setdefault(target, f"source/{target}/index.md")
-                return self.relative(book_path, page) + (f"#{anchor}" if anchor else "")
-        elif not full.exists():
-            self.warnings.append(f"{source}: link {url}: {target} does not exist")
-            return url
-        suffix = posixpath.splitext(target)[1].lower()
-        if suffix in IMAGE_SUFFIXES:
-            self.images.add(target)
-            return self.relative(target, page)
-        if suffix == ".md":
-            if target not in self.src:
-                # mdBook renders a chapter named README.md as index.html: name it so.
-                folder, name = posixpath.split(target)
-                name = "index.md" if name.lower() == "readme.md" else name
-                self.src[target] = posixpath.join("other", folder, name)
-            book_path = self.anchors.get((target, anchor), self.src[target]) if anchor else self.src[target]
-        else:
-            book_path = self.sources.setdefault(target, f"source/{target}.md")
-            # GitHub's line ranges (#L10-L20) land on their first line.
-            anchor = re.sub(r"^(L\d+)-L\d+$", r"\1", anchor)
-        link = self.relative(book_path, page)
-        return link + (f"#{anchor}" if anchor else "")
-
-    @staticmethod
-    def relative(target, page):
-        return posixpath.relpath(target, posixpath.dirname(page) or ".")
-
-    def transform(self, text, source, page, shift=0, headings_of=None):
-        """Links resolved, headings given their repository anchors, equations typeset."""
-        anchors = list(headings_of) if headings_of is not None else self.headings(text)
-        out, paragraph = [], []
-        lines = text.split("\n")
-
-        def flush():
-            if paragraph:
-                out.append(self.inline("\n".join(paragraph), source, page))
-                paragraph.clear()
-
-        i = 0
-        while i < len(lines):
-            line = lines[i]
-            match = FENCE.match(line)
-            if match:
-                flush()
-                fence, block = match.group(2), []
-                j = i + 1
-                while j < len(lines) and not (lines[j].strip().startswith(fence)
-                                              and lines[j].strip().strip(fence[0]) == ""):
-                    block.append(lines[j])
-                    j += 1
-                out.extend(self.code_block(line, block, fence, closed=j < len(lines)))
-                i = j + 1
-                continue
-            previous_blank = i == 0 or not lines[i - 1].strip()
-            # An indented block after a blank line that holds only equations is shown typeset.
-            if previous_blank and line.startswith("    ") and line.strip():
-                flush()
-                j = i
-                while j < len(lines) and lines[j].startswith("    ") and lines[j].strip():
-                    j += 1
-                display = mathtext.display([l.strip() for l in lines[i:j]])
-                out.extend([display] if display else lines[i:j])
-                i = j
-                continue
-            heading = HEADING.match(line)
-            if heading:
-                flush()
-                level = max(1, len(heading.group(1)) - shift)
-                title = heading.group(2)
-                # The repository's anchor, given explicitly: the title may now hold typeset math.
-                anchor = anchors.pop(0) if anchors else slug(title)
-                out.append(f"{'#' * level} {self.inline(title, source, page)} {{#{anchor}}}")
-            elif not line.strip():
-                flush()
-                out.append(line)
-            else:
-                paragraph.append(line)
-            i += 1
-        flush()
-        return "\n".join(out)
-
-    def code_block(self, header, block, fence, closed=True):
-        """A ```text block of equations becomes display math; any other block stays."""
-        info = header.strip()[len(fence):].strip()
-        if info in ("", "text"):
-            display = mathtext.display([l.strip() for l in block if l.strip()])
-            if display:
-                return [display]
-        closing = [header[: len(header) - len(header.lstrip())] + fence] if closed else []
-        return [header] + block + closing
-
-    def inline(self, text, source, page, math=True):
-        """Links of a paragraph resolved and its equations marked, outside code spans."""
-        out, last = [], 0
-        for link in LINK.finditer(text):
-            if any(start < link.start() < end for start, end in code_spans(text)):
-                continue
-            out.append(self.prose(text[last:link.start()], math))
-            bang, label, url, title = link.groups()
-            label = self.inline(label, source, page, math) if not bang else label
-            out.append(f"{bang}[{label}]({self.resolve(url, source, page)}{title or ''})")
-            last = link.end()
-        out.append(self.prose(text[last:], math))
-        return "".join(out)
-
-    @staticmethod
-    def prose(text, math):
-        if not math:
-            return text
-        out, last = [], 0
-        for start, end in code_spans(text):
-            out.append(mathtext.inline(text[last:start]))
-            out.append(text[start:end])
-            last = end
-        out.append(mathtext.inline(text[last:]))
-        return "".join(out)
-
     # --- pages -----------------------------------------------------------------------------
 
     def read(self, path):
         return (self.repo / path).read_text(encoding="utf-8")
-
-    @staticmethod
-    def split(text, level):
-        """(heading line or None, body lines) sections of `text` at headings of `level` #s."""
-        sections, current, fence = [], [None, []], None
-        for line in text.split("\n"):
-            match = FENCE.match(line)
-            if match and not fence:
-                fence = match.group(2)
-            elif fence and line.strip().startswith(fence):
-                fence = None
-            elif not fence and re.match(rf"^#{{{level}}}\s", line):
-                sections.append(current)
-                current = [line, []]
-                continue
-            current[1].append(line)
-        sections.append(current)
-        return sections
-
-    @staticmethod
-    def headings(text):
-        """The GitHub anchors of every heading of a file, in order, duplicates numbered."""
-        seen, anchors, fence = {}, [], None
-        for line in text.split("\n"):
-            match = FENCE.match(line)
-            if match and not fence:
-                fence = match.group(2)
-                continue
-            if fence:
-                if line.strip().startswith(fence):
-                    fence = None
-                continue
-            heading = HEADING.match(line)
-            if heading:
-                base = slug(heading.group(2))
-                count = seen.get(base, 0)
-                seen[base] = count + 1
-                anchors.append(base if count == 0 else f"{base}-{count}")
-        return anchors
 
     def page_name(self, heading, chapter=""):
         """A short ASCII file name for a tour heading: its number (or its chapter's) and first words."""
@@ -294,11 +78,16 @@ class Book:
         """Every page, its place in the sidebar, and which page holds each anchor."""
         self.front = Page("index.md", None, "docs/learn.md")
         self.src["docs/learn.md"] = "index.md"
+        self.plan_tour()
+        self.plan_exercises()
+        self.plan_docs()
 
+    def plan_tour(self):
+        """The tour's chapters, chapter 7's stages, and which page holds each of its anchors."""
         tour = "docs/tour.md"
         text = self.read(tour)
-        anchors = self.headings(text)
-        chapters = self.split(text, 2)
+        anchors = headings(text)
+        chapters = split(text, 2)
         intro = Page("tour/index.md", plain(chapters[0][1][0].lstrip("# ")) if chapters[0][1] else "The course", tour)
         intro.body = chapters[0][1]
         self.src[tour] = intro.path
@@ -310,7 +99,7 @@ class Book:
             chapter_number = re.match(r"^##\s+(\d*)", heading).group(1)
             page = Page(f"tour/{self.page_name(heading)}.md", plain(heading.lstrip("# ")), tour)
             intro.children.append(page)
-            sections = self.split("\n".join(body), 3)
+            sections = split("\n".join(body), 3)
             stage_heading = any(s[0] and re.search(r"examples/0\d-", s[0]) for s in sections[1:])
             if stage_heading:
                 assign.append((page, [heading] + sections[0][1], 1))
@@ -325,7 +114,7 @@ class Book:
                 assign.append((page, [heading] + body, 1))
         # Each page's anchors, in file order, so that links find the page holding their heading.
         for page, lines, shift in assign:
-            count = len(self.headings("\n".join(lines)))
+            count = len(headings("\n".join(lines)))
             page.anchors = anchors[cursor:cursor + count]
             page.lines, page.shift = lines, shift
             cursor += count
@@ -342,7 +131,8 @@ class Book:
                 (getattr(self, "stage_parent", None) or intro).children.append(page)
                 assign.append((page, page.lines, 0))
 
-        # Exercises, their solutions.
+    def plan_exercises(self):
+        """The exercise list, an exercise per folder, a solution per solutions/ folder."""
         self.exercise_index = Page("exercises/index.md", "The exercises", "exercises/README.md")
         self.src["exercises/README.md"] = self.exercise_index.path
         self.solution_index = None
@@ -356,7 +146,7 @@ class Book:
             page = Page(f"exercises/{name}.md", plain(first.lstrip("# ")), readme)
             page.folder = folder
             self.src[readme] = page.path
-            for anchor in self.headings(self.read(readme)):
+            for anchor in headings(self.read(readme)):
                 self.anchors[(readme, anchor)] = page.path
             self.exercise_index.children.append(page)
             solution = f"exercises/solutions/{name}"
@@ -367,14 +157,15 @@ class Book:
                 self.dirs[solution] = sol.path
                 (self.solution_index or self.exercise_index).children.append(sol)
 
-        # The other pages of docs/: beyond the course, in name order.
+    def plan_docs(self):
+        """The other pages of docs/: beyond the course, in name order."""
         self.beyond = []
         for doc in sorted((self.repo / "docs").glob("*.md")):
             path = f"docs/{doc.name}"
             if path in self.src:
                 continue
             self.src[path] = path
-            for anchor in self.headings(doc.read_text(encoding="utf-8")):
+            for anchor in headings(doc.read_text(encoding="utf-8")):
                 self.anchors[(path, anchor)] = path
             self.beyond.append(path)
 
@@ -415,7 +206,7 @@ class Book:
             if not todo:
                 break
             for repo, book in todo:
-                for anchor in self.headings(self.read(repo)):
+                for anchor in headings(self.read(repo)):
                     self.anchors.setdefault((repo, anchor), book)
                 pages[book] = self.transform(self.read(repo), repo, book)
                 done.add(book)
@@ -448,10 +239,10 @@ class Book:
     def exercise_text(self, page):
         """An exercise: its README, its hints folded one at a time, the way to its solution."""
         readme = page.source
-        text = self.transform(self.read(readme), readme, page.path, 0, self.headings(self.read(readme)))
+        text = self.transform(self.read(readme), readme, page.path, 0, headings(self.read(readme)))
         hints_file = f"{page.folder}/hints.md"
         if (self.repo / hints_file).exists():
-            hints = self.split(self.read(hints_file), 2)[1:]
+            hints = split(self.read(hints_file), 2)[1:]
             text += "\n\n## Hints {#hints}\n\nOpen one at a time; the next appears when the one before is open.\n"
             for number, (heading, body) in enumerate(hints, 1):
                 title = self.inline(heading.lstrip("# ").strip(), hints_file, page.path)
@@ -499,53 +290,6 @@ class Book:
         return "\n".join(out) + "\n"
 
 
-def diff_html(lines, before, after):
-    """A unified diff as coloured lines: additions, removals, hunk headers, context."""
-    rows = []
-    for line in lines:
-        kind = ("file" if line.startswith(("---", "+++")) else "hunk" if line.startswith("@@")
-                else "add" if line.startswith("+") else "del" if line.startswith("-") else "ctx")
-        rows.append(f'<span class="{kind}">{html.escape(line) or " "}</span>')
-    if not lines:
-        rows.append('<span class="ctx">(the two files are the same)</span>')
-    return (f'<pre class="stage-diff" data-before="{html.escape(before)}" data-after="{html.escape(after)}">'
-            + "".join(rows) + "</pre>")
-
-
-def lexer_for(path):
-    if path.endswith((".glsl", ".vert", ".frag", ".comp")):
-        return get_lexer_by_name("glsl")
-    try:
-        return get_lexer_for_filename(path)
-    except ClassNotFound:
-        return TextLexer()
-
-
-def source_html(path, code):
-    """`code` as <pre>, one <span id="LN"> per line with its number as a link."""
-    lines, current = [], []
-    for token, value in lex(code, lexer_for(path)):
-        css = ""
-        while token not in STANDARD_TYPES:
-            token = token.parent
-        css = STANDARD_TYPES.get(token, "")
-        for k, piece in enumerate(value.split("\n")):
-            if k:
-                lines.append("".join(current))
-                current = []
-            if piece:
-                escaped = html.escape(piece)
-                current.append(f'<span class="{css}">{escaped}</span>' if css else escaped)
-    if current:
-        lines.append("".join(current))
-    if code.endswith("\n") and lines and lines[-1] == "":
-        lines.pop()
-    rows = [f'<span class="line" id="L{n}"><a class="ln" href="#L{n}">{n}</a>{text}</span>'
-            for n, text in enumerate(lines, 1)]
-    # One line of HTML: no blank line can end the block early, and each span is a line.
-    return '<pre class="source">' + "".join(rows) + "</pre>"
-
-
 def summary(book, pages):
     """SUMMARY.md: the sidebar, in reading order."""
 
@@ -574,14 +318,6 @@ def summary(book, pages):
         if page.startswith("source/"):
             out.append(f"- [{folder}/]({page})")
     return "\n".join(out) + "\n"
-
-
-def title_of(text, fallback):
-    for line in text.split("\n"):
-        heading = HEADING.match(line)
-        if heading:
-            return plain(re.sub(r"\s*\{#[^}]*\}$", "", heading.group(2)))
-    return fallback
 
 
 def main():
@@ -641,13 +377,6 @@ def main():
         sys.exit(f"book: mdbook wrote no {out}/index.html")
     print(f"book: {len(pages)} pages ({len(book.stages())} stages, {len(book.exercises())} exercises,"
           f" {len(book.sources)} source files) in {out}")
-
-
-def pygments_css():
-    light = HtmlFormatter(style="default").get_style_defs([".light .source", ".rust .source"])
-    dark = HtmlFormatter(style="monokai").get_style_defs([".coal .source", ".navy .source", ".ayu .source"])
-    # The page's own background, not the style's.
-    return re.sub(r"background(-color)?: #[0-9a-fA-F]+;?", "", light + "\n" + dark)
 
 
 if __name__ == "__main__":
