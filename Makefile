@@ -5,13 +5,16 @@
 #                 tests included; the Wayland ones start their own headless weston)
 #   make bench    vkphong bench (Vulkan, lavapipe), then the OpenGL reference (llvmpipe):
 #                 both tables from one session on one machine; takes minutes
-.PHONY: render test deps docs bench
+.PHONY: render test deps docs bench spirv
+
+# Extra cargo flags for render and test: .ci/run passes --locked (Cargo.lock as committed).
+CARGO_FLAGS ?=
 
 deps:
 	./.ci/install-deps
 
 render: deps
-	cargo run --release -- render --out vkphong.png
+	cargo run --release $(CARGO_FLAGS) -- render --out vkphong.png
 
 # The window tests are #[ignore]d so that a plain `cargo test` without a display lists them
 # as ignored; here they run (--include-ignored). --release: the tests reuse every dependency
@@ -19,7 +22,13 @@ render: deps
 # pin lavapipe themselves (tests/common: VKPHONG_DEVICE, default llvmpipe) and keep their
 # cache under target/.
 test: deps
-	VKPHONG_DEVICE=llvmpipe xvfb-run -a -s "-screen 0 2560x1600x24" cargo test --release -- --include-ignored
+	VKPHONG_DEVICE=llvmpipe xvfb-run -a -s "-screen 0 2560x1600x24" cargo test --release $(CARGO_FLAGS) -- --include-ignored
+
+# Compiles shaders/ with glslc into shaders/spirv/ again and rewrites its manifest: the SPIR-V a
+# build with no shader compiler embeds (build.rs). tests/commands/spirv.rs fails after a shader
+# edit until this has run; review the diff and commit it with the edit.
+spirv: deps
+	VKPHONG_UPDATE_SPIRV=1 cargo test --release --test commands spirv::
 
 # Regenerates the pictures in README.md and docs/tour.md with vkphong itself
 # (tests/figures.rs fails when a checked-in picture no longer matches a fresh render).

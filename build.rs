@@ -1,73 +1,121 @@
-//! Compiles every GLSL shader in `shaders/` to SPIR-V at build time with glslang.
+//! Turns every GLSL shader in `shaders/` into SPIR-V at build time.
 //!
 //! One `.spv` per shader lands in `OUT_DIR` and is embedded by `src/shaders.rs` with
-//! `include_bytes!`. A GLSL error fails the build and prints `shaders/FILE:LINE: error: …`,
-//! the way a C compiler would. `*.glsl` files are not compiled on their own: they are
-//! `#include`d (GL_GOOGLE_include_directive), resolved beside the including file.
+//! `include_bytes!`. `*.glsl` files are not compiled on their own: they are `#include`d
+//! (GL_GOOGLE_include_directive), resolved beside the including file.
 //!
-//! glslang comes one of three ways, chosen here:
-//! - the `build-glslang` feature (on by default): the `shaderc` crate, in process. It builds
-//!   glslang from source, unless the checkout's `.ci/choose-shaderc` pointed it at Debian's
-//!   static libraries;
-//! - without that feature: the system's `glslc` (shaderc's command-line compiler, the same
-//!   glslang front end; `VKPHONG_GLSLC` names another binary), with the same target,
-//!   strictness and include rule. `cargo install vkphong --no-default-features --features
-//!   window,cli` then needs no source build of glslang where `glslc` is installed;
-//! - on docs.rs (`DOCS_RS` set): no compiler at all. The documentation does not run the
-//!   shaders, so each `.spv` is an empty file, and the build needs neither glslang nor network.
+//! The SPIR-V comes the first of these ways that applies:
+//! 1. the `build-glslang` feature: the `shaderc` crate compiles in process. It builds glslang
+//!    from source, unless the checkout's `.ci/choose-shaderc` pointed it at Debian's static
+//!    libraries;
+//! 2. a `glslc` (shaderc's command-line compiler, the same glslang front end): the one
+//!    `VKPHONG_GLSLC` names, or `glslc` on `PATH` when it runs. `make` installs it, so a
+//!    student's shader edit fails the build with `shaders/FILE:LINE: error: …`, the way a C
+//!    compiler would;
+//! 3. no compiler (a machine with a Rust toolchain alone, docs.rs, or `VKPHONG_SHADERS=shipped`):
+//!    the SPIR-V the package ships in `shaders/spirv/`, after checking that `shaders/` still
+//!    holds the GLSL it was made from (`shaders/spirv/SOURCES`). A GLSL file that changed
+//!    since fails the build and says so. `make spirv` compiles them again and rewrites the
+//!    manifest; `tests/commands/spirv.rs` fails while they are stale.
 
 use std::path::{Path, PathBuf};
+
+#[path = "shaders/spirv/manifest.rs"]
+mod manifest;
 
 fn main() {
     let out_dir = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
     println!("cargo:rerun-if-changed=shaders");
-    println!("cargo:rerun-if-env-changed=DOCS_RS");
-    println!("cargo:rerun-if-env-changed=VKPHONG_GLSLC");
+    for variable in ["DOCS_RS", "VKPHONG_GLSLC", "VKPHONG_SHADERS", "PATH"] {
+        println!("cargo:rerun-if-env-changed={variable}");
+    }
     // Which way this checkout builds glslang (`.ci/choose-shaderc` writes it into the
     // git-ignored .cargo/config.toml): `vkphong info` prints it.
     println!("cargo:rerun-if-env-changed=VKPHONG_SHADERC_BUILD");
-    let shaderc_build = if std::env::var_os("DOCS_RS").is_some() {
-        "none: a docs.rs build, whose shaders are empty".to_string()
-    } else if cfg!(feature = "build-glslang") {
-        std::env::var("VKPHONG_SHADERC_BUILD")
-            .unwrap_or_else(|_| "built from source by shaderc-sys".to_string())
-    } else {
-        format!(
-            "the system's {} (no build-glslang feature)",
-            glslc().display()
-        )
+    let source = choose_source();
+    println!(
+        "cargo:rustc-env=VKPHONG_SHADERC_BUILD={}",
+        source.describe()
+    );
+    let result = match &source {
+        Source::Shipped => copy_shipped(Path::new("shaders"), &out_dir),
+        _ => compile_all(Path::new("shaders"), &out_dir, &source),
     };
-    println!("cargo:rustc-env=VKPHONG_SHADERC_BUILD={shaderc_build}");
-    if let Err(message) = compile_all(Path::new("shaders"), &out_dir) {
+    if let Err(message) = result {
         eprintln!("{message}");
         std::process::exit(1);
     }
 }
 
-/// The command-line compiler used without the `build-glslang` feature.
-fn glslc() -> PathBuf {
-    std::env::var_os("VKPHONG_GLSLC")
-        .filter(|v| !v.is_empty())
-        .map_or_else(|| PathBuf::from("glslc"), PathBuf::from)
+/// Where this build's SPIR-V comes from (the module comment's three ways).
+enum Source {
+    #[cfg_attr(not(feature = "build-glslang"), allow(dead_code))]
+    Shaderc,
+    Glslc(PathBuf),
+    Shipped,
 }
 
-fn compile_all(dir: &Path, out_dir: &Path) -> Result<(), String> {
+impl Source {
+    /// The line `vkphong info` prints as the shader compiler of this build.
+    fn describe(&self) -> String {
+        match self {
+            Source::Shaderc => std::env::var("VKPHONG_SHADERC_BUILD")
+                .unwrap_or_else(|_| "the shaderc crate, glslang built from source".to_string()),
+            Source::Glslc(glslc) => format!("the system's {}", glslc.display()),
+            Source::Shipped => "none: the SPIR-V shipped in shaders/spirv/".to_string(),
+        }
+    }
+}
+
+fn choose_source() -> Source {
+    let forced_shipped = std::env::var("VKPHONG_SHADERS").is_ok_and(|v| v == "shipped");
+    if forced_shipped || std::env::var_os("DOCS_RS").is_some() {
+        return Source::Shipped;
+    }
+    if cfg!(feature = "build-glslang") {
+        return Source::Shaderc;
+    }
+    // A compiler the user names is used, and its failure to run is an error; `glslc` from
+    // PATH only when it answers.
+    if let Some(named) = std::env::var_os("VKPHONG_GLSLC").filter(|v| !v.is_empty()) {
+        return Source::Glslc(PathBuf::from(named));
+    }
+    let runs = std::process::Command::new("glslc")
+        .arg("--version")
+        .output()
+        .is_ok_and(|output| output.status.success());
+    if runs {
+        Source::Glslc(PathBuf::from("glslc"))
+    } else {
+        Source::Shipped
+    }
+}
+
+/// The stage files of `dir`, sorted.
+fn stage_files(dir: &Path) -> Result<Vec<PathBuf>, String> {
     let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
         .map_err(|e| format!("{}: {e}", dir.display()))?
         .filter_map(|entry| entry.ok().map(|e| e.path()))
         .filter(|path| shader_kind(path).is_some())
         .collect();
     entries.sort();
-    let compile = compiler()?;
+    Ok(entries)
+}
+
+fn spv_name(path: &Path) -> Result<String, String> {
+    let file_name = path
+        .file_name()
+        .ok_or_else(|| format!("{}: no file name", path.display()))?;
+    Ok(format!("{}.spv", file_name.to_string_lossy()))
+}
+
+fn compile_all(dir: &Path, out_dir: &Path, source: &Source) -> Result<(), String> {
+    let compile = compiler(source)?;
     let mut errors = Vec::new();
-    for path in &entries {
+    for path in &stage_files(dir)? {
         println!("cargo:rerun-if-changed={}", path.display());
-        let spirv = compile(path);
-        let written = spirv.and_then(|words| {
-            let file_name = path
-                .file_name()
-                .ok_or_else(|| format!("{}: no file name", path.display()))?;
-            let out = out_dir.join(format!("{}.spv", file_name.to_string_lossy()));
+        let written = compile(path).and_then(|words| {
+            let out = out_dir.join(spv_name(path)?);
             std::fs::write(&out, words).map_err(|e| format!("{}: {e}", out.display()))
         });
         if let Err(message) = written {
@@ -81,38 +129,52 @@ fn compile_all(dir: &Path, out_dir: &Path) -> Result<(), String> {
     }
 }
 
-/// A shader file → its SPIR-V bytes, by the way `main`'s doc comment describes.
-type Compile = Box<dyn Fn(&Path) -> Result<Vec<u8>, String>>;
-
-fn compiler() -> Result<Compile, String> {
-    if std::env::var_os("DOCS_RS").is_some() {
-        return Ok(Box::new(|_| Ok(Vec::new())));
+/// Copies `dir/spirv/NAME.spv` for each stage file of `dir`, once the manifest says that
+/// `dir` holds the GLSL they were compiled from.
+fn copy_shipped(dir: &Path, out_dir: &Path) -> Result<(), String> {
+    manifest::check(dir)?;
+    let shipped = dir.join("spirv");
+    for path in stage_files(dir)? {
+        let name = spv_name(&path)?;
+        let from = shipped.join(&name);
+        let to = out_dir.join(&name);
+        std::fs::copy(&from, &to).map_err(|e| format!("{}: {e}", from.display()))?;
     }
-    #[cfg(feature = "build-glslang")]
-    {
-        let compiler = shaderc::Compiler::new()
-            .map_err(|e| format!("cannot create the shaderc compiler: {e}"))?;
-        Ok(Box::new(move |path| compile_one(&compiler, path)))
-    }
-    #[cfg(not(feature = "build-glslang"))]
-    Ok(Box::new(|path| compile_with_glslc(&glslc(), path)))
+    Ok(())
 }
 
-/// Runs `glslc` with the flags [`compile_one`] gives the shaderc crate (and that
-/// src/shader_compiler.rs gives it at run time).
-#[cfg(not(feature = "build-glslang"))]
+/// A shader file → its SPIR-V bytes.
+type Compile = Box<dyn Fn(&Path) -> Result<Vec<u8>, String>>;
+
+fn compiler(source: &Source) -> Result<Compile, String> {
+    match source {
+        #[cfg(feature = "build-glslang")]
+        Source::Shaderc => {
+            let compiler = shaderc::Compiler::new()
+                .map_err(|e| format!("cannot create the shaderc compiler: {e}"))?;
+            Ok(Box::new(move |path| compile_one(&compiler, path)))
+        }
+        Source::Glslc(glslc) => {
+            let glslc = glslc.clone();
+            Ok(Box::new(move |path| compile_with_glslc(&glslc, path)))
+        }
+        _ => Err("no shader compiler chosen".to_string()),
+    }
+}
+
+/// Runs `glslc` with [`manifest::GLSLC_FLAGS`], the flags [`compile_one`] gives the shaderc
+/// crate (and that src/shader_compiler.rs gives it at run time).
 fn compile_with_glslc(glslc: &Path, path: &Path) -> Result<Vec<u8>, String> {
     let output = std::process::Command::new(glslc)
-        .arg("--target-env=vulkan1.1")
-        .arg("-Werror")
+        .args(manifest::GLSLC_FLAGS)
         .args(["-o", "-"])
         .arg(path)
         .output()
         .map_err(|e| {
             format!(
-                "cannot run {} to compile the shaders: {e}\nInstall glslc (Debian: apt-get install glslc), \
-                 set VKPHONG_GLSLC to a glslc binary, or build with the default feature \
-                 build-glslang (which builds glslang from source).",
+                "cannot run {} (VKPHONG_GLSLC) to compile the shaders: {e}\nSet VKPHONG_GLSLC \
+                 to a glslc binary, or leave it unset to use glslc from PATH or, without one, \
+                 the SPIR-V shipped in shaders/spirv/.",
                 glslc.display()
             )
         })?;

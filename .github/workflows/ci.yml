@@ -38,7 +38,7 @@ jobs:
     steps:
       - uses: actions/checkout@v4
       - name: cargo check (lib, bins, examples)
-        run: cargo check --release --lib --bins --examples
+        run: cargo check --release --locked --lib --bins --examples
 
   # The oldest Rust that vkphong supports (Cargo.toml's rust-version) builds every target.
   msrv:
@@ -50,7 +50,7 @@ jobs:
         run: |
           apt-get update -q
           DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
-            ca-certificates curl git build-essential libshaderc-dev
+            ca-certificates curl git build-essential glslc
       - uses: actions/checkout@v4
       - name: Rust at the MSRV
         run: |
@@ -58,5 +58,7 @@ jobs:
           curl --proto '=https' --tlsv1.2 -sSf https://sh.rustup.rs |
             sh -s -- -y --profile minimal --default-toolchain "$msrv"
           echo "$HOME/.cargo/bin" >> "$GITHUB_PATH"
-      - name: cargo check at the MSRV
-        run: ./.ci/choose-shaderc && cargo check --release --all-targets
+      - name: cargo check at the MSRV (default features, then the offscreen library alone)
+        run: |
+          cargo check --release --locked --all-targets
+          cargo check --release --locked --no-default-features --all-targets

@@ -28,6 +28,7 @@ mod installed;
 mod mistakes;
 mod reports;
 mod soak;
+mod spirv;
 mod usage;
 mod verbosity;
 mod vulkan_exercises;

@@ -268,7 +268,7 @@ fn portability_enumeration_is_asked_for_where_the_loader_offers_it() {
         "vulkaninfo says offered={offered}; vkphong info says:\n{stdout}"
     );
     assert!(
-        stdout.contains("shaders compiled at build time by shaderc"),
+        stdout.contains("shaders at build time: the system's glslc"),
         "{stdout}"
     );
     std::fs::remove_dir_all(dir).unwrap();

@@ -90,10 +90,7 @@ fn gather(vulkan: &instance::Instance) -> vkphong::Result<(Report, Vec<DeviceInf
 
 fn print_text(report: &Report) {
     println!("Vulkan instance version: {}", report.instance_version);
-    println!(
-        "shaders compiled at build time by shaderc (glslang): {}",
-        report.shaderc_build
-    );
+    println!("shaders at build time: {}", report.shaderc_build);
     println!(
         "portability enumeration: {}",
         if report.portability_enumeration {

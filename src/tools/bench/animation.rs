@@ -36,10 +36,10 @@ pub fn animation(frames: usize, width: u32, height: u32) -> Result<AnimationRun>
     let scene = BenchScene::Sphere20k.build(width as f32 / height as f32)?;
     let mut renderer = Renderer::new(&crate::ContextOptions::from_env())?;
     let serial_paths: Vec<_> = (0..frames)
-        .map(|i| numbered(&dir.join("serial.png"), i))
+        .map(|i| numbered(&dir.path().join("serial.png"), i))
         .collect();
     let overlapped_paths: Vec<_> = (0..frames)
-        .map(|i| numbered(&dir.join("overlapped.png"), i))
+        .map(|i| numbered(&dir.path().join("overlapped.png"), i))
         .collect();
     // One untimed frame: the shader JIT is not part of either loop.
     renderer.render(&scene, width, height)?;
@@ -68,7 +68,6 @@ pub fn animation(frames: usize, width: u32, height: u32) -> Result<AnimationRun>
             .ok()
             .is_some_and(|a| std::fs::read(b).ok() == Some(a))
     });
-    let _ = std::fs::remove_dir_all(&dir);
     if report.validation_errors > 0 {
         // The layer printed each one as it happened.
         return Err(Error::Internal(

@@ -36,9 +36,9 @@ pub fn cold_start(exe: &std::path::Path, width: u32, height: u32) -> Result<Vec<
                 &height.to_string(),
             ])
             .arg("--out")
-            .arg(dir.join("cold.png"))
-            .env("MESA_SHADER_CACHE_DIR", dir.join("mesa"))
-            .env("VKPHONG_CACHE_DIR", dir.join("vkphong"))
+            .arg(dir.path().join("cold.png"))
+            .env("MESA_SHADER_CACHE_DIR", dir.path().join("mesa"))
+            .env("VKPHONG_CACHE_DIR", dir.path().join("vkphong"))
             .env_remove("VKPHONG_VALIDATION")
             .env_remove("VKPHONG_SYNC_VALIDATION")
             .output()
@@ -62,6 +62,5 @@ pub fn cold_start(exe: &std::path::Path, width: u32, height: u32) -> Result<Vec<
             timings,
         });
     }
-    let _ = std::fs::remove_dir_all(&dir);
     Ok(runs)
 }

@@ -215,11 +215,14 @@ pub fn run(
     })
 }
 
-pub(super) fn scratch_dir(name: &str) -> Result<std::path::PathBuf> {
-    let dir = std::env::temp_dir().join(format!("vkphong-bench-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).map_err(|source| Error::Io {
-        path: dir.display().to_string(),
-        cause: source,
-    })?;
-    Ok(dir)
+/// A temporary folder for one measurement's files, removed when it is dropped, early
+/// returns included.
+pub(super) fn scratch_dir(name: &str) -> Result<tempfile::TempDir> {
+    tempfile::Builder::new()
+        .prefix(&format!("vkphong-bench-{name}-"))
+        .tempdir()
+        .map_err(|source| Error::Io {
+            path: std::env::temp_dir().display().to_string(),
+            cause: source,
+        })
 }
