@@ -133,6 +133,21 @@ pub enum Error {
     /// The windowing system refused something (creating the window, its handles).
     #[error("window system error: {0}")]
     Window(String),
+    /// A program vkphong runs for its tools (cargo, another `vkphong` process) failed in a way
+    /// the caller's input does not explain.
+    #[error("{command} failed: {message}")]
+    Subprocess {
+        /// What was run, as a user would type it.
+        command: String,
+        /// What went wrong, with what the program printed.
+        message: String,
+    },
+    /// A student's Vulkan exercise program did not compile: the exercise is not solved yet.
+    #[error("your program does not build ({command}): cargo's messages are above")]
+    ProgramDoesNotBuild {
+        /// The cargo command that failed.
+        command: String,
+    },
     /// A state vkphong's own code should never reach: a bug in vkphong, not in the input.
     #[error("internal error: {0} (this is a vkphong bug)")]
     Internal(&'static str),
@@ -209,7 +224,8 @@ impl Error {
             Error::InvalidInput(_)
             | Error::Mesh { .. }
             | Error::DeviceNotFound { .. }
-            | Error::Io { .. } => Fault::Input,
+            | Error::Io { .. }
+            | Error::ProgramDoesNotBuild { .. } => Fault::Input,
             Error::Shader(ShaderError::CompilerMissing { .. }) => Fault::Environment,
             Error::Shader(_) => Fault::Input,
             Error::NoLoader(_)
@@ -224,7 +240,7 @@ impl Error {
             | Error::DeviceLost { .. }
             | Error::GpuTimeout { .. }
             | Error::Allocation { .. } => Fault::Vulkan,
-            Error::Internal(_) => Fault::Internal,
+            Error::Internal(_) | Error::Subprocess { .. } => Fault::Internal,
         }
     }
 }

@@ -60,3 +60,39 @@ fn window_options_before_a_command_are_a_usage_error() {
     assert_eq!(output.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("vkphong render --scene"), "{stderr}");
 }
+
+/// A Vulkan exercise whose program does not compile is not solved: status 1, as a shader
+/// exercise's shader that does not compile (not 2, which says the command line is wrong),
+/// with cargo's own error on standard error. The checkout is a scratch package holding just
+/// that program, so the build fails in seconds.
+#[test]
+fn a_vulkan_exercise_that_does_not_compile_is_not_solved() {
+    let exercise = &vkphong::tools::exercise::vulkan::VULKAN_EXERCISES[0];
+    let root = tempfile::tempdir().unwrap();
+    let folder = exercise.folder(std::path::Path::new(""));
+    std::fs::create_dir_all(root.path().join(&folder)).unwrap();
+    std::fs::write(
+        root.path().join(&folder).join("main.rs"),
+        "fn main() {\n    let x = ;\n}\n",
+    )
+    .unwrap();
+    let manifest = format!(
+        "[package]\nname = \"student\"\nversion = \"0.0.0\"\nedition = \"2021\"\n\n\
+         [workspace]\n\n[[example]]\nname = \"{}\"\npath = \"{}\"\n",
+        exercise.example(false),
+        folder.join("main.rs").display()
+    );
+    std::fs::write(root.path().join("Cargo.toml"), manifest).unwrap();
+    let output = common::vkphong_command()
+        .current_dir(root.path())
+        .args(["exercise", "check", &exercise.number.to_string()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("your program does not build"), "{stderr}");
+    assert!(
+        stderr.contains("expected expression"),
+        "cargo's error: {stderr}"
+    );
+}

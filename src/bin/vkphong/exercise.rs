@@ -14,16 +14,13 @@ use vkphong::Renderer;
 use crate::args::{
     ExerciseArgs, ExerciseCheckArgs, ExerciseCommand, ExerciseHintArgs, ExerciseWatchArgs,
 };
-use crate::args::{ExerciseCheckCommandArgs, ExerciseInitArgs};
+use crate::args::{ExerciseCheckCommandArgs, ExerciseInitArgs, ExerciseListArgs};
 use crate::exit::Failure;
 use crate::messages::{check_teardown, count};
 
 pub fn run(args: ExerciseArgs) -> anyhow::Result<()> {
     match args.command {
-        ExerciseCommand::List => {
-            list();
-            Ok(())
-        }
+        ExerciseCommand::List(args) => list(&args),
         ExerciseCommand::Init(args) => init(&args),
         ExerciseCommand::Check(args) => check(&args),
         ExerciseCommand::Watch(args) => watch(&args),
@@ -62,7 +59,11 @@ fn hint(args: &ExerciseHintArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn list() {
+fn list(args: &ExerciseListArgs) -> anyhow::Result<()> {
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&list_json())?);
+        return Ok(());
+    }
     for e in &EXERCISES {
         let file = e.starting_shader(Path::new(""));
         println!("{}  {:<46} {}", e.number, e.title, file.display());
@@ -76,6 +77,38 @@ fn list() {
          `vkphong exercise check N`, ask for a hint with `vkphong exercise hint N` \
          (solutions: exercises/solutions/)."
     );
+    Ok(())
+}
+
+/// `exercise list --json`: `{"exercises": [{number, track, title, folder, files}]}`, in
+/// order; `track` is `shader` or `vulkan`, the paths relative to the checkout (or to the
+/// folder `exercise init` wrote).
+fn list_json() -> serde_json::Value {
+    let shader = EXERCISES.iter().map(|e| {
+        let file = e.starting_shader(Path::new(""));
+        let folder = file.parent().unwrap_or(Path::new(""));
+        serde_json::json!({
+            "number": e.number,
+            "track": "shader",
+            "title": e.title,
+            "folder": folder.display().to_string(),
+            "files": [file.display().to_string()],
+        })
+    });
+    let vulkan = VULKAN_EXERCISES.iter().map(|e| {
+        let folder = e.folder(Path::new(""));
+        let files: Vec<String> = (e.files.iter())
+            .map(|f| folder.join(f).display().to_string())
+            .collect();
+        serde_json::json!({
+            "number": e.number,
+            "track": "vulkan",
+            "title": e.title,
+            "folder": folder.display().to_string(),
+            "files": files,
+        })
+    });
+    serde_json::json!({ "exercises": shader.chain(vulkan).collect::<Vec<_>>() })
 }
 
 /// The student's file: `--shader PATH` (a folder means the exercise's file in it), else the

@@ -11,7 +11,8 @@ use vkphong::Error;
 pub enum Status {
     /// Done: everything asked for was written or printed.
     Done = 0,
-    /// A check failed: an exercise not solved, validation errors counted during the run.
+    /// A check failed: an exercise not solved (a Vulkan exercise's program that does not
+    /// compile included), validation errors counted during the run.
     CheckFailed = 1,
     /// The command line is wrong (clap exits with this code itself), or a file or value it
     /// names: a mesh that does not parse, an unwritable output, a value out of range.
@@ -58,6 +59,8 @@ pub fn status_of(error: &anyhow::Error) -> Status {
 fn status_of_library_error(error: &Error) -> Status {
     match error {
         Error::NoDisplay(_) => Status::NoDisplay,
+        // A student's program that does not compile has not solved its exercise.
+        Error::ProgramDoesNotBuild { .. } => Status::CheckFailed,
         Error::NoLoader(_)
         | Error::NoDevice
         | Error::NoValidationLayer
@@ -84,6 +87,15 @@ mod tests {
         };
         assert_eq!(status(lost), Status::Failed);
         assert_eq!(status(Error::Internal("x")), Status::Failed);
+        let subprocess = Error::Subprocess {
+            command: "cargo metadata".into(),
+            message: "x".into(),
+        };
+        assert_eq!(status(subprocess), Status::Failed);
+        let not_built = Error::ProgramDoesNotBuild {
+            command: "cargo build".into(),
+        };
+        assert_eq!(status(not_built), Status::CheckFailed);
         let check = anyhow::Error::new(Failure::Check("x".into()));
         assert_eq!(status_of(&check), Status::CheckFailed);
         // Context added on the way keeps the status of the error underneath.

@@ -48,10 +48,12 @@ pub fn cold_start(exe: &std::path::Path, width: u32, height: u32) -> Result<Vec<
             })?;
         let process_wall_ms = start.elapsed().as_secs_f64() * 1e3;
         if !output.status.success() {
-            return Err(Error::InvalidInput(format!(
-                "cold-start run failed: {}",
-                String::from_utf8_lossy(&output.stderr)
-            )));
+            return Err(Error::Subprocess {
+                command: format!("{} render (the cold-start run)", exe.display()),
+                message: String::from_utf8_lossy(&output.stderr)
+                    .trim_end()
+                    .to_string(),
+            });
         }
         let report: serde_json::Value =
             serde_json::from_slice(&output.stdout).unwrap_or(serde_json::Value::Null);

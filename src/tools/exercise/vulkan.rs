@@ -155,7 +155,7 @@ pub struct VulkanCheckOptions {
 }
 
 /// Builds (unless given a binary), runs and judges the program of `exercise`. A program that
-/// does not build is an [`Error::InvalidInput`] with cargo's messages; everything the
+/// does not build is an [`Error::ProgramDoesNotBuild`] (cargo printed why); everything the
 /// program does wrong once built is in the failing [`VulkanReport`].
 pub fn check(exercise: &VulkanExercise, options: &VulkanCheckOptions) -> Result<VulkanReport> {
     let program = match &options.binary {
@@ -310,9 +310,9 @@ pub fn watch(
                 print!("{report}");
                 report.passed()
             }
-            // A program that does not build: cargo's messages, and the watch goes on.
-            Err(Error::InvalidInput(message)) => {
-                println!("{message}");
+            // A program that does not build: cargo printed why, and the watch goes on.
+            Err(error @ Error::ProgramDoesNotBuild { .. }) => {
+                println!("{error}");
                 false
             }
             Err(error) => return Err(error),

@@ -8,23 +8,27 @@ use std::time::{Duration, Instant};
 use crate::error::{Error, Result};
 
 /// `cargo build --release --example NAME` in `root`: the release profile, so the program
-/// reuses the dependencies `make render` and `make test` built. Returns the program's path,
+/// reuses the dependencies `make render` and `make test` built. Cargo's progress and compiler
+/// messages go straight to standard error as it builds (a first build takes minutes; the
+/// student reads the errors there). Returns the program's path,
 /// `TARGET/release/examples/NAME`, the target folder as cargo reports it.
 pub fn build(root: &Path, example: &str) -> Result<PathBuf> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let output = Command::new(&cargo)
-        .args(["build", "--release", "--quiet", "--example", example])
+    let command = format!("cargo build --release --example {example}");
+    log::info!("building your program: {command}");
+    let status = Command::new(&cargo)
+        .args(["build", "--release", "--example", example])
         .current_dir(root)
-        .output()
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::inherit())
+        .status()
         .map_err(|cause| Error::Io {
             path: "cargo".into(),
             cause,
         })?;
-    if !output.status.success() {
-        return Err(Error::InvalidInput(format!(
-            "your program does not build (cargo build --release --example {example}):\n{}",
-            String::from_utf8_lossy(&output.stderr).trim_end()
-        )));
+    if !status.success() {
+        return Err(Error::ProgramDoesNotBuild { command });
     }
     Ok(target_dir(root, &cargo)?
         .join("release/examples")
@@ -48,13 +52,22 @@ fn target_dir(root: &Path, cargo: &std::ffi::OsStr) -> Result<PathBuf> {
             path: "cargo metadata".into(),
             cause,
         })?;
-    let metadata: serde_json::Value = serde_json::from_slice(&output.stdout)
-        .map_err(|e| Error::InvalidInput(format!("cargo metadata: {e}")))?;
+    let failed = |message: String| Error::Subprocess {
+        command: "cargo metadata".into(),
+        message,
+    };
+    if !output.status.success() {
+        return Err(failed(format!(
+            "{}: {}",
+            output.status,
+            String::from_utf8_lossy(&output.stderr).trim_end()
+        )));
+    }
+    let metadata: serde_json::Value =
+        serde_json::from_slice(&output.stdout).map_err(|e| failed(e.to_string()))?;
     match metadata["target_directory"].as_str() {
         Some(dir) => Ok(PathBuf::from(dir)),
-        None => Err(Error::InvalidInput(
-            "cargo metadata: no target_directory".into(),
-        )),
+        None => Err(failed("no target_directory in its output".into())),
     }
 }
 

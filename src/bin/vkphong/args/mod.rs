@@ -16,15 +16,12 @@ use vkphong::vulkan::swapchain::PresentMode;
 use vkphong::window::CONTROLS;
 use vkphong::ContextOptions;
 
-/// What each exit status means, for `--help` (README.md has the same table).
-pub const EXIT_CODES: &str = "\
-Exit status:
-  0  Done.
-  1  A check failed: the exercise is not solved, or the validation layer reported errors.
-  2  Usage: the command line, or a file or value it names, is wrong.
-  3  Cannot run here: no display to open the window on (`vkphong render` needs none).
-  4  Cannot run here: no Vulkan loader, no usable device, or no validation layer.
-  5  The run failed: a Vulkan call, the GPU, or vkphong itself.";
+mod exercise;
+mod help;
+
+pub use exercise::*;
+use help::examples;
+pub use help::EXIT_CODES;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -37,7 +34,8 @@ Exit status:
                   VKPHONG_SYNC_VALIDATION=1 adds synchronization validation, \
                   VKPHONG_DEVICE=NAME picks a device.",
     after_help = format!("With no command, vkphong opens the window: `vkphong --scene cube` is \
-                          `vkphong window --scene cube`.\n\n{CONTROLS}\n\n{EXIT_CODES}")
+                          `vkphong window --scene cube`.\n\n{CONTROLS}\n\n{EXIT_CODES}\n\n{}",
+                          examples::section(examples::VKPHONG))
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -89,26 +87,33 @@ pub struct Verbosity {
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Open a window and play with the Phong model (the default command).
-    #[command(after_help = CONTROLS)]
+    #[command(after_help = format!("{CONTROLS}\n\n{}", examples::section(examples::WINDOW)))]
     Window(Box<WindowArgs>),
     /// Render a scene offscreen and write a PNG.
+    #[command(after_help = examples::section(examples::RENDER))]
     Render(Box<RenderArgs>),
     /// Print the Vulkan version and every device, and which one would be used.
+    #[command(after_help = examples::section(examples::INFO))]
     Info(InfoArgs),
     /// Render a documentation figure: terms, shading, normal-matrix or views (panels side by
     /// side).
+    #[command(after_help = examples::section(examples::FIGURE))]
     Figure(FigureArgs),
     /// Time steady-state frames of the benchmark scenes (and readback, PNG encoding, start-up).
+    #[command(after_help = examples::section(examples::BENCH))]
     Bench(Box<BenchArgs>),
     /// Shader exercises that the CPU oracle checks: `exercise list`, `exercise check N`,
     /// `exercise hint N`.
+    #[command(after_help = examples::section(examples::EXERCISE))]
     Exercise(ExerciseArgs),
     /// Print the shell completion script for SHELL on stdout.
     ///
     /// For example `vkphong completions bash > ~/.local/share/bash-completion/completions/vkphong`,
     /// or `vkphong completions zsh > ~/.zfunc/_vkphong`.
+    #[command(after_help = examples::section(examples::COMPLETIONS))]
     Completions(CompletionsArgs),
     /// Print the man page on stdout (`vkphong man | man -l -`), or write one per command.
+    #[command(after_help = examples::section(examples::MAN))]
     Man(ManArgs),
 }
 
@@ -127,94 +132,6 @@ pub struct ManArgs {
     /// stdout.
     #[arg(long, value_name = "DIR")]
     pub out_dir: Option<PathBuf>,
-}
-
-#[derive(clap::Args, Debug)]
-pub struct ExerciseArgs {
-    #[command(subcommand)]
-    pub command: ExerciseCommand,
-}
-
-#[derive(Subcommand, Debug)]
-pub enum ExerciseCommand {
-    /// List the exercises and the file each one asks you to edit.
-    List,
-    /// Write the exercises' starting files into DIR (kept where they exist): then, in DIR,
-    /// `vkphong exercise check 1`. For an installed vkphong, with no checkout.
-    Init(ExerciseInitArgs),
-    /// Draw exercise N with your shader and compare it with the CPU oracle: exit 0 when
-    /// every scene matches, 1 when not (with what is wrong, and PNGs of the difference).
-    #[command(after_long_help = EXIT_CODES)]
-    Check(ExerciseCheckCommandArgs),
-    /// Check exercise N again every time you save your shader: the verdict in the terminal,
-    /// and for each scene that differs, your image beside the oracle's and their difference
-    /// (the `*-compare.png` files) rewritten. Ctrl-C stops.
-    Watch(ExerciseWatchArgs),
-    /// Show exercise N's next hint, one at a time (remembered in target/exercises/), or
-    /// hint K again.
-    Hint(ExerciseHintArgs),
-}
-
-#[derive(clap::Args, Debug)]
-pub struct ExerciseInitArgs {
-    /// The folder to write into (created if missing).
-    pub dir: PathBuf,
-}
-
-#[derive(clap::Args, Debug)]
-pub struct ExerciseCheckCommandArgs {
-    #[command(flatten)]
-    pub check: ExerciseCheckArgs,
-    /// Print the report as JSON on stdout.
-    ///
-    /// Each scene: passed or not, the findings in words, the PNGs written.
-    #[arg(long)]
-    pub json: bool,
-}
-
-#[derive(clap::Args, Debug)]
-pub struct ExerciseHintArgs {
-    /// Which exercise.
-    pub number: u32,
-    /// Which hint (1, 2, …); without it, the first one not shown yet.
-    pub hint: Option<usize>,
-}
-
-#[derive(clap::Args, Debug)]
-pub struct ExerciseWatchArgs {
-    #[command(flatten)]
-    pub check: ExerciseCheckArgs,
-    /// Stop (exit 0) as soon as a check passes.
-    #[arg(long)]
-    pub exit_on_pass: bool,
-    /// How often to look at the file's modification time, in milliseconds.
-    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(10..=10_000))]
-    pub poll_ms: u64,
-}
-
-#[derive(clap::Args, Debug)]
-pub struct ExerciseCheckArgs {
-    /// Which exercise (1, 2, …; see `vkphong exercise list`).
-    pub number: u32,
-    /// Your shader (default: exercises/N-NAME/FILE under the current directory, as
-    /// `vkphong exercise init` writes it). A folder means the exercise's file in that folder.
-    #[arg(long, value_name = "PATH")]
-    pub shader: Option<PathBuf>,
-    /// The folder to write the files into.
-    ///
-    /// The PNGs of a failing scene (default: target/exercises/N-NAME).
-    #[arg(long, value_name = "DIR")]
-    pub out_dir: Option<PathBuf>,
-    /// Width in pixels.
-    ///
-    /// Each scene's image is this wide (the tests pin the default).
-    #[arg(long, value_name = "PIXELS", default_value_t = 160)]
-    pub width: u32,
-    /// Height in pixels.
-    #[arg(long, value_name = "PIXELS", default_value_t = 120)]
-    pub height: u32,
-    #[command(flatten)]
-    pub device: DeviceArgs,
 }
 
 #[derive(clap::Args, Debug)]
@@ -447,9 +364,10 @@ pub struct WindowArgs {
     pub test: TestModeArgs,
 }
 
-/// Options that let a test drive a real window deterministically.
+/// Options that let a script drive a real window: a number of frames, a screenshot of the
+/// last, scripted input. The resize storm is the tests' and is left out of `--help`.
 #[derive(clap::Args, Debug)]
-#[command(next_help_heading = "Test mode")]
+#[command(next_help_heading = "Scripting")]
 pub struct TestModeArgs {
     /// Exit after this many presented frames (and after the scripted input).
     #[arg(long, value_name = "N")]
@@ -464,9 +382,9 @@ pub struct TestModeArgs {
     pub keys: Option<String>,
     /// Request COUNT random window sizes between 1×1 and 2000×2000 (three per frame, with a
     /// minimise now and then), then the initial size again.
-    #[arg(long, value_name = "COUNT")]
+    #[arg(long, value_name = "COUNT", hide = true)]
     pub resize_storm: Option<usize>,
     /// Seed of --resize-storm's sizes.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, hide = true)]
     pub seed: u64,
 }
