@@ -32,6 +32,9 @@ pub fn turntable(scene: &Scene, frames: usize) -> impl Iterator<Item = Scene> + 
     })
 }
 
+/// Called once per file written, in the order of the paths: a progress bar's step.
+pub type Written<'a> = &'a (dyn Fn() + Sync);
+
 /// Renders each scene to the matching path, one after the other.
 pub fn render_serial(
     renderer: &mut Renderer,
@@ -39,10 +42,12 @@ pub fn render_serial(
     size: (u32, u32),
     paths: &[PathBuf],
     compression: PngCompression,
+    written: Written<'_>,
 ) -> Result<()> {
     for (scene, path) in scenes.zip(paths) {
         let image = renderer.render(&scene, size.0, size.1)?;
         PendingImage::create(path)?.finish(&image, compression)?;
+        written();
     }
     Ok(())
 }
@@ -55,6 +60,7 @@ pub fn render_overlapped(
     size: (u32, u32),
     paths: &[PathBuf],
     compression: PngCompression,
+    written: Written<'_>,
 ) -> Result<()> {
     std::thread::scope(|scope| {
         // Capacity 1: at most one finished frame waits for the encoder, so memory stays
@@ -66,6 +72,7 @@ pub fn render_overlapped(
                     .get(index)
                     .ok_or_else(|| Error::InvalidInput(format!("no path for frame {index}")))?;
                 PendingImage::create(path)?.finish(&image, compression)?;
+                written();
             }
             Ok(())
         });

@@ -87,6 +87,7 @@ fn overlapped_animation_writes_the_same_frames_as_the_serial_loop() {
             size,
             &serial,
             PngCompression::Fast,
+            &|| {},
         )
         .unwrap();
         render_overlapped(
@@ -95,6 +96,7 @@ fn overlapped_animation_writes_the_same_frames_as_the_serial_loop() {
             size,
             &overlapped,
             PngCompression::Fast,
+            &|| {},
         )
         .unwrap();
         for (i, (a, b)) in serial.iter().zip(&overlapped).enumerate() {
@@ -313,7 +315,11 @@ fn render_timings_json_breaks_the_run_down() {
     let output = run_ok(&mut command);
     let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     assert_eq!(json["width"], 64);
-    assert!(json["out"].as_str().unwrap().ends_with("t.png"), "{json}");
+    let out = json["out"].as_array().unwrap();
+    assert_eq!(out.len(), 1, "{json}");
+    assert!(out[0].as_str().unwrap().ends_with("t.png"), "{json}");
+    assert_eq!(json["frames"], 1, "{json}");
+    assert_eq!(json["loop"], "single", "{json}");
     let json = &json["timings"];
     let total = json["total_ms"].as_f64().unwrap();
     let parts: f64 = [
@@ -490,4 +496,52 @@ fn bench_times_a_mesh_file_and_rejects_a_bad_one() {
     assert!(stderr.contains("bad.obj"), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `render --animation K` draws a bar of the files written on a terminal (a pty from
+/// `script`), and nothing where stderr is a pipe: a script's log holds no control codes.
+/// Catches a bar drawn everywhere (or never), and a bar left on the screen at the end.
+#[test]
+fn an_animation_shows_its_progress_on_a_terminal_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = |name: &str| -> Vec<String> {
+        [
+            "render",
+            "--animation",
+            "6",
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "--out",
+        ]
+        .map(String::from)
+        .into_iter()
+        .chain([dir.path().join(name).display().to_string()])
+        .collect()
+    };
+    let piped = run_ok(common::vkphong_command().args(args("piped.png")));
+    let stderr = String::from_utf8_lossy(&piped.stderr);
+    assert!(!stderr.contains("frames written"), "{stderr}");
+    assert!(
+        !stderr.contains('\u{1b}'),
+        "no control codes in a pipe: {stderr:?}"
+    );
+
+    // `script` runs the command on a pseudo-terminal and copies what it writes to ours.
+    let line = std::iter::once(env!("CARGO_BIN_EXE_vkphong").to_string())
+        .chain(args("tty.png"))
+        .collect::<Vec<_>>()
+        .join(" ");
+    let tty = Command::new("script")
+        .args(["-qec", &line, "/dev/null"])
+        .env("VKPHONG_DEVICE", common::test_device())
+        .env("VKPHONG_CACHE_DIR", common::test_cache_dir())
+        .output()
+        .expect("script(1), from util-linux");
+    let shown = String::from_utf8_lossy(&tty.stdout);
+    assert!(tty.status.success(), "{shown}");
+    // indicatif redraws at most 20 times a second: some count of the six is shown.
+    assert!(shown.contains("/6 frames written"), "{shown:?}");
+    assert!(dir.path().join("tty-0005.png").is_file());
 }

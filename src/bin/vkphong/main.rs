@@ -35,7 +35,7 @@ fn main() -> ExitCode {
     init_logger(&cli.verbosity);
     let result = match cli.command {
         Some(Command::Window(args)) => window(*args, started),
-        Some(Command::Render(args)) => render::render(*args),
+        Some(Command::Render(args)) => render::render(*args, cli.verbosity.quiet),
         Some(Command::Info(args)) => info::run(args),
         Some(Command::Figure(args)) => figure(args),
         Some(Command::Bench(args)) => bench::run(*args, cli.verbosity.quiet),

@@ -3,6 +3,8 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
+use indicatif::{ProgressBar, ProgressStyle};
+
 use vkphong::output::PendingImage;
 use vkphong::renderer::{timed, FrameWork};
 use vkphong::shaders::FragmentShader;
@@ -13,37 +15,67 @@ use crate::args::RenderArgs;
 use crate::exit::Failure;
 use crate::messages::{check_teardown, count, log_device};
 
-/// How long each step of `vkphong render` took, ms (`--timings`, and in `--json`).
+/// How long each step of `vkphong render` took, ms (`--timings`, and in `--json`). An
+/// animation times its loop as a whole: `total_ms` only, the steps `null`.
 #[derive(Debug, Default, serde::Serialize)]
 struct RenderTimings {
-    instance_ms: f64,
-    device_ms: f64,
-    renderer_setup_ms: f64,
-    prepare_ms: f64,
-    first_frame_ms: f64,
-    readback_ms: f64,
-    encode_ms: f64,
-    teardown_ms: f64,
+    instance_ms: Option<f64>,
+    device_ms: Option<f64>,
+    renderer_setup_ms: Option<f64>,
+    prepare_ms: Option<f64>,
+    first_frame_ms: Option<f64>,
+    readback_ms: Option<f64>,
+    encode_ms: Option<f64>,
+    teardown_ms: Option<f64>,
     total_ms: f64,
 }
 
-/// What `vkphong render --json` prints.
+impl std::fmt::Display for RenderTimings {
+    /// `name_ms: 1.23, …` for the steps that were timed, then the total.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let steps = [
+            ("instance_ms", self.instance_ms),
+            ("device_ms", self.device_ms),
+            ("renderer_setup_ms", self.renderer_setup_ms),
+            ("prepare_ms", self.prepare_ms),
+            ("first_frame_ms", self.first_frame_ms),
+            ("readback_ms", self.readback_ms),
+            ("encode_ms", self.encode_ms),
+            ("teardown_ms", self.teardown_ms),
+        ];
+        for (name, ms) in steps {
+            if let Some(ms) = ms {
+                write!(f, "{name}: {ms:.2}, ")?;
+            }
+        }
+        write!(f, "total_ms: {:.2}", self.total_ms)
+    }
+}
+
+/// What `vkphong render --json` prints, one shape with or without `--animation`: `out` is
+/// always the list of files written (one without it), `frames` their number, `loop` how they
+/// were rendered (`single`, `overlapped` or `serial`), `frames_per_second` the animation's
+/// rate (`null` for one image).
 #[derive(Debug, serde::Serialize)]
 struct RenderReport {
-    out: PathBuf,
+    out: Vec<PathBuf>,
+    frames: usize,
     width: u32,
     height: u32,
     triangles: usize,
     device: String,
+    #[serde(rename = "loop")]
+    loop_name: &'static str,
+    frames_per_second: Option<f64>,
     timings: RenderTimings,
 }
 
-pub fn render(args: RenderArgs) -> anyhow::Result<()> {
+pub fn render(args: RenderArgs, quiet: bool) -> anyhow::Result<()> {
     let start = Instant::now();
     let scene = args.scene.build()?;
     match args.animation {
         Some(0) => return Err(Failure::Usage("--animation must be at least 1".into()).into()),
-        Some(frames) => return render_animation(&args, &scene, frames),
+        Some(frames) => return render_animation(&args, &scene, frames, quiet),
         None => {}
     }
     // Fail on an unwritable path before spending time on Vulkan.
@@ -52,25 +84,26 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
     let (renderer, new_ms) = timed(|| Renderer::new(&args.device.options()));
     let mut renderer = renderer?;
     let startup = renderer.startup_timings();
-    (timings.instance_ms, timings.device_ms) = (startup.instance_ms, startup.device_ms);
-    timings.renderer_setup_ms = new_ms - startup.instance_ms - startup.device_ms;
+    timings.instance_ms = Some(startup.instance_ms);
+    timings.device_ms = Some(startup.device_ms);
+    timings.renderer_setup_ms = Some(new_ms - startup.instance_ms - startup.device_ms);
     log_device(&renderer);
     let work = FrameWork::Draw(FragmentShader::Phong);
     let (prepared, ms) = timed(|| renderer.prepare(&scene, args.width, args.height, work));
     prepared?;
-    timings.prepare_ms = ms;
+    timings.prepare_ms = Some(ms);
     let (frame, ms) = timed(|| renderer.frame(&scene, work));
     frame?;
-    timings.first_frame_ms = ms;
+    timings.first_frame_ms = Some(ms);
     let (image, ms) = timed(|| renderer.read_back());
     let image = image?;
-    timings.readback_ms = ms;
+    timings.readback_ms = Some(ms);
     let (written, ms) = timed(|| output.finish(&image, args.png_compression));
     written?;
-    timings.encode_ms = ms;
+    timings.encode_ms = Some(ms);
     let device = renderer.device_info().name.clone();
     let (report, ms) = timed(|| renderer.shutdown());
-    timings.teardown_ms = ms;
+    timings.teardown_ms = Some(ms);
     timings.total_ms = start.elapsed().as_secs_f64() * 1e3;
     log::info!(
         "wrote {} ({}×{}, {}) in {:.0} ms",
@@ -81,17 +114,20 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
         timings.total_ms
     );
     if args.timings {
-        eprintln!("vkphong: timings (ms) {timings:.2?}");
+        eprintln!("vkphong: timings (ms) {{ {timings} }}");
     } else {
-        log::debug!("timings (ms) {timings:.2?}");
+        log::debug!("timings (ms) {{ {timings} }}");
     }
     if args.json {
         let report = RenderReport {
-            out: args.out.clone(),
+            out: vec![args.out.clone()],
+            frames: 1,
             width: args.width,
             height: args.height,
             triangles: scene.mesh.triangle_count(),
             device,
+            loop_name: "single",
+            frames_per_second: None,
             timings,
         };
         println!("{}", serde_json::to_string(&report)?);
@@ -103,6 +139,7 @@ fn render_animation(
     args: &RenderArgs,
     scene: &vkphong::Scene,
     frames: usize,
+    quiet: bool,
 ) -> anyhow::Result<()> {
     let paths: Vec<PathBuf> = (0..frames)
         .map(|i| animation::numbered(&args.out, i))
@@ -114,13 +151,17 @@ fn render_animation(
     let device = renderer.device_info().name.clone();
     let scenes = animation::turntable(scene, frames);
     let size = (args.width, args.height);
+    let bar = files_written(frames, quiet)?;
+    let step = || bar.inc(1);
     let (written, ms) = timed(|| {
+        let compression = args.png_compression;
         if args.serial {
-            animation::render_serial(&mut renderer, scenes, size, &paths, args.png_compression)
+            animation::render_serial(&mut renderer, scenes, size, &paths, compression, &step)
         } else {
-            animation::render_overlapped(&mut renderer, scenes, size, &paths, args.png_compression)
+            animation::render_overlapped(&mut renderer, scenes, size, &paths, compression, &step)
         }
     });
+    bar.finish_and_clear();
     let report = renderer.shutdown();
     written?;
     let loop_name = if args.serial { "serial" } else { "overlapped" };
@@ -133,17 +174,33 @@ fn render_animation(
         eprintln!("vkphong: timings (ms) {{ total_ms: {ms:.2} }}");
     }
     if args.json {
-        let value = serde_json::json!({
-            "out": paths,
-            "width": args.width,
-            "height": args.height,
-            "triangles": scene.mesh.triangle_count(),
-            "device": device,
-            "loop": loop_name,
-            "frames_per_second": frames_per_second,
-            "timings": { "total_ms": ms },
-        });
-        println!("{}", serde_json::to_string(&value)?);
+        let report = RenderReport {
+            out: paths,
+            frames,
+            width: args.width,
+            height: args.height,
+            triangles: scene.mesh.triangle_count(),
+            device,
+            loop_name,
+            frames_per_second: Some(frames_per_second),
+            timings: RenderTimings {
+                total_ms: ms,
+                ..RenderTimings::default()
+            },
+        };
+        println!("{}", serde_json::to_string(&report)?);
     }
     check_teardown(&report)
+}
+
+/// The files written so far, as a bar on stderr: on a terminal only (indicatif draws nothing
+/// where stderr is a file or a pipe) and not with `-q`.
+fn files_written(frames: usize, quiet: bool) -> anyhow::Result<ProgressBar> {
+    if quiet {
+        return Ok(ProgressBar::hidden());
+    }
+    let bar = ProgressBar::new(frames as u64);
+    let style = ProgressStyle::with_template("[{bar:30}] {pos}/{len} frames written, {eta} left")?;
+    bar.set_style(style.progress_chars("#  "));
+    Ok(bar)
 }

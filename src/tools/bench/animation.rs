@@ -51,6 +51,7 @@ pub fn animation(frames: usize, width: u32, height: u32) -> Result<AnimationRun>
         size,
         &serial_paths,
         PngCompression::Fast,
+        &|| {},
     )?;
     let serial_s = start.elapsed().as_secs_f64();
     let start = Instant::now();
@@ -60,6 +61,7 @@ pub fn animation(frames: usize, width: u32, height: u32) -> Result<AnimationRun>
         size,
         &overlapped_paths,
         PngCompression::Fast,
+        &|| {},
     )?;
     let overlapped_s = start.elapsed().as_secs_f64();
     let report = renderer.shutdown();
