@@ -173,6 +173,7 @@ pub mod shader_compiler;
 pub mod shaders;
 pub mod uniforms;
 pub mod vulkan;
+pub mod watch;
 #[cfg(feature = "window")]
 pub mod window;
 

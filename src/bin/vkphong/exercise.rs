@@ -2,7 +2,9 @@
 //! [`vkphong::tools::exercise`].
 
 use std::path::{Path, PathBuf};
-use std::time::{Duration, SystemTime};
+use std::time::Duration;
+
+use vkphong::watch::Watch;
 
 use vkphong::tools::exercise::vulkan::{VulkanExercise, VULKAN_EXERCISES};
 use vkphong::tools::exercise::{self, hints, CheckOptions, Exercise, EXERCISES};
@@ -169,12 +171,7 @@ fn init(args: &ExerciseInitArgs) -> anyhow::Result<()> {
 fn check(command: &ExerciseCheckCommandArgs) -> anyhow::Result<()> {
     let args = &command.check;
     if let Some(exercise) = VulkanExercise::find(args.number) {
-        if command.json {
-            let message =
-                "--json reports the shader track's checks; the Vulkan track's report is text";
-            return Err(Failure::Usage(message.into()).into());
-        }
-        return vulkan_exercise::check(exercise, args);
+        return vulkan_exercise::check(exercise, args, command.json);
     }
     let (exercise, options) = check_options(args)?;
     let mut renderer = Renderer::new(&args.device.options())?;
@@ -209,41 +206,53 @@ fn not_solved_if_it_does_not_compile(error: vkphong::Error) -> anyhow::Error {
     }
 }
 
-/// `exercise check --json`: the verdict, and each scene's.
+/// `exercise check --json`, one shape for both tracks: `{exercise, title, track, shader,
+/// program, run, passed, scenes: [{name, passed, comparison, findings, images}]}`. The shader
+/// track fills `shader` and one scene per scene drawn (`program` and `run` null); the Vulkan
+/// track `program`, `run` (`{code, timed_out, elapsed_ms}`) and one scene, the program's image.
 fn report_json(report: &exercise::Report) -> serde_json::Value {
     let scenes: Vec<serde_json::Value> = (report.outcomes.iter())
         .map(|outcome| {
-            let images = outcome.images.as_ref().map(|images| {
-                serde_json::json!({
-                    "actual": images.actual,
-                    "expected": images.expected,
-                    "diff": images.diff,
-                    "side_by_side": images.side_by_side,
-                })
-            });
             serde_json::json!({
                 "name": outcome.name,
                 "passed": outcome.passed(),
                 "comparison": outcome.comparison.to_string(),
                 "findings": outcome.findings,
-                "images": images,
+                "images": outcome.images.as_ref().map(images_json),
             })
         })
         .collect();
     serde_json::json!({
         "exercise": report.exercise.number,
         "title": report.exercise.title,
+        "track": "shader",
         "shader": report.shader,
+        "program": null,
+        "run": null,
         "passed": report.passed(),
         "scenes": scenes,
     })
 }
 
-/// What identifies one saved version of a file: its modification time and length (`None`
-/// while it is missing, e.g. between an editor's delete and rename).
-fn version(path: &Path) -> Option<(SystemTime, u64)> {
-    let metadata = std::fs::metadata(path).ok()?;
-    Some((metadata.modified().ok()?, metadata.len()))
+/// The PNGs of a scene that differs.
+fn images_json(images: &exercise::Images) -> serde_json::Value {
+    serde_json::json!({
+        "actual": images.actual,
+        "expected": images.expected,
+        "diff": images.diff,
+        "side_by_side": images.side_by_side,
+    })
+}
+
+/// A watch's line for a check that did not get as far as an image: a shader or a program that
+/// does not compile (`error` says where), in `exercise check --json`'s shape.
+fn not_built_json(number: u32, error: &dyn std::fmt::Display) -> serde_json::Value {
+    serde_json::json!({
+        "exercise": number,
+        "passed": false,
+        "error": error.to_string(),
+        "scenes": [],
+    })
 }
 
 /// Checks once, then again after every save, with one renderer throughout. A shader that does
@@ -255,24 +264,31 @@ fn watch(args: &ExerciseWatchArgs) -> anyhow::Result<()> {
     let (exercise, options) = check_options(&args.check)?;
     let mut renderer = Renderer::new(&args.check.device.options())?;
     let log = renderer.validation_log();
-    println!(
-        "watching {} for exercise {} ({}): save it to check again; Ctrl-C stops",
-        options.shader.display(),
-        exercise.number,
-        exercise.title
-    );
-    let mut checked = None;
+    let json = args.json;
+    if !json {
+        println!(
+            "watching {} for exercise {} ({}): save it to check again; Ctrl-C stops",
+            options.shader.display(),
+            exercise.number,
+            exercise.title
+        );
+    }
+    let mut shader = Watch::new([options.shader.clone()]);
     let mut checks = 0;
     let solved = loop {
-        let now = version(&options.shader);
-        if now.is_none() || now == checked {
+        if !shader.changed() {
             std::thread::sleep(Duration::from_millis(args.poll_ms));
             continue;
         }
-        checked = now;
         checks += 1;
-        println!("\n── check {checks} ──");
+        if !json {
+            println!("\n── check {checks} ──");
+        }
         let passed = match exercise::check(&mut renderer, exercise, &options) {
+            Ok(report) if json => {
+                println!("{}", report_json(&report));
+                report.passed()
+            }
             Ok(report) => {
                 print!("{report}");
                 if !report.passed() {
@@ -285,6 +301,10 @@ fn watch(args: &ExerciseWatchArgs) -> anyhow::Result<()> {
                 report.passed()
             }
             // A compile error names file:line; the renderer kept its last good program.
+            Err(error) if json => {
+                println!("{}", not_built_json(exercise.number, &error));
+                false
+            }
             Err(error) => {
                 println!("{error}");
                 false
@@ -294,7 +314,9 @@ fn watch(args: &ExerciseWatchArgs) -> anyhow::Result<()> {
             break false;
         }
         if passed {
-            println!("Solved. Exercise {} passes.", exercise.number);
+            if !json {
+                println!("Solved. Exercise {} passes.", exercise.number);
+            }
             if args.exit_on_pass {
                 break true;
             }

@@ -118,9 +118,14 @@ fn test_hooks() -> vkphong::Result<vkphong::window::TestHooks> {
 }
 
 fn figure(args: FigureArgs) -> anyhow::Result<()> {
+    let commands = args.figure.commands(args.width, args.height)?;
     if args.print_commands {
-        for command in args.figure.commands(args.width, args.height)? {
-            println!("{command}");
+        if args.json {
+            print_figure_json(&args, None, (None, None), &commands)?;
+        } else {
+            for command in &commands {
+                println!("{command}");
+            }
         }
         return Ok(());
     }
@@ -136,5 +141,31 @@ fn figure(args: FigureArgs) -> anyhow::Result<()> {
     let report = renderer.shutdown();
     check_teardown(&report)?;
     log::info!("wrote {}", out.display());
+    if args.json {
+        let size = (Some(image.width()), Some(image.height()));
+        print_figure_json(&args, Some(&out), size, &commands)?;
+    }
+    Ok(())
+}
+
+/// `figure --json`: `{figure, out, width, height, panels: [{command}]}`, the whole image's
+/// size (`null`s and no file with `--print-commands`).
+fn print_figure_json(
+    args: &FigureArgs,
+    out: Option<&std::path::Path>,
+    (width, height): (Option<u32>, Option<u32>),
+    commands: &[String],
+) -> anyhow::Result<()> {
+    let panels: Vec<serde_json::Value> = (commands.iter())
+        .map(|command| serde_json::json!({ "command": command }))
+        .collect();
+    let report = serde_json::json!({
+        "figure": args.figure.name(),
+        "out": out,
+        "width": width,
+        "height": height,
+        "panels": panels,
+    });
+    println!("{}", serde_json::to_string_pretty(&report)?);
     Ok(())
 }

@@ -273,46 +273,34 @@ pub fn choose_program(
     }
 }
 
-/// Checks once, then again after every save of one of the exercise's files; prints each
-/// report. Returns whether the last check passed; with `exit_on_pass` it returns at the
-/// first pass, else only when a check fails to run at all.
+/// How a watch tells each check's outcome: a report, or a program that does not build.
+pub type Checked<'a> = &'a dyn Fn(Result<&VulkanReport, &Error>);
+
+/// Checks once, then again after every save of one of the exercise's files (the rule of
+/// [`crate::watch`]), handing each outcome to `checked`. Returns whether the last check
+/// passed; with `exit_on_pass` it returns at the first pass, else only when a check fails to
+/// run at all.
 pub fn watch(
     exercise: &VulkanExercise,
     options: &VulkanCheckOptions,
     poll: Duration,
     exit_on_pass: bool,
+    checked: Checked<'_>,
 ) -> Result<bool> {
-    let folder = match options.solution {
-        true => options.root.join("exercises/solutions").join(exercise.slug),
-        false => exercise.folder(&options.root),
-    };
-    let files: Vec<PathBuf> = exercise.files.iter().map(|f| folder.join(f)).collect();
-    let versions = || -> Vec<Option<std::time::SystemTime>> {
-        let modified = |f: &PathBuf| std::fs::metadata(f).and_then(|m| m.modified()).ok();
-        files.iter().map(modified).collect()
-    };
-    println!(
-        "watching {} for exercise {} ({}): save to check again; Ctrl-C stops",
-        folder.display(),
-        exercise.number,
-        exercise.title
-    );
-    let mut checked = None;
+    let mut files = crate::watch::Watch::new(watched_files(exercise, options));
     loop {
-        let now = versions();
-        if checked.as_ref() == Some(&now) {
+        if !files.changed() {
             std::thread::sleep(poll);
             continue;
         }
-        checked = Some(now);
         let passed = match check(exercise, options) {
             Ok(report) => {
-                print!("{report}");
+                checked(Ok(&report));
                 report.passed()
             }
             // A program that does not build: cargo printed why, and the watch goes on.
             Err(error @ Error::ProgramDoesNotBuild { .. }) => {
-                println!("{error}");
+                checked(Err(&error));
                 false
             }
             Err(error) => return Err(error),
@@ -321,4 +309,13 @@ pub fn watch(
             return Ok(true);
         }
     }
+}
+
+/// The files of the exercise's folder (or its solution's) that the student edits.
+pub fn watched_files(exercise: &VulkanExercise, options: &VulkanCheckOptions) -> Vec<PathBuf> {
+    let folder = match options.solution {
+        true => options.root.join("exercises/solutions").join(exercise.slug),
+        false => exercise.folder(&options.root),
+    };
+    exercise.files.iter().map(|f| folder.join(f)).collect()
 }

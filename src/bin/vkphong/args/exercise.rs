@@ -81,6 +81,11 @@ pub struct ExerciseWatchArgs {
     /// Stop (exit 0) as soon as a check passes.
     #[arg(long)]
     pub exit_on_pass: bool,
+    /// Print the report as JSON on stdout.
+    ///
+    /// One line per check, each of `exercise check --json`'s shape (JSON Lines).
+    #[arg(long)]
+    pub json: bool,
     /// How often to look at the file's modification time, in milliseconds.
     #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(10..=10_000))]
     pub poll_ms: u64,

@@ -156,6 +156,12 @@ pub struct FigureArgs {
     /// exactly that panel.
     #[arg(long)]
     pub print_commands: bool,
+    /// Print the report as JSON on stdout.
+    ///
+    /// The figure, the file written (null with --print-commands), its size, and each panel's
+    /// `vkphong render` command.
+    #[arg(long)]
+    pub json: bool,
     #[command(flatten)]
     pub device: DeviceArgs,
 }
