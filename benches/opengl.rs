@@ -79,9 +79,9 @@ use glow::HasContext;
 use vkphong::renderer::FrameWork;
 use vkphong::shaders::FragmentShader;
 use vkphong::tools::bench::{self, median, BenchScene, OutputCosts, Report, Row};
-use vkphong::Scene;
+use vkphong::{Named, Scene};
 
-use checks::{check_images, shading_name};
+use checks::check_images;
 use context::{identify, Egl};
 use options::Options;
 use program::{set_pipeline_state, set_uniforms, Programs};
@@ -146,7 +146,7 @@ fn measure(
     check_gl_error(gl, name)?;
     let (shading, triangles) = match work {
         FrameWork::Clear => ("clear", 0),
-        FrameWork::Draw(shading) => (shading_name(shading), scene.mesh.triangle_count()),
+        FrameWork::Draw(shading) => (shading.name(), scene.mesh.triangle_count()),
     };
     Ok(Row {
         scene: name.to_string(),
@@ -275,7 +275,7 @@ fn measure_scene(
     let mut rows = Vec::new();
     for &shading in &options.shadings {
         let work = FrameWork::Draw(shading);
-        progress(&format!("{name} {}", shading_name(shading)));
+        progress(&format!("{name} {}", shading.name()));
         prepare(gl, programs, scene, &mesh, work, aspect);
         rows.push(measure(gl, name, scene, &mesh, work, frames)?);
     }

@@ -213,9 +213,11 @@ impl Vulkan {
             // Viewport and scissor are dynamic state, set in `record`.
             viewport: None,
             depth: Some((DEPTH_FORMAT, &depth)),
+            // vkphong's modes are #[non_exhaustive] (a mode may be added): this stage culls
+            // back faces for every mode but None.
             cull: match scene.cull {
-                CullMode::Back => vk::CullModeFlags::BACK,
                 CullMode::None => vk::CullModeFlags::NONE,
+                _ => vk::CullModeFlags::BACK,
             },
         };
         let pipeline = stage1::create_pipeline(&device, pipeline_layout, &shape)?;

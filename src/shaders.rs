@@ -22,6 +22,7 @@ pub const FLAT_FRAG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/flat.frag
 /// `Flat` is the benchmark's constant colour, not flat *shading*: flat shading is
 /// [`crate::ShadingModel::Flat`], a specialization of the course program.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum FragmentShader {
     /// `phong.frag`: the course program, specialised by the shading model and the view
     /// (`--shading`, `--view`).

@@ -7,7 +7,7 @@ use vkphong::check::oracle::{self, BACKGROUND};
 use vkphong::renderer::FrameWork;
 use vkphong::shaders::FragmentShader;
 use vkphong::tools::bench::BenchScene;
-use vkphong::Scene;
+use vkphong::{Named, Scene};
 
 use super::program::Programs;
 use super::resources::{check_gl_error, GpuMesh, Target};
@@ -47,7 +47,7 @@ pub fn check_images(gl: &glow::Context, programs: &Programs) -> Result<()> {
             frame(gl, work, &mesh);
             let comparison = compare(&target.read_back(gl), reference, Tolerance::STRICT);
             let passed = comparison.passed(Tolerance::STRICT);
-            let label = format!("{} {}", kind.name(), shading_name(shading));
+            let label = format!("{} {}", kind.name(), shading.name());
             let verdict = if passed { "ok  " } else { "FAIL" };
             println!("oracle check {label:<18} {verdict}: {comparison}");
             if !passed {
@@ -64,13 +64,6 @@ pub fn check_images(gl: &glow::Context, programs: &Programs) -> Result<()> {
         failures.join(", ")
     );
     Ok(())
-}
-
-pub fn shading_name(shading: FragmentShader) -> &'static str {
-    match shading {
-        FragmentShader::Phong => "phong",
-        FragmentShader::Flat => "flat",
-    }
 }
 
 /// The oracle's reference with every covered pixel set to the diffuse colour: what the flat

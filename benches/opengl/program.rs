@@ -116,6 +116,8 @@ impl Programs {
         match shading {
             FragmentShader::Phong => self.phong,
             FragmentShader::Flat => self.flat,
+            // A fragment shader added to vkphong needs its GLSL 3.30 twin here first.
+            other => panic!("the OpenGL reference has no program for the {other} shader"),
         }
     }
 

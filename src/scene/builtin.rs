@@ -12,6 +12,7 @@ use crate::scene::CullMode;
 
 /// The built-in scenes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum SceneKind {
     /// One triangle facing the camera ("Phong shading in the middle of a triangle").
     Triangle,
@@ -98,6 +99,7 @@ impl SceneKind {
 
 /// Where a scene's mesh came from: what the window's title calls it, and where `N` goes next.
 #[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum MeshSource {
     /// A built-in scene.
     Builtin(SceneKind),

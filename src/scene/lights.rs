@@ -10,6 +10,7 @@ use glam::Vec3;
 
 /// Which lights shine on the scene, besides the ambient light (always [`super::Light::ambient`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[non_exhaustive]
 pub enum LightModel {
     /// The course's: one point light, [`super::Light::position`] and
     /// [`super::Light::color`], as bright at every distance.

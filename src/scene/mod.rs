@@ -35,6 +35,7 @@ use crate::mesh::Mesh;
 
 /// Everything needed to draw one image.
 #[derive(Clone, Debug)]
+#[non_exhaustive]
 pub struct Scene {
     /// The triangles, shared: cloning a scene (an animation does, per frame) copies a
     /// pointer, and the renderer recognises the mesh it uploaded by identity

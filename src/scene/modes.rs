@@ -5,6 +5,7 @@ use crate::names::{self, Named};
 /// Which triangles are discarded before shading (`--cull`). Front faces are
 /// counter-clockwise.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum CullMode {
     /// Draw both faces.
     #[default]
@@ -38,6 +39,7 @@ impl Named for CullMode {
 /// image is the same either way, only the work differs. `Auto` culls from
 /// [`ClusterCull::AUTO_TRIANGLES`] triangles on.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum ClusterCull {
     /// For meshes of 50,000 triangles or more, where it pays.
     #[default]
@@ -88,6 +90,7 @@ impl ClusterCull {
 
 /// How normals are carried from model space to world space (`--normal-matrix`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum NormalMatrixMode {
     /// (M⁻¹)ᵀ of the model matrix's upper 3×3: correct under any invertible transform.
     #[default]
@@ -125,6 +128,7 @@ impl Named for NormalMatrixMode {
 /// run time. Not to be confused with [`crate::shaders::FragmentShader::Flat`], the benchmark's
 /// constant-colour fragment shader, which evaluates no lighting at all.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum ShadingModel {
     /// Per fragment, with the interpolated and renormalised vertex normal: the course program.
     #[default]
@@ -208,6 +212,7 @@ impl Named for ShadingModel {
 /// them: per vertex and interpolated for Gouraud, with the face normal for flat.
 /// The specialization constant `DEBUG_VIEW` (constant id 1) selects it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum DebugView {
     /// The lit colour, the sum of the chosen terms (`--terms`).
     #[default]

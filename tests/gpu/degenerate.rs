@@ -126,10 +126,8 @@ fn zero_length_file_normals_render_with_their_face_normal() {
     let mut scene = Scene::new(loaded);
     scene.light.position = Vec3::new(1.0, 1.5, 2.5);
     scene.material.shininess = 8.0;
-    let reference = Scene {
-        mesh: expected.into(),
-        ..scene.clone()
-    };
+    let mut reference = scene.clone();
+    reference.mesh = expected.into();
     render_every_model("zero-normals", &scene, &reference);
 }
 
