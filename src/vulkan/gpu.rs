@@ -12,9 +12,9 @@
 //! destroyed without a [`Gpu`], because they are what a `Gpu` borrows.
 //!
 //! Rust does not force anyone to call `destroy`. So each such object carries a [`Live`]
-//! token: `destroy` hands it back with [`Live::destroyed`], and in a build with debug
-//! assertions (vkphong's release profile keeps them, see Cargo.toml) a token dropped any other
-//! way logs an error naming the object and counts it in [`undestroyed`], which every owner's
+//! token: `destroy` hands it back with [`Live::destroyed`], and in a checked build (debug
+//! assertions on, or the `test-hooks` feature that every test build of vkphong has) a token
+//! dropped any other way logs an error naming the object and counts it in [`undestroyed`], which every owner's
 //! `TeardownReport` reports and the tests assert to be zero. A forgotten `destroy` then fails
 //! a test where it happens, not only the validation layer's leak report at exit.
 
@@ -105,7 +105,7 @@ impl<A: Destroy, B: Destroy> Destroy for (A, B) {
     }
 }
 
-/// Objects dropped without `destroy` since the process started (debug builds; always 0
+/// Objects dropped without `destroy` since the process started (checked builds; always 0
 /// otherwise). Process-wide: any leak anywhere makes the next teardown report it.
 static UNDESTROYED: AtomicUsize = AtomicUsize::new(0);
 
@@ -115,32 +115,33 @@ pub fn undestroyed() -> usize {
     UNDESTROYED.load(Ordering::Relaxed)
 }
 
-/// Counts one more object that leaked without being destroyed (builds with debug assertions
-/// only, like [`Live`]): a dropped token, or an owner that finds memory left in an allocator of
+/// Counts one more object that leaked without being destroyed (checked builds only, like
+/// [`Live`]): a dropped token, or an owner that finds memory left in an allocator of
 /// its own. The caller logs what it was.
 pub(crate) fn count_undestroyed() {
-    if cfg!(debug_assertions) {
+    if cfg!(any(debug_assertions, feature = "test-hooks")) {
         UNDESTROYED.fetch_add(1, Ordering::Relaxed);
     }
 }
 
 /// The guard an object that owns Vulkan handles carries: create one with the object, hand it
 /// back in `destroy` with [`Live::destroyed`]. Dropped any other way (the object went out of
-/// scope without `destroy`), it logs an error and counts a leak, in builds with debug
-/// assertions; in other builds it is empty and does nothing.
+/// scope without `destroy`), it logs an error and counts a leak, in checked builds (debug
+/// assertions, or the `test-hooks` feature); in a user's release build it is empty and does
+/// nothing.
 #[must_use = "a Live token belongs in the object it guards"]
 pub struct Live {
-    #[cfg(debug_assertions)]
+    #[cfg(any(debug_assertions, feature = "test-hooks"))]
     what: &'static str,
 }
 
 impl Live {
     /// A token for an object of kind `what` (its type, as the error will name it).
     pub fn new(what: &'static str) -> Self {
-        #[cfg(not(debug_assertions))]
+        #[cfg(not(any(debug_assertions, feature = "test-hooks")))]
         let _ = what;
         Self {
-            #[cfg(debug_assertions)]
+            #[cfg(any(debug_assertions, feature = "test-hooks"))]
             what,
         }
     }
@@ -157,7 +158,7 @@ impl std::fmt::Debug for Live {
     }
 }
 
-#[cfg(debug_assertions)]
+#[cfg(any(debug_assertions, feature = "test-hooks"))]
 impl Drop for Live {
     fn drop(&mut self) {
         // An unwinding panic already fails whatever is running; counting the objects it drops
@@ -174,7 +175,7 @@ impl Drop for Live {
     }
 }
 
-#[cfg(all(test, debug_assertions))]
+#[cfg(all(test, any(debug_assertions, feature = "test-hooks")))]
 mod tests {
     use std::sync::Mutex;
 
