@@ -36,9 +36,9 @@ pub fn cold_start(exe: &std::path::Path, width: u32, height: u32) -> Result<Vec<
                 &height.to_string(),
             ])
             .arg("--out")
-            .arg(dir.join("cold.png"))
-            .env("MESA_SHADER_CACHE_DIR", dir.join("mesa"))
-            .env("VKPHONG_CACHE_DIR", dir.join("vkphong"))
+            .arg(dir.path().join("cold.png"))
+            .env("MESA_SHADER_CACHE_DIR", dir.path().join("mesa"))
+            .env("VKPHONG_CACHE_DIR", dir.path().join("vkphong"))
             .env_remove("VKPHONG_VALIDATION")
             .env_remove("VKPHONG_SYNC_VALIDATION")
             .output()
@@ -48,10 +48,12 @@ pub fn cold_start(exe: &std::path::Path, width: u32, height: u32) -> Result<Vec<
             })?;
         let process_wall_ms = start.elapsed().as_secs_f64() * 1e3;
         if !output.status.success() {
-            return Err(Error::InvalidInput(format!(
-                "cold-start run failed: {}",
-                String::from_utf8_lossy(&output.stderr)
-            )));
+            return Err(Error::Subprocess {
+                command: format!("{} render (the cold-start run)", exe.display()),
+                message: String::from_utf8_lossy(&output.stderr)
+                    .trim_end()
+                    .to_string(),
+            });
         }
         let report: serde_json::Value =
             serde_json::from_slice(&output.stdout).unwrap_or(serde_json::Value::Null);
@@ -62,6 +64,5 @@ pub fn cold_start(exe: &std::path::Path, width: u32, height: u32) -> Result<Vec<
             timings,
         });
     }
-    let _ = std::fs::remove_dir_all(&dir);
     Ok(runs)
 }
