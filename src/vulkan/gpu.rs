@@ -118,6 +118,12 @@ pub fn undestroyed() -> usize {
 /// Counts one more object that leaked without being destroyed (checked builds only, like
 /// [`Live`]): a dropped token, or an owner that finds memory left in an allocator of
 /// its own. The caller logs what it was.
+// Called by `Live`'s Drop (checked builds) and the window's panel: an offscreen-only user build
+// has neither.
+#[cfg_attr(
+    not(any(debug_assertions, feature = "test-hooks", feature = "window")),
+    allow(dead_code)
+)]
 pub(crate) fn count_undestroyed() {
     if cfg!(any(debug_assertions, feature = "test-hooks")) {
         UNDESTROYED.fetch_add(1, Ordering::Relaxed);
@@ -148,6 +154,8 @@ impl Live {
 
     /// Called by `destroy`: the object was destroyed properly, nothing to report.
     pub fn destroyed(self) {
+        // Forgotten, its Drop (the leak report) does not run; without the checks it has none.
+        #[cfg(any(debug_assertions, feature = "test-hooks"))]
         std::mem::forget(self);
     }
 }

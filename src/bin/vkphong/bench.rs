@@ -1,12 +1,10 @@
 //! `vkphong bench`: the benchmark's rows with a progress line, then its tables or its JSON.
 
-use indicatif::{ProgressBar, ProgressStyle};
-
 use vkphong::tools::bench;
 use vkphong::Renderer;
 
 use crate::args::BenchArgs;
-use crate::messages::{check_teardown, log_device};
+use crate::messages::{check_teardown, log_device, progress_bar};
 
 pub fn run(args: BenchArgs, quiet: bool) -> anyhow::Result<()> {
     let mut options = bench::BenchOptions {
@@ -31,7 +29,8 @@ pub fn run(args: BenchArgs, quiet: bool) -> anyhow::Result<()> {
     let mut renderer = Renderer::new(&args.device.options())?;
     log_device(&renderer);
     let rows = (options.scenes.len() + options.meshes.len()) * options.shadings.len();
-    let progress = progress_line(options.frames * (1 + rows), quiet)?;
+    // The timed frames counted.
+    let progress = progress_bar(options.frames * (1 + rows), "{pos}/{len} {msg:20}", quiet)?;
     let report = bench::run(&mut renderer, &options, !args.no_output, &mut |label| {
         progress.set_message(label.to_string());
         progress.inc(1);
@@ -66,16 +65,4 @@ pub fn run(args: BenchArgs, quiet: bool) -> anyhow::Result<()> {
         }
     }
     check_teardown(&teardown)
-}
-
-/// The timed frames counted on stderr, on a terminal only (indicatif draws nothing where
-/// stderr is a file or a pipe) and not with `-q`.
-fn progress_line(frames: usize, quiet: bool) -> anyhow::Result<ProgressBar> {
-    if quiet {
-        return Ok(ProgressBar::hidden());
-    }
-    let line = ProgressBar::new(frames as u64);
-    let style = ProgressStyle::with_template("[{bar:30}] {pos}/{len} {msg:20}")?;
-    line.set_style(style.progress_chars("#  "));
-    Ok(line)
 }

@@ -3,8 +3,6 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use indicatif::{ProgressBar, ProgressStyle};
-
 use vkphong::output::PendingImage;
 use vkphong::renderer::{timed, FrameWork};
 use vkphong::shaders::FragmentShader;
@@ -13,7 +11,7 @@ use vkphong::Renderer;
 
 use crate::args::RenderArgs;
 use crate::exit::Failure;
-use crate::messages::{check_teardown, count, log_device};
+use crate::messages::{check_teardown, count, log_device, progress_bar};
 
 /// How long each step of `vkphong render` took, ms (`--timings`, and in `--json`). An
 /// animation times its loop as a whole: `total_ms` only, the steps `null`.
@@ -151,7 +149,7 @@ fn render_animation(
     let device = renderer.device_info().name.clone();
     let scenes = animation::turntable(scene, frames);
     let size = (args.width, args.height);
-    let bar = files_written(frames, quiet)?;
+    let bar = progress_bar(frames, "{pos}/{len} frames written, {eta} left", quiet)?;
     let step = || bar.inc(1);
     let (written, ms) = timed(|| {
         let compression = args.png_compression;
@@ -191,16 +189,4 @@ fn render_animation(
         println!("{}", serde_json::to_string(&report)?);
     }
     check_teardown(&report)
-}
-
-/// The files written so far, as a bar on stderr: on a terminal only (indicatif draws nothing
-/// where stderr is a file or a pipe) and not with `-q`.
-fn files_written(frames: usize, quiet: bool) -> anyhow::Result<ProgressBar> {
-    if quiet {
-        return Ok(ProgressBar::hidden());
-    }
-    let bar = ProgressBar::new(frames as u64);
-    let style = ProgressStyle::with_template("[{bar:30}] {pos}/{len} frames written, {eta} left")?;
-    bar.set_style(style.progress_chars("#  "));
-    Ok(bar)
 }
