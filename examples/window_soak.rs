@@ -82,9 +82,12 @@ fn scratch_shaders() -> std::io::Result<PathBuf> {
     let dir = std::env::temp_dir().join(format!("vkphong-soak-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     let shaders = Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+    // The GLSL files; not shaders/spirv/, the SPIR-V the package ships.
     for entry in std::fs::read_dir(shaders)? {
         let path = entry?.path();
-        std::fs::copy(&path, dir.join(path.file_name().unwrap_or_default()))?;
+        if path.is_file() {
+            std::fs::copy(&path, dir.join(path.file_name().unwrap_or_default()))?;
+        }
     }
     Ok(dir)
 }
