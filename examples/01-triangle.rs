@@ -37,7 +37,9 @@ const WIDTH: u32 = 320;
 const HEIGHT: u32 = 240;
 /// 8 bits per channel, stored as round(255 · x) with no sRGB conversion.
 const FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
-/// How long to wait for the GPU: a hung driver becomes a `VK_TIMEOUT` error, not a hang.
+/// How long to wait for the GPU. A wait that runs out returns `VK_TIMEOUT`, a success code
+/// of the API; ash returns it as an `Err`, so a hung driver ends the program instead of
+/// hanging it.
 const GPU_TIMEOUT_NS: u64 = 60_000_000_000;
 
 fn main() -> Result<(), Box<dyn Error>> {
@@ -338,8 +340,8 @@ fn main() -> Result<(), Box<dyn Error>> {
     // ## Fixed-function state: what glViewport, glCullFace and friends set -------------------
     let (viewports, rasterization, multisample, blend) = {
         // The viewport is negative-height: Vulkan's framebuffer y points down, the course
-        // text's (OpenGL's) up. Flipping it (allowed since Vulkan 1.1) keeps the matrices, and
-        // counter-clockwise front faces. docs/viewport-flip.svg draws it.
+        // text's (OpenGL's) up. Flipping it (allowed since Vulkan 1.1) keeps y up, so the
+        // projection needs no y flip, and counter-clockwise stays front. docs/viewport-flip.svg draws it.
         let viewports = [vk::Viewport {
             x: 0.0,
             y: HEIGHT as f32,

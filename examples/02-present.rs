@@ -38,8 +38,9 @@ mod window;
 
 type Result<T> = std::result::Result<T, Box<dyn Error>>;
 
-/// How long to wait for the GPU and for an image: a hung driver becomes a `VK_TIMEOUT`
-/// error, not a hang.
+/// How long to wait for the GPU and for an image. A wait that runs out returns `VK_TIMEOUT`,
+/// a success code of the API; ash returns it as an `Err`, so a hung driver ends the
+/// program with it instead of hanging it.
 const GPU_TIMEOUT_NS: u64 = 60_000_000_000;
 
 fn main() -> std::process::ExitCode {

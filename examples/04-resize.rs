@@ -33,14 +33,15 @@ mod window;
 
 type Result<T> = std::result::Result<T, Box<dyn Error>>;
 
-/// How long to wait for the GPU and for an image: a hung driver becomes a `VK_TIMEOUT`
-/// error, not a hang.
+/// How long to wait for the GPU and for an image. A wait that runs out returns `VK_TIMEOUT`,
+/// a success code of the API; ash returns it as an `Err`, so a hung driver ends the
+/// program with it instead of hanging it.
 const GPU_TIMEOUT_NS: u64 = 60_000_000_000;
 /// How many frames the CPU may record ahead of the GPU. Two: while the GPU draws one, the
 /// CPU records the next; more only adds latency. (A choice, not a rule.)
 const MAX_FRAMES_IN_FLIGHT: usize = 2;
 /// The light turns this far about the view axis per frame (by frame number, not by clock,
-/// so that frame N looks the same on every machine: the tests rely on it).
+/// so that frame N looks the same on every machine, however fast it draws).
 const DEGREES_PER_FRAME: f32 = 3.0;
 
 /// The light's position at frame `frame`: a circle of radius 1.5 about the view axis, 2.5
@@ -81,8 +82,8 @@ impl window::Stage for Course {
         if size.width == 0 || size.height == 0 {
             return Ok(false); // minimised: a swapchain cannot have a zero extent (Vulkan rule)
         }
-        // New: the window's size is not the swapchain's any more (winit reported Resized):
-        // rebuild before drawing. An out-of-date present may have rebuilt it already.
+        // New: the window's size is not the swapchain's any more (checked every frame: inner_size()
+        // against the extent): rebuild before drawing. An out-of-date present may have rebuilt it already.
         let extent = self.vulkan.swapchain.extent;
         if (extent.width, extent.height) != (size.width, size.height) {
             self.vulkan
@@ -124,14 +125,14 @@ struct Vulkan {
     buffers: [Buffer; 3],
     index_count: u32,
     descriptor_pool: vk::DescriptorPool,
-    frames: Vec<Frame>,
+    frames: Vec<FrameSlot>,
     /// Which of `frames` the next frame uses: 0, 1, 0, 1, …
     current: usize,
     screenshot: Option<checks::Screenshot>,
 }
 
 /// What one frame in flight owns: reused only after its fence says the GPU is done with it.
-struct Frame {
+struct FrameSlot {
     pool: vk::CommandPool,
     cmd: vk::CommandBuffer,
     /// Signalled when this slot's last submission has finished (the CPU waits on it).
@@ -398,7 +399,7 @@ fn create_frame(
     family: u32,
     uniforms: Buffer,
     descriptor_set: vk::DescriptorSet,
-) -> Result<Frame> {
+) -> Result<FrameSlot> {
     // TRANSIENT: re-recorded every time it comes round; a hint, not a rule.
     let info = vk::CommandPoolCreateInfo::default()
         .flags(vk::CommandPoolCreateFlags::TRANSIENT)
@@ -420,7 +421,7 @@ fn create_frame(
             device.create_semaphore(&Default::default(), None)?,
         )
     };
-    Ok(Frame {
+    Ok(FrameSlot {
         pool,
         cmd,
         in_flight,
@@ -539,8 +540,10 @@ impl Vulkan {
 
     /// New: a fresh swapchain for the window's current size.
     fn recreate_swapchain(&mut self, size: PhysicalSize<u32>, why: &str) -> Result<()> {
-        // The old swapchain's views and semaphores may still be in use by frames in flight;
-        // the simplest correct thing is to wait for all of them.
+        // The old swapchain's views may still be read by frames in flight: waiting for the
+        // device covers every submission (Vulkan rule: nothing in use may be destroyed). For
+        // the render-finished semaphores a present waited on it is common practice, not a
+        // guarantee: a present is not a submission (docs/tour.md, 7.4).
         // SAFETY: one thread uses the queue, so nothing else submits meanwhile (Vulkan rule:
         // vkDeviceWaitIdle needs every queue externally synchronised).
         unsafe { self.device.device_wait_idle()? };

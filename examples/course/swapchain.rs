@@ -170,8 +170,10 @@ impl Swapchain {
         size: PhysicalSize<u32>,
         why: &str,
     ) -> Result<()> {
-        // The old swapchain's views and semaphores may still be in use by frames in flight;
-        // the simplest correct thing is to wait for all of them.
+        // The old swapchain's views may still be read by frames in flight: waiting for the
+        // device covers every submission (Vulkan rule: nothing in use may be destroyed). For
+        // the render-finished semaphores a present waited on it is common practice, not a
+        // guarantee: a present is not a submission (docs/tour.md, 7.4).
         // SAFETY: one thread uses the queue, so nothing else submits meanwhile (Vulkan rule:
         // vkDeviceWaitIdle needs every queue externally synchronised).
         unsafe { device.device_wait_idle()? };

@@ -1,7 +1,7 @@
 //! What exercise 14 (frames in flight) needs and is not about: stage 5's window program
 //! without its depth buffer, drawing the course's sphere (back faces culled, so no depth test
 //! is needed). The Vulkan objects ([`Vulkan::new`]), what each frame in flight owns
-//! ([`Frame`]), the commands of one frame ([`Vulkan::record`]), the swapchain's rebuild, the
+//! ([`FrameSlot`]), the commands of one frame ([`Vulkan::record`]), the swapchain's rebuild, the
 //! tests' screenshot and the clean-up are here; the frame loop itself, `draw_frame`, is the
 //! exercise's. Read `examples/04-resize.rs` for why each step is so. Included with
 //! `#[path = "../common/windowed.rs"] mod windowed;` (one `../` more from a solution).
@@ -35,8 +35,9 @@ pub mod window;
 
 pub type Result<T> = std::result::Result<T, Box<dyn Error>>;
 
-/// How long to wait for the GPU and for an image: a hung driver becomes a `VK_TIMEOUT`
-/// error, not a hang.
+/// How long to wait for the GPU and for an image. A wait that runs out returns `VK_TIMEOUT`,
+/// a success code of the API; ash returns it as an `Err`, so a hung driver ends the
+/// program with it instead of hanging it.
 pub const GPU_TIMEOUT_NS: u64 = 60_000_000_000;
 /// How many frames the CPU may record ahead of the GPU.
 pub const MAX_FRAMES_IN_FLIGHT: usize = 2;
@@ -70,14 +71,14 @@ pub struct Vulkan {
     buffers: [Buffer; 3],
     index_count: u32,
     descriptor_pool: vk::DescriptorPool,
-    pub frames: Vec<Frame>,
+    pub frames: Vec<FrameSlot>,
     /// Which of `frames` the next frame uses: 0, 1, 0, 1, …
     pub current: usize,
     screenshot: Option<checks::Screenshot>,
 }
 
 /// What one frame in flight owns: reused only after its fence says the GPU is done with it.
-pub struct Frame {
+pub struct FrameSlot {
     pub pool: vk::CommandPool,
     pub cmd: vk::CommandBuffer,
     /// Signalled when this slot's last submission has finished (the CPU waits on it).
@@ -176,7 +177,7 @@ fn create_frame(
     family: u32,
     uniforms: Buffer,
     descriptor_set: vk::DescriptorSet,
-) -> Result<Frame> {
+) -> Result<FrameSlot> {
     let info = vk::CommandPoolCreateInfo::default()
         .flags(vk::CommandPoolCreateFlags::TRANSIENT)
         .queue_family_index(family);
@@ -196,7 +197,7 @@ fn create_frame(
             device.create_semaphore(&Default::default(), None)?,
         )
     };
-    Ok(Frame {
+    Ok(FrameSlot {
         pool,
         cmd,
         in_flight,

@@ -75,8 +75,8 @@ fn draw_frame(
     // SAFETY: the fence belongs to this device; only this thread uses it.
     unsafe { device.wait_for_fences(&[fence], true, GPU_TIMEOUT_NS)? };
 
-    // 2. The window's size is not the swapchain's any more (winit reported Resized): rebuild,
-    //    and draw this frame on the next call.
+    // 2. The window's size is not the swapchain's any more (inner_size() against the
+    //    extent, every frame): rebuild, and draw this frame on the next call.
     let extent = vulkan.swapchain.extent;
     if (extent.width, extent.height) != (size.width, size.height) {
         vulkan.recreate_swapchain(size, "the window was resized")?;
