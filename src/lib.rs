@@ -200,9 +200,10 @@ pub use glam;
 pub use gpu_allocator;
 pub use image;
 
-/// The Rust snippets of `README.md` and `docs/tour.md`, compiled as doctests so they keep
-/// building.
+/// The Rust snippets of `README.md`, `docs/install.md` and `docs/tour.md`, compiled as doctests
+/// so they keep building.
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]
+#[doc = include_str!("../docs/install.md")]
 #[doc = include_str!("../docs/tour.md")]
 pub struct MarkdownDoctests;

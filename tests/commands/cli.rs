@@ -20,7 +20,7 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// The exit statuses of `vkphong --help`'s table (README.md's "Exit status").
+/// The exit statuses of `vkphong --help`'s table (docs/cli.md's "Exit status").
 const USAGE: i32 = 2;
 const NO_VULKAN: i32 = 4;
 

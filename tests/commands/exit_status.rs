@@ -1,4 +1,4 @@
-//! The exit statuses: one table, in `vkphong --help` and in README.md alike, and the
+//! The exit statuses: one table, in `vkphong --help` and in docs/cli.md alike, and the
 //! "cannot run here" ones a script falls back on, each its own number.
 
 use crate::common;
@@ -20,14 +20,14 @@ fn help_table() -> Vec<(String, String)> {
 }
 
 #[test]
-fn help_and_readme_give_the_same_exit_statuses() {
+fn help_and_the_cli_page_give_the_same_exit_statuses() {
     let table = help_table();
     let codes: Vec<&str> = table.iter().map(|(code, _)| code.as_str()).collect();
     assert_eq!(codes, ["0", "1", "2", "3", "4", "5"]);
-    let readme = include_str!("../../README.md");
+    let page = include_str!("../../docs/cli.md");
     for (code, text) in &table {
         let row = format!("| {code} | {text} |");
-        assert!(readme.contains(&row), "README.md lacks {row:?}");
+        assert!(page.contains(&row), "docs/cli.md lacks {row:?}");
     }
 }
 
