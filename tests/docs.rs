@@ -1,7 +1,8 @@
 //! The teaching text against the code: the docs' quotes (`docs/tour.md` and the others quote code
 //! next to `file:line` links; a test fails when a linked line no longer contains the quoted
 //! code, and says where it went), every path the docs, READMEs, examples and shader comments
-//! name, and the constants they quote (timeouts, frames in flight).
+//! name, the constants they quote (timeouts, frames in flight), and the numbers they quote from
+//! elsewhere: the Rust version from Cargo.toml, the exit statuses from the binary, no crate count.
 
 use std::path::Path;
 
@@ -126,13 +127,23 @@ const PATH_ROOTS: [&str; 6] = [
 
 /// Course text: where a bare "timeout (60 s)" or "two frames in flight" is checked as well.
 fn is_course_text(path: &str) -> bool {
-    path == "README.md" || path == "docs/tour.md" || path == "docs/learn.md"
+    let pages = [
+        "README.md",
+        "docs/tour.md",
+        "docs/learn.md",
+        "docs/window.md",
+    ];
+    pages.contains(&path) || (path.starts_with("exercises/") && path.ends_with(".md"))
 }
 
 /// Every file whose text names paths and constants, relative to the root: the READMEs, the
 /// docs, the examples, the shaders, the exercises' files and `src/lib.rs`'s header.
 fn checked_files(root: &Path) -> Vec<String> {
-    let mut files = vec!["README.md".to_string(), "src/lib.rs".to_string()];
+    let mut files = vec![
+        "README.md".to_string(),
+        "CONTRIBUTING.md".to_string(),
+        "src/lib.rs".to_string(),
+    ];
     let mut stack = vec![
         root.join("docs"),
         root.join("examples"),
@@ -258,10 +269,15 @@ fn every_path_the_text_names_exists() {
     );
 }
 
-/// `const NAME: T = VALUE;` in the examples and `src/`, as (file, VALUE) by name.
+/// `const NAME: T = VALUE;` in the examples, the exercises and `src/`, as (file, VALUE) by
+/// name.
 fn constants(root: &Path) -> std::collections::HashMap<String, Vec<(String, String)>> {
     let mut found: std::collections::HashMap<String, Vec<(String, String)>> = Default::default();
-    let mut stack = vec![root.join("examples"), root.join("src")];
+    let mut stack = vec![
+        root.join("examples"),
+        root.join("exercises"),
+        root.join("src"),
+    ];
     while let Some(dir) = stack.pop() {
         for entry in std::fs::read_dir(&dir).unwrap() {
             let path = entry.unwrap().path();
@@ -428,4 +444,154 @@ fn the_path_and_constant_readers_find_what_they_should() {
     assert_eq!(value_of("T", "Duration::from_secs(60)"), Some(60.0));
     assert_eq!(stated_number("60 s"), Some(60.0));
     assert_eq!(stated_number("two"), Some(2.0));
+}
+
+// ## Numbers the text quotes from Cargo.toml and the binary ---------------------------------
+
+/// Every "Rust ≥ X.Y" in the checked text, as "file:line: problem" where it is not
+/// `Cargo.toml`'s `rust-version`.
+fn wrong_rust_versions(root: &Path) -> Vec<String> {
+    let manifest = std::fs::read_to_string(root.join("Cargo.toml")).unwrap();
+    let msrv = (manifest.lines())
+        .find_map(|line| line.strip_prefix("rust-version = "))
+        .expect("Cargo.toml names its rust-version")
+        .trim_matches('"')
+        .to_string();
+    let mut wrong = Vec::new();
+    for file in checked_files(root) {
+        let source = std::fs::read_to_string(root.join(&file)).unwrap();
+        for (n, line) in prose(&file, &source) {
+            for (at, _) in line.match_indices("Rust ≥ ") {
+                let stated: String = line[at + "Rust ≥ ".len()..]
+                    .chars()
+                    .take_while(|c| c.is_ascii_digit() || *c == '.')
+                    .collect();
+                let stated = stated.trim_end_matches('.');
+                if stated != msrv {
+                    wrong.push(format!(
+                        "{file}:{n}: says Rust ≥ {stated}, Cargo.toml's rust-version is {msrv}"
+                    ));
+                }
+            }
+        }
+    }
+    wrong
+}
+
+#[test]
+fn the_rust_version_the_text_quotes_is_cargo_tomls() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let wrong = wrong_rust_versions(root);
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+    let install = std::fs::read_to_string(root.join("docs/install.md")).unwrap();
+    assert!(
+        install.contains("Rust ≥ "),
+        "docs/install.md names no Rust version"
+    );
+}
+
+/// The binary's exit statuses, `Name = N,` in `enum Status` of `src/bin/vkphong/exit.rs`.
+fn exit_statuses(root: &Path) -> Vec<(String, u8)> {
+    let source = std::fs::read_to_string(root.join("src/bin/vkphong/exit.rs")).unwrap();
+    let (_, body) = source.split_once("pub enum Status {").expect("enum Status");
+    let (body, _) = body.split_once('}').unwrap();
+    (body.lines())
+        .filter_map(|line| {
+            let (name, value) = line.trim().trim_end_matches(',').split_once(" = ")?;
+            Some((name.to_string(), value.parse().ok()?))
+        })
+        .collect()
+}
+
+/// The rows `| N | text |` of the exit-status table of `docs/cli.md`.
+fn exit_table(page: &str) -> Vec<u8> {
+    let (_, table) = page
+        .split_once("| exit status | meaning |\n|---|---|\n")
+        .expect("docs/cli.md has the exit-status table");
+    (table.lines())
+        .take_while(|line| line.starts_with("| "))
+        .map(|line| line[2..].split(' ').next().unwrap().parse().unwrap())
+        .collect()
+}
+
+/// "exits with code N" where the text speaks of a missing display, as "file:line: problem"
+/// unless N is `Status::NoDisplay`.
+fn wrong_display_codes(root: &Path, no_display: u8) -> Vec<String> {
+    let mut wrong = Vec::new();
+    for file in checked_files(root) {
+        let source = std::fs::read_to_string(root.join(&file)).unwrap();
+        let prose: Vec<(usize, String)> = prose(&file, &source);
+        // A sentence may break after "code": read each line with the next.
+        for (i, (n, line)) in prose.iter().enumerate() {
+            let next = prose.get(i + 1).map_or("", |(_, l)| l.as_str());
+            let text = format!("{line} {next}");
+            let display = text.contains("DISPLAY") || text.contains("display");
+            let Some(at) = line.find("exits with code ") else {
+                continue;
+            };
+            let code: String = text[at + "exits with code ".len()..]
+                .chars()
+                .take_while(char::is_ascii_digit)
+                .collect();
+            if display && code.parse() != Ok(no_display) {
+                wrong.push(format!(
+                    "{file}:{n}: a missing display exits with {code}, the code says {no_display}"
+                ));
+            }
+        }
+    }
+    wrong
+}
+
+#[test]
+fn the_exit_statuses_the_text_quotes_are_the_binarys() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let statuses = exit_statuses(root);
+    let codes: Vec<u8> = statuses.iter().map(|(_, code)| *code).collect();
+    assert_eq!(codes.len(), 6, "enum Status: {statuses:?}");
+    let page = std::fs::read_to_string(root.join("docs/cli.md")).unwrap();
+    assert_eq!(
+        exit_table(&page),
+        codes,
+        "docs/cli.md's table against exit.rs"
+    );
+    let no_display = (statuses.iter())
+        .find(|(name, _)| name == "NoDisplay")
+        .expect("Status::NoDisplay")
+        .1;
+    let wrong = wrong_display_codes(root, no_display);
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+    let window = std::fs::read_to_string(root.join("docs/window.md")).unwrap();
+    assert!(
+        window.contains("exits with code "),
+        "docs/window.md: no status"
+    );
+}
+
+/// A count of crates changes with every dependency update: the teaching text and the user
+/// pages quote none (docs/performance.md, where measurements live, says when it measured).
+#[test]
+fn the_text_quotes_no_crate_count() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut quoted = Vec::new();
+    for file in checked_files(root) {
+        if file == "docs/performance.md" {
+            continue;
+        }
+        let source = std::fs::read_to_string(root.join(&file)).unwrap();
+        for (n, line) in prose(&file, &source) {
+            let words: Vec<&str> = line.split_whitespace().collect();
+            for pair in words.windows(2) {
+                let number = pair[0].trim_matches(|c: char| !c.is_ascii_digit());
+                if !number.is_empty() && pair[1].starts_with("crates") {
+                    quoted.push(format!("{file}:{n}: {} {}", pair[0], pair[1]));
+                }
+            }
+        }
+    }
+    assert!(
+        quoted.is_empty(),
+        "crate counts quoted:\n{}",
+        quoted.join("\n")
+    );
 }
