@@ -20,7 +20,6 @@
 //! validation; without a debug messenger it prints what it finds to standard output. Errors go
 //! up with `?`, and the clean-up at the end runs only when everything worked: fine for an
 //! example (the process ends anyway), not for a library — `src/` cleans up on every path.
-//! The switch the tests use is at the end of this file.
 
 use std::error::Error;
 use std::ffi::c_char;
@@ -43,7 +42,10 @@ const FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 const GPU_TIMEOUT_NS: u64 = 60_000_000_000;
 
 fn main() -> Result<(), Box<dyn Error>> {
-    let (out, provoke_copy_layout) = switches();
+    // The output path: the first argument, else `triangle.png`.
+    let out = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "triangle.png".into());
     // The default scene: the triangle facing the camera, the light at (0.5, 1, 2) so that its
     // highlight falls inside the triangle.
     let mut scene = Scene::new(mesh::triangle());
@@ -587,10 +589,8 @@ fn main() -> Result<(), Box<dyn Error>> {
             device.cmd_bind_index_buffer(cmd, indices.buffer, 0, vk::IndexType::UINT32);
             device.cmd_draw_indexed(cmd, scene.mesh.indices.len() as u32, 1, 0, 0, 0);
             device.cmd_end_rendering(cmd);
-            if !provoke_copy_layout {
-                let dependency = vk::DependencyInfo::default().image_memory_barriers(&to_copy);
-                device.cmd_pipeline_barrier2(cmd, &dependency);
-            }
+            let dependency = vk::DependencyInfo::default().image_memory_barriers(&to_copy);
+            device.cmd_pipeline_barrier2(cmd, &dependency);
             let layout = vk::ImageLayout::TRANSFER_SRC_OPTIMAL;
             device.cmd_copy_image_to_buffer(cmd, color.image, layout, readback.buffer, &[copy]);
             let dependency = vk::DependencyInfo::default().buffer_memory_barriers(&to_host);
@@ -652,16 +652,4 @@ fn main() -> Result<(), Box<dyn Error>> {
         instance.destroy_instance(None);
     }
     Ok(())
-}
-
-// ## Test switches (tests/example.rs) --------------------------------------------------------
-
-/// The output path (first argument, default `triangle.png`), and whether `--provoke
-/// copy-layout` asks to leave out the barrier before the copy, so that the copy reads an
-/// image still in COLOR_ATTACHMENT_OPTIMAL that the draw may still be writing.
-fn switches() -> (String, bool) {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let provoke = args.windows(2).any(|w| w == ["--provoke", "copy-layout"]);
-    let out = args.first().filter(|a| !a.starts_with("--")).cloned();
-    (out.unwrap_or_else(|| "triangle.png".into()), provoke)
 }

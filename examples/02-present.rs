@@ -14,8 +14,8 @@
 //! 1 built inline is called from `examples/course/stage1.rs`; the window and winit's event
 //! loop, which are not Vulkan, are in `examples/course/window.rs`. The validation layer runs
 //! with synchronization validation, and a messenger counts its errors: the program exits
-//! non-zero if there was one. The switches the tests use are in `examples/course/checks.rs`,
-//! and at the end of this file.
+//! non-zero if there was one (`examples/course/checks.rs`, which also reads `--frames N`: stop
+//! after N frames).
 
 use std::error::Error;
 
@@ -48,14 +48,14 @@ fn main() -> std::process::ExitCode {
 }
 
 fn run() -> Result<()> {
-    let switches = checks::Switches::parse_for(MISTAKES)?;
+    let options = checks::Options::from_command_line();
     // Stage 1's scene: the triangle facing the camera, its highlight inside it.
     let mut scene = Scene::new(mesh::triangle());
     scene.light.position = glam::Vec3::new(0.5, 1.0, 2.0);
     // The window and winit's event loop, which are not Vulkan: `examples/course/window.rs`.
     // The window cannot be resized yet (stage 4).
     let title = "examples/02-present.rs";
-    let frames = window::run(title, false, &switches, |window| {
+    let frames = window::run(title, false, options.frames, |window| {
         let vulkan = Vulkan::new(window, &scene)?;
         Ok(Course { scene, vulkan })
     })?;
@@ -69,14 +69,9 @@ struct Course {
 }
 
 impl window::Stage for Course {
-    fn draw(&mut self, frame: window::Frame) -> Result<bool> {
-        self.vulkan
-            .draw_frame(&self.scene, frame.switches, frame.last)?;
+    fn draw(&mut self, _frame: window::Frame) -> Result<bool> {
+        self.vulkan.draw_frame(&self.scene)?;
         Ok(true)
-    }
-
-    fn save_screenshot(&mut self, switches: &checks::Switches) -> Result<()> {
-        self.vulkan.save_screenshot(switches)
     }
 
     fn close(self) {
@@ -113,7 +108,6 @@ struct Vulkan {
     image_available: vk::Semaphore,
     /// Signalled when the frame's commands are done; vkQueuePresentKHR waits on it.
     render_finished: vk::Semaphore,
-    screenshot: Option<checks::Screenshot>,
 }
 
 /// The swapchain, its images (owned by it) and a view of each (owned by us).
@@ -232,7 +226,6 @@ impl Vulkan {
             cmd,
             image_available,
             render_finished,
-            screenshot: None,
         })
     }
 }
@@ -260,7 +253,7 @@ fn create_swapchain(
         )
     };
     // 8-bit UNORM: the shader's output stored as round(255·x), as in stage 1, so the
-    // screenshot holds what the oracle computes (an _SRGB format would encode it: a choice).
+    // window shows what the oracle computes (an _SRGB format would encode it: a choice).
     let wanted = [vk::Format::B8G8R8A8_UNORM, vk::Format::R8G8B8A8_UNORM];
     let format = (wanted.iter())
         .find_map(|w| formats.iter().find(|f| f.format == *w))
@@ -284,11 +277,9 @@ fn create_swapchain(
     if caps.max_image_count > 0 {
         image_count = image_count.min(caps.max_image_count);
     }
-    // TRANSFER_SRC for the tests' screenshot copy; the surface must support it.
-    let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
-    if !caps.supported_usage_flags.contains(usage) {
-        return Err(format!("the surface's images cannot be {usage:?}").into());
-    }
+    // The images are only drawn into: COLOR_ATTACHMENT, a usage every surface supports
+    // (Vulkan rule: supportedUsageFlags always includes it), so there is nothing to check.
+    let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT;
     // Opaque if the surface allows it, else whatever it supports (at least one bit is set:
     // Vulkan rule).
     let alpha = caps.supported_composite_alpha;
@@ -342,7 +333,7 @@ fn create_swapchain(
 // ## One frame: acquire, record, submit, present, wait -----------------------------------------
 
 impl Vulkan {
-    fn draw_frame(&mut self, scene: &Scene, switches: &checks::Switches, last: bool) -> Result<()> {
+    fn draw_frame(&mut self, scene: &Scene) -> Result<()> {
         // https://registry.khronos.org/vulkan/specs/latest/man/html/vkAcquireNextImageKHR.html
         // 1. Acquire: which swapchain image to draw into. The call may return before the
         //    image is free; `image_available` is signalled when it is.
@@ -360,13 +351,12 @@ impl Vulkan {
         let image = image_index as usize;
 
         // 2. Record into the one command buffer (the queue is idle: see step 5).
-        self.prepare_screenshot(switches, last)?;
         // SAFETY: no submission uses the pool's command buffer any more.
         unsafe {
             (self.device)
                 .reset_command_pool(self.command_pool, vk::CommandPoolResetFlags::empty())?
         };
-        self.record(scene, image, switches)?;
+        self.record(scene, image)?;
 
         // 3. Submit, waiting for `image_available` before writing colour, signalling
         //    `render_finished` when everything is done.
@@ -409,7 +399,7 @@ impl Vulkan {
         Ok(())
     }
 
-    fn record(&self, scene: &Scene, image: usize, switches: &checks::Switches) -> Result<()> {
+    fn record(&self, scene: &Scene, image: usize) -> Result<()> {
         let (device, cmd, extent) = (&self.device, self.cmd, self.swapchain.extent);
         let begin = vk::CommandBufferBeginInfo::default()
             .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
@@ -470,17 +460,8 @@ impl Vulkan {
             device.cmd_begin_rendering(cmd, &rendering);
             draw.record(device, cmd);
             device.cmd_end_rendering(cmd);
-            if let Some(shot) = &self.screenshot {
-                shot.record(
-                    device,
-                    cmd,
-                    self.swapchain.images[image],
-                    switches.provokes("hazard"),
-                );
-            } else if !switches.provokes("present-layout") {
-                let dependency = vk::DependencyInfo::default().image_memory_barriers(&to_present);
-                device.cmd_pipeline_barrier2(cmd, &dependency);
-            }
+            let dependency = vk::DependencyInfo::default().image_memory_barriers(&to_present);
+            device.cmd_pipeline_barrier2(cmd, &dependency);
             device.end_command_buffer(cmd)?;
         }
         Ok(())
@@ -496,9 +477,6 @@ impl Vulkan {
             eprintln!("vkDeviceWaitIdle failed ({error}); destroying anyway");
         }
         let device = &self.device;
-        if let Some(shot) = self.screenshot.take() {
-            shot.destroy(device, &mut self.allocator);
-        }
         // SAFETY: the device is idle; the pools free their command buffer and set. The
         // semaphore the last present waited on: practice, not a guarantee (see step 5).
         unsafe {
@@ -536,32 +514,6 @@ impl Vulkan {
                 loader.destroy_debug_utils_messenger(messenger, None);
             }
             self.instance.destroy_instance(None);
-        }
-    }
-}
-
-// ## Test switches (tests/example.rs) --------------------------------------------------------
-
-/// `--provoke present-layout`: present the image still in COLOR_ATTACHMENT_OPTIMAL.
-/// `--provoke hazard` (with `--screenshot`): the screenshot's last barrier without its
-/// source stage.
-const MISTAKES: &[&str] = &["present-layout", "hazard"];
-
-impl Vulkan {
-    /// With `--screenshot`, before the last frame: the buffer its image is copied to.
-    fn prepare_screenshot(&mut self, switches: &checks::Switches, last: bool) -> Result<()> {
-        let (extent, format) = (self.swapchain.extent, self.swapchain.format);
-        let (device, allocator) = (&self.device, &mut self.allocator);
-        let shot = checks::Screenshot::if_asked(switches, last, device, allocator, extent, format);
-        self.screenshot = shot?;
-        Ok(())
-    }
-
-    /// Writes the last frame's screenshot, if one was asked for (the queue is idle).
-    fn save_screenshot(&mut self, switches: &checks::Switches) -> Result<()> {
-        match (self.screenshot.take(), &switches.screenshot) {
-            (Some(shot), Some(path)) => shot.save(&self.device, &mut self.allocator, path),
-            _ => Ok(()),
         }
     }
 }

@@ -8,8 +8,7 @@
 //! swapchain cannot have a zero extent; and viewport and scissor become *dynamic* state, set
 //! in the command buffer, so the pipeline survives a resize.
 //!
-//! Validation, the messenger and the test switches are as in stage 3
-//! (`examples/course/checks.rs`, and the end of this file).
+//! Validation, the messenger and `--frames N` are as in stage 3 (`examples/course/checks.rs`).
 
 use std::error::Error;
 
@@ -56,14 +55,14 @@ fn main() -> std::process::ExitCode {
 }
 
 fn run() -> Result<()> {
-    let switches = checks::Switches::parse_for(MISTAKES)?;
+    let options = checks::Options::from_command_line();
     // Stage 1's triangle, the light moving (see `light_position`).
     let mut scene = Scene::new(mesh::triangle());
     scene.light.position = light_position(0);
     // The window and winit's event loop, which are not Vulkan: `examples/course/window.rs`.
     // New: the window can be resized.
     let title = "examples/04-resize.rs";
-    let frames = window::run(title, true, &switches, |window| {
+    let frames = window::run(title, true, options.frames, |window| {
         let vulkan = Vulkan::new(window, &scene)?;
         Ok(Course { scene, vulkan })
     })?;
@@ -91,12 +90,7 @@ impl window::Stage for Course {
         }
         self.scene.light.position = light_position(frame.number);
         // False when the swapchain was out of date: rebuilt; the next call draws this frame.
-        self.vulkan
-            .draw_frame(&self.scene, frame.switches, frame.last, size)
-    }
-
-    fn save_screenshot(&mut self, switches: &checks::Switches) -> Result<()> {
-        self.vulkan.save_screenshot(switches)
+        self.vulkan.draw_frame(&self.scene, size)
     }
 
     fn close(self) {
@@ -128,7 +122,6 @@ struct Vulkan {
     frames: Vec<FrameSlot>,
     /// Which of `frames` the next frame uses: 0, 1, 0, 1, …
     current: usize,
-    screenshot: Option<checks::Screenshot>,
 }
 
 /// What one frame in flight owns: reused only after its fence says the GPU is done with it.
@@ -253,7 +246,6 @@ impl Vulkan {
             descriptor_pool,
             frames,
             current: 0,
-            screenshot: None,
         })
     }
 }
@@ -282,7 +274,7 @@ fn create_swapchain(
         )
     };
     // 8-bit UNORM: the shader's output stored as round(255·x), as in stage 1, so the
-    // screenshot holds what the oracle computes (an _SRGB format would encode it: a choice).
+    // window shows what the oracle computes (an _SRGB format would encode it: a choice).
     let wanted = [vk::Format::B8G8R8A8_UNORM, vk::Format::R8G8B8A8_UNORM];
     let format = (wanted.iter())
         .find_map(|w| formats.iter().find(|f| f.format == *w))
@@ -305,11 +297,9 @@ fn create_swapchain(
     if caps.max_image_count > 0 {
         image_count = image_count.min(caps.max_image_count);
     }
-    // TRANSFER_SRC for the tests' screenshot copy; the surface must support it.
-    let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
-    if !caps.supported_usage_flags.contains(usage) {
-        return Err(format!("the surface's images cannot be {usage:?}").into());
-    }
+    // The images are only drawn into: COLOR_ATTACHMENT, a usage every surface supports
+    // (Vulkan rule: supportedUsageFlags always includes it), so there is nothing to check.
+    let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT;
     // Opaque if the surface allows it, else whatever it supports (at least one bit is set:
     // Vulkan rule).
     let alpha = caps.supported_composite_alpha;
@@ -436,23 +426,15 @@ fn create_frame(
 impl Vulkan {
     /// Draws one frame. Returns false when the swapchain was out of date (it has been
     /// rebuilt; nothing was drawn).
-    fn draw_frame(
-        &mut self,
-        scene: &Scene,
-        switches: &checks::Switches,
-        last: bool,
-        size: PhysicalSize<u32>,
-    ) -> Result<bool> {
+    fn draw_frame(&mut self, scene: &Scene, size: PhysicalSize<u32>) -> Result<bool> {
         let slot = self.current;
         let frame = &self.frames[slot];
         // https://registry.khronos.org/vulkan/specs/latest/man/html/vkWaitForFences.html
         // 1. Wait until this slot's previous submission (two frames ago) has finished: then
         //    its command buffer, its uniform buffer and its acquire semaphore are free.
-        if !switches.provokes("skip-fence-wait") {
-            // SAFETY: the fence belongs to this device; only this thread uses it.
-            let fences = [frame.in_flight];
-            unsafe { self.device.wait_for_fences(&fences, true, GPU_TIMEOUT_NS)? };
-        }
+        // SAFETY: the fence belongs to this device; only this thread uses it.
+        let fences = [frame.in_flight];
+        unsafe { self.device.wait_for_fences(&fences, true, GPU_TIMEOUT_NS)? };
 
         // https://registry.khronos.org/vulkan/specs/latest/man/html/vkAcquireNextImageKHR.html
         // 2. Acquire: which swapchain image to draw into. The call may return before the
@@ -491,8 +473,7 @@ impl Vulkan {
         self.frames[slot]
             .uniforms
             .write(bytemuck::bytes_of(&uniforms))?;
-        self.prepare_screenshot(switches, last)?;
-        self.record(scene, slot, image, switches)?;
+        self.record(scene, slot, image)?;
 
         // 4. Submit, waiting for `image_available` before writing colour, signalling the
         //    image's `render_finished` for the present and the slot's fence for the CPU.
@@ -557,13 +538,7 @@ impl Vulkan {
         Ok(())
     }
 
-    fn record(
-        &self,
-        scene: &Scene,
-        slot: usize,
-        image: usize,
-        switches: &checks::Switches,
-    ) -> Result<()> {
+    fn record(&self, scene: &Scene, slot: usize, image: usize) -> Result<()> {
         let (device, extent) = (&self.device, self.swapchain.extent);
         let (cmd, set) = (self.frames[slot].cmd, self.frames[slot].descriptor_set);
         let begin = vk::CommandBufferBeginInfo::default()
@@ -623,24 +598,13 @@ impl Vulkan {
             let dependency = vk::DependencyInfo::default().image_memory_barriers(&to_attachment);
             device.cmd_pipeline_barrier2(cmd, &dependency);
             // New: the dynamic state, set for this frame's size.
-            if !switches.provokes("no-viewport") {
-                device.cmd_set_viewport(cmd, 0, &[stage1::flipped_viewport(extent)]);
-            }
+            device.cmd_set_viewport(cmd, 0, &[stage1::flipped_viewport(extent)]);
             device.cmd_set_scissor(cmd, 0, &[vk::Rect2D::default().extent(extent)]);
             device.cmd_begin_rendering(cmd, &rendering);
             draw.record(device, cmd);
             device.cmd_end_rendering(cmd);
-            if let Some(shot) = &self.screenshot {
-                shot.record(
-                    device,
-                    cmd,
-                    self.swapchain.images[image],
-                    switches.provokes("hazard"),
-                );
-            } else if !switches.provokes("present-layout") {
-                let dependency = vk::DependencyInfo::default().image_memory_barriers(&to_present);
-                device.cmd_pipeline_barrier2(cmd, &dependency);
-            }
+            let dependency = vk::DependencyInfo::default().image_memory_barriers(&to_present);
+            device.cmd_pipeline_barrier2(cmd, &dependency);
             device.end_command_buffer(cmd)?;
         }
         Ok(())
@@ -656,9 +620,6 @@ impl Vulkan {
             eprintln!("vkDeviceWaitIdle failed ({error}); destroying anyway");
         }
         let device = &self.device;
-        if let Some(shot) = self.screenshot.take() {
-            shot.destroy(device, &mut self.allocator);
-        }
         for frame in self.frames.drain(..) {
             let allocator = &mut self.allocator;
             // SAFETY: the device is idle; the buffer came from this allocator.
@@ -694,36 +655,6 @@ impl Vulkan {
                 loader.destroy_debug_utils_messenger(messenger, None);
             }
             self.instance.destroy_instance(None);
-        }
-    }
-}
-
-// ## Test switches (tests/example.rs) --------------------------------------------------------
-
-/// `--provoke no-viewport`: draw without setting the dynamic viewport.
-/// `--provoke skip-fence-wait`: reuse a slot without waiting for its fence.
-/// `--provoke present-layout`: present the image still in COLOR_ATTACHMENT_OPTIMAL.
-/// `--provoke hazard` (with `--screenshot`): the screenshot's last barrier without its
-/// source stage.
-const MISTAKES: &[&str] = &["no-viewport", "skip-fence-wait", "present-layout", "hazard"];
-
-impl Vulkan {
-    /// With `--screenshot`, before the last frame: the buffer its image is copied to.
-    fn prepare_screenshot(&mut self, switches: &checks::Switches, last: bool) -> Result<()> {
-        let (extent, format) = (self.swapchain.extent, self.swapchain.format);
-        let (device, allocator) = (&self.device, &mut self.allocator);
-        let shot = checks::Screenshot::if_asked(switches, last, device, allocator, extent, format);
-        self.screenshot = shot?;
-        Ok(())
-    }
-
-    /// Writes the last frame's screenshot, if one was asked for.
-    fn save_screenshot(&mut self, switches: &checks::Switches) -> Result<()> {
-        // SAFETY: one thread uses the queue; after it the last frame is done.
-        unsafe { self.device.device_wait_idle()? };
-        match (self.screenshot.take(), &switches.screenshot) {
-            (Some(shot), Some(path)) => shot.save(&self.device, &mut self.allocator, path),
-            _ => Ok(()),
         }
     }
 }

@@ -8,8 +8,8 @@
 //! that orders this frame's depth writes after the previous frame's, and the depth
 //! attachment of the rendering pass. This is what `vkphong window` draws, without its panel.
 //!
-//! Validation, the messenger and the test switches are as in stage 4
-//! (`examples/course/checks.rs`, and the end of this file). The swapchain and its rebuild are
+//! Validation, the messenger and `--frames N` are as in stage 4 (`examples/course/checks.rs`);
+//! `--no-cull` draws the sphere's far side too, so that only the depth test hides it. The swapchain and its rebuild are
 //! stage 4's, called from `examples/course/swapchain.rs`.
 
 use std::error::Error;
@@ -63,17 +63,17 @@ fn main() -> std::process::ExitCode {
 }
 
 fn run() -> Result<()> {
-    let switches = checks::Switches::parse_for(MISTAKES)?;
+    let options = checks::Options::from_command_line();
     // New: the course's sphere; a closed mesh, so its back faces are culled.
     let mut scene = Scene::new(mesh::uv_sphere(64, 32)?);
-    scene.cull = match switches.no_cull {
+    scene.cull = match options.no_cull {
         false => CullMode::Back,
-        true => CullMode::None, // the tests' switch: then only the depth test hides the far side
+        true => CullMode::None, // --no-cull: then only the depth test hides the far side
     };
     scene.light.position = light_position(0);
     // The window and winit's event loop, which are not Vulkan: `examples/course/window.rs`.
     let title = "examples/05-depth-and-phong.rs";
-    let frames = window::run(title, true, &switches, |window| {
+    let frames = window::run(title, true, options.frames, |window| {
         let vulkan = Vulkan::new(window, &scene)?;
         Ok(Course { scene, vulkan })
     })?;
@@ -101,12 +101,7 @@ impl window::Stage for Course {
         }
         self.scene.light.position = light_position(frame.number);
         // False when the swapchain was out of date: rebuilt; the next call draws this frame.
-        self.vulkan
-            .draw_frame(&self.scene, frame.switches, frame.last, size)
-    }
-
-    fn save_screenshot(&mut self, switches: &checks::Switches) -> Result<()> {
-        self.vulkan.save_screenshot(switches)
+        self.vulkan.draw_frame(&self.scene, size)
     }
 
     fn close(self) {
@@ -140,7 +135,6 @@ struct Vulkan {
     frames: Vec<FrameSlot>,
     /// Which of `frames` the next frame uses: 0, 1, 0, 1, …
     current: usize,
-    screenshot: Option<checks::Screenshot>,
 }
 
 /// What one frame in flight owns: reused only after its fence says the GPU is done with it.
@@ -198,8 +192,15 @@ impl Vulkan {
         let surface_info = (&surface_loader, surface, physical_device);
         let (size, old) = (window.inner_size(), vk::SwapchainKHR::null());
         // Stage 4's swapchain (`examples/course/swapchain.rs`); new: a depth image of its size.
-        let swapchain =
-            swapchain::create_swapchain(&device, &swapchain_loader, surface_info, size, old)?;
+        let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT;
+        let swapchain = swapchain::create_swapchain(
+            &device,
+            &swapchain_loader,
+            surface_info,
+            size,
+            usage,
+            old,
+        )?;
         let depth_image = create_depth_image(&device, &mut allocator, swapchain.extent)?;
 
         // ## Layouts, pipeline, buffers and descriptor set, as in stage 1 -------------------
@@ -266,7 +267,6 @@ impl Vulkan {
             descriptor_pool,
             frames,
             current: 0,
-            screenshot: None,
         })
     }
 }
@@ -330,13 +330,7 @@ fn create_frame(
 impl Vulkan {
     /// Draws one frame. Returns false when the swapchain was out of date (it has been
     /// rebuilt; nothing was drawn).
-    fn draw_frame(
-        &mut self,
-        scene: &Scene,
-        switches: &checks::Switches,
-        last: bool,
-        size: PhysicalSize<u32>,
-    ) -> Result<bool> {
+    fn draw_frame(&mut self, scene: &Scene, size: PhysicalSize<u32>) -> Result<bool> {
         let slot = self.current;
         let frame = &self.frames[slot];
         // https://registry.khronos.org/vulkan/specs/latest/man/html/vkWaitForFences.html
@@ -383,8 +377,7 @@ impl Vulkan {
         self.frames[slot]
             .uniforms
             .write(bytemuck::bytes_of(&uniforms))?;
-        self.prepare_screenshot(switches, last)?;
-        self.record(scene, slot, image, switches)?;
+        self.record(scene, slot, image)?;
 
         // 4. Submit, waiting for `image_available` before writing colour, signalling the
         //    image's `render_finished` for the present and the slot's fence for the CPU.
@@ -446,13 +439,7 @@ impl Vulkan {
         Ok(())
     }
 
-    fn record(
-        &self,
-        scene: &Scene,
-        slot: usize,
-        image: usize,
-        switches: &checks::Switches,
-    ) -> Result<()> {
+    fn record(&self, scene: &Scene, slot: usize, image: usize) -> Result<()> {
         let (device, extent) = (&self.device, self.swapchain.extent);
         let (cmd, set) = (self.frames[slot].cmd, self.frames[slot].descriptor_set);
         let begin = vk::CommandBufferBeginInfo::default()
@@ -475,10 +462,6 @@ impl Vulkan {
         // two in flight) wrote depth in LATE_FRAGMENT_TESTS; this frame's clear and tests
         // read and write it in EARLY and LATE_FRAGMENT_TESTS. A write after a write needs this
         // dependency even though the contents are discarded.
-        let depth_aspect = match switches.provokes("depth-aspect") {
-            true => vk::ImageAspectFlags::COLOR, // the colour barrier's, copied
-            false => vk::ImageAspectFlags::DEPTH,
-        };
         let fragment_tests = vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS
             | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS;
         let depth_barrier = vk::ImageMemoryBarrier2::default()
@@ -492,7 +475,7 @@ impl Vulkan {
             .old_layout(vk::ImageLayout::UNDEFINED)
             .new_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
             .image(self.depth.image)
-            .subresource_range(subresource_range(depth_aspect));
+            .subresource_range(subresource_range(vk::ImageAspectFlags::DEPTH));
         let to_attachment = [color_barrier, depth_barrier];
         // COLOR_ATTACHMENT_OPTIMAL → PRESENT_SRC_KHR after the draw. Presentation is not a
         // pipeline stage: the render-finished semaphore makes the writes visible to it, so
@@ -553,17 +536,8 @@ impl Vulkan {
             device.cmd_begin_rendering(cmd, &rendering);
             draw.record(device, cmd);
             device.cmd_end_rendering(cmd);
-            if let Some(shot) = &self.screenshot {
-                shot.record(
-                    device,
-                    cmd,
-                    self.swapchain.images[image],
-                    switches.provokes("hazard"),
-                );
-            } else if !switches.provokes("present-layout") {
-                let dependency = vk::DependencyInfo::default().image_memory_barriers(&to_present);
-                device.cmd_pipeline_barrier2(cmd, &dependency);
-            }
+            let dependency = vk::DependencyInfo::default().image_memory_barriers(&to_present);
+            device.cmd_pipeline_barrier2(cmd, &dependency);
             device.end_command_buffer(cmd)?;
         }
         Ok(())
@@ -579,9 +553,6 @@ impl Vulkan {
             eprintln!("vkDeviceWaitIdle failed ({error}); destroying anyway");
         }
         let device = &self.device;
-        if let Some(shot) = self.screenshot.take() {
-            shot.destroy(device, &mut self.allocator);
-        }
         for frame in self.frames.drain(..) {
             let allocator = &mut self.allocator;
             // SAFETY: the device is idle; the buffer came from this allocator.
@@ -619,34 +590,6 @@ impl Vulkan {
                 loader.destroy_debug_utils_messenger(messenger, None);
             }
             self.instance.destroy_instance(None);
-        }
-    }
-}
-
-// ## Test switches (tests/example.rs) --------------------------------------------------------
-
-/// `--provoke depth-aspect`: the depth image's barrier with the colour aspect. `--provoke
-/// present-layout`: present the image still in COLOR_ATTACHMENT_OPTIMAL. `--provoke hazard`
-/// (with `--screenshot`): the screenshot's last barrier without its source stage.
-const MISTAKES: &[&str] = &["depth-aspect", "present-layout", "hazard"];
-
-impl Vulkan {
-    /// With `--screenshot`, before the last frame: the buffer its image is copied to.
-    fn prepare_screenshot(&mut self, switches: &checks::Switches, last: bool) -> Result<()> {
-        let (extent, format) = (self.swapchain.extent, self.swapchain.format);
-        let (device, allocator) = (&self.device, &mut self.allocator);
-        let shot = checks::Screenshot::if_asked(switches, last, device, allocator, extent, format);
-        self.screenshot = shot?;
-        Ok(())
-    }
-
-    /// Writes the last frame's screenshot, if one was asked for.
-    fn save_screenshot(&mut self, switches: &checks::Switches) -> Result<()> {
-        // SAFETY: one thread uses the queue; after it the last frame is done.
-        unsafe { self.device.device_wait_idle()? };
-        match (self.screenshot.take(), &switches.screenshot) {
-            (Some(shot), Some(path)) => shot.save(&self.device, &mut self.allocator, path),
-            _ => Ok(()),
         }
     }
 }

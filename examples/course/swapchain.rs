@@ -21,6 +21,8 @@ pub struct Swapchain {
     pub format: vk::Format,
     pub extent: vk::Extent2D,
     pub images: Vec<vk::Image>,
+    /// What the images are made for; a rebuild asks for the same.
+    pub usage: vk::ImageUsageFlags,
     pub views: Vec<vk::ImageView>,
     /// Signalled when a frame's commands are done; the present of that image waits on it.
     /// One per swapchain *image*, not per frame in flight (see `create_swapchain`).
@@ -34,12 +36,14 @@ pub type SurfaceInfo<'a> = (
     vk::PhysicalDevice,
 );
 
-/// Stage 4's `create_swapchain`: `old` is the swapchain being replaced, null the first time.
+/// Stage 4's `create_swapchain`, for images made for `usage` (stage 5 only draws into them:
+/// `COLOR_ATTACHMENT`); `old` is the swapchain being replaced, null the first time.
 pub fn create_swapchain(
     device: &ash::Device,
     loader: &khr::swapchain::Device,
     (surface_loader, surface, physical_device): SurfaceInfo,
     size: PhysicalSize<u32>,
+    usage: vk::ImageUsageFlags,
     old: vk::SwapchainKHR,
 ) -> Result<Swapchain> {
     // SAFETY: the surface and the physical device belong to the same instance.
@@ -50,7 +54,7 @@ pub fn create_swapchain(
         )
     };
     // 8-bit UNORM: the shader's output stored as round(255·x), as in stage 1, so the
-    // screenshot holds what the oracle computes (an _SRGB format would encode it: a choice).
+    // window shows what the oracle computes (an _SRGB format would encode it: a choice).
     let wanted = [vk::Format::B8G8R8A8_UNORM, vk::Format::R8G8B8A8_UNORM];
     let format = (wanted.iter())
         .find_map(|w| formats.iter().find(|f| f.format == *w))
@@ -73,8 +77,8 @@ pub fn create_swapchain(
     if caps.max_image_count > 0 {
         image_count = image_count.min(caps.max_image_count);
     }
-    // TRANSFER_SRC for the tests' screenshot copy; the surface must support it.
-    let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
+    // Vulkan rule: the usage must be one the surface supports. COLOR_ATTACHMENT always is
+    // (supportedUsageFlags includes it on every surface); anything more is looked up.
     if !caps.supported_usage_flags.contains(usage) {
         return Err(format!("the surface's images cannot be {usage:?}").into());
     }
@@ -135,6 +139,7 @@ pub fn create_swapchain(
         format: format.format,
         extent,
         images,
+        usage,
         views,
         render_finished,
     })
@@ -177,7 +182,7 @@ impl Swapchain {
         // SAFETY: one thread uses the queue, so nothing else submits meanwhile (Vulkan rule:
         // vkDeviceWaitIdle needs every queue externally synchronised).
         unsafe { device.device_wait_idle()? };
-        let new = create_swapchain(device, loader, surface_info, size, self.handle)?;
+        let new = create_swapchain(device, loader, surface_info, size, self.usage, self.handle)?;
         std::mem::replace(self, new).destroy(device, loader);
         let (width, height) = (self.extent.width, self.extent.height);
         println!("swapchain recreated: {width}×{height} ({why})");

@@ -1,8 +1,8 @@
 //! The window and its event loop for the window stages (`examples/02-present.rs` …
 //! `examples/05-depth-and-phong.rs`). Not Vulkan: winit owns the main loop and calls back for
 //! each event, and this file turns that into what vulkan-tutorial's GLFW loop is —
-//! `while (!glfwWindowShouldClose(window)) { glfwPollEvents(); drawFrame(); }` — plus the
-//! tests' frame count (`checks`). Each stage implements [`Stage`] and calls [`run`]; included
+//! `while (!glfwWindowShouldClose(window)) { glfwPollEvents(); drawFrame(); }` — ending early
+//! after `--frames N` (`checks`). Each stage implements [`Stage`] and calls [`run`]; included
 //! with `#[path = "course/window.rs"] mod window;`.
 
 #![allow(dead_code)] // not every stage reads every field
@@ -16,8 +16,6 @@ use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::keyboard::{Key, NamedKey};
 use winit::window::{Window, WindowId};
 
-use super::checks::Switches;
-
 type Result<T> = std::result::Result<T, Box<dyn Error>>;
 
 /// What a stage is told for each frame.
@@ -27,25 +25,22 @@ pub struct Frame<'a> {
     pub number: u64,
     /// The last frame `--frames` asks for.
     pub last: bool,
-    pub switches: &'a Switches,
 }
 
 /// A window stage: its Vulkan objects, made once the window exists.
 pub trait Stage: Sized {
     /// Draws one frame; false when nothing was drawn (the next call draws the same frame).
     fn draw(&mut self, frame: Frame) -> Result<bool>;
-    /// After the last frame: the screenshot `--screenshot` asked for.
-    fn save_screenshot(&mut self, switches: &Switches) -> Result<()>;
     /// Destroys every Vulkan object, before the window goes.
     fn close(self);
 }
 
 /// Opens a `width`×`height` window titled `title`, makes the stage with `create`, draws
-/// until Escape, closing the window or `--frames`; returns the number of frames drawn.
+/// until Escape, closing the window or `frames` frames; returns the number of frames drawn.
 pub fn run<S: Stage>(
     title: &str,
     resizable: bool,
-    switches: &Switches,
+    frames: Option<u64>,
     create: impl FnOnce(&Window) -> Result<S>,
 ) -> Result<u64> {
     let event_loop = EventLoop::new()?;
@@ -58,7 +53,7 @@ pub fn run<S: Stage>(
     let mut app = App {
         attributes: Some(attributes),
         create: Some(create),
-        switches,
+        limit: frames,
         window: None,
         stage: None,
         frames: 0,
@@ -76,10 +71,11 @@ pub fn run<S: Stage>(
     }
 }
 
-struct App<'a, S, F> {
+struct App<S, F> {
     attributes: Option<winit::window::WindowAttributes>,
     create: Option<F>,
-    switches: &'a Switches,
+    /// `--frames`: how many frames to draw before the loop ends by itself.
+    limit: Option<u64>,
     window: Option<Window>,
     stage: Option<S>,
     frames: u64,
@@ -87,7 +83,7 @@ struct App<'a, S, F> {
     error: Option<Box<dyn Error>>,
 }
 
-impl<S: Stage, F: FnOnce(&Window) -> Result<S>> ApplicationHandler for App<'_, S, F> {
+impl<S: Stage, F: FnOnce(&Window) -> Result<S>> ApplicationHandler for App<S, F> {
     /// Called when the application may create windows (once, on desktop systems).
     fn resumed(&mut self, event_loop: &ActiveEventLoop) {
         let (Some(attributes), Some(create)) = (self.attributes.take(), self.create.take()) else {
@@ -133,7 +129,7 @@ fn is_escape_press(event: &KeyEvent) -> bool {
     event.logical_key == Key::Named(NamedKey::Escape) && event.state == ElementState::Pressed
 }
 
-impl<S: Stage, F> App<'_, S, F> {
+impl<S: Stage, F> App<S, F> {
     fn fail(&mut self, event_loop: &ActiveEventLoop, error: Box<dyn Error>) {
         self.error.get_or_insert(error);
         event_loop.exit();
@@ -143,20 +139,17 @@ impl<S: Stage, F> App<'_, S, F> {
         let (Some(window), Some(stage)) = (&self.window, &mut self.stage) else {
             return Ok(());
         };
-        let last = self.switches.is_last(self.frames);
+        let last = self.limit.is_some_and(|n| self.frames + 1 >= n);
         let frame = Frame {
             window,
             number: self.frames,
             last,
-            switches: self.switches,
         };
         if !stage.draw(frame)? {
             return Ok(());
         }
         self.frames += 1;
-        self.switches.resize_halfway(window, self.frames);
         if last {
-            stage.save_screenshot(self.switches)?;
             event_loop.exit();
         }
         Ok(())

@@ -20,18 +20,24 @@ fn main() -> std::process::ExitCode {
 }
 
 fn run() -> Result<()> {
-    let switches = checks::Switches::parse_for(&[])?;
+    let switches = checks::Switches::from_command_line();
     let scene = windowed::sphere_scene()?;
     let title = "exercises/14-frames-in-flight";
-    let frames = window::run(title, true, &switches, |window| {
+    let frames = window::run(title, true, switches.frames, |window| {
         let vulkan = Vulkan::new(window, &scene)?;
-        Ok(Course { scene, vulkan })
+        Ok(Course {
+            scene,
+            switches,
+            vulkan,
+        })
     })?;
     checks::finish(frames)
 }
 
 struct Course {
     scene: Scene,
+    /// The checker's switches (`exercises/common/checks.rs`).
+    switches: checks::Switches,
     vulkan: Vulkan,
 }
 
@@ -41,17 +47,12 @@ impl window::Stage for Course {
         if size.width == 0 || size.height == 0 {
             return Ok(false); // minimised: a swapchain cannot have a zero extent (Vulkan rule)
         }
-        draw_frame(
-            &mut self.vulkan,
-            &self.scene,
-            frame.switches,
-            frame.last,
-            size,
-        )
-    }
-
-    fn save_screenshot(&mut self, switches: &checks::Switches) -> Result<()> {
-        self.vulkan.save_screenshot(switches)
+        let (switches, last) = (&self.switches, frame.last);
+        let drawn = draw_frame(&mut self.vulkan, &self.scene, switches, last, size)?;
+        if drawn {
+            self.vulkan.after_frame(switches, &frame)?;
+        }
+        Ok(drawn)
     }
 
     fn close(self) {

@@ -7,7 +7,7 @@
 //! `#[path = "../common/windowed.rs"] mod windowed;` (one `../` more from a solution).
 //!
 //! `vkphong exercise check 14` runs the program with `--frames 40 --resize 480x320
-//! --screenshot OUT.png` (the course's switches, `examples/course/checks.rs`).
+//! --screenshot OUT.png` (the checker's switches, `checks.rs` beside this file).
 
 #![allow(dead_code)] // the starting program and the solution use different parts
 
@@ -24,7 +24,7 @@ use vkphong::{mesh, CullMode, Scene};
 use winit::dpi::PhysicalSize;
 use winit::window::Window;
 
-#[path = "../../examples/course/checks.rs"]
+#[path = "checks.rs"]
 pub mod checks;
 #[path = "../../examples/course/stage1.rs"]
 pub mod stage1;
@@ -120,8 +120,16 @@ impl Vulkan {
         let mut allocator = stage1::create_allocator(&instance, &device, physical_device)?;
         let surface_info = (&surface_loader, surface, physical_device);
         let (size, old) = (window.inner_size(), vk::SwapchainKHR::null());
-        let swapchain =
-            swapchain::create_swapchain(&device, &swapchain_loader, surface_info, size, old)?;
+        // TRANSFER_SRC too: the checker's screenshot copies the last frame out of its image.
+        let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
+        let swapchain = swapchain::create_swapchain(
+            &device,
+            &swapchain_loader,
+            surface_info,
+            size,
+            usage,
+            old,
+        )?;
         let (set_layout, pipeline_layout) = stage1::create_layouts(&device)?;
         let shape = stage1::PipelineShape {
             color_format: swapchain.format,
@@ -301,7 +309,7 @@ impl Vulkan {
             draw.record(device, cmd);
             device.cmd_end_rendering(cmd);
             if let Some(shot) = &self.screenshot {
-                shot.record(device, cmd, swapchain_image, false);
+                shot.record(device, cmd, swapchain_image);
             } else {
                 let dependency = vk::DependencyInfo::default().image_memory_barriers(&to_present);
                 device.cmd_pipeline_barrier2(cmd, &dependency);
@@ -311,8 +319,17 @@ impl Vulkan {
         Ok(())
     }
 
-    /// Writes the last frame's screenshot, if one was asked for.
-    pub fn save_screenshot(&mut self, switches: &checks::Switches) -> Result<()> {
+    /// The checker's switches after a frame is drawn: the resize halfway through `--frames`,
+    /// and, after the last frame, its screenshot.
+    pub fn after_frame(
+        &mut self,
+        switches: &checks::Switches,
+        frame: &window::Frame,
+    ) -> Result<()> {
+        switches.resize_halfway(frame.window, frame.number + 1);
+        if !frame.last {
+            return Ok(());
+        }
         // SAFETY: one thread uses the queue; after it the last frame is done.
         unsafe { self.device.device_wait_idle()? };
         match (self.screenshot.take(), &switches.screenshot) {
