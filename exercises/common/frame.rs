@@ -1,7 +1,7 @@
 //! The frame most offscreen exercises record, as stage 1 records it: the colour image to the
 //! attachment layout, one rendering pass cleared to the background around the exercise's
 //! draw commands, the image to the copy's layout, the copy into the readback buffer, the
-//! buffer to the host. Exercises 12 (depth) and 13 (the barrier) record their own, because
+//! buffer to the host. Exercises 12 (the barrier) and 13 (depth) record their own, because
 //! their task is in it, with this file's `color_barrier`.
 
 use ash::vk;

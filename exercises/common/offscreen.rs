@@ -4,7 +4,7 @@
 //! back into; one submission waited for; the graphics pipeline made from any two SPIR-V
 //! modules; the frame most of them record ([`frame`]); stage 1's sphere, drawn by 12 and 13
 //! ([`sphere`]); the PNG. Read `examples/01-triangle.rs` for why each step is so. Included with
-//! `#[path = "../common/offscreen.rs"] mod offscreen;` (one `../` more from a solution).
+//! `#[path = "../common/offscreen.rs"] mod offscreen;` (a solution includes it the same way, through `exercises/solutions/common/`).
 //!
 //! Every exercise program takes `OUT.png` as its first argument and writes its image there;
 //! `vkphong exercise check N` runs it so and compares the image with the CPU oracle.
@@ -44,7 +44,7 @@ pub const FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 /// How long to wait for the GPU: a hung driver becomes an error, not a hang.
 const GPU_TIMEOUT_NS: u64 = 60_000_000_000;
 
-/// The command line: `PROGRAM OUT.png [--uniforms FILE]`. `--uniforms` asks exercise 10 to
+/// The command line: `PROGRAM OUT.png [--uniforms FILE]`. `--uniforms` asks exercise 11 to
 /// write the bytes of its uniform buffer there, so the checker can tell which member is off.
 pub struct Args {
     pub out: PathBuf,
@@ -246,7 +246,7 @@ impl Target {
 }
 
 /// Compiles a GLSL file of the exercise at run time with `glslc`: its errors name the file
-/// and line (`exercises/10-uniform/phong.frag:12: error: …`).
+/// and line (`exercises/11-uniform/phong.frag:12: error: …`).
 pub fn compile_glsl(path: &Path) -> Result<Vec<u32>> {
     Ok(vkphong::shader_compiler::compile_glsl(path)?)
 }

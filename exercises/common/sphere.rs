@@ -1,6 +1,6 @@
-//! Stage 1's draw of the course's sphere, set up and torn down: what exercises 12 (the depth
-//! test) and 13 (the barrier) draw and are not about. Their task is in the frame's commands
-//! (and, for 12, in the pipeline's depth state, given here as a `PipelineShape`), which each
+//! Stage 1's draw of the course's sphere, set up and torn down: what exercises 12 (the
+//! barrier) and 13 (the depth test) draw and are not about. Their task is in the frame's commands
+//! (and, for 13, in the pipeline's depth state, given here as a `PipelineShape`), which each
 //! records itself.
 
 use ash::vk;

@@ -4,7 +4,7 @@
 //! ([`FrameSlot`]), the commands of one frame ([`Vulkan::record`]), the swapchain's rebuild, the
 //! tests' screenshot and the clean-up are here; the frame loop itself, `draw_frame`, is the
 //! exercise's. Read `examples/04-resize.rs` for why each step is so. Included with
-//! `#[path = "../common/windowed.rs"] mod windowed;` (one `../` more from a solution).
+//! `#[path = "../common/windowed.rs"] mod windowed;` (a solution includes it the same way, through `exercises/solutions/common/`).
 //!
 //! `vkphong exercise check 14` runs the program with `--frames 40 --resize 480x320
 //! --screenshot OUT.png` (the checker's switches, `checks.rs` beside this file).

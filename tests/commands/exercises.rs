@@ -387,3 +387,26 @@ fn watch_checks_again_after_every_save() {
     let status = child.0.wait().unwrap();
     assert!(status.success(), "{status}; output:\n{seen}");
 }
+
+/// No hint of a shader exercise spells out a line of its solution: the hints lead a step at a
+/// time, and even the last one leaves the line to write (the mistake: a hint that is the
+/// formula itself, as exercise 4's second once was).
+#[test]
+fn no_hint_spells_out_its_solution() {
+    let mut spelled = Vec::new();
+    for e in &EXERCISES {
+        let hints = std::fs::read_to_string(e.folder(root()).join("hints.md")).unwrap();
+        let hints: String = hints.split_whitespace().collect::<Vec<_>>().join(" ");
+        for line in answer_lines(e) {
+            let line: String = line.split_whitespace().collect::<Vec<_>>().join(" ");
+            if hints.contains(&line) {
+                spelled.push(format!("exercise {}: {line:?}", e.number));
+            }
+        }
+    }
+    assert!(
+        spelled.is_empty(),
+        "hints that give the answer:\n{}",
+        spelled.join("\n")
+    );
+}

@@ -47,19 +47,19 @@ fn says(report: &VulkanReport, words: &str) -> bool {
 
 /// The sentence each starting program must get.
 const INTENDED: [(u32, &str); 7] = [
-    (10, "the shader's block Lighting has no member LightColor"),
     (
-        11,
+        10,
         "VUID-VkGraphicsPipelineCreateInfo-layout-00756: a uniform block a shader reads at a \
          (set, binding) is not in the pipeline layout",
     ),
-    (12, "the far side is drawn over the near side"),
-    (13, "VUID-vkCmdCopyImageToBuffer-srcImageLayout-00189"),
+    (11, "the shader's block Lighting has no member LightColor"),
+    (12, "VUID-vkCmdCopyImageToBuffer-srcImageLayout-00189"),
     // Synchronization validation's own finding, besides the layout the core layer sees.
     (
-        13,
+        12,
         "SYNC-HAZARD-READ-AFTER-WRITE: a read-after-write hazard in vkCmdCopyImageToBuffer",
     ),
+    (13, "the far side is drawn over the near side"),
     // The scripted resize makes the early return after the fence reset happen every time.
     (14, "the program did not end within 15 s: it hangs"),
     (
@@ -111,38 +111,38 @@ struct WrongAnswer {
 }
 
 const WRONG: [WrongAnswer; 5] = [
-    // The new field before the padding of the vec3 in front of it: 4 bytes early.
-    WrongAnswer {
-        number: 10,
-        from: "    _pad0: f32,\n    light_color: [f32; 3],",
-        to: "    light_color: [f32; 3],\n    _pad0: f32,",
-        says: "uniform member LightColor: the shader reads it at byte 16 of Lighting (std140, \
-               from the SPIR-V) and finds (0.7, 0.4, 0) there, but the scene's value is (1, 0.7, \
-               0.4): your Rust struct puts it at byte 12, 4 bytes too early",
-    },
     // The push-constant range given to the fragment stage, which does not read it.
     WrongAnswer {
-        number: 11,
+        number: 10,
         from: ".stage_flags(vk::ShaderStageFlags::VERTEX)\n        .size(",
         to: ".stage_flags(vk::ShaderStageFlags::FRAGMENT)\n        .size(",
         says: "VUID-VkGraphicsPipelineCreateInfo-layout-00756: a shader reads a push-constant \
                block in a stage that no VkPushConstantRange of the pipeline layout gives to \
                that stage",
     },
-    // Depth cleared to the near plane: LESS then rejects every fragment.
+    // The new field before the padding of the vec3 in front of it: 4 bytes early.
     WrongAnswer {
-        number: 12,
-        from: "depth: 1.0,",
-        to: "depth: 0.0,",
-        says: "most of the sphere is missing: its fragments failed the depth test",
+        number: 11,
+        from: "    _pad0: f32,\n    light_color: [f32; 3],",
+        to: "    light_color: [f32; 3],\n    _pad0: f32,",
+        says: "uniform member LightColor: the shader reads it at byte 16 of Lighting (std140, \
+               from the SPIR-V) and finds (0.7, 0.4, 0) there, but the scene's value is (1, 0.7, \
+               0.4): your Rust struct puts it at byte 12, 4 bytes too early",
     },
     // The barrier's destination stage too early: the fragment shader, not the copy.
     WrongAnswer {
-        number: 13,
+        number: 12,
         from: "            vk::PipelineStageFlags2::COPY,\n            vk::AccessFlags2::TRANSFER_READ,",
         to: "            vk::PipelineStageFlags2::FRAGMENT_SHADER,\n            vk::AccessFlags2::SHADER_READ,",
         says: "the copy's read (stage COPY, access TRANSFER_READ) is not ordered after a \
                barrier's layout transition",
+    },
+    // Depth cleared to the near plane: LESS then rejects every fragment.
+    WrongAnswer {
+        number: 13,
+        from: "depth: 1.0,",
+        to: "depth: 0.0,",
+        says: "most of the sphere is missing: its fragments failed the depth test",
     },
     // The fence reset deleted instead of moved: the next submission gets a signalled fence.
     WrongAnswer {
@@ -173,6 +173,9 @@ fn build_wrong_answers(wanted: &[&WrongAnswer]) -> Vec<(PathBuf, PathBuf)> {
         "exercises/common/frame.rs",
         "exercises/common/sphere.rs",
         "exercises/common/windowed.rs",
+        "exercises/common/checks.rs",
+        "exercises/solutions/common/offscreen.rs",
+        "exercises/solutions/common/windowed.rs",
         "examples/course/checks.rs",
         "examples/course/stage1.rs",
         "examples/course/swapchain.rs",
@@ -325,4 +328,104 @@ fn the_window_exercise_hangs_as_intended_and_its_solution_passes() {
             );
         }
     }
+}
+
+/// The Vulkan track's folders, `exercises/N-NAME` for N ≥ 10, in order.
+fn vulkan_track() -> Vec<(u32, PathBuf)> {
+    let mut track: Vec<(u32, PathBuf)> = std::fs::read_dir(root().join("exercises"))
+        .unwrap()
+        .filter_map(|entry| {
+            let path = entry.unwrap().path();
+            let name = path.file_name()?.to_str()?.to_string();
+            let number: u32 = name.split('-').next()?.parse().ok()?;
+            (number >= 10).then_some((number, path))
+        })
+        .collect();
+    track.sort();
+    track
+}
+
+/// The files of an exercise a student edits or reads as code: all but the README and hints.
+fn code_files(folder: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(folder)
+        .unwrap()
+        .map(|entry| entry.unwrap().path())
+        .filter(|p| !p.ends_with("README.md") && !p.ends_with("hints.md"))
+        .collect();
+    files.sort();
+    files
+}
+
+/// The lines of code a solution adds to its exercise's starting files: lines of some length
+/// (braces and common declarations do not count), neither comments nor imports, in no
+/// starting file of the same name.
+fn added_lines(folder: &Path, solution: &Path) -> Vec<String> {
+    let mut added = Vec::new();
+    for file in code_files(solution) {
+        let start =
+            std::fs::read_to_string(folder.join(file.file_name().unwrap())).unwrap_or_default();
+        let start: Vec<&str> = start.lines().map(str::trim).collect();
+        for line in std::fs::read_to_string(&file).unwrap().lines() {
+            let line = line.trim();
+            let code = line.len() > 16 && !line.starts_with("//") && !line.starts_with("use ");
+            if code && !start.contains(&line) {
+                added.push(line.to_string());
+            }
+        }
+    }
+    added
+}
+
+/// No starting file of the Vulkan track holds a line that a later exercise's solution adds
+/// (the mistake: the depth exercise's program carrying the barrier exercise's barrier, or
+/// exercise 11's shader already reading its matrices as exercise 10's push constants).
+#[test]
+fn no_starting_file_holds_a_later_exercises_answer() {
+    let track = vulkan_track();
+    assert_eq!(track.len(), 5, "{track:?}");
+    let solutions = root().join("exercises/solutions");
+    let mut found = Vec::new();
+    for (i, (number, folder)) in track.iter().enumerate() {
+        let solution = solutions.join(folder.file_name().unwrap());
+        // Exercise 14's solution moves a line: it adds none, and gives nothing away.
+        let added = added_lines(folder, &solution);
+        for (earlier, earlier_folder) in &track[..i] {
+            for file in code_files(earlier_folder) {
+                let text = std::fs::read_to_string(&file).unwrap();
+                let lines: Vec<&str> = text.lines().map(str::trim).collect();
+                for line in added.iter().filter(|l| lines.contains(&l.as_str())) {
+                    let file = file.strip_prefix(root()).unwrap().display();
+                    found.push(format!("{file} (exercise {earlier}): {number}'s {line:?}"));
+                }
+            }
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "starting files holding a later exercise's answer:\n{}",
+        found.join("\n")
+    );
+}
+
+/// No hint of a Vulkan exercise spells out a line its solution adds (the mistake: a hint that
+/// hands over the shader's block or the call itself).
+#[test]
+fn no_hint_spells_out_its_solution() {
+    let solutions = root().join("exercises/solutions");
+    let mut spelled = Vec::new();
+    for (number, folder) in vulkan_track() {
+        let hints = std::fs::read_to_string(folder.join("hints.md")).unwrap();
+        let hints: String = hints.split_whitespace().collect::<Vec<_>>().join(" ");
+        for line in added_lines(&folder, &solutions.join(folder.file_name().unwrap())) {
+            let line: String = line.split_whitespace().collect::<Vec<_>>().join(" ");
+            if hints.contains(&line) {
+                spelled.push(format!("exercise {number}: {line:?}"));
+            }
+        }
+    }
+    assert!(
+        spelled.is_empty(),
+        "hints that give the answer:\n{}",
+        spelled.join("\n")
+    );
 }

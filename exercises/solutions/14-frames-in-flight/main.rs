@@ -7,7 +7,7 @@
 //! and synchronization validation on and a timeout, asks the window for a new size halfway,
 //! and compares its last frame with the CPU oracle's.
 
-#[path = "../../common/windowed.rs"]
+#[path = "../common/windowed.rs"]
 mod windowed;
 
 use ash::vk;

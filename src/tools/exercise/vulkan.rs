@@ -5,7 +5,7 @@
 //! a timeout ([`run::run`]), compares the image it wrote with the CPU oracle's
 //! ([`crate::check::oracle`]) and explains in words what is wrong: each message of the layer
 //! (its VUID or hazard, in plain words: [`explain`]), the region of the image that differs, a
-//! hang caught by the timeout, and for exercise 10 the uniform member whose offset differs
+//! hang caught by the timeout, and for exercise 11 the uniform member whose offset differs
 //! between the shader's block (read from the SPIR-V) and the bytes the program uploaded
 //! ([`layout`]).
 //!
@@ -35,7 +35,7 @@ pub use report::VulkanReport;
 pub struct VulkanExercise {
     /// 10, 11, …: the order to do them in.
     pub number: u32,
-    /// The folder's name under `exercises/`, e.g. `13-barrier`.
+    /// The folder's name under `exercises/`, e.g. `12-barrier`.
     pub slug: &'static str,
     /// One line: what to do.
     pub title: &'static str,
@@ -50,23 +50,23 @@ pub struct VulkanExercise {
 pub const VULKAN_EXERCISES: [VulkanExercise; 5] = [
     exercise(
         10,
-        "10-uniform",
+        "10-push-constant",
+        "CTM and Model as push constants",
+        &["transform.vert", "main.rs"],
+    ),
+    exercise(
+        11,
+        "11-uniform",
         "add a uniform: LightColor, in GLSL and its std140 mirror",
         &["phong.frag", "main.rs"],
     ),
     exercise(
-        11,
-        "11-push-constant",
-        "CTM and Model as push constants",
-        &["transform.vert", "main.rs"],
-    ),
-    exercise(12, "12-depth", "enable the depth test", &["main.rs"]),
-    exercise(
-        13,
-        "13-barrier",
+        12,
+        "12-barrier",
         "the barrier between the draw and the readback copy",
         &["main.rs"],
     ),
+    exercise(13, "13-depth", "enable the depth test", &["main.rs"]),
     VulkanExercise {
         window: true,
         ..exercise(
@@ -122,7 +122,7 @@ impl VulkanExercise {
 
     /// The scene the program draws, built here from the parameters its README states (not
     /// with the program's code): the course's 48 × 32 sphere seen from (0, 0, 4.5), back
-    /// faces culled, the light at (2, 2, 3); exercise 10's light is orange, exercise 12
+    /// faces culled, the light at (2, 2, 3); exercise 11's light is orange, exercise 13
     /// culls nothing.
     pub fn scene(&self) -> Result<Scene> {
         let mut scene = Scene::new(mesh::uv_sphere(48, 32)?);
@@ -130,8 +130,8 @@ impl VulkanExercise {
         scene.camera.eye = Vec3::new(0.0, 0.0, 4.5);
         scene.light.position = Vec3::new(2.0, 2.0, 3.0);
         match self.number {
-            10 => scene.light.color = layout::LIGHT_COLOR,
-            12 => scene.cull = CullMode::None,
+            11 => scene.light.color = layout::LIGHT_COLOR,
+            13 => scene.cull = CullMode::None,
             _ => {}
         }
         Ok(scene)
@@ -147,7 +147,7 @@ pub struct VulkanCheckOptions {
     pub solution: bool,
     /// Run this program instead of building one (its shaders are beside `source`).
     pub binary: Option<PathBuf>,
-    /// The folder of the program's GLSL files (exercise 10): the exercise's folder unless
+    /// The folder of the program's GLSL files (exercise 11): the exercise's folder unless
     /// `binary` was built elsewhere.
     pub source: Option<PathBuf>,
     /// Where the image and the PNGs of a failing check go (created if missing).
@@ -182,7 +182,7 @@ pub fn check(exercise: &VulkanExercise, options: &VulkanCheckOptions) -> Result<
             .to_vec();
         args.push(image_path.display().to_string());
     }
-    if exercise.number == 10 {
+    if exercise.number == 11 {
         args.extend([
             "--uniforms".to_string(),
             uniforms_path.display().to_string(),
@@ -190,7 +190,7 @@ pub fn check(exercise: &VulkanExercise, options: &VulkanCheckOptions) -> Result<
     }
     let ran = run::run(&program, &args, exercise.timeout())?;
     let mut report = VulkanReport::new(*exercise, program, ran);
-    if exercise.number == 10 {
+    if exercise.number == 11 {
         let shader = source.join("phong.frag");
         report.findings.extend(layout::diagnose(
             &shader,

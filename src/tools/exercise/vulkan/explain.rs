@@ -199,7 +199,7 @@ fn access_in_words(sync: &str) -> String {
 
 /// Where the image differs from the oracle's, in words: how many pixels, in which
 /// rectangle, and of which kind (nothing drawn where the oracle draws, drawn where it shows
-/// background, or drawn with another colour); for exercises 11 and 12 what that suggests.
+/// background, or drawn with another colour); for exercises 10 and 13 what that suggests.
 pub fn image_findings(
     exercise: &VulkanExercise,
     actual: &RgbaImage,
@@ -240,7 +240,7 @@ pub fn image_findings(
          {missing} show the background where the oracle draws the sphere, {extra} are drawn \
          where the oracle shows the background, {recoloured} are drawn in another colour"
     )];
-    if exercise.number == 11 && missing * 10 >= total * 9 {
+    if exercise.number == 10 && missing * 10 >= total * 9 {
         findings.push(
             "almost none of the sphere is drawn: the vertices land outside the view, as they \
              do when CTM is all zeros. Does the program push CTM and Model \
@@ -249,7 +249,7 @@ pub fn image_findings(
                 .into(),
         );
     }
-    if exercise.number == 12 {
+    if exercise.number == 13 {
         if missing * 2 > total {
             findings.push(
                 "most of the sphere is missing: its fragments failed the depth test. What does \
@@ -279,7 +279,7 @@ mod tests {
     use super::*;
 
     /// Two messages of validation layer 1.3.239 with the same VUID and two causes, as the
-    /// exercise 11 programs print them (handles shortened).
+    /// exercise 10 programs print them (handles shortened).
     const DESCRIPTOR: &str = "validation error: Validation Error: [ \
         VUID-VkGraphicsPipelineCreateInfo-layout-00756 ] Object 0: handle = 0x8, type = \
         VK_OBJECT_TYPE_SHADER_MODULE; | MessageID = 0x45717876 | Set 0 Binding 2 in shader \

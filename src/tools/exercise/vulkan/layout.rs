@@ -1,4 +1,4 @@
-//! Exercise 10's diagnosis: the std140 offsets of the shader's `Lighting` block, read from
+//! Exercise 11's diagnosis: the std140 offsets of the shader's `Lighting` block, read from
 //! the SPIR-V that glslang compiled it to (`OpMemberName` and `OpMemberDecorate … Offset`),
 //! against the bytes the program uploaded (it writes them with `--uniforms FILE`). For each
 //! member the scene gives the value it must hold; a member whose value is not at the offset
@@ -12,10 +12,10 @@ use glam::Vec3;
 use crate::scene::Scene;
 use crate::shader_compiler;
 
-/// The light's colour in exercise 10's scene: orange, so a white light shows.
+/// The light's colour in exercise 11's scene: orange, so a white light shows.
 pub const LIGHT_COLOR: Vec3 = Vec3::new(1.0, 0.7, 0.4);
 
-/// The uniform block of exercise 10.
+/// The uniform block of exercise 11.
 pub const BLOCK: &str = "Lighting";
 
 /// The member the exercise adds.

@@ -1,6 +1,8 @@
-//! Exercise 12: there is no depth test yet (the task is in `README.md` beside this file).
-//! Stage 1's program drawing the course's sphere with no face culled, so that only a depth
-//! test hides its far side; the rest is stage 1's, called from `exercises/common/offscreen.rs`.
+//! Exercise 12: the barrier between the draw and the copy is missing (the task is in
+//! `README.md` beside this file).
+//! Stage 1's program, drawing the course's sphere, shortened to what the exercise is about:
+//! the commands of the frame and the barriers between them. The rest is stage 1's, called
+//! from `exercises/common/offscreen.rs`.
 //!
 //! `vkphong exercise check 12` builds and runs it with the validation layer and
 //! synchronization validation on, and compares its image with the CPU oracle's.
@@ -19,17 +21,16 @@ fn main() -> std::process::ExitCode {
 
 fn run() -> Result<()> {
     let args = offscreen::args()?;
-    let mut scene = offscreen::sphere_scene()?;
-    // No face culled: the far side's triangles are drawn too, and only depth hides them.
-    scene.cull = vkphong::CullMode::None;
-    let mut gpu = Gpu::new(c"12-depth")?;
+    let scene = offscreen::sphere_scene()?;
+    let mut gpu = Gpu::new(c"12-barrier")?;
     let target = Target::new(&mut gpu)?;
+
     // ## The pipeline's shape; layouts, buffers and descriptor set as in stage 1 -------------
     let shape = stage1::PipelineShape {
         color_format: offscreen::FORMAT,
         viewport: Some(offscreen::EXTENT),
-        depth: None, // TODO (exercise 12): the depth test
-        cull: vk::CullModeFlags::NONE,
+        depth: None,
+        cull: vk::CullModeFlags::BACK,
     };
     let sphere = SphereDraw::new(&mut gpu, &scene, &shape)?;
     let draw = sphere.draw();
@@ -72,20 +73,7 @@ fn record(
             vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
         ),
     )];
-    // After the draw: the colour writes finished and made visible to the copy's reads, and
-    // the image moved to the layout the copy reads it in.
-    let to_copy = [color_barrier(
-        image,
-        attachment_write,
-        (
-            vk::PipelineStageFlags2::COPY,
-            vk::AccessFlags2::TRANSFER_READ,
-        ),
-        (
-            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-        ),
-    )];
+    // TODO (exercise 12): the barrier between the draw and the copy.
     // After the copy: its writes made visible to the CPU once the fence has signalled.
     let to_host = [vk::BufferMemoryBarrier2::default()
         .src_stage_mask(vk::PipelineStageFlags2::COPY)
@@ -109,8 +97,6 @@ fn record(
         device.cmd_begin_rendering(cmd, &rendering);
         draw.record(device, cmd);
         device.cmd_end_rendering(cmd);
-        let dependency = vk::DependencyInfo::default().image_memory_barriers(&to_copy);
-        device.cmd_pipeline_barrier2(cmd, &dependency);
         let region = [Target::copy_region()];
         device.cmd_copy_image_to_buffer(cmd, image, copy_layout, readback, &region);
         let dependency = vk::DependencyInfo::default().buffer_memory_barriers(&to_host);

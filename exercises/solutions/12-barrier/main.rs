@@ -1,12 +1,12 @@
-//! Exercise 13: the barrier between the draw and the copy (exercises/13-barrier/README.md).
+//! Exercise 12: the barrier between the draw and the copy (exercises/12-barrier/README.md).
 //! Stage 1's program, drawing the course's sphere, shortened to what the exercise is about:
 //! the commands of the frame and the barriers between them. The rest is stage 1's, called
 //! from `exercises/common/offscreen.rs`.
 //!
-//! `vkphong exercise check 13` builds and runs it with the validation layer and
+//! `vkphong exercise check 12` builds and runs it with the validation layer and
 //! synchronization validation on, and compares its image with the CPU oracle's.
 
-#[path = "../../common/offscreen.rs"]
+#[path = "../common/offscreen.rs"]
 mod offscreen;
 
 use ash::vk;
@@ -21,7 +21,7 @@ fn main() -> std::process::ExitCode {
 fn run() -> Result<()> {
     let args = offscreen::args()?;
     let scene = offscreen::sphere_scene()?;
-    let mut gpu = Gpu::new(c"13-barrier")?;
+    let mut gpu = Gpu::new(c"12-barrier")?;
     let target = Target::new(&mut gpu)?;
 
     // ## The pipeline's shape; layouts, buffers and descriptor set as in stage 1 -------------

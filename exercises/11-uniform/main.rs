@@ -1,12 +1,12 @@
-//! Exercise 10: a new uniform, LightColor (exercises/10-uniform/README.md). Stage 1's program
-//! drawing the course's sphere with this folder's two shaders, compiled when it starts; the
-//! fragment shader's uniform block `Lighting` is mirrored by the Rust struct [`Lighting`].
-//! The rest is stage 1's, called from `exercises/common/offscreen.rs`.
+//! Exercise 11: LightColor is not a uniform yet (the task is in `README.md` beside this
+//! file). Stage 1's program drawing the course's sphere with this folder's two shaders,
+//! compiled when it starts; the fragment shader's uniform block `Lighting` is mirrored by the
+//! Rust struct [`Lighting`]. The rest is stage 1's, called from `exercises/common/offscreen.rs`.
 //!
-//! `vkphong exercise check 10` builds and runs it with the validation layer and
+//! `vkphong exercise check 11` builds and runs it with the validation layer and
 //! synchronization validation on, and compares its image with the CPU oracle's.
 
-#[path = "../../common/offscreen.rs"]
+#[path = "../common/offscreen.rs"]
 mod offscreen;
 
 use ash::vk;
@@ -24,16 +24,14 @@ use vkphong::Scene;
 struct Lighting {
     light_position: [f32; 3],
     _pad0: f32,
-    light_color: [f32; 3],
-    _pad1: f32,
     ambient_light_color: [f32; 3],
-    _pad2: f32,
+    _pad1: f32,
     eye_position: [f32; 3],
-    _pad3: f32,
+    _pad2: f32,
     ambient_color: [f32; 3],
-    _pad4: f32,
+    _pad3: f32,
     diffuse_color: [f32; 3],
-    _pad5: f32,
+    _pad4: f32,
     specular_color: [f32; 3],
     shininess: f32,
 }
@@ -42,7 +40,6 @@ impl Lighting {
     fn new(scene: &Scene) -> Lighting {
         Lighting {
             light_position: scene.light.position.to_array(),
-            light_color: scene.light.color.to_array(),
             ambient_light_color: scene.light.ambient.to_array(),
             eye_position: scene.camera.eye.to_array(),
             ambient_color: scene.material.ambient.to_array(),
@@ -63,7 +60,7 @@ fn run() -> Result<()> {
     let mut scene = offscreen::sphere_scene()?;
     // An orange light: a white one would hide a missing LightColor.
     scene.light.color = glam::Vec3::new(1.0, 0.7, 0.4);
-    let mut gpu = Gpu::new(c"10-uniform")?;
+    let mut gpu = Gpu::new(c"11-uniform")?;
     let device = gpu.device.clone();
     let target = Target::new(&mut gpu)?;
 

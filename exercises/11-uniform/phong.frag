@@ -1,4 +1,4 @@
-// phong.frag — exercise 10's fragment shader: Phong shading, its inputs in one uniform block.
+// phong.frag — exercise 11's fragment shader: Phong shading, its inputs in one uniform block.
 // The light is white here: LightColor is not a uniform yet (the task: README.md).
 #version 450
 
@@ -15,7 +15,7 @@ layout(set = 0, binding = 0, std140) uniform Lighting {
     float Shininess;        // offset 92  n, in SpecularColor's last 4 bytes
 };
 
-// TODO (exercise 10): the light's colour Ip, from the block instead of this constant.
+// TODO (exercise 11): the light's colour Ip, from the block instead of this constant.
 const vec3 LightColor = vec3(1.0);
 
 layout(location = 0) in vec3 WorldPosition;

@@ -1,4 +1,4 @@
-// transform.vert — exercise 11, solved: the course's vertextransform.vert without
+// transform.vert — exercise 10, solved: the course's vertextransform.vert without
 // Gouraud shading. The fragment shader is the course's shaders/phong.frag.
 #version 450
 

@@ -1,8 +1,8 @@
-// transform.vert — exercise 11's vertex shader: the course's vertextransform.vert without
+// transform.vert — exercise 10's vertex shader: the course's vertextransform.vert without
 // Gouraud shading. The fragment shader is the course's shaders/phong.frag.
 #version 450
 
-// TODO (exercise 11): CTM and Model as push constants. The program no longer has the uniform
+// TODO (exercise 10): CTM and Model as push constants. The program no longer has the uniform
 // buffer this block reads: its descriptor set layout has bindings 0 and 1 only.
 layout(set = 0, binding = 2, std140) uniform PerDraw {
     mat4 CTM;   // offset  0: projection * view * model

@@ -1,11 +1,11 @@
-//! Exercise 11: CTM and Model half moved to push constants (the task is in `README.md` beside
+//! Exercise 10: CTM and Model half moved to push constants (the task is in `README.md` beside
 //! this file). Stage 1's program drawing the course's sphere with this folder's vertex shader,
 //! compiled when it starts, and the course's `shaders/phong.frag`. The uniform buffer that
 //! held CTM and Model is gone, and binding 2 of the descriptor set layout with it; the push
 //! constants that replace them are not there yet. The rest is stage 1's, called from
 //! `exercises/common/offscreen.rs`.
 //!
-//! `vkphong exercise check 11` builds and runs it with the validation layer and
+//! `vkphong exercise check 10` builds and runs it with the validation layer and
 //! synchronization validation on, and compares its image with the CPU oracle's.
 
 #[path = "../common/offscreen.rs"]
@@ -38,7 +38,7 @@ fn create_layouts(device: &ash::Device) -> Result<(vk::DescriptorSetLayout, vk::
     // SAFETY: the create-info points at the local `bindings`, alive during the call.
     let set_layout = unsafe { device.create_descriptor_set_layout(&info, None)? };
     let set_layouts = [set_layout];
-    // TODO (exercise 11): the push-constant range CTM and Model are pushed into.
+    // TODO (exercise 10): the push-constant range CTM and Model are pushed into.
     let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts);
     // SAFETY: `set_layout` was created just above from this device.
     let pipeline_layout = unsafe { device.create_pipeline_layout(&info, None)? };
@@ -63,7 +63,7 @@ impl Draw<'_> {
     /// the submission is done.
     unsafe fn record(&self, device: &ash::Device, cmd: vk::CommandBuffer) {
         let graphics = vk::PipelineBindPoint::GRAPHICS;
-        // TODO (exercise 11): push these bytes before the draw.
+        // TODO (exercise 10): push these bytes before the draw.
         let _per_draw = bytemuck::bytes_of(&self.per_draw);
         // SAFETY: as the caller promises.
         unsafe {
@@ -83,7 +83,7 @@ fn main() -> std::process::ExitCode {
 fn run() -> Result<()> {
     let args = offscreen::args()?;
     let scene = offscreen::sphere_scene()?;
-    let mut gpu = Gpu::new(c"11-push-constant")?;
+    let mut gpu = Gpu::new(c"10-push-constant")?;
     let device = gpu.device.clone();
     let target = Target::new(&mut gpu)?;
 

@@ -1,4 +1,4 @@
-// phong.frag — exercise 10's fragment shader: Phong shading, its inputs in one uniform block.
+// phong.frag — exercise 11's fragment shader: Phong shading, its inputs in one uniform block.
 #version 450
 
 // std140: a vec3 starts at a multiple of 16 bytes and takes 12; a float may take the 4

@@ -1,8 +1,8 @@
-// transform.vert — exercise 10's vertex shader (you need not edit it): the course's
+// transform.vert — exercise 11's vertex shader (you need not edit it): the course's
 // vertextransform.vert without Gouraud shading.
 #version 450
 
-// CTM and Model as push constants, 128 bytes (exercise 11 is about them).
+// CTM and Model as push constants, 128 bytes (exercise 10 is about them).
 layout(push_constant, std430) uniform PerDraw {
     mat4 CTM;   // offset  0: projection * view * model
     mat4 Model; // offset 64: model -> world

@@ -1,12 +1,12 @@
-//! Exercise 11: CTM and Model as push constants (exercises/11-push-constant/README.md).
+//! Exercise 10: CTM and Model as push constants (exercises/10-push-constant/README.md).
 //! Stage 1's program drawing the course's sphere with this folder's vertex shader, compiled
 //! when it starts, and the course's `shaders/phong.frag`. The rest is stage 1's, called from
 //! `exercises/common/offscreen.rs`.
 //!
-//! `vkphong exercise check 11` builds and runs it with the validation layer and
+//! `vkphong exercise check 10` builds and runs it with the validation layer and
 //! synchronization validation on, and compares its image with the CPU oracle's.
 
-#[path = "../../common/offscreen.rs"]
+#[path = "../common/offscreen.rs"]
 mod offscreen;
 
 use ash::vk;
@@ -89,7 +89,7 @@ fn main() -> std::process::ExitCode {
 fn run() -> Result<()> {
     let args = offscreen::args()?;
     let scene = offscreen::sphere_scene()?;
-    let mut gpu = Gpu::new(c"11-push-constant")?;
+    let mut gpu = Gpu::new(c"10-push-constant")?;
     let device = gpu.device.clone();
     let target = Target::new(&mut gpu)?;
 
