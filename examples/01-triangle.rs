@@ -20,7 +20,6 @@
 //! validation; without a debug messenger it prints what it finds to standard output. Errors go
 //! up with `?`, and the clean-up at the end runs only when everything worked: fine for an
 //! example (the process ends anyway), not for a library — `src/` cleans up on every path.
-//! The switch the tests use is at the end of this file.
 
 use std::error::Error;
 use std::ffi::c_char;
@@ -37,11 +36,16 @@ const WIDTH: u32 = 320;
 const HEIGHT: u32 = 240;
 /// 8 bits per channel, stored as round(255 · x) with no sRGB conversion.
 const FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
-/// How long to wait for the GPU: a hung driver becomes a `VK_TIMEOUT` error, not a hang.
+/// How long to wait for the GPU. A wait that runs out returns `VK_TIMEOUT`, a success code
+/// of the API; ash returns it as an `Err`, so a hung driver ends the program instead of
+/// hanging it.
 const GPU_TIMEOUT_NS: u64 = 60_000_000_000;
 
 fn main() -> Result<(), Box<dyn Error>> {
-    let (out, provoke_copy_layout) = switches();
+    // The output path: the first argument, else `triangle.png`.
+    let out = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "triangle.png".into());
     // The default scene: the triangle facing the camera, the light at (0.5, 1, 2) so that its
     // highlight falls inside the triangle.
     let mut scene = Scene::new(mesh::triangle());
@@ -338,8 +342,8 @@ fn main() -> Result<(), Box<dyn Error>> {
     // ## Fixed-function state: what glViewport, glCullFace and friends set -------------------
     let (viewports, rasterization, multisample, blend) = {
         // The viewport is negative-height: Vulkan's framebuffer y points down, the course
-        // text's (OpenGL's) up. Flipping it (allowed since Vulkan 1.1) keeps the matrices, and
-        // counter-clockwise front faces. docs/viewport-flip.svg draws it.
+        // text's (OpenGL's) up. Flipping it (allowed since Vulkan 1.1) keeps y up, so the
+        // projection needs no y flip, and counter-clockwise stays front. docs/viewport-flip.svg draws it.
         let viewports = [vk::Viewport {
             x: 0.0,
             y: HEIGHT as f32,
@@ -585,10 +589,8 @@ fn main() -> Result<(), Box<dyn Error>> {
             device.cmd_bind_index_buffer(cmd, indices.buffer, 0, vk::IndexType::UINT32);
             device.cmd_draw_indexed(cmd, scene.mesh.indices.len() as u32, 1, 0, 0, 0);
             device.cmd_end_rendering(cmd);
-            if !provoke_copy_layout {
-                let dependency = vk::DependencyInfo::default().image_memory_barriers(&to_copy);
-                device.cmd_pipeline_barrier2(cmd, &dependency);
-            }
+            let dependency = vk::DependencyInfo::default().image_memory_barriers(&to_copy);
+            device.cmd_pipeline_barrier2(cmd, &dependency);
             let layout = vk::ImageLayout::TRANSFER_SRC_OPTIMAL;
             device.cmd_copy_image_to_buffer(cmd, color.image, layout, readback.buffer, &[copy]);
             let dependency = vk::DependencyInfo::default().buffer_memory_barriers(&to_host);
@@ -650,16 +652,4 @@ fn main() -> Result<(), Box<dyn Error>> {
         instance.destroy_instance(None);
     }
     Ok(())
-}
-
-// ## Test switches (tests/example.rs) --------------------------------------------------------
-
-/// The output path (first argument, default `triangle.png`), and whether `--provoke
-/// copy-layout` asks to leave out the barrier before the copy, so that the copy reads an
-/// image still in COLOR_ATTACHMENT_OPTIMAL that the draw may still be writing.
-fn switches() -> (String, bool) {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let provoke = args.windows(2).any(|w| w == ["--provoke", "copy-layout"]);
-    let out = args.first().filter(|a| !a.starts_with("--")).cloned();
-    (out.unwrap_or_else(|| "triangle.png".into()), provoke)
 }

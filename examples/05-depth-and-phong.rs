@@ -8,8 +8,8 @@
 //! that orders this frame's depth writes after the previous frame's, and the depth
 //! attachment of the rendering pass. This is what `vkphong window` draws, without its panel.
 //!
-//! Validation, the messenger and the test switches are as in stage 4
-//! (`examples/course/checks.rs`, and the end of this file). The swapchain and its rebuild are
+//! Validation, the messenger and `--frames N` are as in stage 4 (`examples/course/checks.rs`);
+//! `--no-cull` draws the sphere's far side too, so that only the depth test hides it. The swapchain and its rebuild are
 //! stage 4's, called from `examples/course/swapchain.rs`.
 
 use std::error::Error;
@@ -36,14 +36,15 @@ mod window;
 
 type Result<T> = std::result::Result<T, Box<dyn Error>>;
 
-/// How long to wait for the GPU and for an image: a hung driver becomes a `VK_TIMEOUT`
-/// error, not a hang.
+/// How long to wait for the GPU and for an image. A wait that runs out returns `VK_TIMEOUT`,
+/// a success code of the API; ash returns it as an `Err`, so a hung driver ends the
+/// program with it instead of hanging it.
 const GPU_TIMEOUT_NS: u64 = 60_000_000_000;
 /// How many frames the CPU may record ahead of the GPU. Two: while the GPU draws one, the
 /// CPU records the next; more only adds latency. (A choice, not a rule.)
 const MAX_FRAMES_IN_FLIGHT: usize = 2;
 /// The light turns this far about the view axis per frame (by frame number, not by clock,
-/// so that frame N looks the same on every machine: the tests rely on it).
+/// so that frame N looks the same on every machine, however fast it draws).
 const DEGREES_PER_FRAME: f32 = 3.0;
 /// 32-bit float depth: a choice. Vulkan guarantees only D16_UNORM as a depth attachment, and
 /// one of X8_D24_UNORM_PACK32 and D32_SFLOAT; lavapipe and desktop GPUs offer D32_SFLOAT. A
@@ -62,17 +63,17 @@ fn main() -> std::process::ExitCode {
 }
 
 fn run() -> Result<()> {
-    let switches = checks::Switches::parse_for(MISTAKES)?;
+    let options = checks::Options::from_command_line();
     // New: the course's sphere; a closed mesh, so its back faces are culled.
     let mut scene = Scene::new(mesh::uv_sphere(64, 32)?);
-    scene.cull = match switches.no_cull {
+    scene.cull = match options.no_cull {
         false => CullMode::Back,
-        true => CullMode::None, // the tests' switch: then only the depth test hides the far side
+        true => CullMode::None, // --no-cull: then only the depth test hides the far side
     };
     scene.light.position = light_position(0);
     // The window and winit's event loop, which are not Vulkan: `examples/course/window.rs`.
     let title = "examples/05-depth-and-phong.rs";
-    let frames = window::run(title, true, &switches, |window| {
+    let frames = window::run(title, true, options.frames, |window| {
         let vulkan = Vulkan::new(window, &scene)?;
         Ok(Course { scene, vulkan })
     })?;
@@ -91,8 +92,8 @@ impl window::Stage for Course {
         if size.width == 0 || size.height == 0 {
             return Ok(false); // minimised: a swapchain cannot have a zero extent (Vulkan rule)
         }
-        // The window's size is not the swapchain's any more (winit reported Resized):
-        // rebuild before drawing. An out-of-date present may have rebuilt it already.
+        // The window's size is not the swapchain's any more (checked every frame: inner_size()
+        // against the extent): rebuild before drawing. An out-of-date present may have rebuilt it already.
         let extent = self.vulkan.swapchain.extent;
         if (extent.width, extent.height) != (size.width, size.height) {
             self.vulkan
@@ -100,12 +101,7 @@ impl window::Stage for Course {
         }
         self.scene.light.position = light_position(frame.number);
         // False when the swapchain was out of date: rebuilt; the next call draws this frame.
-        self.vulkan
-            .draw_frame(&self.scene, frame.switches, frame.last, size)
-    }
-
-    fn save_screenshot(&mut self, switches: &checks::Switches) -> Result<()> {
-        self.vulkan.save_screenshot(switches)
+        self.vulkan.draw_frame(&self.scene, size)
     }
 
     fn close(self) {
@@ -136,14 +132,13 @@ struct Vulkan {
     buffers: [Buffer; 3],
     index_count: u32,
     descriptor_pool: vk::DescriptorPool,
-    frames: Vec<Frame>,
+    frames: Vec<FrameSlot>,
     /// Which of `frames` the next frame uses: 0, 1, 0, 1, …
     current: usize,
-    screenshot: Option<checks::Screenshot>,
 }
 
 /// What one frame in flight owns: reused only after its fence says the GPU is done with it.
-struct Frame {
+struct FrameSlot {
     pool: vk::CommandPool,
     cmd: vk::CommandBuffer,
     /// Signalled when this slot's last submission has finished (the CPU waits on it).
@@ -197,8 +192,15 @@ impl Vulkan {
         let surface_info = (&surface_loader, surface, physical_device);
         let (size, old) = (window.inner_size(), vk::SwapchainKHR::null());
         // Stage 4's swapchain (`examples/course/swapchain.rs`); new: a depth image of its size.
-        let swapchain =
-            swapchain::create_swapchain(&device, &swapchain_loader, surface_info, size, old)?;
+        let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT;
+        let swapchain = swapchain::create_swapchain(
+            &device,
+            &swapchain_loader,
+            surface_info,
+            size,
+            usage,
+            old,
+        )?;
         let depth_image = create_depth_image(&device, &mut allocator, swapchain.extent)?;
 
         // ## Layouts, pipeline, buffers and descriptor set, as in stage 1 -------------------
@@ -267,7 +269,6 @@ impl Vulkan {
             descriptor_pool,
             frames,
             current: 0,
-            screenshot: None,
         })
     }
 }
@@ -294,7 +295,7 @@ fn create_frame(
     family: u32,
     uniforms: Buffer,
     descriptor_set: vk::DescriptorSet,
-) -> Result<Frame> {
+) -> Result<FrameSlot> {
     // TRANSIENT: re-recorded every time it comes round; a hint, not a rule.
     let info = vk::CommandPoolCreateInfo::default()
         .flags(vk::CommandPoolCreateFlags::TRANSIENT)
@@ -316,7 +317,7 @@ fn create_frame(
             device.create_semaphore(&Default::default(), None)?,
         )
     };
-    Ok(Frame {
+    Ok(FrameSlot {
         pool,
         cmd,
         in_flight,
@@ -331,13 +332,7 @@ fn create_frame(
 impl Vulkan {
     /// Draws one frame. Returns false when the swapchain was out of date (it has been
     /// rebuilt; nothing was drawn).
-    fn draw_frame(
-        &mut self,
-        scene: &Scene,
-        switches: &checks::Switches,
-        last: bool,
-        size: PhysicalSize<u32>,
-    ) -> Result<bool> {
+    fn draw_frame(&mut self, scene: &Scene, size: PhysicalSize<u32>) -> Result<bool> {
         let slot = self.current;
         let frame = &self.frames[slot];
         // https://registry.khronos.org/vulkan/specs/latest/man/html/vkWaitForFences.html
@@ -384,8 +379,7 @@ impl Vulkan {
         self.frames[slot]
             .uniforms
             .write(bytemuck::bytes_of(&uniforms))?;
-        self.prepare_screenshot(switches, last)?;
-        self.record(scene, slot, image, switches)?;
+        self.record(scene, slot, image)?;
 
         // 4. Submit, waiting for `image_available` before writing colour, signalling the
         //    image's `render_finished` for the present and the slot's fence for the CPU.
@@ -447,13 +441,7 @@ impl Vulkan {
         Ok(())
     }
 
-    fn record(
-        &self,
-        scene: &Scene,
-        slot: usize,
-        image: usize,
-        switches: &checks::Switches,
-    ) -> Result<()> {
+    fn record(&self, scene: &Scene, slot: usize, image: usize) -> Result<()> {
         let (device, extent) = (&self.device, self.swapchain.extent);
         let (cmd, set) = (self.frames[slot].cmd, self.frames[slot].descriptor_set);
         let begin = vk::CommandBufferBeginInfo::default()
@@ -476,10 +464,6 @@ impl Vulkan {
         // two in flight) wrote depth in LATE_FRAGMENT_TESTS; this frame's clear and tests
         // read and write it in EARLY and LATE_FRAGMENT_TESTS. A write after a write needs this
         // dependency even though the contents are discarded.
-        let depth_aspect = match switches.provokes("depth-aspect") {
-            true => vk::ImageAspectFlags::COLOR, // the colour barrier's, copied
-            false => vk::ImageAspectFlags::DEPTH,
-        };
         let fragment_tests = vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS
             | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS;
         let depth_barrier = vk::ImageMemoryBarrier2::default()
@@ -493,7 +477,7 @@ impl Vulkan {
             .old_layout(vk::ImageLayout::UNDEFINED)
             .new_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
             .image(self.depth.image)
-            .subresource_range(subresource_range(depth_aspect));
+            .subresource_range(subresource_range(vk::ImageAspectFlags::DEPTH));
         let to_attachment = [color_barrier, depth_barrier];
         // COLOR_ATTACHMENT_OPTIMAL → PRESENT_SRC_KHR after the draw. Presentation is not a
         // pipeline stage: the render-finished semaphore makes the writes visible to it, so
@@ -554,17 +538,8 @@ impl Vulkan {
             device.cmd_begin_rendering(cmd, &rendering);
             draw.record(device, cmd);
             device.cmd_end_rendering(cmd);
-            if let Some(shot) = &self.screenshot {
-                shot.record(
-                    device,
-                    cmd,
-                    self.swapchain.images[image],
-                    switches.provokes("hazard"),
-                );
-            } else if !switches.provokes("present-layout") {
-                let dependency = vk::DependencyInfo::default().image_memory_barriers(&to_present);
-                device.cmd_pipeline_barrier2(cmd, &dependency);
-            }
+            let dependency = vk::DependencyInfo::default().image_memory_barriers(&to_present);
+            device.cmd_pipeline_barrier2(cmd, &dependency);
             device.end_command_buffer(cmd)?;
         }
         Ok(())
@@ -580,9 +555,6 @@ impl Vulkan {
             eprintln!("vkDeviceWaitIdle failed ({error}); destroying anyway");
         }
         let device = &self.device;
-        if let Some(shot) = self.screenshot.take() {
-            shot.destroy(device, &mut self.allocator);
-        }
         for frame in self.frames.drain(..) {
             let allocator = &mut self.allocator;
             // SAFETY: the device is idle; the buffer came from this allocator.
@@ -620,34 +592,6 @@ impl Vulkan {
                 loader.destroy_debug_utils_messenger(messenger, None);
             }
             self.instance.destroy_instance(None);
-        }
-    }
-}
-
-// ## Test switches (tests/example.rs) --------------------------------------------------------
-
-/// `--provoke depth-aspect`: the depth image's barrier with the colour aspect. `--provoke
-/// present-layout`: present the image still in COLOR_ATTACHMENT_OPTIMAL. `--provoke hazard`
-/// (with `--screenshot`): the screenshot's last barrier without its source stage.
-const MISTAKES: &[&str] = &["depth-aspect", "present-layout", "hazard"];
-
-impl Vulkan {
-    /// With `--screenshot`, before the last frame: the buffer its image is copied to.
-    fn prepare_screenshot(&mut self, switches: &checks::Switches, last: bool) -> Result<()> {
-        let (extent, format) = (self.swapchain.extent, self.swapchain.format);
-        let (device, allocator) = (&self.device, &mut self.allocator);
-        let shot = checks::Screenshot::if_asked(switches, last, device, allocator, extent, format);
-        self.screenshot = shot?;
-        Ok(())
-    }
-
-    /// Writes the last frame's screenshot, if one was asked for.
-    fn save_screenshot(&mut self, switches: &checks::Switches) -> Result<()> {
-        // SAFETY: one thread uses the queue; after it the last frame is done.
-        unsafe { self.device.device_wait_idle()? };
-        match (self.screenshot.take(), &switches.screenshot) {
-            (Some(shot), Some(path)) => shot.save(&self.device, &mut self.allocator, path),
-            _ => Ok(()),
         }
     }
 }

@@ -1,13 +1,13 @@
 //! What exercise 14 (frames in flight) needs and is not about: stage 5's window program
 //! without its depth buffer, drawing the course's sphere (back faces culled, so no depth test
 //! is needed). The Vulkan objects ([`Vulkan::new`]), what each frame in flight owns
-//! ([`Frame`]), the commands of one frame ([`Vulkan::record`]), the swapchain's rebuild, the
+//! ([`FrameSlot`]), the commands of one frame ([`Vulkan::record`]), the swapchain's rebuild, the
 //! tests' screenshot and the clean-up are here; the frame loop itself, `draw_frame`, is the
 //! exercise's. Read `examples/04-resize.rs` for why each step is so. Included with
-//! `#[path = "../common/windowed.rs"] mod windowed;` (one `../` more from a solution).
+//! `#[path = "../common/windowed.rs"] mod windowed;` (a solution includes it the same way, through `exercises/solutions/common/`).
 //!
 //! `vkphong exercise check 14` runs the program with `--frames 40 --resize 480x320
-//! --screenshot OUT.png` (the course's switches, `examples/course/checks.rs`).
+//! --screenshot OUT.png` (the checker's switches, `checks.rs` beside this file).
 
 #![allow(dead_code)] // the starting program and the solution use different parts
 
@@ -24,7 +24,7 @@ use vkphong::{mesh, CullMode, Scene};
 use winit::dpi::PhysicalSize;
 use winit::window::Window;
 
-#[path = "../../examples/course/checks.rs"]
+#[path = "checks.rs"]
 pub mod checks;
 #[path = "../../examples/course/stage1.rs"]
 pub mod stage1;
@@ -35,8 +35,9 @@ pub mod window;
 
 pub type Result<T> = std::result::Result<T, Box<dyn Error>>;
 
-/// How long to wait for the GPU and for an image: a hung driver becomes a `VK_TIMEOUT`
-/// error, not a hang.
+/// How long to wait for the GPU and for an image. A wait that runs out returns `VK_TIMEOUT`,
+/// a success code of the API; ash returns it as an `Err`, so a hung driver ends the
+/// program with it instead of hanging it.
 pub const GPU_TIMEOUT_NS: u64 = 60_000_000_000;
 /// How many frames the CPU may record ahead of the GPU.
 pub const MAX_FRAMES_IN_FLIGHT: usize = 2;
@@ -70,14 +71,14 @@ pub struct Vulkan {
     buffers: [Buffer; 3],
     index_count: u32,
     descriptor_pool: vk::DescriptorPool,
-    pub frames: Vec<Frame>,
+    pub frames: Vec<FrameSlot>,
     /// Which of `frames` the next frame uses: 0, 1, 0, 1, …
     pub current: usize,
     screenshot: Option<checks::Screenshot>,
 }
 
 /// What one frame in flight owns: reused only after its fence says the GPU is done with it.
-pub struct Frame {
+pub struct FrameSlot {
     pub pool: vk::CommandPool,
     pub cmd: vk::CommandBuffer,
     /// Signalled when this slot's last submission has finished (the CPU waits on it).
@@ -119,8 +120,16 @@ impl Vulkan {
         let mut allocator = stage1::create_allocator(&instance, &device, physical_device)?;
         let surface_info = (&surface_loader, surface, physical_device);
         let (size, old) = (window.inner_size(), vk::SwapchainKHR::null());
-        let swapchain =
-            swapchain::create_swapchain(&device, &swapchain_loader, surface_info, size, old)?;
+        // TRANSFER_SRC too: the checker's screenshot copies the last frame out of its image.
+        let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
+        let swapchain = swapchain::create_swapchain(
+            &device,
+            &swapchain_loader,
+            surface_info,
+            size,
+            usage,
+            old,
+        )?;
         let (set_layout, pipeline_layout) = stage1::create_layouts(&device)?;
         let shape = stage1::PipelineShape {
             color_format: swapchain.format,
@@ -176,7 +185,7 @@ fn create_frame(
     family: u32,
     uniforms: Buffer,
     descriptor_set: vk::DescriptorSet,
-) -> Result<Frame> {
+) -> Result<FrameSlot> {
     let info = vk::CommandPoolCreateInfo::default()
         .flags(vk::CommandPoolCreateFlags::TRANSIENT)
         .queue_family_index(family);
@@ -196,7 +205,7 @@ fn create_frame(
             device.create_semaphore(&Default::default(), None)?,
         )
     };
-    Ok(Frame {
+    Ok(FrameSlot {
         pool,
         cmd,
         in_flight,
@@ -300,7 +309,7 @@ impl Vulkan {
             draw.record(device, cmd);
             device.cmd_end_rendering(cmd);
             if let Some(shot) = &self.screenshot {
-                shot.record(device, cmd, swapchain_image, false);
+                shot.record(device, cmd, swapchain_image);
             } else {
                 let dependency = vk::DependencyInfo::default().image_memory_barriers(&to_present);
                 device.cmd_pipeline_barrier2(cmd, &dependency);
@@ -310,8 +319,17 @@ impl Vulkan {
         Ok(())
     }
 
-    /// Writes the last frame's screenshot, if one was asked for.
-    pub fn save_screenshot(&mut self, switches: &checks::Switches) -> Result<()> {
+    /// The checker's switches after a frame is drawn: the resize halfway through `--frames`,
+    /// and, after the last frame, its screenshot.
+    pub fn after_frame(
+        &mut self,
+        switches: &checks::Switches,
+        frame: &window::Frame,
+    ) -> Result<()> {
+        switches.resize_halfway(frame.window, frame.number + 1);
+        if !frame.last {
+            return Ok(());
+        }
         // SAFETY: one thread uses the queue; after it the last frame is done.
         unsafe { self.device.device_wait_idle()? };
         match (self.screenshot.take(), &switches.screenshot) {
