@@ -18,7 +18,6 @@
 
 use ash::vk;
 
-use crate::output::ImageFormat;
 use crate::shaders::ShaderError;
 
 /// Everything that can go wrong while building a scene or rendering it.
@@ -98,8 +97,9 @@ pub enum Error {
     /// Encoding an image failed.
     #[error("{format} encoding failed: {message}")]
     Image {
-        /// The format it was writing.
-        format: ImageFormat,
+        /// The format it was writing, by name (`output::ImageFormat`'s display name: the
+        /// error names the format without depending on the module that encodes it).
+        format: &'static str,
         /// What the `image` crate said. Kept as text: the `image` crate's errors repeat their
         /// causes in their own messages, so a chain of them would name each cause twice.
         message: String,

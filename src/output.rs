@@ -106,22 +106,29 @@ impl ImageFormat {
     }
 }
 
-impl std::fmt::Display for ImageFormat {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
+impl ImageFormat {
+    /// The format's usual name ("PNG", "JPEG"): what messages call it.
+    pub fn name(self) -> &'static str {
+        match self {
             ImageFormat::Png => "PNG",
             ImageFormat::Jpeg => "JPEG",
             ImageFormat::Bmp => "BMP",
             ImageFormat::Tga => "TGA",
             ImageFormat::Ppm => "PPM",
-        })
+        }
+    }
+}
+
+impl std::fmt::Display for ImageFormat {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
 /// The error for the `image` crate failing to encode `format`.
 fn encoding_failed(format: ImageFormat) -> impl Fn(image::ImageError) -> Error {
     move |error| Error::Image {
-        format,
+        format: format.name(),
         message: error.to_string(),
     }
 }

@@ -8,7 +8,17 @@
 //! view, so a fresh window shows exactly what `vkphong render` writes; `--no-light-marker`
 //! hides the marker wherever the light is.
 
+use ash::vk;
+use glam::{Mat3, Mat4, Vec3};
+
+use crate::error::Result;
 use crate::mesh::{Mesh, Vertex};
+use crate::scene::{CullMode, Scene};
+use crate::shaders::FragmentShader;
+use crate::uniforms::{NormalTransform, PerDraw, PhongUniforms};
+use crate::vulkan::frames::MAX_FRAMES_IN_FLIGHT;
+use crate::vulkan::pipeline::PipelineKey;
+use crate::vulkan::shading::ShadingResources;
 
 /// Half the marker's width, in world units.
 pub const SIZE: f32 = 0.08;
@@ -42,6 +52,46 @@ pub fn mesh() -> Mesh {
         0, 3, 5, // +x -y -z
     ];
     Mesh { vertices, indices }
+}
+
+/// The light marker's pipeline: constant colour, seen from any side, whatever the scene's
+/// shading.
+pub fn marker_key(color_format: vk::Format) -> PipelineKey {
+    PipelineKey {
+        fragment_shader: FragmentShader::Flat,
+        model: Default::default(),
+        view: Default::default(),
+        cull: CullMode::None,
+        color_format,
+    }
+}
+
+/// The light marker's descriptor set for frame slot `frame`: the sets after the scene's.
+pub fn marker_set(frame: usize) -> usize {
+    MAX_FRAMES_IN_FLIGHT + frame
+}
+
+/// The marker's uniforms: the flat shader paints it in the light's colour.
+pub fn write_marker_uniforms(
+    shading: &mut ShadingResources,
+    set: usize,
+    scene: &Scene,
+) -> Result<()> {
+    let mut uniforms = PhongUniforms::new(scene);
+    // Bright enough to see even for a dim light.
+    let color = scene.light.color.clamp(Vec3::splat(0.2), Vec3::ONE);
+    uniforms.diffuse_color = color.to_array();
+    let frame = &mut shading.frames[set];
+    frame.phong.write(bytemuck::bytes_of(&uniforms))?;
+    let identity = NormalTransform::from_matrix(Mat3::IDENTITY);
+    frame.normal_transform.write(bytemuck::bytes_of(&identity))
+}
+
+/// The marker's matrices: the marker mesh scaled to [`SIZE`] at the light.
+pub fn marker_per_draw(scene: &Scene, aspect: f32) -> PerDraw {
+    let model = Mat4::from_translation(scene.light.position) * Mat4::from_scale(Vec3::splat(SIZE));
+    let camera = &scene.camera;
+    PerDraw::from_matrices(camera.projection(aspect) * camera.view() * model, model)
 }
 
 #[cfg(test)]

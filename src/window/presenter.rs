@@ -277,7 +277,7 @@ impl Presenter {
         // so a program it cannot use is refused here instead of failing the next frame.
         if let Err(error) = parts
             .shading
-            .pipeline(gpu.device, frame::marker_key(format))
+            .pipeline(gpu.device, crate::window::marker::marker_key(format))
         {
             parts.shading.set_program(&mut gpu, old, scene_key)?;
             return Err(error);

@@ -6,7 +6,6 @@
 //! destroys it once the frame's fence says the copy is done.
 
 use ash::vk;
-use glam::{Mat3, Mat4, Vec3};
 use image::RgbaImage;
 
 use gpu_allocator::vulkan::Allocator;
@@ -15,9 +14,9 @@ use super::{area, FrameOutcome, FrameRequest, Parts};
 use crate::error::{Error, Result};
 use crate::frame_time::{FramePhases, PhaseClock, Triangles};
 use crate::mesh::clusters::IndexRange;
-use crate::scene::{CullMode, Scene};
+use crate::scene::Scene;
 use crate::shaders::FragmentShader;
-use crate::uniforms::{NormalTransform, PerDraw, PhongUniforms};
+use crate::uniforms::PerDraw;
 use crate::vulkan::device::wait_idle;
 use crate::vulkan::draw::{self, DrawCall};
 use crate::vulkan::frames::{FrameInFlight, MAX_FRAMES_IN_FLIGHT};
@@ -28,7 +27,7 @@ use crate::vulkan::readback::ImageUse;
 use crate::vulkan::shading::ShadingResources;
 use crate::vulkan::swapchain::{Acquired, Presented, Swapchain};
 use crate::vulkan::timestamps::{StartTimestamp, Timestamps};
-use crate::window::marker;
+use crate::window::marker::{marker_key, marker_per_draw, marker_set, write_marker_uniforms};
 use crate::window::readback::{self, Readback};
 
 use super::overlay::Overlay;
@@ -415,45 +414,8 @@ pub(super) fn scene_key(scene: &Scene, color_format: vk::Format) -> PipelineKey 
     PipelineKey::new(scene, FragmentShader::Phong, color_format)
 }
 
-/// The light marker's pipeline: constant colour, seen from any side, whatever the scene's
-/// shading.
-pub(super) fn marker_key(color_format: vk::Format) -> PipelineKey {
-    PipelineKey {
-        fragment_shader: FragmentShader::Flat,
-        model: Default::default(),
-        view: Default::default(),
-        cull: CullMode::None,
-        color_format,
-    }
-}
-
 /// A frame drawn without a live swapchain: [`SwapchainState::plan`] answers `Draw` only while
 /// one is live, so this is a bug in the presenter.
 fn no_swapchain() -> Error {
     Error::Internal("the presenter drew a frame without a live swapchain")
-}
-
-/// The light marker's descriptor set for frame slot `frame`: the sets after the scene's.
-fn marker_set(frame: usize) -> usize {
-    MAX_FRAMES_IN_FLIGHT + frame
-}
-
-/// The marker's uniforms: the flat shader paints it in the light's colour.
-fn write_marker_uniforms(shading: &mut ShadingResources, set: usize, scene: &Scene) -> Result<()> {
-    let mut uniforms = PhongUniforms::new(scene);
-    // Bright enough to see even for a dim light.
-    let color = scene.light.color.clamp(Vec3::splat(0.2), Vec3::ONE);
-    uniforms.diffuse_color = color.to_array();
-    let frame = &mut shading.frames[set];
-    frame.phong.write(bytemuck::bytes_of(&uniforms))?;
-    let identity = NormalTransform::from_matrix(Mat3::IDENTITY);
-    frame.normal_transform.write(bytemuck::bytes_of(&identity))
-}
-
-/// The marker's matrices: the marker mesh scaled to [`marker::SIZE`] at the light.
-fn marker_per_draw(scene: &Scene, aspect: f32) -> PerDraw {
-    let model =
-        Mat4::from_translation(scene.light.position) * Mat4::from_scale(Vec3::splat(marker::SIZE));
-    let camera = &scene.camera;
-    PerDraw::from_matrices(camera.projection(aspect) * camera.view() * model, model)
 }
