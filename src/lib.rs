@@ -18,11 +18,12 @@
 //! # The map of the code
 //!
 //! Three kinds of code, and arrows point down only: the renderer imports no tool and no
-//! check, and no two modules import each other.
+//! check, with one exception: `window::exercise` (`vkphong window --exercise N`) is a tool
+//! shown in the window, and imports the exercise's catalogue and the oracle it compares with.
 //!
 //! | | modules |
 //! |---|---|
-//! | the renderer | [`scene`] and [`mesh`] (what is drawn), [`uniforms`] (the shader blocks' bytes), [`shaders`] and [`shader_compiler`] (SPIR-V, built in or compiled at run time), [`vulkan`] (one Vulkan concept per module), [`renderer`] (offscreen: a `Scene` in, an image out), [`window`] (the same draw, presented), [`frame_time`] (where a frame's time goes, for both), [`output`], [`error`], [`names`] (how the enums' values are written as text) |
+//! | the renderer | [`scene`] and [`mesh`] (what is drawn), [`uniforms`] (the shader blocks' bytes), [`shaders`] and [`shader_compiler`] (SPIR-V, built in or compiled at run time), [`vulkan`] (one Vulkan concept per module), [`engine`] (the one owner of the device: context, shading, pipeline cache, mesh, timestamps, frame slots, deferred destruction, the scene's draw), [`renderer`] (the engine drawing offscreen: a `Scene` in, an image out), [`window`] (the same engine drawing into a swapchain), [`frame_time`] (where a frame's time goes, for both), [`output`], [`error`], [`names`] (how the enums' values are written as text) |
 //! | the tools built on it | [`tools`]: the command line's scene options, `vkphong bench`, animations to files, the documentation's figures, process set-up, the shader exercises the oracle checks; the `vkphong` binary (`src/bin/vkphong/`) |
 //! | the checks | [`check`]: [`check::oracle`] (the CPU reference renderer, with its own matrices) and [`check::compare`] (the image comparator) |
 //!
@@ -31,7 +32,9 @@
 //! ## The object graph
 //!
 //! Who creates what, top to bottom; destruction runs bottom to top
-//! ([`Renderer::shutdown`], or `Drop`).
+//! ([`Renderer::shutdown`], or `Drop`). One owner, [`engine::Engine`], holds all of it for
+//! the offscreen renderer and for the window alike; the window adds its surface, swapchain
+//! and panel.
 //!
 //! ```text
 //! ash::Entry (libvulkan.so.1, loaded at run time)
@@ -53,7 +56,8 @@
 //!          │  └─ VkShaderModule ×2 (only while creating it), from the current
 //!          │     ShaderProgram: build-time SPIR-V, or glslc's at run time (live reload)
 //!          ├─ VkDescriptorPool → VkDescriptorSet                vulkan::shading
-//!          └─ VkCommandPool → VkCommandBuffer, VkFence          vulkan::one_time
+//!          └─ VkCommandPool → VkCommandBuffer, VkFence,         vulkan::one_time,
+//!             VkSemaphore per frame slot                        vulkan::frames
 //! ```
 //!
 //! ## The path of one frame ([`Renderer::render`])
@@ -67,7 +71,8 @@
 //!    specialization constants `SHADING_MODEL` and `DEBUG_VIEW` fixed in it.
 //! 3. The uniform buffers get [`uniforms::PhongUniforms`] and [`uniforms::NormalTransform`]
 //!    with one memcpy each (they are persistently mapped).
-//! 4. [`vulkan::draw::record_draw`] records, in this order: viewport (flipped: y up) and
+//! 4. [`engine::Engine::record_scene`] (the one function the window's frame calls too)
+//!    culls the clusters that face away and records, through [`vulkan::draw::record_draws_in`], in this order: viewport (flipped: y up) and
 //!    scissor; the draw's state — pipeline, descriptor set, push constants (`CTM`, `Model`),
 //!    vertex and index buffers (bound before the rendering begins: on lavapipe that keeps
 //!    the clear and the draw in one binned scene); the barriers that move the colour and
@@ -130,12 +135,14 @@
 //! [`ShadingModel::next`] / [`DebugView::next`] on its scene, each frame asks
 //! [`vulkan::shading::ShadingResources::pipeline`] for [`vulkan::pipeline::PipelineKey::new`], and
 //! `window::reload::LiveReload` polls the shader sources once per frame (or `R` asks) and
-//! hands the new program to `window::presenter::Presenter::set_program`, which waits for
-//! the frames in flight and calls [`vulkan::shading::ShadingResources::set_program`].
+//! hands the new program to `window::presenter::Presenter::set_program`, which calls
+//! [`engine::Engine::set_program`]: the old pipelines are retired, destroyed once the frame
+//! slots that may still use them have signalled ([`engine::Retired`]).
 //!
 //! The window's parameter panel (`window::ui`) edits the same [`Scene`] the keys do; egui's
-//! triangles are recorded after the scene's draws, in the same rendering pass
-//! ([`vulkan::draw::record_draws_then`]), with memory from their own gpu-allocator
+//! triangles are drawn into a kept image and its column copied over the scene after the
+//! pass, or, when they reach over the scene, recorded last in the scene's pass
+//! ([`engine::Engine::record_scene`]'s `in_pass`), with memory from their own gpu-allocator
 //! (`window::ui::renderer`).
 //!
 //! ## Testing
@@ -162,6 +169,7 @@
 #![warn(missing_docs)]
 
 // The renderer.
+pub mod engine;
 pub mod error;
 pub mod frame_time;
 pub mod mesh;

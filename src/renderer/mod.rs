@@ -1,12 +1,11 @@
 //! The offscreen renderer: a [`Scene`] in, an [`image::RgbaImage`] out.
 //!
-//! Owns a [`Context`] (instance, device, allocator), the
-//! [`ShadingResources`](crate::vulkan::shading::ShadingResources), a pipeline cache, a
-//! timestamp query pool (written only when [`Renderer::set_gpu_time`] asks), the uploaded mesh, and [`SLOTS`] frame slots (a command buffer with
-//! its fence and an offscreen target each), all in `renderer/parts.rs`. Everything is
-//! created once and reused across renders; a target is re-created only when the size
-//! changes, the mesh only when the scene holds another one. [`Renderer::shutdown`] (or `Drop`) destroys it all in reverse order:
-//! slots, mesh, timestamps, shading objects, pipeline cache, then the context.
+//! Owns an [`Engine`](crate::engine::Engine) (the context, shading resources, pipeline
+//! cache, timestamps, the uploaded mesh, the [`SLOTS`] frame slots: the same engine the
+//! window draws with) and an offscreen target per slot, in `renderer/parts.rs`. Everything
+//! is created once and reused across renders; a target is re-created only when the size
+//! changes, the mesh only when the scene holds another one. [`Renderer::shutdown`] (or
+//! `Drop`) destroys the targets, then the engine.
 //!
 //! Two slots let [`Renderer::render_sequence`] draw frame i + 1 while frame i is read back
 //! and encoded; single renders use slot 0.
@@ -31,8 +30,9 @@ mod parts;
 
 use parts::Parts;
 
-/// Frame slots: two, so one frame can be drawn while the previous one is read back.
-pub const SLOTS: usize = 2;
+/// Frame slots: the engine's two, so one frame can be drawn while the previous one is read
+/// back.
+pub use crate::engine::SLOTS;
 
 /// What a frame records into its target.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -137,37 +137,43 @@ impl Renderer {
 
     /// The device in use.
     pub fn device_info(&self) -> &DeviceInfo {
-        &self.parts_ref().context.device.info
+        &self.parts_ref().engine.context.device.info
     }
 
     /// How long creating the instance and the device took.
     pub fn startup_timings(&self) -> StartupTimings {
-        self.parts_ref().context.startup
+        self.parts_ref().engine.context.startup
     }
 
     /// What the validation layer has reported so far.
     pub fn validation_log(&self) -> std::sync::Arc<ValidationLog> {
-        self.parts_ref().context.validation_log()
+        self.parts_ref().engine.context.validation_log()
     }
 
     /// gpu-allocator allocations alive now (buffers and images of the mesh, targets,
     /// readback and uniforms): what a long run watches to see that nothing leaks.
     pub fn live_allocations(&self) -> usize {
         let parts = self.parts_ref();
-        parts.context.allocator.generate_report().allocations.len()
+        parts
+            .engine
+            .context
+            .allocator
+            .generate_report()
+            .allocations
+            .len()
     }
 
     /// The last frame's triangles: the mesh's, and those it drew, fewer when
     /// [`crate::ClusterCull`] skipped the clusters that face away from the camera (none for
     /// a clear-only frame).
     pub fn triangles(&self) -> Triangles {
-        self.parts_ref().triangles
+        self.parts_ref().engine.triangles
     }
 
     /// The raw `ash::Device`, for code that wants to issue its own Vulkan calls (tests do, to
     /// provoke a validation error on purpose).
     pub fn raw_device(&self) -> &ash::Device {
-        &self.parts_ref().context.device.device
+        &self.parts_ref().engine.context.device.device
     }
 
     /// Renders `scene` into a `width × height` image with the course program, specialised for
@@ -218,7 +224,7 @@ impl Renderer {
     /// (`vkphong bench --gpu-time`; docs/performance.md has the measured cost).
     pub fn set_gpu_time(&mut self, on: bool) {
         if let Some(parts) = self.parts.as_mut() {
-            parts.gpu_time = on;
+            parts.engine.gpu_time = on;
         }
     }
 
@@ -234,7 +240,7 @@ impl Renderer {
             parts.submit(0, scene, work, false)?;
             let record_submit_ms = clock.lap();
             parts.wait(0)?;
-            let gpu_ms = parts.gpu_ms(0)?;
+            let gpu_ms = parts.engine.gpu_ms(0)?;
             let fence_wait_ms = clock.lap();
             Ok(FramePhases {
                 record_submit_ms,
@@ -303,7 +309,7 @@ impl Renderer {
 
     /// The shader program renders use: the build-time one until [`Renderer::set_program`].
     pub fn program(&self) -> &ShaderProgram {
-        self.parts_ref().shading.program()
+        self.parts_ref().engine.shading.program()
     }
 
     /// Replaces the shader program, e.g. with one [`crate::shader_compiler::compile_program`]
@@ -314,17 +320,14 @@ impl Renderer {
     /// error the renderer keeps its current program and pipelines and renders as before.
     pub fn set_program(&mut self, program: ShaderProgram) -> Result<()> {
         self.with_parts(|parts| {
-            let key = parts.last_key.unwrap_or(PipelineKey {
+            let key = parts.engine.last_key.unwrap_or(PipelineKey {
                 fragment_shader: FragmentShader::Phong,
                 model: Default::default(),
                 view: Default::default(),
                 cull: Default::default(),
                 color_format: OFFSCREEN_FORMAT,
             });
-            parts
-                .shading
-                .set_program(&mut parts.context.gpu(), program, key)?;
-            Ok(())
+            parts.engine.set_program(program, key)
         })
     }
 
@@ -391,7 +394,7 @@ fn prepare(
     check_size(
         width,
         height,
-        parts.context.device.info.max_image_dimension_2d,
+        parts.engine.context.device.info.max_image_dimension_2d,
     )?;
     parts.prepare(scene, vk::Extent2D { width, height }, work)
 }
@@ -411,12 +414,8 @@ fn require_prepared(parts: &Parts, call: &str) -> Result<()> {
 
 /// Waits for every slot's submission that an earlier wait gave up on (a timeout), so that
 /// nothing the GPU may still be using is re-recorded, rewritten or destroyed.
-fn wait_for_pending(parts: &Parts) -> Result<()> {
-    let device = &parts.context.device.device;
-    parts
-        .slots
-        .iter()
-        .try_for_each(|slot| slot.commands.wait(device))
+fn wait_for_pending(parts: &mut Parts) -> Result<()> {
+    parts.engine.wait_all_slots()
 }
 
 /// Rejects sizes the device cannot render, before anything is allocated.

@@ -125,19 +125,31 @@ pub fn record_draws_in(
         if i > 0 {
             bind_draw_state(device, cmd, draw);
         }
-        let whole = [IndexRange {
-            first: 0,
-            count: draw.mesh.index_count,
-        }];
-        for range in draw.ranges.unwrap_or(&whole) {
-            // SAFETY: inside the rendering pass begun above, with `draw`'s state bound; the
-            // range lies inside the bound index buffer.
-            unsafe { device.cmd_draw_indexed(cmd, range.count, 1, range.first, 0, 0) };
-        }
+        record_indexed(device, cmd, draw);
     }
     last(cmd);
     // SAFETY: inside the rendering pass begun above.
     unsafe { device.cmd_end_rendering(cmd) };
+}
+
+/// Records `draw` into a rendering pass already begun (by [`record_draws_in`], from its
+/// `last`): binds its state, then its indexed draws, depth-tested against what the pass drew.
+pub fn record_in_pass(device: &ash::Device, cmd: vk::CommandBuffer, draw: &DrawCall) {
+    bind_draw_state(device, cmd, draw);
+    record_indexed(device, cmd, draw);
+}
+
+/// The indexed draws of `draw`, its state bound: the whole mesh, or each of its ranges.
+fn record_indexed(device: &ash::Device, cmd: vk::CommandBuffer, draw: &DrawCall) {
+    let whole = [IndexRange {
+        first: 0,
+        count: draw.mesh.index_count,
+    }];
+    for range in draw.ranges.unwrap_or(&whole) {
+        // SAFETY: inside a rendering pass, with `draw`'s state bound; the range lies inside
+        // the bound index buffer.
+        unsafe { device.cmd_draw_indexed(cmd, range.count, 1, range.first, 0, 0) };
+    }
 }
 
 /// Binds what `draw` needs: pipeline, descriptor set, push constants, vertex and index buffer.

@@ -98,24 +98,37 @@ impl OneTimeCommands {
 
     /// Ends recording and submits to `queue`; the fence signals when the GPU is done.
     pub fn submit(&self, device: &ash::Device, queue: vk::Queue) -> Result<()> {
+        self.submit_with(device, queue, &[], &[])
+    }
+
+    /// [`OneTimeCommands::submit`], waiting for `waits` before and signalling `signals` after
+    /// (a window frame: the acquired image's semaphore, the semaphore presentation waits on).
+    pub fn submit_with(
+        &self,
+        device: &ash::Device,
+        queue: vk::Queue,
+        waits: &[vk::SemaphoreSubmitInfo],
+        signals: &[vk::SemaphoreSubmitInfo],
+    ) -> Result<()> {
         let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(self.cmd)];
-        // Empty, unless a test asked this submission to wait for a semaphore it holds
-        // (`faults::wait_before_next_submit`: a GPU that does not finish, for real).
-        let injected: Vec<_> = faults::take_wait_before_submit()
-            .map(|(semaphore, value)| {
+        let mut waits = waits.to_vec();
+        // A test holding the GPU back (`faults::wait_before_next_submit`: a GPU that does not
+        // finish, for real) makes this submission wait for its semaphore too.
+        if let Some((semaphore, value)) = faults::take_wait_before_submit() {
+            waits.push(
                 vk::SemaphoreSubmitInfo::default()
                     .semaphore(semaphore)
                     .value(value)
-                    .stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS)
-            })
-            .into_iter()
-            .collect();
+                    .stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS),
+            );
+        }
         let submit = vk::SubmitInfo2::default()
-            .wait_semaphore_infos(&injected)
-            .command_buffer_infos(&buffers);
-        // SAFETY: cmd is recording; the fence is unsignalled (reset after every wait); an
-        // injected semaphore is a live timeline semaphore of this device (the hook's caller
-        // keeps it alive until the GPU is done).
+            .wait_semaphore_infos(&waits)
+            .command_buffer_infos(&buffers)
+            .signal_semaphore_infos(signals);
+        // SAFETY: cmd is recording; the fence is unsignalled (reset after every wait); the
+        // semaphores are alive (a binary one waited for has its signal pending, an injected
+        // timeline one is kept alive by the hook's caller until the GPU is done).
         unsafe {
             device
                 .end_command_buffer(self.cmd)
@@ -126,6 +139,11 @@ impl OneTimeCommands {
         }
         self.pending.store(true, Ordering::Release);
         Ok(())
+    }
+
+    /// Whether a submission was made and not yet waited for.
+    pub fn is_pending(&self) -> bool {
+        self.pending.load(Ordering::Acquire)
     }
 
     /// Blocks until the last submission finished, then resets the fence for the next one.

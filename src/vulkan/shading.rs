@@ -186,32 +186,25 @@ impl ShadingResources {
         &self.program
     }
 
-    /// Replaces the shader program (live reload) and returns the pipeline for `key` built
-    /// from it.
+    /// Replaces the shader program (live reload): builds the pipeline for `key` from it,
+    /// and returns every old pipeline, for the caller to destroy once no pending command
+    /// buffer uses it ([`crate::engine::Engine::retire`]).
     ///
     /// The new pipeline is built first. If that fails, the error is returned and nothing
     /// changes: the old program and its pipelines stay, so drawing goes on with the last good
-    /// ones. On success every old pipeline is destroyed and the others are rebuilt from the
-    /// new program on first use. The caller must make sure that no pending command buffer
-    /// uses an old pipeline (offscreen every submission has been waited for; a window waits
-    /// for its frames in flight, e.g. with `vkDeviceWaitIdle`, before calling this).
+    /// ones. On success the others are rebuilt from the new program on first use.
     pub fn set_program(
         &mut self,
-        gpu: &mut Gpu<'_>,
+        device: &ash::Device,
         program: ShaderProgram,
         key: PipelineKey,
-    ) -> Result<vk::Pipeline> {
+    ) -> Result<Vec<Pipeline>> {
         let layout = &self.layout;
-        let pipeline = Pipeline::new(gpu.device, layout, key, &program, self.pipeline_cache)?;
-        let handle = pipeline.pipeline;
-        for (_, old) in self.pipelines.drain() {
-            // SAFETY: the caller made sure no pending command buffer uses an old pipeline
-            // (this function's contract).
-            unsafe { old.destroy(gpu) };
-        }
+        let pipeline = Pipeline::new(device, layout, key, &program, self.pipeline_cache)?;
+        let old = self.pipelines.drain().map(|(_, old)| old).collect();
         self.pipelines.insert(key, pipeline);
         self.program = program;
-        Ok(handle)
+        Ok(old)
     }
 
     /// Writes the uniforms of frame `frame` for `scene`. Its previous use must have finished.

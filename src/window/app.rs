@@ -170,7 +170,6 @@ impl App {
             self.stats.resize = presenter.counters();
             self.teardown = Some(presenter.shutdown());
         }
-        self.shut_down_exercise();
         self.panel = None;
         self.window = None;
     }
@@ -185,12 +184,7 @@ impl App {
         let window = event_loop
             .create_window(attributes)
             .map_err(|e| Error::Window(format!("creating the window failed: {e}")))?;
-        let created = Presenter::new(
-            &window,
-            &self.options.context,
-            self.options.present_mode,
-            self.options.test.sync_hazard(),
-        );
+        let created = Presenter::new(&window, &self.options.context, self.options.present_mode);
         // A failure leaves a teardown report, said in the summary line with the error (see
         // `finish`).
         let (mut presenter, messages) = match created {
@@ -210,6 +204,10 @@ impl App {
                 info.name,
                 info.type_name()
             );
+        }
+        #[cfg(feature = "test-hooks")]
+        if self.options.test.sync_hazard {
+            presenter.set_test_layer(super::test_hooks::transition_before_the_copy_ends)?;
         }
         if let Err(error) = presenter.set_mesh(&self.view.scene.mesh) {
             // Shut down while the window it draws into still exists.

@@ -1,8 +1,9 @@
 //! `vkphong window --exercise N`: a shader exercise live in the window.
 //!
 //! Owns, on the host: which exercise, the student's file and its last seen [`Stamp`], what
-//! the scene's area shows ([`Shown`]), the image last made for it; on the device: an
-//! offscreen [`Renderer`] that draws the student's program for the difference image.
+//! the scene's area shows ([`Shown`]), the image last made for it. Nothing on the device:
+//! the difference image's student half is drawn by the window's own engine
+//! (`Presenter::render_offscreen`), which draws with the student's program already.
 //!
 //! The window draws with the course program, the student's file in place of the course's
 //! ([`Exercise::compile`], as `vkphong exercise check` compiles it), and compiles it again
@@ -22,9 +23,7 @@ use crate::scene::Scene;
 use crate::shaders::ShaderProgram;
 use crate::tools::exercise::Exercise;
 use crate::uniforms::{PerDraw, PhongUniforms};
-use crate::vulkan::context::{ContextOptions, TeardownReport};
 use crate::window::reload::Stamp;
-use crate::Renderer;
 
 /// What the scene's area shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -68,8 +67,6 @@ pub struct ExerciseView {
     pub shown: Shown,
     /// The last compile error of the student's file (the last good program draws on).
     pub error: Option<String>,
-    renderer: Option<Renderer>,
-    program: Option<ShaderProgram>,
     /// What the overlay shows now, and for which view.
     made: Option<(Shown, Key)>,
 }
@@ -92,8 +89,6 @@ impl ExerciseView {
             student,
             shown: Shown::Student,
             error: None,
-            renderer: None,
-            program: None,
             made: None,
         };
         Ok((view, scene))
@@ -126,14 +121,8 @@ impl ExerciseView {
                     self.student.display()
                 );
                 self.error = None;
-                self.program = Some(program.clone());
-                // The offscreen renderer draws the new program from the next difference on.
+                // The window draws the new program: the difference is made again.
                 self.made = None;
-                if let Some(renderer) = self.renderer.as_mut() {
-                    if let Err(error) = renderer.set_program(program.clone()) {
-                        self.error = Some(error.to_string());
-                    }
-                }
                 Some(program)
             }
             Err(error) => {
@@ -146,12 +135,13 @@ impl ExerciseView {
 
     /// The image the area should show for `scene` at `width`×`height`, when it changed:
     /// `Some(None)` for the live scene, `Some(Some(image))` for an image, `None` when what is
-    /// shown already fits.
+    /// shown already fits. `student` draws the scene with the student's program (the
+    /// window's engine, offscreen).
     pub fn image(
         &mut self,
         scene: &Scene,
         (width, height): (u32, u32),
-        context: &ContextOptions,
+        student: impl FnOnce(&Scene, u32, u32) -> Result<RgbaImage>,
     ) -> Result<Option<Option<RgbaImage>>> {
         let key = view_key(scene, width, height);
         if self.made.as_ref() == Some(&(self.shown, key.clone())) {
@@ -162,37 +152,9 @@ impl ExerciseView {
         let image = match self.shown {
             Shown::Student => None,
             Shown::Expected => Some(expected()),
-            Shown::Difference => {
-                let student = self.student_image(scene, (width, height), context)?;
-                Some(difference(&student, &expected()))
-            }
+            Shown::Difference => Some(difference(&student(scene, width, height)?, &expected())),
         };
         Ok(Some(image))
-    }
-
-    /// The student's program drawn offscreen: the same image the window shows.
-    fn student_image(
-        &mut self,
-        scene: &Scene,
-        (width, height): (u32, u32),
-        context: &ContextOptions,
-    ) -> Result<RgbaImage> {
-        let renderer = match self.renderer.as_mut() {
-            Some(renderer) => renderer,
-            None => {
-                let mut renderer = Renderer::new(context)?;
-                if let Some(program) = self.program.clone() {
-                    renderer.set_program(program)?;
-                }
-                self.renderer.insert(renderer)
-            }
-        };
-        renderer.render(scene, width, height)
-    }
-
-    /// Shuts the offscreen renderer down, if one was made.
-    pub fn shutdown(&mut self) -> Option<TeardownReport> {
-        self.renderer.take().map(Renderer::shutdown)
     }
 }
 

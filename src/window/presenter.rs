@@ -1,29 +1,38 @@
 //! The Vulkan side of the window: everything between a [`Scene`] and a presented image.
 //!
-//! Owns, in creation order: a [`Context`] (instance with the surface extensions, the
-//! [`Surface`], a device that can present to it, with `VK_KHR_swapchain`, allocator), the
-//! [`ShadingResources`] (uniforms and descriptor sets for every frame in flight, for the
-//! scene and for the light marker), a [`OneTimeCommands`] for uploads, the light marker's
-//! and the scene's [`GpuMesh`]es, the [`MAX_FRAMES_IN_FLIGHT`] [`FrameInFlight`]s, a timestamp
-//! query pool with a start/end pair per frame slot (where the queue has timestamps), and the
-//! current [`Swapchain`] (with its depth image): all in `presenter/parts.rs`, built once.
-//! [`Presenter::shutdown`] (or `Drop`) waits for the device and destroys them in reverse
-//! order; the swapchain goes before the surface, the surface before the instance.
+//! Owns, in creation order: the [`Engine`] (its [`Context`] made with the surface
+//! extensions and a device that can present to the [`Surface`]; the shading resources with
+//! two descriptor sets per frame slot, the scene's and the light marker's; the pipeline
+//! cache, the scene's mesh, the frame slots, the timestamps: the same engine the offscreen
+//! renderer draws with), the [`Surface`], the light marker's mesh, the panel's renderer, and
+//! the current [`Swapchain`] (with its depth image): all in `presenter/parts.rs`, built
+//! once. [`Presenter::shutdown`] (or `Drop`) destroys the window's objects after the
+//! engine's one wait for the device, then the engine; the swapchain goes before the surface,
+//! the surface before the instance.
 //!
-//! One frame, in [`Presenter::draw_frame`]: upload the parameter panel's new textures, plan
-//! (draw / rebuild / skip, see [`SwapchainState`]), then the steps in `presenter/frame.rs`:
-//! wait for this frame slot's fence → acquire an image → record the same draw as the
-//! offscreen renderer ([`crate::vulkan::draw::record_draws_then`]), then the panel (its kept
-//! pixels copied in after the pass, or its triangles last in the same pass, as
-//! [`crate::window::ui::kept`] decides), plus the barrier to `PRESENT_SRC_KHR` (or a copy
-//! into a readback buffer first, for a screenshot) → submit → present.
+//! ```text
+//! Presenter ─ Parts ─┬─ Engine ── Context, ShadingResources, PipelineCache, GpuMesh,
+//!                    │            FrameSlot ×2, Timestamps, Retired (deferred destruction)
+//!                    ├─ Surface, Swapchain (+ depth), SwapchainState
+//!                    └─ marker mesh, UiRenderer (panel), Overlay (exercise view)
+//! ```
 //!
-//! [`ShadingResources`]: crate::vulkan::shading::ShadingResources
-//! [`OneTimeCommands`]: crate::vulkan::one_time::OneTimeCommands
-//! [`MAX_FRAMES_IN_FLIGHT`]: crate::vulkan::frames::MAX_FRAMES_IN_FLIGHT
-//! [`FrameInFlight`]: crate::vulkan::frames::FrameInFlight
+//! One frame, in [`Presenter::draw_frame`]: apply the parameter panel's texture changes
+//! (after waiting for the frames in flight, which may sample them), plan (draw / rebuild /
+//! skip, see [`SwapchainState`]), then the steps in `presenter/frame.rs`: wait for this
+//! frame slot → acquire an image → prepare → record the ordered list (the scene's pass,
+//! [`Engine::record_scene`], with the marker and an over-the-scene panel inside it; then the
+//! overlay, the screenshot, the kept panel's column, the barrier to `PRESENT_SRC_KHR`) →
+//! submit → present. What a frame in flight may still use (an old mesh, overlay, kept image,
+//! pipelines, a screenshot's buffer) is retired to the engine, never destroyed after a
+//! device-wide wait.
+//!
+//! [`Engine`]: crate::engine::Engine
+//! [`Engine::record_scene`]: crate::engine::Engine::record_scene
 //! [`Swapchain`]: crate::vulkan::swapchain::Swapchain
 //! [`SwapchainState`]: crate::window::resize::SwapchainState
+
+use std::sync::Arc;
 
 use ash::vk;
 use image::RgbaImage;
@@ -38,11 +47,9 @@ use crate::renderer::CreationFailed;
 use crate::scene::Scene;
 use crate::shaders::ShaderProgram;
 use crate::vulkan::context::{Context, ContextOptions, TeardownReport};
-use crate::vulkan::device::{wait_idle, DeviceInfo};
+use crate::vulkan::device::DeviceInfo;
 #[cfg(feature = "test-hooks")]
 use crate::vulkan::faults::HeldGpu;
-use crate::vulkan::gpu::Destroy;
-use crate::vulkan::mesh::GpuMesh;
 use crate::vulkan::surface::Surface;
 use crate::vulkan::swapchain::PresentMode;
 use crate::window::readback;
@@ -52,6 +59,7 @@ use crate::window::ui::PanelFrame;
 pub mod area;
 mod frame;
 mod lost;
+mod offscreen;
 pub mod overlay;
 mod parts;
 
@@ -110,13 +118,11 @@ impl Presenter {
     /// Creates instance, device, surface and per-frame objects for `window` (on failure, with
     /// the teardown report of what had been built). The swapchain
     /// is created by the first frame. Returns messages worth showing (e.g. a present-mode
-    /// fallback). `inject_sync_hazard` leaves out one barrier on purpose (see
-    /// [`readback::record_present_barriers`]), to prove that synchronization validation is on.
+    /// fallback).
     pub fn new(
         window: &Window,
         options: &ContextOptions,
         present_mode: PresentMode,
-        inject_sync_hazard: bool,
     ) -> std::result::Result<(Self, Vec<String>), CreationFailed> {
         let before_device = |error| CreationFailed {
             error,
@@ -144,13 +150,12 @@ impl Presenter {
             width: size.width,
             height: size.height,
         };
-        let (mut parts, messages) =
-            Parts::new(context, surface, present_mode, inject_sync_hazard, extent).map_err(
-                |(error, teardown)| CreationFailed {
-                    error,
-                    teardown: Some(teardown),
-                },
-            )?;
+        let cache_dir = options.pipeline_cache_dir.as_deref();
+        let (mut parts, messages) = Parts::new(context, surface, present_mode, cache_dir, extent)
+            .map_err(|(error, teardown)| CreationFailed {
+            error,
+            teardown: Some(teardown),
+        })?;
         parts.window_handles = Some((display, window_handle));
         Ok((Self { parts: Some(parts) }, messages))
     }
@@ -166,7 +171,7 @@ impl Presenter {
 
     /// The device in use.
     pub fn device_info(&self) -> Option<&DeviceInfo> {
-        self.parts.as_ref().map(|p| p.context.device_info())
+        self.parts.as_ref().map(|p| p.engine.context.device_info())
     }
 
     /// The present mode in use.
@@ -206,7 +211,8 @@ impl Presenter {
     /// far: what [`crate::window::settle::Settle`] watches.
     pub fn heavy_work(&self) -> u64 {
         self.parts.as_ref().map_or(0, |p| {
-            p.state.counters.rebuilds + p.shading.pipelines_created() + p.meshes_uploaded
+            let engine = &p.engine;
+            p.state.counters.rebuilds + engine.shading.pipelines_created() + engine.meshes_uploaded
         })
     }
 
@@ -219,69 +225,78 @@ impl Presenter {
             })
     }
 
-    /// Uploads the mesh to draw from now on (after the frames in flight are done with the old).
-    pub fn set_mesh(&mut self, mesh: &Mesh) -> Result<()> {
-        let parts = self.parts()?;
-        let queue = parts.context.device.queue;
-        let upload = parts.upload.as_ref().ok_or(Error::Internal(
-            "the presenter's upload commands are missing after it was built",
-        ))?;
-        let mut gpu = parts.context.gpu();
-        wait_idle(gpu.device)?;
-        if let Some(old) = parts.scene_mesh.take() {
-            // SAFETY: the device is idle (just waited for): no frame uses the old mesh.
-            unsafe { old.destroy(&mut gpu) };
-        }
-        let uploaded = GpuMesh::upload(gpu.device, gpu.allocator, upload, queue, mesh)?;
-        parts.scene_mesh = Some(uploaded);
-        parts.meshes_uploaded += 1;
-        Ok(())
+    /// Uploads the mesh to draw from now on; the old one goes once the frames in flight
+    /// are done with it.
+    pub fn set_mesh(&mut self, mesh: &Arc<Mesh>) -> Result<()> {
+        self.parts()?.engine.set_mesh(mesh).map(|_| ())
     }
 
     /// Shows `image` in the scene's area in place of the scene from the next frame on, as long
-    /// as the area has its size (`None`: the scene again). Waits for the frames in flight
-    /// first: they may still copy the old image.
+    /// as the area has its size (`None`: the scene again). The old image goes once the frames
+    /// in flight, which may still copy it, are done.
     pub fn set_overlay(&mut self, image: Option<&RgbaImage>) -> Result<()> {
         let parts = self.parts()?;
         let format = parts.config.format.format;
-        let mut gpu = parts.context.gpu();
-        wait_idle(gpu.device)?;
-        if let Some(old) = parts.overlay.take() {
-            // SAFETY: the device is idle (just waited for): no frame copies the old image.
-            unsafe { old.destroy(&mut gpu) };
-        }
-        if let Some(image) = image {
-            let made = overlay::Overlay::new(gpu.device, gpu.allocator, image, format)?;
-            parts.overlay = Some(made);
+        let made = match image {
+            Some(image) => {
+                let gpu = parts.engine.context.gpu();
+                Some(overlay::Overlay::new(
+                    gpu.device,
+                    gpu.allocator,
+                    image,
+                    format,
+                )?)
+            }
+            None => None,
+        };
+        if let Some(old) = std::mem::replace(&mut parts.overlay, made) {
+            parts.engine.retire(old);
         }
         Ok(())
     }
 
+    /// `scene` drawn offscreen at `width × height` by this device's engine, with the program
+    /// the window draws with: what `--exercise`'s difference image compares. Waits for the
+    /// frames in flight (it borrows slot 0's uniforms) and for its own submission.
+    pub fn render_offscreen(
+        &mut self,
+        scene: &Scene,
+        width: u32,
+        height: u32,
+    ) -> Result<RgbaImage> {
+        let parts = self.parts()?;
+        let max = parts.engine.context.device.info.max_image_dimension_2d;
+        crate::renderer::check_size(width, height, max)?;
+        parts.engine.wait_all_slots()?;
+        offscreen::render(&mut parts.engine, scene, vk::Extent2D { width, height })
+    }
+
     /// Swaps in a new shader program (live reload) and builds from it the pipelines the next
-    /// frame of `scene` needs. On error the old program and pipelines stay and draw on.
-    ///
-    /// Waits for the device first: [`ShadingResources::set_program`] destroys every old
-    /// pipeline, and the frames in flight may still be using them.
-    ///
-    /// [`ShadingResources::set_program`]: crate::vulkan::shading::ShadingResources::set_program
+    /// frame of `scene` needs. On error the old program and pipelines stay and draw on. The
+    /// old pipelines go once the frames in flight, which may still use them, are done.
     pub fn set_program(&mut self, program: ShaderProgram, scene: &Scene) -> Result<()> {
         let parts = self.parts()?;
-        let mut gpu = parts.context.gpu();
-        wait_idle(gpu.device)?;
         // The swapchain's format, known before the first swapchain exists.
         let format = parts.config.format.format;
         let scene_key = frame::scene_key(scene, format);
-        let old = parts.shading.program().clone();
-        parts.shading.set_program(&mut gpu, program, scene_key)?;
+        let old = parts.engine.shading.program().clone();
+        parts.engine.set_program(program, scene_key)?;
         // The marker's pipeline uses the new vertex stage too (with flat.frag): build it now,
         // so a program it cannot use is refused here instead of failing the next frame.
-        if let Err(error) = parts
-            .shading
-            .pipeline(gpu.device, crate::window::marker::marker_key(format))
-        {
-            parts.shading.set_program(&mut gpu, old, scene_key)?;
+        let device = parts.engine.context.device.device.clone();
+        let marker_key = crate::window::marker::marker_key(format);
+        if let Err(error) = parts.engine.shading.pipeline(&device, marker_key) {
+            parts.engine.set_program(old, scene_key)?;
             return Err(error);
         }
+        Ok(())
+    }
+
+    /// Test hook: records `step` right after every screenshot's readback (the sync-hazard
+    /// test's deliberately wrong barrier, `window::test_hooks`).
+    #[cfg(feature = "test-hooks")]
+    pub fn set_test_layer(&mut self, step: parts::TestLayer) -> Result<()> {
+        self.parts()?.test_layer = Some(step);
         Ok(())
     }
 
@@ -292,7 +307,7 @@ impl Presenter {
     pub fn hold_gpu(&mut self, hold: std::time::Duration) -> Result<()> {
         let parts = self.parts()?;
         if parts.held.is_none() {
-            parts.held = Some(HeldGpu::new(&parts.context.device.device, hold)?);
+            parts.held = Some(HeldGpu::new(parts.engine.device(), hold)?);
         }
         Ok(())
     }
@@ -305,8 +320,17 @@ impl Presenter {
     pub fn draw_frame(&mut self, mut request: FrameRequest) -> Result<FrameOutcome> {
         let parts = self.parts()?;
         if let (Some(ui), Some(panel)) = (parts.ui.as_mut(), request.panel.as_deref_mut()) {
-            let device = &parts.context.device;
-            ui.update_textures(&device.device, device.queue, panel)?;
+            if !panel.textures.is_empty() {
+                // egui-ash-renderer changes a texture in place: no frame in flight may
+                // sample it then.
+                parts.engine.wait_all_slots()?;
+                let applied =
+                    ui.update_textures(parts.engine.context.device.queue, &panel.textures);
+                // What an error left unapplied is dropped with it (egui asserts that it was
+                // handled).
+                panel.textures.clear();
+                applied?;
+            }
         }
         match Self::plan_and_draw(parts, &request) {
             Err(lost @ Error::SurfaceLost { .. }) => {
@@ -324,7 +348,7 @@ impl Presenter {
     fn plan_and_draw(parts: &mut Parts, request: &FrameRequest) -> Result<FrameOutcome> {
         let query = parts::SurfaceQuery {
             surface: &parts.surface,
-            physical_device: parts.context.device.info.physical_device,
+            physical_device: parts.engine.context.device.info.physical_device,
         };
         match parts.state.plan(&query)? {
             Plan::Skip => return Ok(FrameOutcome::Skipped),

@@ -1,8 +1,8 @@
-//! The end of a window frame: the barrier to presentation, and the screenshot copy.
+//! The end of a window frame: the screenshot copy, and the barrier to presentation.
 //!
 //! Owns: a [`Readback`] — one host-visible [`Buffer`] the size of a swapchain image, created
-//! for a screenshot frame and destroyed through [`Destroy`] once that frame's fence has been
-//! waited for.
+//! for a screenshot frame and retired to the engine ([`crate::engine::Engine::retire`]),
+//! which destroys it through [`Destroy`] once that frame's fence has signalled.
 //!
 //! A screenshot is read from the swapchain image itself, after the draw and before
 //! presentation, so it holds exactly what the window shows. That needs the swapchain to be
@@ -112,55 +112,25 @@ impl Destroy for Readback {
     }
 }
 
-/// After `draw::record_draws` (and the panel's copy, if any: `written`): moves the swapchain
-/// image to `PRESENT_SRC_KHR`, copying it into `readback` on the way when a screenshot is
-/// wanted.
-///
-/// `inject_sync_hazard` records the screenshot's last barrier without its source stage: the
-/// layout transition (a write) is then not ordered after the copy that reads the image, a
-/// write-after-read hazard. Only synchronization validation notices, so a test uses this to
-/// prove that it is really on. (The layer of Vulkan SDK 1.3.239 does not yet track dynamic
-/// rendering's attachment writes, so a hazard around the draw itself would go unreported.)
-pub fn record_present_barriers(
+/// The frame's last step: moves the swapchain image, last used as `last_use` says (drawn,
+/// copied into, read back), to `PRESENT_SRC_KHR`.
+pub fn record_present_barrier(
     device: &ash::Device,
     cmd: vk::CommandBuffer,
     image: vk::Image,
-    readback: Option<&Readback>,
-    written: ImageUse,
-    inject_sync_hazard: bool,
+    last_use: ImageUse,
 ) {
-    let color = vk::ImageAspectFlags::COLOR;
     // Presentation is not a pipeline stage: the semaphore that vkQueuePresentKHR waits on
-    // makes the writes visible to it, so the barrier's second scope is empty.
+    // makes the writes visible to it, so the barrier's second scope is empty. After a
+    // readback the first scope is the copy's stage with no access: the transition (a write)
+    // after a read needs an execution dependency, no memory dependency.
     let presented = (vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE);
-    let Some(readback) = readback else {
-        let to_present = image_barrier(
-            image,
-            color,
-            written.scope(),
-            presented,
-            (written.layout(), vk::ImageLayout::PRESENT_SRC_KHR),
-        );
-        barriers::pipeline_barrier(device, cmd, &[to_present]);
-        return;
-    };
-    readback.record_copy(device, cmd, image, written);
-    // The copy only reads the image: the layout transition after it needs an execution
-    // dependency (write-after-read), no memory dependency.
-    let copy_done = if inject_sync_hazard {
-        vk::PipelineStageFlags2::NONE
-    } else {
-        vk::PipelineStageFlags2::COPY
-    };
     let to_present = image_barrier(
         image,
-        color,
-        (copy_done, vk::AccessFlags2::NONE),
+        vk::ImageAspectFlags::COLOR,
+        last_use.scope(),
         presented,
-        (
-            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-            vk::ImageLayout::PRESENT_SRC_KHR,
-        ),
+        (last_use.layout(), vk::ImageLayout::PRESENT_SRC_KHR),
     );
     barriers::pipeline_barrier(device, cmd, &[to_present]);
 }

@@ -7,7 +7,7 @@
 //!
 //! | entry | what it does |
 //! |---|---|
-//! | `inject-sync-hazard` | leaves out one barrier on purpose (needs `--screenshot`): synchronization validation must report a hazard (`super::readback::record_present_barriers`) |
+//! | `inject-sync-hazard` | records one wrong barrier after the screenshot's copy (needs `--screenshot`): synchronization validation must report a hazard ([`transition_before_the_copy_ends`]) |
 //! | `inject-surface-loss=acquire:N` / `present:N` | call N (from 0) of `vkAcquireNextImageKHR` / `vkQueuePresentKHR` reports `VK_ERROR_SURFACE_LOST_KHR` |
 //! | `inject-gpu-hang=N` | holds the GPU back from frame N (from 0) for 3 s (`GPU_HOLD`), with fence waits timing out after 1 s |
 //! | `inject-allocation-failure=NAME:N` | allocation N (from 0) of the buffer or image NAME fails (`window depth:0`) |
@@ -23,6 +23,8 @@
 use crate::error::{Error, Result};
 #[cfg(feature = "test-hooks")]
 use crate::vulkan::faults::{self, SurfaceCall};
+#[cfg(feature = "test-hooks")]
+use crate::vulkan::readback::ImageUse;
 
 /// The environment variable a test build of `vkphong window` reads its hooks from.
 #[cfg(feature = "test-hooks")]
@@ -52,15 +54,6 @@ pub struct TestHooks {
 }
 
 impl TestHooks {
-    /// Whether to leave out the screenshot's barrier (`inject-sync-hazard`).
-    pub(crate) fn sync_hazard(&self) -> bool {
-        #[cfg(feature = "test-hooks")]
-        let answer = self.sync_hazard;
-        #[cfg(not(feature = "test-hooks"))]
-        let answer = false;
-        answer
-    }
-
     /// Whether the panel is drawn every frame instead of kept (`panel-redraw`).
     pub(crate) fn panel_redraw(&self) -> bool {
         #[cfg(feature = "test-hooks")]
@@ -182,4 +175,30 @@ mod tests {
             assert!(TestHooks::parse(wrong).is_err(), "{wrong}");
         }
     }
+}
+
+/// `inject-sync-hazard`'s step after the screenshot's copy: moves the image on to
+/// `TRANSFER_DST_OPTIMAL` with an empty first scope, so the layout transition (a write) is
+/// not ordered after the copy that reads the image: a write-after-read hazard that only
+/// synchronization validation notices. The steps after it see the image as copied into, so
+/// their own barriers are right. (The layer of Vulkan SDK 1.3.239 does not yet track dynamic
+/// rendering's attachment writes, so a hazard around the draw itself would go unreported.)
+#[cfg(feature = "test-hooks")]
+pub fn transition_before_the_copy_ends(
+    device: &ash::Device,
+    cmd: ash::vk::CommandBuffer,
+    image: ash::vk::Image,
+    last_use: ImageUse,
+) -> ImageUse {
+    use ash::vk;
+    let wrong = crate::vulkan::barriers::image_barrier(
+        image,
+        vk::ImageAspectFlags::COLOR,
+        // The mistake, on purpose: the copy's stage belongs here.
+        (vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE),
+        ImageUse::CopyDestination.scope(),
+        (last_use.layout(), ImageUse::CopyDestination.layout()),
+    );
+    crate::vulkan::barriers::pipeline_barrier(device, cmd, &[wrong]);
+    ImageUse::CopyDestination
 }

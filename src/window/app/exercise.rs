@@ -1,5 +1,5 @@
 //! `--exercise N` in the app: the student's file compiled at start and on save, the image
-//! the scene's area shows, the offscreen renderer's teardown.
+//! the scene's area shows (the difference's student half drawn by the presenter's engine).
 //!
 //! Owns nothing: `App` methods kept apart from the event handling ([`ExerciseView`] owns
 //! the exercise's state).
@@ -42,22 +42,10 @@ impl App {
             return Ok(());
         }
         let size = area::scene_area(window, self.scene_left).extent;
-        let context = &self.options.context;
-        match exercise.image(&self.view.scene, (size.width, size.height), context)? {
+        let student = |scene: &_, width, height| presenter.render_offscreen(scene, width, height);
+        match exercise.image(&self.view.scene, (size.width, size.height), student)? {
             Some(image) => presenter.set_overlay(image.as_ref()),
             None => Ok(()),
         }
-    }
-
-    /// Shuts the exercise's offscreen renderer down; what its teardown found counts in the
-    /// window's.
-    pub(super) fn shut_down_exercise(&mut self) {
-        let Some(report) = self.exercise.as_mut().and_then(|e| e.shutdown()) else {
-            return;
-        };
-        let teardown = self.teardown.get_or_insert_with(Default::default);
-        teardown.validation_errors += report.validation_errors;
-        teardown.validation_warnings += report.validation_warnings;
-        teardown.leaked_allocations += report.leaked_allocations;
     }
 }

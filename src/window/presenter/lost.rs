@@ -28,14 +28,14 @@ impl Parts {
         if self.losses_in_a_row > MAX_LOSSES_IN_A_ROW {
             return Err(lost);
         }
-        let device = &self.context.device.device;
+        let device = self.engine.device();
         // The swapchain goes before its surface, once no frame in flight uses its images.
         wait_idle(device)?;
         if let Some(swapchain) = self.swapchain.take() {
             // SAFETY: the device is idle (just waited for), so no frame uses the swapchain.
-            unsafe { swapchain.destroy(&mut self.context.gpu()) };
+            unsafe { swapchain.destroy(&mut self.engine.context.gpu()) };
         }
-        let instance = &self.context.instance;
+        let instance = &self.engine.context.instance;
         // SAFETY: the handles are the window's, which outlives the presenter (the app shuts
         // the presenter down before dropping the window); the instance has the surface
         // extensions; the old surface's only swapchain was destroyed just above.
@@ -43,8 +43,8 @@ impl Parts {
             self.surface
                 .recreate(&instance.entry, &instance.instance, display, window)?;
         }
-        let physical_device = self.context.device.info.physical_device;
-        let family = self.context.device.queue_family;
+        let physical_device = self.engine.context.device.info.physical_device;
+        let family = self.engine.context.device.queue_family;
         if !self.surface.supports_present(physical_device, family)? {
             return Err(Error::Window(
                 "the window's new surface cannot be presented to from this device".to_string(),

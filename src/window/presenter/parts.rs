@@ -1,70 +1,62 @@
 //! What the presenter owns, built once and destroyed once: [`Parts`].
 //!
 //! Created in [`Parts::new`], in order: the swapchain configuration (chosen from what the
-//! surface supports, before anything else is built), the shading resources, the upload
-//! commands, the light marker's mesh, the frames in flight and their timestamp pool. The
-//! swapchain itself comes with the first frame ([`Parts::rebuild`]). [`Parts::destroy`] waits
-//! for the device and destroys everything in reverse: swapchain, meshes, timestamps, frames,
-//! upload commands, shading, surface, context. A failure part-way through `new` calls the
-//! same `destroy`: what was not built yet is an empty list, a `None` or null handles, which
-//! it skips.
+//! surface supports, before anything else is built), the [`Engine`] (two descriptor sets
+//! per frame slot: the scene's and the light marker's), the light marker's mesh and the
+//! panel's renderer. The swapchain itself comes with the first frame ([`Parts::rebuild`]).
+//! [`Parts::destroy`] hands the engine the window's own objects to destroy after its one
+//! wait for the device: swapchain, overlay, marker mesh, panel, surface; then the engine
+//! destroys its own, the context last. A failure part-way through `new` calls the same
+//! `destroy`: what was not built yet is a `None`, which it skips.
 
 use ash::vk;
 
+use crate::engine::Engine;
 use crate::error::{Error, Result};
-use crate::mesh::clusters::IndexRange;
 use crate::vulkan::context::{Context, TeardownReport};
 use crate::vulkan::device::wait_idle;
 #[cfg(feature = "test-hooks")]
 use crate::vulkan::faults::HeldGpu;
-use crate::vulkan::frames::{FrameInFlight, MAX_FRAMES_IN_FLIGHT};
 use crate::vulkan::gpu::Destroy;
 use crate::vulkan::mesh::GpuMesh;
-use crate::vulkan::one_time::OneTimeCommands;
-use crate::vulkan::shading::ShadingResources;
+#[cfg(feature = "test-hooks")]
+use crate::vulkan::readback::ImageUse;
 use crate::vulkan::surface::Surface;
 use crate::vulkan::swapchain::{PresentMode, Swapchain, SwapchainConfig};
-use crate::vulkan::timestamps::Timestamps;
 use crate::window::marker;
 use crate::window::resize::{CapabilitySource, SwapchainState};
 use crate::window::ui::renderer::UiRenderer;
+
+/// A test's step after the screenshot's readback (`window::test_hooks`): records into the
+/// frame, given the swapchain image and how it was last used, and says how it left it.
+#[cfg(feature = "test-hooks")]
+pub type TestLayer = fn(&ash::Device, vk::CommandBuffer, vk::Image, ImageUse) -> ImageUse;
 
 pub(super) struct Parts {
     pub(super) state: SwapchainState,
     pub(super) config: SwapchainConfig,
     pub(super) swapchain: Option<Swapchain>,
-    pub(super) frames: Vec<FrameInFlight>,
     pub(super) frame_index: usize,
-    /// GPU timestamps around each frame's commands, a pair per frame slot (`None` when the
-    /// queue has none), and which slots' pairs a submitted frame wrote and nobody read yet.
-    pub(super) timestamps: Option<Timestamps>,
-    pub(super) timed: [bool; MAX_FRAMES_IN_FLIGHT],
-    pub(super) scene_mesh: Option<GpuMesh>,
     pub(super) marker_mesh: Option<GpuMesh>,
-    /// The scene mesh's visible cluster ranges, reused from frame to frame.
-    pub(super) visible: Vec<IndexRange>,
-    /// `None` only while [`Parts::new`] builds it.
-    pub(super) upload: Option<OneTimeCommands>,
-    pub(super) shading: ShadingResources,
     /// The parameter panel's renderer, with its own allocator (see `window::ui::renderer`).
     pub(super) ui: Option<UiRenderer>,
-    pub(super) inject_sync_hazard: bool,
     /// The present mode asked for, chosen again for a new surface.
     pub(super) requested_present_mode: PresentMode,
     /// The window's handles, to replace a lost surface (`presenter/lost.rs`).
     pub(super) window_handles: Option<super::lost::WindowHandles>,
     /// Surface losses since the last presented frame.
     pub(super) losses_in_a_row: u32,
-    /// Scene meshes uploaded so far.
-    pub(super) meshes_uploaded: u64,
     /// Test hook: a GPU held back (`inject-gpu-hang`), released at teardown.
     #[cfg(feature = "test-hooks")]
     pub(super) held: Option<HeldGpu>,
+    /// Test hook: a step recorded right after the screenshot's readback.
+    #[cfg(feature = "test-hooks")]
+    pub(super) test_layer: Option<TestLayer>,
     /// An image shown in the scene's area instead of the scene (`--exercise`).
     pub(super) overlay: Option<super::overlay::Overlay>,
     pub(super) surface: Surface,
     // Declared last: destroyed after everything made from it.
-    pub(super) context: Context,
+    pub(super) engine: Engine,
 }
 
 /// The real surface as the state machine's capability source.
@@ -85,50 +77,47 @@ impl Parts {
     /// On error everything given or built is destroyed, and the error comes with what that
     /// teardown found (validation errors, leaked allocations).
     pub(super) fn new(
-        mut context: Context,
+        context: Context,
         surface: Surface,
         present_mode: PresentMode,
-        inject_sync_hazard: bool,
+        pipeline_cache_dir: Option<&std::path::Path>,
         extent: vk::Extent2D,
     ) -> std::result::Result<(Self, Vec<String>), (Error, TeardownReport)> {
         let physical_device = context.device.info.physical_device;
-        // Two descriptor sets per frame in flight: the scene's and the light marker's.
-        let built = surface.support(physical_device).and_then(|support| {
-            let shading = ShadingResources::new(&mut context.gpu(), 2 * MAX_FRAMES_IN_FLIGHT)?;
-            Ok((support, shading))
-        });
-        let (support, shading) = match built {
-            Ok(built) => built,
+        let support = match surface.support(physical_device) {
+            Ok(support) => support,
             Err(error) => {
                 surface.destroy();
                 return Err((error, context.destroy()));
             }
+        };
+        // Two descriptor sets per frame slot: the scene's and the light marker's.
+        // The surface goes before the instance, should the engine fail.
+        let mut surface = Some(surface);
+        let destroy_surface = || surface.take().into_iter().for_each(Surface::destroy);
+        let engine = Engine::new(context, pipeline_cache_dir, 2, destroy_surface)?;
+        let Some(surface) = surface else {
+            let error = Error::Internal("the surface went with a built engine");
+            return Err((error, engine.destroy(|_| {})));
         };
         let (config, messages) = SwapchainConfig::choose(&support, present_mode);
         let mut parts = Self {
             state: SwapchainState::new(extent),
             config,
             swapchain: None,
-            frames: Vec::with_capacity(MAX_FRAMES_IN_FLIGHT),
             frame_index: 0,
-            timestamps: None,
-            timed: [false; MAX_FRAMES_IN_FLIGHT],
-            scene_mesh: None,
             marker_mesh: None,
-            visible: Vec::new(),
-            upload: None,
-            shading,
             ui: None,
-            inject_sync_hazard,
             requested_present_mode: present_mode,
             window_handles: None,
             losses_in_a_row: 0,
-            meshes_uploaded: 0,
             #[cfg(feature = "test-hooks")]
             held: None,
+            #[cfg(feature = "test-hooks")]
+            test_layer: None,
             overlay: None,
             surface,
-            context,
+            engine,
         };
         match parts.create_rest() {
             Ok(()) => Ok((parts, messages)),
@@ -137,18 +126,18 @@ impl Parts {
     }
 
     fn create_rest(&mut self) -> Result<()> {
-        let family = self.context.device.queue_family;
-        let queue = self.context.device.queue;
-        let mut gpu = self.context.gpu();
-        let upload = self.upload.insert(OneTimeCommands::new(&mut gpu, family)?);
+        let queue = self.engine.context.device.queue;
+        // The window times every frame: the panel shows where the time goes.
+        self.engine.gpu_time = true;
+        let upload = self.engine.upload.as_ref().ok_or(Error::Internal(
+            "the engine's upload commands are missing after it was built",
+        ))?;
+        let gpu = self.engine.context.gpu();
         let marker = GpuMesh::upload(gpu.device, gpu.allocator, upload, queue, &marker::mesh())?;
         self.marker_mesh = Some(marker);
-        for _ in 0..MAX_FRAMES_IN_FLIGHT {
-            self.frames.push(FrameInFlight::new(&mut gpu, family)?);
-        }
-        self.timestamps = Timestamps::new(&self.context.device, MAX_FRAMES_IN_FLIGHT as u32)?;
         // The swapchain's format is chosen already, before the first swapchain exists.
-        self.ui = Some(UiRenderer::new(&self.context, self.config.format.format)?);
+        let format = self.config.format.format;
+        self.ui = Some(UiRenderer::new(&self.engine.context, format)?);
         Ok(())
     }
 
@@ -159,11 +148,11 @@ impl Parts {
         extent: vk::Extent2D,
         capabilities: &vk::SurfaceCapabilitiesKHR,
     ) -> Result<()> {
-        wait_idle(&self.context.device.device)?;
+        wait_idle(self.engine.device())?;
         let old = self.swapchain.take();
         let surface = self.surface.surface;
         let swapchain = Swapchain::new(
-            &mut self.context,
+            &mut self.engine.context,
             surface,
             &self.config,
             capabilities,
@@ -175,50 +164,44 @@ impl Parts {
         Ok(())
     }
 
-    /// Waits for the device (once: the context does not wait again), then destroys
-    /// everything, the context last.
+    /// Destroys the window's objects, then the engine (which waits for the device once, and
+    /// destroys the context last).
     pub(super) fn destroy(self) -> TeardownReport {
-        let mut context = self.context;
-        let device = &context.device.device;
-        let _ = wait_idle(device);
-        #[cfg(feature = "test-hooks")]
-        if let Some(held) = self.held {
-            held.release(device);
-        }
-        let mut gpu = context.gpu();
-        // SAFETY (every block below): the device is idle (waited for just above, or lost, in
-        // which case it runs nothing), and everything was made from this context.
-        if let Some(swapchain) = self.swapchain {
-            // SAFETY: see above.
-            unsafe { swapchain.destroy(&mut gpu) };
-        }
-        if let Some(overlay) = self.overlay {
-            // SAFETY: see above.
-            unsafe { overlay.destroy(&mut gpu) };
-        }
-        for mesh in [self.scene_mesh, self.marker_mesh].into_iter().flatten() {
-            // SAFETY: see above.
-            unsafe { mesh.destroy(&mut gpu) };
-        }
-        if let Some(timestamps) = self.timestamps {
-            // SAFETY: see above.
-            unsafe { timestamps.destroy(&mut gpu) };
-        }
-        for frame in self.frames {
-            // SAFETY: see above.
-            unsafe { frame.destroy(&mut gpu) };
-        }
-        if let Some(upload) = self.upload {
-            // SAFETY: see above.
-            unsafe { upload.destroy(&mut gpu) };
-        }
-        // SAFETY: see above.
-        unsafe { self.shading.destroy(&mut gpu) };
-        if let Some(ui) = self.ui {
-            // SAFETY: see above.
-            unsafe { ui.destroy(&mut gpu) };
-        }
-        self.surface.destroy();
-        context.destroy()
+        let Self {
+            swapchain,
+            overlay,
+            marker_mesh,
+            ui,
+            surface,
+            engine,
+            #[cfg(feature = "test-hooks")]
+            held,
+            ..
+        } = self;
+        engine.destroy(|gpu| {
+            #[cfg(feature = "test-hooks")]
+            if let Some(held) = held {
+                held.release(gpu.device);
+            }
+            // SAFETY (every block below): the engine waited for the device before calling
+            // this (or it is lost, and runs nothing); everything was made from its context.
+            if let Some(swapchain) = swapchain {
+                // SAFETY: see above.
+                unsafe { swapchain.destroy(gpu) };
+            }
+            if let Some(overlay) = overlay {
+                // SAFETY: see above.
+                unsafe { overlay.destroy(gpu) };
+            }
+            if let Some(mesh) = marker_mesh {
+                // SAFETY: see above.
+                unsafe { mesh.destroy(gpu) };
+            }
+            if let Some(ui) = ui {
+                // SAFETY: see above.
+                unsafe { ui.destroy(gpu) };
+            }
+            surface.destroy();
+        })
     }
 }

@@ -7,9 +7,9 @@
 //!
 //! The rules, in order:
 //! 1. No panel this frame: [`PanelDraw::Hidden`].
-//! 2. A screenshot of the scene alone that can only be read at the end of the frame, or one
-//!    in a frame that must draw the panel in the scene's pass: the panel is left out of this
-//!    frame ([`PanelDraw::Hidden`]), so the image read back holds the scene alone.
+//! 2. A screenshot of the scene alone in a frame that must draw the panel in the scene's
+//!    pass: the panel is left out of this frame ([`PanelDraw::Hidden`]), so the image read
+//!    back holds the scene alone.
 //! 3. Something egui drew reaches over the scene (no [`PanelFrame::column`]), or the
 //!    swapchain takes no copies: [`PanelDraw::DrawOver`], egui's triangles in the scene's pass.
 //! 4. The kept image shows this egui run at this size and format: [`PanelDraw::Keep`].
@@ -62,9 +62,6 @@ pub enum Screenshot {
     NoneOrAsShown,
     /// The scene alone, read right after the scene's pass (before a kept panel is copied in).
     SceneAlone,
-    /// The scene alone, read only at the end of the frame (where the test hook that leaves
-    /// out a barrier lives: [`crate::window::readback::record_present_barriers`]).
-    SceneAloneAtEnd,
 }
 
 /// The swapchain image this frame draws into.
@@ -110,7 +107,6 @@ impl KeptPanel {
         let left_out = match screenshot {
             Screenshot::NoneOrAsShown => false,
             Screenshot::SceneAlone => column.is_none(),
-            Screenshot::SceneAloneAtEnd => true,
         };
         if left_out {
             return PanelDraw::Hidden;
@@ -252,8 +248,8 @@ mod tests {
     }
 
     /// The screenshot rules: the scene alone is read before a kept panel is copied in (the
-    /// panel stays in the window's frame); a panel drawn in the scene's pass, or a readback
-    /// that must wait for the frame's end, leaves the panel out of that one frame.
+    /// panel stays in the window's frame); a panel drawn in the scene's pass leaves the
+    /// panel out of that one frame.
     #[test]
     fn a_screenshot_of_the_scene_alone_leaves_out_only_a_panel_it_cannot_read_before() {
         let kept_run = panel(1, Some(300));
@@ -265,8 +261,6 @@ mod tests {
                 PanelDraw::Redraw { columns: 300 },
             ),
             (&over, Screenshot::SceneAlone, PanelDraw::Hidden),
-            (&kept_run, Screenshot::SceneAloneAtEnd, PanelDraw::Hidden),
-            (&over, Screenshot::SceneAloneAtEnd, PanelDraw::Hidden),
             (&over, Screenshot::NoneOrAsShown, PanelDraw::DrawOver),
         ];
         for (frame, screenshot, expected) in cases {
@@ -285,11 +279,12 @@ mod tests {
     #[test]
     fn a_frame_that_leaves_the_panel_out_does_not_count_as_drawn() {
         let mut kept = KeptPanel::default();
-        let run = panel(1, Some(300));
+        let over = panel(1, None);
         assert_eq!(
-            kept.decide(Some(&run), TARGET, Screenshot::SceneAloneAtEnd),
+            kept.decide(Some(&over), TARGET, Screenshot::SceneAlone),
             PanelDraw::Hidden
         );
+        let run = panel(1, Some(300));
         assert_eq!(
             decide(&mut kept, Some(&run), TARGET),
             PanelDraw::Redraw { columns: 300 }

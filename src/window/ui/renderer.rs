@@ -36,8 +36,11 @@
 //! The renderer rotates through [`MAX_FRAMES_IN_FLIGHT`] buffers, one per call, and a call
 //! only happens after the frame slot's fence was waited for, so the buffer it writes was last
 //! used at least [`MAX_FRAMES_IN_FLIGHT`] frames ago and that frame is done. Texture changes
-//! (rare: the font atlas at start, new glyphs) wait for the device before they touch an image
-//! a frame in flight may sample.
+//! (rare: the font atlas at start, new glyphs) are applied after the presenter waited for
+//! the frames in flight (their fences, [`crate::engine::Engine::wait_all_slots`]):
+//! egui-ash-renderer writes a changed texture in place, and frees a replaced one at once. A
+//! kept image of the old size is retired to the engine, which destroys it once the frames
+//! that may copy from it have signalled ([`RetiredImage`]).
 
 use std::sync::{Arc, Mutex, PoisonError};
 
@@ -49,7 +52,6 @@ use gpu_allocator::AllocationSizes;
 use crate::error::{Error, Result, VkContext};
 use crate::vulkan::barriers::{image_barrier, pipeline_barrier};
 use crate::vulkan::context::Context;
-use crate::vulkan::device::wait_idle;
 use crate::vulkan::draw::{self, DrawTarget};
 use crate::vulkan::frames::MAX_FRAMES_IN_FLIGHT;
 use crate::vulkan::gpu::{self, Destroy, Gpu, Live};
@@ -151,28 +153,14 @@ impl UiRenderer {
         })
     }
 
-    /// Uploads (and frees) the textures `frame` asks for, waiting for the device first if
-    /// there are any. The presenter calls it for every frame it is given, before drawing.
-    pub fn update_textures(
-        &mut self,
-        device: &ash::Device,
-        queue: vk::Queue,
-        frame: &mut PanelFrame,
-    ) -> Result<()> {
-        let delta = &mut frame.textures;
-        if delta.is_empty() {
-            return Ok(());
-        }
+    /// Uploads (and frees) the textures of `delta` (not empty). Call once no frame in
+    /// flight may sample them: after waiting for every frame slot.
+    pub fn update_textures(&mut self, queue: vk::Queue, delta: &egui::TexturesDelta) -> Result<()> {
         let (renderer, pool) = (&mut self.renderer, self.command_pool);
-        let applied = wait_idle(device).and_then(|()| {
-            renderer
-                .set_textures(queue, pool, &delta.set)
-                .and_then(|()| renderer.free_textures(&delta.free))
-                .map_err(renderer_error)
-        });
-        // What an error left unapplied is dropped with it (egui asserts that it was handled).
-        delta.clear();
-        applied
+        renderer
+            .set_textures(queue, pool, &delta.set)
+            .and_then(|()| renderer.free_textures(&delta.free))
+            .map_err(renderer_error)
     }
 
     /// How this frame shows `panel` (`None`: not this frame) in `target`: see
@@ -203,7 +191,8 @@ impl UiRenderer {
     /// image, `columns` wide and as tall as `target`. `target` is the frame's swapchain target
     /// (of `format`): its depth image, which the scene is done with, serves the kept image's
     /// pass too (the pass's layout barrier waits for the scene's depth writes; the render area
-    /// is the column, inside it). Call after the frame slot's fence was waited for.
+    /// is the column, inside it). Call after the frame slot's fence was waited for. Returns
+    /// the kept image of another size or format, for the caller to retire.
     pub fn record_kept(
         &mut self,
         device: &ash::Device,
@@ -212,13 +201,13 @@ impl UiRenderer {
         format: vk::Format,
         frame: &PanelFrame,
         columns: u32,
-    ) -> Result<()> {
+    ) -> Result<Option<RetiredImage>> {
         // As large as the window, although only the column is copied: egui's projection and
         // viewport then are the window's, so its triangles cover exactly the pixels they
         // cover when drawn over the scene (a column-sized image gave ±1 differences at
         // anti-aliased edges).
         let extent = target.extent;
-        let image = self.take_kept_image(device, extent, format)?;
+        let (image, old) = self.take_kept_image(device, extent, format)?;
         // The copy of an earlier frame (earlier in this queue) may still read the old column:
         // wait for it before the pass's clear overwrites it. An execution dependency (a write
         // after a read needs no memory dependency), which the pass's own layout transition
@@ -251,6 +240,10 @@ impl UiRenderer {
             self.kept_image = Some(image);
             return Err(renderer_error(error));
         }
+        let old = old.map(|image| RetiredImage {
+            image,
+            allocator: Arc::clone(&self.allocator),
+        });
         let to_copy = image_barrier(
             image.image,
             vk::ImageAspectFlags::COLOR,
@@ -269,33 +262,29 @@ impl UiRenderer {
         );
         pipeline_barrier(device, cmd, &[to_copy]);
         self.kept_image = Some(image);
-        Ok(())
+        Ok(old)
     }
 
     /// The kept image, taken out to draw into: the one there if it has this `extent` and
-    /// `format`, else a new one. The old one (which a frame in flight may still copy from)
-    /// goes once the device is idle: when the window's size or the swapchain's format changes.
+    /// `format`, else a new one, with the old one (which a frame in flight may still copy
+    /// from: the window's size or the swapchain's format changed) to retire.
     fn take_kept_image(
         &mut self,
         device: &ash::Device,
         extent: vk::Extent2D,
         format: vk::Format,
-    ) -> Result<Image> {
+    ) -> Result<(Image, Option<Image>)> {
         let old = match self.kept_image.take() {
-            Some(image) if image.extent == extent && image.format == format => return Ok(image),
+            Some(image) if image.extent == extent && image.format == format => {
+                return Ok((image, None))
+            }
             old => old,
         };
         let mut allocator = self
             .allocator
             .lock()
             .map_err(|_| Error::Internal("a thread panicked holding the panel's allocator"))?;
-        if let Some(old) = old {
-            wait_idle(device)?;
-            let allocator = &mut *allocator;
-            // SAFETY: the device is idle (just waited for); the image came from `allocator`.
-            unsafe { old.destroy(&mut Gpu { device, allocator }) };
-        }
-        Image::new(
+        let made = Image::new(
             device,
             &mut allocator,
             "panel column",
@@ -303,7 +292,8 @@ impl UiRenderer {
             format,
             KEPT_USAGE,
             vk::ImageAspectFlags::COLOR,
-        )
+        )?;
+        Ok((made, old))
     }
 
     /// For a [`PanelDraw::Keep`] or [`PanelDraw::Redraw`], after the scene's pass: copies the
@@ -389,6 +379,28 @@ impl Destroy for UiRenderer {
         // buffer from the pool is pending.
         unsafe { device.destroy_command_pool(command_pool, None) };
         live.destroyed();
+    }
+}
+
+/// A kept image of the panel's allocator, retired: destroyed with that allocator (not the
+/// engine's) once the frames that may copy from it have signalled.
+pub struct RetiredImage {
+    image: Image,
+    allocator: Arc<Mutex<Allocator>>,
+}
+
+impl Destroy for RetiredImage {
+    /// Frees the image into the panel's allocator; `gpu.allocator` is not used.
+    unsafe fn destroy(self, gpu: &mut Gpu<'_>) {
+        let mut allocator = self
+            .allocator
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner);
+        let allocator = &mut *allocator;
+        let device = gpu.device;
+        // SAFETY: the caller keeps `Destroy`'s contract: no frame copies from the image any
+        // more; it came from the panel's allocator, given here.
+        unsafe { self.image.destroy(&mut Gpu { device, allocator }) };
     }
 }
 
