@@ -31,6 +31,10 @@ impl App {
     /// Test mode: this frame's scripted input, through the same paths as real input.
     pub(super) fn take_script_step(&mut self, event_loop: &ActiveEventLoop) {
         #[cfg(feature = "test-hooks")]
+        if let Some(panel) = self.panel.as_mut() {
+            panel.release_scripted_click();
+        }
+        #[cfg(feature = "test-hooks")]
         if self.hold_script_step(event_loop) {
             return;
         }

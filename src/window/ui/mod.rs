@@ -129,9 +129,10 @@ pub struct Panel {
     /// Where each named widget was in the last run: the panel's own rectangle for presses
     /// on it, every widget's for the test hooks' clicks.
     rects: HashMap<String, Rect>,
-    /// A scripted click's release, sent in the egui run after its press (test hook).
+    /// A scripted click's release, sent in the egui run after its press (test hook): where,
+    /// and [`Panel::runs`] when it was pressed.
     #[cfg(feature = "test-hooks")]
-    release: Option<(Pos2, bool)>,
+    release: Option<(Pos2, u64)>,
     /// egui runs so far (a scripted click waits for the first).
     pub runs: u64,
     /// The cursor, in points, as the latest event put it.
@@ -242,22 +243,12 @@ impl Panel {
         if !self.visible {
             return None;
         }
-        #[cfg(feature = "test-hooks")]
-        if let Some((pos, true)) = self.release {
-            self.input.egui_input_mut().events.push(pointer(pos, false));
-            self.release = None;
-            self.dirty = true;
-        }
         let shown = Shown::new(scene, breakdown, self.screen);
         let due = self.repaint_at.is_some_and(|at| Instant::now() >= at);
         if self.dirty || due || self.shown != Some(shown) {
             self.run(window, scene, breakdown);
             // The widgets may have changed the scene; this run already drew the new values.
             self.shown = Some(Shown::new(scene, breakdown, self.screen));
-            #[cfg(feature = "test-hooks")]
-            if let Some((pos, false)) = self.release {
-                self.release = Some((pos, true));
-            }
         }
         Some(&mut self.frame)
     }
@@ -358,9 +349,22 @@ impl Panel {
         let events = &mut self.input.egui_input_mut().events;
         events.push(egui::Event::PointerMoved(pos));
         events.push(pointer(pos, true));
-        self.release = Some((pos, false));
+        self.release = Some((pos, self.runs));
         self.dirty = true;
         Ok(())
+    }
+
+    /// Test hook, before the frame's [`Panel::update`]: a scripted click's release once egui
+    /// ran with its press (a press and its release in one run would not click).
+    #[cfg(feature = "test-hooks")]
+    pub fn release_scripted_click(&mut self) {
+        if let Some((pos, pressed_at)) = self.release {
+            if self.runs > pressed_at {
+                self.input.egui_input_mut().events.push(pointer(pos, false));
+                self.release = None;
+                self.dirty = true;
+            }
+        }
     }
 }
 
