@@ -337,10 +337,6 @@ impl App {
         if let Some(path) = self.panel.as_mut().and_then(Panel::take_mesh_request) {
             self.load_mesh(event_loop, &path);
         }
-        // With the area the panel left the scene in the last frame.
-        if let Err(error) = self.exercise_frame() {
-            return self.fail(event_loop, error);
-        }
         let last = self.is_final_frame();
         if last
             && self.options.screenshot.is_some()
@@ -355,8 +351,7 @@ impl App {
             return self.fail(event_loop, error);
         }
         let screenshot = self.screenshot_pending || (last && self.options.screenshot.is_some());
-        let (Some(presenter), Some(window)) = (self.presenter.as_mut(), self.window.as_ref())
-        else {
+        let (Some(_), Some(window)) = (self.presenter.as_ref(), self.window.as_ref()) else {
             return;
         };
         let breakdown = if self.options.test.panel_frame_time() {
@@ -365,11 +360,21 @@ impl App {
             FrameBreakdown::default()
         };
         let mut clock = PhaseClock::start();
-        let panel = self
+        let shown = self
             .panel
             .as_mut()
             .and_then(|panel| panel.update(window, &mut self.view.scene, &breakdown));
         let panel_ms = clock.lap();
+        // This frame's panel width, once: the exercise's image, the frame's area and the
+        // next events' hit tests all use it.
+        self.scene_left = shown.map_or(0, |panel| panel.scene_left);
+        if let Err(error) = self.exercise_frame() {
+            return self.fail(event_loop, error);
+        }
+        let (Some(presenter), panel) = (self.presenter.as_mut(), self.panel.as_mut()) else {
+            return;
+        };
+        let panel = panel.and_then(Panel::frame);
         #[cfg(feature = "test-hooks")]
         if self.options.test.gpu_hang == Some(self.stats.frames_presented) {
             if let Err(error) = presenter.hold_gpu(super::GPU_HOLD) {
@@ -377,7 +382,6 @@ impl App {
             }
         }
         let asked_panel = panel.is_some();
-        self.scene_left = panel.as_ref().map_or(0, |panel| panel.scene_left);
 
         let request = FrameRequest {
             scene: &self.view.scene,
@@ -385,7 +389,6 @@ impl App {
             screenshot,
             // Unless asked otherwise a screenshot holds the scene alone.
             screenshot_panel: self.options.screenshot_panel,
-            scene_left: self.scene_left,
             panel,
         };
         self.stats.redraws += 1;

@@ -77,11 +77,9 @@ pub struct FrameRequest<'a> {
     /// otherwise the scene's area alone (read back before the panel is copied in, or from a
     /// frame drawn without it).
     pub screenshot_panel: bool,
-    /// Pixel columns the panel takes on the left ([`PanelFrame::scene_left`]; 0: none): the
-    /// scene is drawn right of them ([`area::scene_area`]).
-    pub scene_left: u32,
     /// The parameter panel (`None`: not this frame); its texture changes are applied, and
-    /// cleared, by [`Presenter::draw_frame`].
+    /// cleared, by [`Presenter::draw_frame`]. The scene is drawn right of the columns it
+    /// takes ([`PanelFrame::scene_left`], [`area::scene_area`]).
     pub panel: Option<&'a mut PanelFrame>,
 }
 

@@ -119,7 +119,8 @@ impl Parts {
     fn prepare(&mut self, slot: usize, request: &FrameRequest) -> Result<FrameSetup> {
         let swapchain = self.swapchain.as_ref().ok_or_else(no_swapchain)?;
         let (format, extent) = (swapchain.format, swapchain.extent);
-        let area = area::scene_area(extent, request.scene_left);
+        let scene_left = request.panel.as_deref().map_or(0, |panel| panel.scene_left);
+        let area = area::scene_area(extent, scene_left);
         // The projection's aspect is the area's: the model is whole and centred in it.
         let aspect = area.extent.width as f32 / area.extent.height as f32;
         let scene = request.scene;

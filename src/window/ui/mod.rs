@@ -253,6 +253,11 @@ impl Panel {
         Some(&mut self.frame)
     }
 
+    /// This frame's triangles after [`Panel::update`] (`None` when hidden).
+    pub fn frame(&mut self) -> Option<&mut PanelFrame> {
+        self.visible.then_some(&mut self.frame)
+    }
+
     fn run(&mut self, window: &Window, scene: &mut Scene, breakdown: &FrameBreakdown) {
         let raw = self.input.take_egui_input(window);
         let rects = &mut self.rects;
