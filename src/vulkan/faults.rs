@@ -13,7 +13,7 @@
 //!
 //! What is real and what is injected (docs/reliability.md says the same):
 //! - `wait_before_next_submit`: the next [`OneTimeCommands`] or window-frame
-//!   ([`FrameInFlight`]) submission really waits on a timeline semaphore the caller holds
+//!   ([`FrameSlot`]) submission really waits on a timeline semaphore the caller holds
 //!   (`HeldGpu` for the window), so the GPU really does not finish and the fence wait really
 //!   times out after `set_fence_timeout`'s limit. Only the cause is staged.
 //! - `report_device_lost_at_next_wait`: the next fence wait of a [`OneTimeCommands`]
@@ -27,7 +27,7 @@
 //!   does with the error is real.
 //!
 //! [`OneTimeCommands`]: crate::vulkan::one_time::OneTimeCommands
-//! [`FrameInFlight`]: crate::vulkan::frames::FrameInFlight
+//! [`FrameSlot`]: crate::vulkan::frames::FrameSlot
 
 #[cfg(feature = "test-hooks")]
 mod hooks;

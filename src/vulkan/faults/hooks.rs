@@ -31,7 +31,7 @@ pub(crate) fn fence_timeout_ns() -> u64 {
 
 /// Test hook: the next submission of a
 /// [`OneTimeCommands`](crate::vulkan::one_time::OneTimeCommands) or window frame
-/// ([`FrameInFlight`](crate::vulkan::frames::FrameInFlight)) on this thread waits (at
+/// ([`FrameSlot`](crate::vulkan::frames::FrameSlot)) on this thread waits (at
 /// `ALL_COMMANDS`) until the timeline `semaphore` reaches `value`. The semaphore is the
 /// caller's: it signals it (`vkSignalSemaphore`) and destroys it once the GPU is done.
 pub fn wait_before_next_submit(semaphore: vk::Semaphore, value: u64) {
