@@ -11,10 +11,10 @@
 //!
 //! winit's callbacks (`ApplicationHandler`) are in `app/events.rs`; loading a mesh while the
 //! window runs in `app/meshes.rs`; the frame meter behind the title and the panel's frame
-//! breakdown in `app/meter.rs`; the test mode's methods (scripted steps, the last frame,
+//! breakdown in `app/meter.rs`; what a presented frame leaves behind (statistics, the title,
+//! screenshots saved) in `app/present.rs`; the test mode's methods (scripted steps, the last frame,
 //! giving up) in `app/test_mode.rs`.
 
-use std::path::PathBuf;
 use std::time::Instant;
 
 use winit::dpi::{PhysicalPosition, PhysicalSize};
@@ -22,8 +22,7 @@ use winit::event_loop::ActiveEventLoop;
 use winit::window::Window;
 
 use crate::error::{Error, Result};
-use crate::frame_time::{FrameBreakdown, FramePhases, PhaseClock, Triangles};
-use crate::output::PendingImage;
+use crate::frame_time::{FrameBreakdown, FramePhases, PhaseClock};
 use crate::vulkan::context::TeardownReport;
 use crate::window::controls::{Action, Effect, Errors, ViewState};
 use crate::window::exercise::ExerciseView;
@@ -39,6 +38,7 @@ mod events;
 mod exercise;
 mod meshes;
 mod meter;
+mod present;
 mod test_mode;
 
 /// Wheel pixels per notch, for touchpads that report pixels.
@@ -170,7 +170,6 @@ impl App {
             self.stats.resize = presenter.counters();
             self.teardown = Some(presenter.shutdown());
         }
-        self.shut_down_exercise();
         self.panel = None;
         self.window = None;
     }
@@ -185,12 +184,7 @@ impl App {
         let window = event_loop
             .create_window(attributes)
             .map_err(|e| Error::Window(format!("creating the window failed: {e}")))?;
-        let created = Presenter::new(
-            &window,
-            &self.options.context,
-            self.options.present_mode,
-            self.options.test.sync_hazard(),
-        );
+        let created = Presenter::new(&window, &self.options.context, self.options.present_mode);
         // A failure leaves a teardown report, said in the summary line with the error (see
         // `finish`).
         let (mut presenter, messages) = match created {
@@ -210,6 +204,10 @@ impl App {
                 info.name,
                 info.type_name()
             );
+        }
+        #[cfg(feature = "test-hooks")]
+        if self.options.test.sync_hazard {
+            presenter.set_test_layer(super::test_hooks::transition_before_the_copy_ends)?;
         }
         if let Err(error) = presenter.set_mesh(&self.view.scene.mesh) {
             // Shut down while the window it draws into still exists.
@@ -339,10 +337,6 @@ impl App {
         if let Some(path) = self.panel.as_mut().and_then(Panel::take_mesh_request) {
             self.load_mesh(event_loop, &path);
         }
-        // With the area the panel left the scene in the last frame.
-        if let Err(error) = self.exercise_frame() {
-            return self.fail(event_loop, error);
-        }
         let last = self.is_final_frame();
         if last
             && self.options.screenshot.is_some()
@@ -357,8 +351,7 @@ impl App {
             return self.fail(event_loop, error);
         }
         let screenshot = self.screenshot_pending || (last && self.options.screenshot.is_some());
-        let (Some(presenter), Some(window)) = (self.presenter.as_mut(), self.window.as_ref())
-        else {
+        let (Some(_), Some(window)) = (self.presenter.as_ref(), self.window.as_ref()) else {
             return;
         };
         let breakdown = if self.options.test.panel_frame_time() {
@@ -367,11 +360,21 @@ impl App {
             FrameBreakdown::default()
         };
         let mut clock = PhaseClock::start();
-        let panel = self
+        let shown = self
             .panel
             .as_mut()
             .and_then(|panel| panel.update(window, &mut self.view.scene, &breakdown));
         let panel_ms = clock.lap();
+        // This frame's panel width, once: the exercise's image, the frame's area and the
+        // next events' hit tests all use it.
+        self.scene_left = shown.map_or(0, |panel| panel.scene_left);
+        if let Err(error) = self.exercise_frame() {
+            return self.fail(event_loop, error);
+        }
+        let (Some(presenter), panel) = (self.presenter.as_mut(), self.panel.as_mut()) else {
+            return;
+        };
+        let panel = panel.and_then(Panel::frame);
         #[cfg(feature = "test-hooks")]
         if self.options.test.gpu_hang == Some(self.stats.frames_presented) {
             if let Err(error) = presenter.hold_gpu(super::GPU_HOLD) {
@@ -379,7 +382,6 @@ impl App {
             }
         }
         let asked_panel = panel.is_some();
-        self.scene_left = panel.as_ref().map_or(0, |panel| panel.scene_left);
 
         let request = FrameRequest {
             scene: &self.view.scene,
@@ -387,7 +389,6 @@ impl App {
             screenshot,
             // Unless asked otherwise a screenshot holds the scene alone.
             screenshot_panel: self.options.screenshot_panel,
-            scene_left: self.scene_left,
             panel,
         };
         self.stats.redraws += 1;
@@ -414,84 +415,5 @@ impl App {
             Ok(FrameOutcome::Skipped | FrameOutcome::Stale) => self.check_settling(event_loop),
             Err(error) => self.fail(event_loop, error),
         }
-    }
-
-    /// Frame statistics, the title and the panel's frame breakdown.
-    fn presented(&mut self, drew_panel: bool, phases: FramePhases, triangles: Triangles) {
-        let now = Instant::now();
-        self.stats.frames_presented += 1;
-        if self.stats.startup_to_first_present.is_none() {
-            self.stats.startup_to_first_present = Some(now - self.options.started);
-        }
-        self.stats.frame_phases.push(phases);
-        self.stats.triangles = triangles;
-        if let Some(last) = self.last_present {
-            let ms = (now - last).as_secs_f64() * 1e3;
-            self.stats.frame_intervals_ms.push(ms);
-            self.stats.frame_drew_panel.push(drew_panel);
-            if self.meter.push(now, ms, phases, triangles) {
-                self.show_title();
-            }
-        }
-        self.last_present = Some(now);
-        let work = self.presenter.as_ref().map_or(0, Presenter::heavy_work);
-        if let (true, Some(release)) = (
-            self.settle.presented(work),
-            self.options.release_freed_memory,
-        ) {
-            release();
-            self.stats.memory_releases += 1;
-        }
-    }
-
-    fn after_present(
-        &mut self,
-        event_loop: &ActiveEventLoop,
-        last: bool,
-        screenshot: Option<(image::RgbaImage, bool)>,
-    ) -> Result<()> {
-        // `at_size`: drawn while the window had its requested size.
-        if let Some((image, at_size)) = &screenshot {
-            if std::mem::take(&mut self.screenshot_pending) {
-                let path = self.next_screenshot_path();
-                self.save(&path, image)?;
-            }
-            if last && *at_size {
-                if let Some(path) = self.options.screenshot.clone() {
-                    self.save(&path, image)?;
-                }
-            }
-        }
-        let complete =
-            screenshot.is_some_and(|(_, at_size)| at_size) || self.options.screenshot.is_none();
-        if last && complete {
-            event_loop.exit();
-        } else {
-            self.check_settling(event_loop);
-        }
-        Ok(())
-    }
-
-    fn next_screenshot_path(&mut self) -> PathBuf {
-        loop {
-            let name = format!("vkphong-{:03}.png", self.next_screenshot_number);
-            self.next_screenshot_number += 1;
-            let path = self.options.screenshot_dir.join(name);
-            if !path.exists() {
-                return path;
-            }
-        }
-    }
-
-    fn save(&mut self, path: &std::path::Path, image: &image::RgbaImage) -> Result<()> {
-        PendingImage::create(path)?.finish(image, self.options.png_compression)?;
-        log::info!(
-            "saved {} ({}×{})",
-            path.display(),
-            image.width(),
-            image.height()
-        );
-        self.stats.screenshots.push(path.to_path_buf());
-        Ok(())
     }
 }
