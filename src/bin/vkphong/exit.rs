@@ -1,5 +1,5 @@
 //! The exit status: what a script reads from `vkphong`, one number per kind of outcome
-//! (`args::EXIT_CODES` prints the table in `--help`, README.md repeats it).
+//! (`args::EXIT_CODES` prints the table in `--help`, docs/cli.md repeats it).
 
 use std::process::ExitCode;
 

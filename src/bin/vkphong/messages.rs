@@ -148,6 +148,22 @@ pub fn quiet_on_closed_pipe() {
     }
 }
 
+/// A bar of `len` steps on stderr, `[####   ]` then `template`'s indicatif fields: drawn on a
+/// terminal only (indicatif draws nothing where stderr is a file or a pipe), and not with `-q`.
+pub fn progress_bar(
+    len: usize,
+    template: &str,
+    quiet: bool,
+) -> anyhow::Result<indicatif::ProgressBar> {
+    if quiet {
+        return Ok(indicatif::ProgressBar::hidden());
+    }
+    let bar = indicatif::ProgressBar::new(len as u64);
+    let style = indicatif::ProgressStyle::with_template(&format!("[{{bar:30}}] {template}"))?;
+    bar.set_style(style.progress_chars("#  "));
+    Ok(bar)
+}
+
 #[cfg(test)]
 mod tests {
     use super::log_line;
@@ -188,20 +204,4 @@ mod tests {
             "vkphong: warning: [a::target ERROR] message"
         );
     }
-}
-
-/// A bar of `len` steps on stderr, `[####   ]` then `template`'s indicatif fields: drawn on a
-/// terminal only (indicatif draws nothing where stderr is a file or a pipe), and not with `-q`.
-pub fn progress_bar(
-    len: usize,
-    template: &str,
-    quiet: bool,
-) -> anyhow::Result<indicatif::ProgressBar> {
-    if quiet {
-        return Ok(indicatif::ProgressBar::hidden());
-    }
-    let bar = indicatif::ProgressBar::new(len as u64);
-    let style = indicatif::ProgressStyle::with_template(&format!("[{{bar:30}}] {template}"))?;
-    bar.set_style(style.progress_chars("#  "));
-    Ok(bar)
 }

@@ -1,6 +1,6 @@
 //! The texts at the end of `--help`: the exit statuses and each command's examples.
 
-/// What each exit status means, for `--help` (README.md has the same table).
+/// What each exit status means, for `--help` (docs/cli.md has the same table).
 pub const EXIT_CODES: &str = "\
 Exit status:
   0  Done.
