@@ -15,11 +15,9 @@
 use std::time::Instant;
 
 use clap::Parser;
-use vkphong::output::PngCompression;
 use vkphong::tools::cli::{named, SceneArgs};
 use vkphong::vulkan::swapchain::PresentMode;
-use vkphong::window::script::Script;
-use vkphong::window::{WindowOptions, WARMUP_FRAMES};
+use vkphong::window::{Process, WindowOptions, WARMUP_FRAMES};
 use vkphong::{ContextOptions, Renderer};
 
 #[derive(Parser)]
@@ -56,29 +54,15 @@ fn main() -> anyhow::Result<()> {
     if args.rounds > 1 {
         return rounds(args.rounds);
     }
-    let options = WindowOptions {
-        scene: args.scene.build()?,
-        mesh_source: args.scene.mesh_source(),
-        sphere: args.scene.sphere(),
-        width: args.width,
-        height: args.height,
-        present_mode: args.present_mode,
-        context: ContextOptions::default(),
-        light_marker: true,
-        panel: !args.no_ui,
-        exercise: None,
-        screenshot_panel: false,
-        frames: Some(args.frames + WARMUP_FRAMES as u64 + 1),
-        screenshot: None,
-        screenshot_dir: ".".into(),
-        script: Script::default(),
-        shaders: vkphong::window::LiveShaders::Off,
-        png_compression: PngCompression::Fast,
-        release_freed_memory: None,
-        started,
-        test: vkphong::window::TestHooks::default(),
-    };
-    let report = vkphong::window::run(options)?;
+    let mut options = WindowOptions::new(args.scene.build()?);
+    options.mesh_source = args.scene.mesh_source();
+    options.sphere = args.scene.sphere();
+    (options.width, options.height) = (args.width, args.height);
+    options.present_mode = args.present_mode;
+    options.context = ContextOptions::default();
+    options.panel = !args.no_ui;
+    options.frames = Some(args.frames + WARMUP_FRAMES as u64 + 1);
+    let report = vkphong::window::run_with(options, Process::new(started, None))?;
     let steady = report.stats.frame_intervals_ms.get(WARMUP_FRAMES..);
     let window_ms = Times::of(steady.unwrap_or_default().to_vec());
     let phases = report

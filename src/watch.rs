@@ -43,10 +43,20 @@ impl Watch {
         &self.paths
     }
 
-    /// Whether every file exists and some version differs from the last one reported (always,
+    /// Takes the files as they are now as seen: the next change is one made after this call
+    /// (a watch that starts from what is compiled already, or that has just compiled them).
+    pub fn mark_seen(&mut self) {
+        self.seen = Some(self.versions());
+    }
+
+    fn versions(&self) -> Vec<Version> {
+        self.paths.iter().map(|path| version(path)).collect()
+    }
+
+    /// Whether every file exists and some version differs from the last one seen (always,
     /// the first time they all exist). Reporting a change makes it the one seen.
     pub fn changed(&mut self) -> bool {
-        let now: Vec<Version> = self.paths.iter().map(|path| version(path)).collect();
+        let now = self.versions();
         if now.iter().any(Option::is_none) || self.seen.as_ref() == Some(&now) {
             return false;
         }
@@ -85,6 +95,9 @@ mod tests {
         assert!(!watch.changed(), "b.glsl is being saved");
         std::fs::write(&b, "yz").unwrap();
         assert!(watch.changed(), "b.glsl is back");
-        assert_eq!(watch.paths(), [a, b]);
+        assert_eq!(watch.paths(), [a.clone(), b]);
+        std::fs::write(&a, "four").unwrap();
+        watch.mark_seen();
+        assert!(!watch.changed(), "a save before mark_seen is seen");
     }
 }

@@ -47,6 +47,8 @@ const PIXELS_PER_NOTCH: f64 = 40.0;
 /// The application state winit calls into.
 pub struct App {
     options: WindowOptions,
+    process: super::Process,
+    test: super::TestHooks,
     view: ViewState,
     script: Script,
     script_resizes: bool,
@@ -87,7 +89,11 @@ const LIVE_RELOAD_OFF: &str = "live shader reload is off: there is no ./shaders 
 
 impl App {
     /// Builds the scene; the window itself is created when winit says the app has resumed.
-    pub fn new(mut options: WindowOptions) -> Result<Self> {
+    pub fn new(
+        mut options: WindowOptions,
+        process: super::Process,
+        test: super::TestHooks,
+    ) -> Result<Self> {
         let exercise = match options.exercise {
             Some(number) => {
                 let (exercise, scene) = ExerciseView::new(number, std::path::Path::new("."))?;
@@ -120,6 +126,8 @@ impl App {
             script,
             view,
             options,
+            process,
+            test,
             window: None,
             presenter: None,
             panel: None,
@@ -206,7 +214,7 @@ impl App {
             );
         }
         #[cfg(feature = "test-hooks")]
-        if self.options.test.sync_hazard {
+        if self.test.sync_hazard {
             presenter.set_test_layer(super::test_hooks::transition_before_the_copy_ends)?;
         }
         if let Err(error) = presenter.set_mesh(&self.view.scene.mesh) {
@@ -229,7 +237,7 @@ impl App {
         self.panel = Some(Panel::new(
             &window,
             self.options.panel,
-            !self.options.test.panel_redraw(),
+            !self.test.panel_redraw(),
         ));
         self.window = Some(window);
         self.presenter = Some(presenter);
@@ -354,7 +362,7 @@ impl App {
         let (Some(_), Some(window)) = (self.presenter.as_ref(), self.window.as_ref()) else {
             return;
         };
-        let breakdown = if self.options.test.panel_frame_time() {
+        let breakdown = if self.test.panel_frame_time() {
             *self.meter.shown()
         } else {
             FrameBreakdown::default()
@@ -376,7 +384,7 @@ impl App {
         };
         let panel = panel.and_then(Panel::frame);
         #[cfg(feature = "test-hooks")]
-        if self.options.test.gpu_hang == Some(self.stats.frames_presented) {
+        if self.test.gpu_hang == Some(self.stats.frames_presented) {
             if let Err(error) = presenter.hold_gpu(super::GPU_HOLD) {
                 return self.fail(event_loop, error);
             }

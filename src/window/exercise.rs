@@ -1,6 +1,6 @@
 //! `vkphong window --exercise N`: a shader exercise live in the window.
 //!
-//! Owns, on the host: which exercise, the student's file and its last seen [`Stamp`], what
+//! Owns, on the host: which exercise, the student's file and its last seen version ([`crate::watch`]), what
 //! the scene's area shows ([`Shown`]), the image last made for it. Nothing on the device:
 //! the difference image's student half is drawn by the window's own engine
 //! (`Presenter::render_offscreen`), which draws with the student's program already.
@@ -23,7 +23,7 @@ use crate::scene::Scene;
 use crate::shaders::ShaderProgram;
 use crate::tools::exercise::Exercise;
 use crate::uniforms::{PerDraw, PhongUniforms};
-use crate::window::reload::Stamp;
+use crate::watch::Watch;
 
 /// What the scene's area shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -62,7 +62,7 @@ type Key = (Vec<u8>, u32, u32);
 pub struct ExerciseView {
     exercise: &'static Exercise,
     student: PathBuf,
-    stamp: Stamp,
+    saved: Watch,
     /// What the area shows.
     pub shown: Shown,
     /// The last compile error of the student's file (the last good program draws on).
@@ -85,7 +85,7 @@ impl ExerciseView {
             .ok_or(crate::error::Error::Internal("an exercise without scenes"))?;
         let view = Self {
             exercise,
-            stamp: stamp(&student),
+            saved: Watch::new([student.clone()]),
             student,
             shown: Shown::Student,
             error: None,
@@ -106,13 +106,13 @@ impl ExerciseView {
 
     /// Whether the student's file changed since the last compile.
     pub fn poll(&mut self) -> bool {
-        stamp(&self.student) != self.stamp
+        self.saved.changed()
     }
 
     /// Compiles the student's file; on error keeps the message (the last good program draws
     /// on) and returns `None`.
     pub fn compile(&mut self) -> Option<ShaderProgram> {
-        self.stamp = stamp(&self.student);
+        self.saved.mark_seen();
         match self.exercise.compile(&self.student) {
             Ok(program) => {
                 log::info!(
@@ -184,9 +184,4 @@ fn view_key(scene: &Scene, width: u32, height: u32) -> Key {
         scene.cull as u8,
     ]);
     (key, width, height)
-}
-
-fn stamp(path: &Path) -> Stamp {
-    let metadata = std::fs::metadata(path).ok()?;
-    Some((metadata.modified().ok()?, metadata.len()))
 }

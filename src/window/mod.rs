@@ -12,7 +12,7 @@
 //! | `reload` | nothing Vulkan: which shader files changed, compiling them, the last error |
 //! | [`script`] | nothing: the test mode's per-frame input |
 //! | `settle` | nothing: when to hand freed heap memory back after heavy work |
-//! | [`test_hooks`] | nothing: what a test sets on a run ([`TestHooks`]; empty without the `test-hooks` feature) |
+//! | `test_hooks` | nothing: what a test sets on a run (`TestHooks`, read from the environment by a test build; public in test builds only) |
 //! | `ui` | the parameter panel: egui's context and input; `ui::renderer` its Vulkan side |
 //!
 //! The Vulkan objects of the window path live in [`crate::vulkan::surface`],
@@ -46,7 +46,11 @@ pub(crate) mod reload;
 pub(crate) mod resize;
 pub mod script;
 pub(crate) mod settle;
+// The tests name its environment variable; nothing else outside the crate has any use for it.
+#[cfg(feature = "test-hooks")]
 pub mod test_hooks;
+#[cfg(not(feature = "test-hooks"))]
+pub(crate) mod test_hooks;
 pub(crate) mod ui;
 
 use std::path::PathBuf;
@@ -57,18 +61,21 @@ use winit::event_loop::EventLoop;
 use crate::error::{Error, Result};
 pub use crate::frame_time::{FrameBreakdown, FramePhases, Triangles};
 use crate::output::PngCompression;
-use crate::scene::{MeshSource, Scene, SphereDetail};
+use crate::scene::{MeshSource, Scene, SceneKind, SphereDetail};
 use crate::vulkan::context::{ContextOptions, TeardownReport};
 use crate::vulkan::swapchain::PresentMode;
 pub use crate::window::reload::LiveShaders;
 pub use crate::window::resize::ResizeCounters;
 use crate::window::script::Script;
-pub use test_hooks::TestHooks;
+use test_hooks::TestHooks;
 
 pub use controls::CONTROLS;
 
-/// Everything `vkphong window` was asked to do.
+/// Everything `vkphong window` was asked to do. `WindowOptions::new(scene)` (or `default()`,
+/// the built-in sphere) and then the fields to change: fields may be added, so the struct is
+/// `#[non_exhaustive]`.
 #[derive(Clone, Debug)]
+#[non_exhaustive]
 pub struct WindowOptions {
     /// Scene, camera, light and material, as for `vkphong render`.
     pub scene: Scene,
@@ -107,13 +114,74 @@ pub struct WindowOptions {
     pub shaders: LiveShaders,
     /// PNG effort for screenshots.
     pub png_compression: PngCompression,
-    /// Called once the window has settled after heavy work (`settle`): the binary hands
-    /// freed heap memory back to the system here (`tools::process::release_freed_heap_memory`).
-    pub release_freed_memory: Option<fn()>,
-    /// When the program started, for "startup to first frame".
+}
+
+impl WindowOptions {
+    /// `scene` in an 800×600 window as `vkphong window` opens it: FIFO, validation as the
+    /// environment says, the light marker and the panel shown, no exercise, screenshots of the
+    /// scene alone into the current folder, no script, live reload off.
+    pub fn new(scene: Scene) -> Self {
+        WindowOptions {
+            scene,
+            mesh_source: MeshSource::Builtin(SceneKind::Sphere),
+            sphere: SphereDetail::default(),
+            width: 800,
+            height: 600,
+            present_mode: PresentMode::default(),
+            context: ContextOptions::from_env(),
+            light_marker: true,
+            panel: true,
+            exercise: None,
+            screenshot_panel: false,
+            frames: None,
+            screenshot: None,
+            screenshot_dir: PathBuf::from("."),
+            script: Script::default(),
+            shaders: LiveShaders::Off,
+            png_compression: PngCompression::default(),
+        }
+    }
+}
+
+impl Default for WindowOptions {
+    /// [`WindowOptions::new`] of the built-in sphere (`SphereDetail::default()`).
+    fn default() -> Self {
+        let sphere = SphereDetail::default();
+        let mesh = match SceneKind::Sphere.build(sphere) {
+            Ok((mesh, _cull)) => mesh,
+            // The built-in sphere's detail is a valid constant; an empty mesh draws nothing.
+            Err(_) => crate::mesh::Mesh::default(),
+        };
+        WindowOptions::new(Scene::new(mesh))
+    }
+}
+
+/// What the program around the window adds to a run: when it started, for the summary's
+/// "startup to first frame", and how it hands freed heap memory back once the window has
+/// settled after heavy work. `Process::default()`: started now, nothing to hand back.
+#[derive(Clone, Copy, Debug)]
+#[non_exhaustive]
+pub struct Process {
+    /// When the program started.
     pub started: Instant,
-    /// What a test sets ([`TestHooks`]); `TestHooks::default()` for every other run.
-    pub test: TestHooks,
+    /// Called once the window has settled (the `vkphong` binary trims glibc's heap).
+    pub release_freed_memory: Option<fn()>,
+}
+
+impl Process {
+    /// A program that started at `started` and hands memory back with `release`, if given.
+    pub fn new(started: Instant, release: Option<fn()>) -> Self {
+        Process {
+            started,
+            release_freed_memory: release,
+        }
+    }
+}
+
+impl Default for Process {
+    fn default() -> Self {
+        Process::new(Instant::now(), None)
+    }
 }
 
 /// What a run did, for the summary line and the tests.
@@ -142,7 +210,7 @@ pub struct RunStats {
     pub shader_reloads: u64,
     /// Reloads that failed (the old program drew on).
     pub shader_errors: u64,
-    /// Times freed heap memory was handed back ([`WindowOptions::release_freed_memory`]).
+    /// Times freed heap memory was handed back ([`Process::release_freed_memory`]).
     pub memory_releases: u64,
     /// Frames drawn without the shown panel, for a screenshot of the scene alone (only while
     /// the panel reaches over the scene; otherwise the scene is read back before the panel
@@ -262,6 +330,11 @@ pub struct RunReport {
 /// Opens the window and runs until Esc, a close request, the end of the test script, or an
 /// error. Must be called on the main thread, once per process (winit's rule).
 pub fn run(options: WindowOptions) -> Result<RunReport> {
+    run_with(options, Process::default())
+}
+
+/// [`run`], with what the program around the window adds ([`Process`]).
+pub fn run_with(options: WindowOptions, process: Process) -> Result<RunReport> {
     if options.width == 0 || options.height == 0 {
         return Err(Error::InvalidInput(format!(
             "window size must be at least 1×1, got {}×{}",
@@ -269,10 +342,15 @@ pub fn run(options: WindowOptions) -> Result<RunReport> {
         )));
     }
     check_display_variables()?;
+    // A test build takes its hooks from the environment; a user's build has none.
     #[cfg(feature = "test-hooks")]
-    options.test.arm();
+    let test = TestHooks::from_env()?;
+    #[cfg(not(feature = "test-hooks"))]
+    let test = TestHooks::default();
+    #[cfg(feature = "test-hooks")]
+    test.arm();
     let event_loop = EventLoop::new().map_err(|e| Error::NoDisplay(e.to_string()))?;
-    let mut app = app::App::new(options)?;
+    let mut app = app::App::new(options, process, test)?;
     let ran = event_loop.run_app(&mut app);
     let report = app.finish();
     ran.map_err(|e| Error::Window(e.to_string()))?;

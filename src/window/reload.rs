@@ -2,24 +2,26 @@
 //!
 //! Owns nothing Vulkan. [`LiveReload`] knows the directory the runtime compiler reads
 //! (`--shaders DIR`, or `./shaders` when it holds the course shaders: [`LiveShaders`]), the last
-//! seen [`Stamp`] of each of its [`PROGRAM_SOURCES`], and whether the last compile failed.
+//! seen version of each of its [`PROGRAM_SOURCES`] ([`crate::watch`]), and whether the last
+//! compile failed.
 //! Swapping the program in is the caller's job (a closure, so this is testable without a
 //! device): the window's presenter waits for its frames in flight and calls
 //! [`crate::vulkan::shading::ShadingResources::set_program`], which keeps the old pipelines on error.
 //!
-//! The watch is a poll, once per frame, of three files' modification time and length: a few
-//! microseconds, no extra thread or crate. Per frame rather than every few hundred
+//! The watch is a poll, once per frame, of three files' modification time and length (the rule
+//! of [`crate::watch`], shared by every watcher of vkphong): a few microseconds, no extra
+//! thread or crate. Per frame rather than every few hundred
 //! milliseconds so that the test mode is deterministic: a change made before frame k is
 //! compiled before frame k is drawn. Editors that save by writing a new file and renaming it
 //! over the old one are noticed too (the new file has its own time).
 
 use std::path::{Path, PathBuf};
-use std::time::SystemTime;
 
 use crate::error::Result;
 use crate::shader_compiler::{self, PROGRAM_SOURCES};
 use crate::shaders::ShaderError;
 use crate::shaders::ShaderProgram;
+use crate::watch::Watch;
 
 /// Where the window's live reload gets its shaders.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -61,13 +63,10 @@ impl LiveShaders {
     }
 }
 
-/// What the watch compares: a file's modification time and length (`None`: no such file).
-pub type Stamp = Option<(SystemTime, u64)>;
-
 /// The shader sources being watched, and the outcome of the last reload.
 pub struct LiveReload {
     dir: PathBuf,
-    stamps: Vec<Stamp>,
+    sources: Watch,
     error: Option<String>,
     /// Successful reloads so far.
     pub reloads: u64,
@@ -87,10 +86,11 @@ pub enum Outcome {
 impl LiveReload {
     /// Starts watching `dir`: what is there now counts as seen.
     pub fn new(dir: PathBuf) -> Self {
-        let stamps = read_stamps(&dir);
+        let mut sources = Watch::new(PROGRAM_SOURCES.iter().map(|name| dir.join(name)));
+        sources.mark_seen();
         Self {
             dir,
-            stamps,
+            sources,
             error: None,
             reloads: 0,
             failures: 0,
@@ -102,12 +102,10 @@ impl LiveReload {
         &self.dir
     }
 
-    /// Whether any watched file changed (appeared, vanished, was written) since the last call.
+    /// Whether a watched file was saved since the last call, by [`crate::watch`]'s rule (a
+    /// file that is missing is being saved: nothing until it is back).
     pub fn poll(&mut self) -> bool {
-        let stamps = read_stamps(&self.dir);
-        let changed = stamps != self.stamps;
-        self.stamps = stamps;
-        changed
+        self.sources.changed()
     }
 
     /// Compiles the sources and hands the program to `install`, which swaps it in (and
@@ -115,7 +113,7 @@ impl LiveReload {
     /// `file:line: message` line per compiler diagnostic.
     pub fn reload(&mut self, install: impl FnOnce(ShaderProgram) -> Result<()>) -> Outcome {
         // Whatever is compiled now is what the watch has seen.
-        self.stamps = read_stamps(&self.dir);
+        self.sources.mark_seen();
         let (outcome, title) = match shader_compiler::compile_program(&self.dir) {
             Ok(program) => match install(program) {
                 Ok(()) => (Outcome::Reloaded, None),
@@ -158,16 +156,6 @@ impl LiveReload {
     }
 }
 
-fn read_stamps(dir: &Path) -> Vec<Stamp> {
-    PROGRAM_SOURCES
-        .iter()
-        .map(|name| {
-            let metadata = std::fs::metadata(dir.join(name)).ok()?;
-            Some((metadata.modified().ok()?, metadata.len()))
-        })
-        .collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -185,7 +173,7 @@ mod tests {
     }
 
     #[test]
-    fn the_watch_sees_writes_renames_and_removals_and_nothing_else() {
+    fn the_watch_sees_writes_and_renames_waits_out_removals_and_sees_nothing_else() {
         let dir = scratch("poll");
         let mut watch = LiveReload::new(dir.clone());
         assert!(!watch.poll(), "unchanged files");
@@ -203,8 +191,13 @@ mod tests {
         std::fs::write(&temporary, "// shorter\n").unwrap();
         std::fs::rename(&temporary, dir.join("phong.frag")).unwrap();
         assert!(watch.poll(), "a rename");
-        std::fs::remove_file(dir.join("vertextransform.vert")).unwrap();
-        assert!(watch.poll(), "a removal");
+        // A removal is a save in progress: nothing until the file is back.
+        let vertex = dir.join("vertextransform.vert");
+        let source = std::fs::read_to_string(&vertex).unwrap();
+        std::fs::remove_file(&vertex).unwrap();
+        assert!(!watch.poll(), "a file missing");
+        std::fs::write(&vertex, source + "// saved again\n").unwrap();
+        assert!(watch.poll(), "the file back");
         std::fs::remove_dir_all(dir).unwrap();
     }
 

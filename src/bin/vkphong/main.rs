@@ -17,7 +17,7 @@ use std::time::Instant;
 
 use vkphong::output::{PendingImage, PngCompression};
 use vkphong::window::script::Script;
-use vkphong::window::WindowOptions;
+use vkphong::window::{Process, WindowOptions};
 use vkphong::Renderer;
 
 use exit::{status_of, Failure, Status};
@@ -62,29 +62,27 @@ fn window(args: WindowArgs, started: Instant) -> anyhow::Result<()> {
     if let Some(count) = test.resize_storm {
         script.add_resize_storm(count, test.seed, (args.width, args.height));
     }
-    let options = WindowOptions {
-        scene: args.scene.build()?,
-        mesh_source: args.scene.mesh_source(),
-        sphere: args.scene.sphere(),
-        width: args.width,
-        height: args.height,
-        present_mode: args.present_mode,
-        context: args.device.options(),
-        light_marker: !args.no_light_marker,
-        panel: !args.no_ui,
-        exercise: args.exercise,
-        screenshot_panel: args.screenshot_panel,
-        frames: test.frames,
-        screenshot: test.screenshot.clone(),
-        screenshot_dir: args.screenshot_dir.clone(),
-        script,
-        shaders: vkphong::window::LiveShaders::choose(args.shaders.clone()),
-        png_compression: args.png_compression,
-        release_freed_memory: Some(vkphong::tools::process::release_freed_heap_memory),
+    let mut options = WindowOptions::new(args.scene.build()?);
+    options.mesh_source = args.scene.mesh_source();
+    options.sphere = args.scene.sphere();
+    (options.width, options.height) = (args.width, args.height);
+    options.present_mode = args.present_mode;
+    options.context = args.device.options();
+    options.light_marker = !args.no_light_marker;
+    options.panel = !args.no_ui;
+    options.exercise = args.exercise;
+    options.screenshot_panel = args.screenshot_panel;
+    options.frames = test.frames;
+    options.screenshot = test.screenshot.clone();
+    options.screenshot_dir = args.screenshot_dir.clone();
+    options.script = script;
+    options.shaders = vkphong::window::LiveShaders::choose(args.shaders.clone());
+    options.png_compression = args.png_compression;
+    let process = Process::new(
         started,
-        test: test_hooks()?,
-    };
-    let report = vkphong::window::run(options)?;
+        Some(vkphong::tools::process::release_freed_heap_memory),
+    );
+    let report = vkphong::window::run_with(options, process)?;
     let stats = &report.stats;
     if let Some(ms) = stats.mean_frame_ms() {
         log::info!(
@@ -105,16 +103,6 @@ fn window(args: WindowArgs, started: Instant) -> anyhow::Result<()> {
         .into());
     }
     Ok(())
-}
-
-/// What a test sets on the window run: only a test build (the `test-hooks` feature) reads
-/// `VKPHONG_TEST_HOOKS`; a user's build has no hooks and reads nothing.
-fn test_hooks() -> vkphong::Result<vkphong::window::TestHooks> {
-    #[cfg(feature = "test-hooks")]
-    let hooks = vkphong::window::TestHooks::from_env()?;
-    #[cfg(not(feature = "test-hooks"))]
-    let hooks = vkphong::window::TestHooks::default();
-    Ok(hooks)
 }
 
 fn figure(args: FigureArgs) -> anyhow::Result<()> {

@@ -25,7 +25,7 @@ impl App {
         let now = Instant::now();
         self.stats.frames_presented += 1;
         if self.stats.startup_to_first_present.is_none() {
-            self.stats.startup_to_first_present = Some(now - self.options.started);
+            self.stats.startup_to_first_present = Some(now - self.process.started);
         }
         self.stats.frame_phases.push(phases);
         self.stats.triangles = triangles;
@@ -41,7 +41,7 @@ impl App {
         let work = self.presenter.as_ref().map_or(0, Presenter::heavy_work);
         if let (true, Some(release)) = (
             self.settle.presented(work),
-            self.options.release_freed_memory,
+            self.process.release_freed_memory,
         ) {
             release();
             self.stats.memory_releases += 1;
