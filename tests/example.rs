@@ -310,8 +310,12 @@ fn scratch_manifest(root: &Path) -> String {
         body[..end].to_string()
     };
     let dependencies = table("[dependencies]").replace(", optional = true", "");
+    // A crate in both tables (anyhow: the binary's, and the tests') is listed once.
+    let key = |line: &str| line.split_once(" = ").map(|(name, _)| name.to_string());
+    let listed: Vec<String> = dependencies.lines().filter_map(key).collect();
     let dev: String = (table("[dev-dependencies]").lines())
         .filter(|line| !line.starts_with("vkphong "))
+        .filter(|line| key(line).is_none_or(|name| !listed.contains(&name)))
         .map(|line| format!("{line}\n"))
         .collect();
     let unix = table("[target.'cfg(unix)'.dependencies]");

@@ -7,7 +7,7 @@
 //! event like any other), and a minimise through the `Resized(0×0)` handler, since Xvfb has no
 //! window manager that could iconify a window.
 //!
-//! Two steps exist only for the tests (the `test-hooks` feature, [`super::test_hooks`]):
+//! Two steps exist only for the tests (the `test-hooks` feature, `window::test_hooks`):
 //! `ui:NAME` clicks a widget of the panel, and `wait:PATH`, which is not input, holds the
 //! script (the window draws on, and polls its shader files every frame) until `PATH` exists.
 //! That is how a test edits files while the window runs and still knows which frame sees the
