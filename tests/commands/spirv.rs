@@ -112,12 +112,7 @@ fn each_shipped_spirv_is_what_glslc_compiles_now() {
 fn a_changed_shader_fails_the_check_with_its_name() {
     let copy = tempfile::tempdir().unwrap();
     std::fs::create_dir(copy.path().join("spirv")).unwrap();
-    for entry in std::fs::read_dir(shaders()).unwrap() {
-        let path = entry.unwrap().path();
-        if path.is_file() {
-            std::fs::copy(&path, copy.path().join(path.file_name().unwrap())).unwrap();
-        }
-    }
+    crate::common::copy_shaders_into(copy.path());
     let manifest_path = Path::new("spirv").join(manifest::MANIFEST);
     std::fs::copy(
         shaders().join(&manifest_path),

@@ -24,6 +24,18 @@ pub fn test_cache_dir() -> PathBuf {
     Path::new(env!("CARGO_TARGET_TMPDIR")).join("vkphong-cache")
 }
 
+/// Copies the files of the checkout's `shaders/` (the GLSL; not `shaders/spirv/`, the SPIR-V
+/// the package ships) into `dir`, which must exist: a copy a test may edit.
+pub fn copy_shaders_into(dir: &Path) {
+    let shaders = Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+    for entry in std::fs::read_dir(shaders).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_file() {
+            std::fs::copy(&path, dir.join(path.file_name().unwrap())).unwrap();
+        }
+    }
+}
+
 /// The `vkphong` binary, on the test device, with the test cache folder. Every test runs the
 /// binary through this (or [`vkphong_command_at`] for a copy of it): `environment.rs` checks.
 pub fn vkphong_command() -> Command {

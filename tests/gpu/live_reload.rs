@@ -19,14 +19,7 @@ use vkphong::{mesh, CullMode, Scene, ShadingModel};
 fn scratch_shaders(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("vkphong-reload-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let shaders = Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
-    // The GLSL files; not shaders/spirv/, the SPIR-V the package ships.
-    for entry in std::fs::read_dir(shaders).unwrap() {
-        let path = entry.unwrap().path();
-        if path.is_file() {
-            std::fs::copy(&path, dir.join(path.file_name().unwrap())).unwrap();
-        }
-    }
+    crate::common::copy_shaders_into(&dir);
     dir
 }
 

@@ -177,43 +177,12 @@ pub mod examples {
 mod tests {
     use clap::{CommandFactory, Parser};
 
-    use super::examples::*;
     use crate::args::Cli;
 
-    const ALL: [&[Example]; 14] = [
-        VKPHONG,
-        WINDOW,
-        RENDER,
-        INFO,
-        FIGURE,
-        BENCH,
-        EXERCISE,
-        EXERCISE_LIST,
-        EXERCISE_INIT,
-        EXERCISE_CHECK,
-        EXERCISE_HINT,
-        EXERCISE_WATCH,
-        COMPLETIONS,
-        MAN,
-    ];
-
-    /// Catches an example that no longer works: an option renamed, a value that is not one.
-    #[test]
-    fn every_example_is_a_command_line_vkphong_accepts() {
-        for (command, _) in ALL.iter().flat_map(|list| list.iter()) {
-            let words: Vec<&str> = command.split_whitespace().collect();
-            assert_eq!(words[0], "vkphong", "{command}");
-            if let Err(error) = Cli::try_parse_from(&words) {
-                panic!("{command}: {error}");
-            }
-        }
-    }
-
-    /// Every command's `--help`, and `-h`, ends with an `Examples:` section of two to four
-    /// command lines.
-    #[test]
-    fn every_help_ends_with_two_to_four_examples() {
-        fn walk(command: &mut clap::Command, path: &str, seen: &mut usize) {
+    /// Each command's name and the command lines of the `Examples:` that end its `--help`
+    /// and its `-h`, in order; vkphong and every command but clap's `help`.
+    fn examples_shown() -> Vec<(String, Vec<String>)> {
+        fn walk(command: &mut clap::Command, path: &str, found: &mut Vec<(String, Vec<String>)>) {
             let name = format!("{path} {}", command.get_name()).trim().to_string();
             if name.ends_with(" help") {
                 return;
@@ -226,17 +195,52 @@ mod tests {
                     .rsplit_once("\nExamples:\n")
                     .unwrap_or_else(|| panic!("`{name} --help` has no examples:\n{help}"));
                 let lines: Vec<&str> = section.lines().collect();
-                let commands = lines.iter().filter(|l| l.starts_with("  vkphong")).count();
-                assert!((2..=4).contains(&commands), "{name}: {commands} examples");
-                assert_eq!(lines.len(), 2 * commands, "{name}: nothing after them");
+                let commands: Vec<String> = (lines.iter())
+                    .filter_map(|line| line.strip_prefix("  vkphong"))
+                    .map(|rest| format!("vkphong{rest}"))
+                    .collect();
+                assert_eq!(
+                    lines.len(),
+                    2 * commands.len(),
+                    "{name}: nothing after them"
+                );
+                found.push((name.clone(), commands));
             }
-            *seen += 1;
             for sub in command.get_subcommands_mut() {
-                walk(sub, &name, seen);
+                walk(sub, &name, found);
             }
         }
-        let mut seen = 0;
-        walk(&mut Cli::command(), "", &mut seen);
-        assert_eq!(seen, 14, "vkphong and its 13 commands");
+        let mut found = Vec::new();
+        walk(&mut Cli::command(), "", &mut found);
+        found
+    }
+
+    /// Every command's `--help`, and `-h`, ends with an `Examples:` section of two to four
+    /// command lines.
+    #[test]
+    fn every_help_ends_with_two_to_four_examples() {
+        let shown = examples_shown();
+        for (name, commands) in &shown {
+            assert!((2..=4).contains(&commands.len()), "{name}: {commands:?}");
+        }
+        assert_eq!(
+            shown.len(),
+            2 * 14,
+            "vkphong and its 13 commands, --help and -h"
+        );
+    }
+
+    /// Catches an example that no longer works: an option renamed, a value that is not one.
+    /// The lines parsed are the ones `--help` shows.
+    #[test]
+    fn every_example_is_a_command_line_vkphong_accepts() {
+        for (_, commands) in examples_shown() {
+            for command in commands {
+                let words: Vec<&str> = command.split_whitespace().collect();
+                if let Err(error) = Cli::try_parse_from(&words) {
+                    panic!("{command}: {error}");
+                }
+            }
+        }
     }
 }
